@@ -1,0 +1,72 @@
+#include "vbc/util/atomic_file.h"
+
+#include <gtest/gtest.h>
+
+#include <fstream>
+
+#include "vbc/util/exception.h"
+#include "vbc/util/json_io.h"
+#include "vbc/util/test_paths.h"
+
+namespace vbc {
+namespace {
+
+namespace fs = std::filesystem;
+
+TEST(AtomicFile, WritesAndReadsBack) {
+  const fs::path path = testing::TempDir("atomic") / "sub" / "a.txt";
+  fs::remove(path);
+  WriteBytesAtomically(path, "hello\n");
+  EXPECT_EQ(ReadFileToString(path), "hello\n");
+}
+
+TEST(AtomicFile, FailedWriteLeavesOldFileAndNoTemporary) {
+  const fs::path dir = testing::TempDir("atomic_fail");
+  const fs::path path = dir / "keep.txt";
+  WriteBytesAtomically(path, "old");
+  EXPECT_THROW(WriteFileAtomically(path,
+                                   [](const fs::path& tmp) {
+                                     std::ofstream(tmp) << "partial";
+                                     throw InputError("interrupted");
+                                   }),
+               InputError);
+  EXPECT_EQ(ReadFileToString(path), "old");
+  int files = 0;
+  for (const auto& entry : fs::directory_iterator(dir)) {
+    (void)entry;
+    ++files;
+  }
+  EXPECT_EQ(files, 1) << "temporary file left behind";
+}
+
+TEST(AtomicFile, MissingFileErrorNamesIt) {
+  try {
+    ReadFileToString("/nonexistent/vbc/file.txt");
+    FAIL();
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("/nonexistent/vbc/file.txt"), std::string::npos);
+    EXPECT_NE(std::string(e.what()).find("no such file"), std::string::npos);
+  }
+}
+
+TEST(JsonIo, BadJsonNamesFileAndPosition) {
+  const fs::path path = testing::TempDir("json") / "bad.json";
+  WriteBytesAtomically(path, "{\"a\": 1,, }");
+  try {
+    ReadJsonFile(path);
+    FAIL();
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("bad.json"), std::string::npos);
+    EXPECT_NE(std::string(e.what()).find("byte"), std::string::npos);
+  }
+}
+
+TEST(JsonIo, TypedFieldErrors) {
+  const Json j = {{"n", "text"}};
+  EXPECT_THROW(GetJsonField<int>(j, "n", "x.json"), InputError);
+  EXPECT_THROW(GetJsonField<int>(j, "missing", "x.json"), InputError);
+  EXPECT_EQ(GetJsonField<std::string>(j, "n", "x.json"), "text");
+}
+
+}  // namespace
+}  // namespace vbc
