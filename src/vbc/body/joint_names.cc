@@ -44,6 +44,7 @@ std::vector<JointConvention> BuildConventions() {
                             {"LeftFingerBase", "LeftFingerBase"},
                             {"LeftHandIndex1", "LeftHandIndex1"},
                             {"LeftHandFinger1", "LeftHandIndex1"},  // actors' spelling
+                            {"LFingers", "LeftHandIndex1"},  // older cgspeed release (Debian's 01_01.bvh)
                             {"LThumb", "LThumb"}});
     conventions.push_back(std::move(c));
   }

@@ -120,8 +120,8 @@ TEST(MotionImport, Cmu0101FromAssimpModels) {
   EXPECT_EQ(m.num_frames(), 2752);
   EXPECT_DOUBLE_EQ(m.fps, 120.0);
   const nlohmann::json info = MotionInfoJson(m);
-  // This older cgspeed release names the fingers LFingers/RFingers, unknown to cmu_mb.
-  EXPECT_EQ(info["convention"], "");
+  // This older cgspeed release names the fingers LFingers/RFingers; the cmu_mb table knows both.
+  EXPECT_EQ(info["convention"], "cmu_mb");
   EXPECT_NEAR(m.unit_hint_m, 0.0564, 1e-3);
   EXPECT_EQ(info["joints"].size(), 31u);
   // A standing subject is about 30 units tall.

@@ -72,20 +72,26 @@ FrameRange ParseFrameRange(const std::string& spec, const std::string& source) {
   return r;
 }
 
-Motion SelectFrames(const Motion& motion, const FrameRange& range) {
-  const int n = motion.num_frames();
-  const int end = range.end < 0 ? n : range.end;
+std::vector<int> FrameIndices(const FrameRange& range, int num_frames, const std::string& source) {
+  const int end = range.end < 0 ? num_frames : range.end;
   if (range.step < 1 || range.begin < 0) {
-    VBC_THROW_INPUT("{}: frame range {}:{}:{} is invalid (begin >= 0, step >= 1)", motion.source,
+    VBC_THROW_INPUT("{}: frame range {}:{}:{} is invalid (begin >= 0, step >= 1)", source,
                     range.begin, range.end, range.step);
   }
-  if (range.begin >= n || end > n || end <= range.begin) {
-    VBC_THROW_INPUT("{}: frame range {}:{}:{} does not fit the clip's {} frames", motion.source,
-                    range.begin, end, range.step, n);
+  if (range.begin >= num_frames || end > num_frames || end <= range.begin) {
+    VBC_THROW_INPUT("{}: frame range {}:{}:{} does not fit the clip's {} frames", source,
+                    range.begin, end, range.step, num_frames);
   }
+  std::vector<int> frames;
+  for (int f = range.begin; f < end; f += range.step) frames.push_back(f);
+  return frames;
+}
+
+Motion SelectFrames(const Motion& motion, const FrameRange& range) {
+  const std::vector<int> frames = FrameIndices(range, motion.num_frames(), motion.source);
   Motion out = motion;
   out.frames.clear();
-  for (int f = range.begin; f < end; f += range.step) out.frames.push_back(motion.frames[f]);
+  for (int f : frames) out.frames.push_back(motion.frames[f]);
   out.fps = motion.fps / range.step;
   return out;
 }

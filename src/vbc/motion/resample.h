@@ -24,6 +24,10 @@ struct FrameRange {
 // the defaults. `source` names the flag or file in errors.
 FrameRange ParseFrameRange(const std::string& spec, const std::string& source = "--frames");
 
+// The frame indices a range selects in a clip of `num_frames` frames. Throws InputError (naming
+// `source`) when the range is empty or reaches past the clip.
+std::vector<int> FrameIndices(const FrameRange& range, int num_frames, const std::string& source);
+
 // The selected frames; fps becomes fps / step. Throws InputError when the range is empty or
 // reaches past the clip.
 Motion SelectFrames(const Motion& motion, const FrameRange& range);

@@ -19,8 +19,8 @@ using testing::SharedDataDir;
 using testing::SyntheticCmuActor;
 
 // Debian's 01_01.bvh and 01_03.bvh (an older cgspeed MB release) name the finger joints
-// LFingers/RFingers, which the cmu_mb table does not know; the shared-data 01_01.bvh says
-// LeftHandIndex1.
+// LFingers/RFingers (the cmu_mb table knows them; this explicit map checks that explicit entries
+// win and agree with it). The shared-data 01_01.bvh says LeftHandIndex1.
 const std::map<std::string, std::string> kOldCgspeedFingers = {{"LFingers", "LeftHandIndex1"},
                                                                {"RFingers", "RightHandIndex1"}};
 

@@ -1,0 +1,287 @@
+// The `vbc` command line. Only argument parsing lives here; every command calls the library.
+// (CLI11 is included in this translation unit only: it costs seconds of compile time per file.)
+#include <CLI/CLI.hpp>
+
+#include <cstdio>
+#include <filesystem>
+#include <iostream>
+#include <opencv2/imgcodecs.hpp>
+
+#include "vbc/actor/actor_gltf.h"
+#include "vbc/actor/actor_import.h"
+#include "vbc/actor/actor_info.h"
+#include "vbc/actor/sample_actor.h"
+#include "vbc/camera/calibration_io.h"
+#include "vbc/camera/camera_path.h"
+#include "vbc/motion/bvh_export.h"
+#include "vbc/motion/joint_map.h"
+#include "vbc/motion/motion_import.h"
+#include "vbc/motion/resample.h"
+#include "vbc/motion/retarget.h"
+#include "vbc/pipeline/preview.h"
+#include "vbc/util/atomic_file.h"
+#include "vbc/util/exception.h"
+#include "vbc/util/json_io.h"
+#include "vbc/util/logging.h"
+#include "vbc/util/parallel.h"
+#include "vbc/util/timer.h"
+
+namespace fs = std::filesystem;
+using namespace vbc;
+
+namespace {
+
+void PrintJsonOrText(bool json, const Json& j, const std::string& text) {
+  if (json) {
+    std::cout << j.dump(2) << "\n";
+  } else {
+    std::cout << text;
+  }
+}
+
+void WriteImage(const fs::path& path, const cv::Mat& image) {
+  WriteFileAtomically(path, [&](const fs::path& tmp) {
+    if (!cv::imwrite(tmp.string(), image)) throw InputError(path.string(), "", "cannot write image (unsupported extension?)");
+  });
+}
+
+// Motion file -> motion on the actor's skeleton, optionally resampled and cut to a range.
+Motion LoadMotionForActor(const Actor& actor, const fs::path& motion_file, const std::string& joint_map,
+                          double fps, const std::string& frames, RetargetSummary* summary) {
+  Motion source = ImportMotion(MotionImportOptions{}, motion_file);
+  if (fps > 0) source = ResampleMotion(source, fps);
+  RetargetOptions options;
+  if (!joint_map.empty()) options.joint_map = ReadJointMap(joint_map);
+  Motion motion = RetargetMotion(options, source, actor, summary);
+  if (!frames.empty()) motion = SelectFrames(motion, ParseFrameRange(frames, "--frames"));
+  return motion;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app{"vbc: video-based characters. Photo-realistic video of a captured actor performing new "
+               "motions from new viewpoints, assembled from a multi-view video database (Xu et al. 2011)."};
+  app.require_subcommand(1);
+  app.set_version_flag("--version", "vbc 0.1.0");
+  std::string log_level = "info";
+  int threads = 0;
+  app.add_option("--log-level", log_level, "Logging: trace, debug, info, warn, error, off")->capture_default_str();
+  app.add_option("--threads", threads, "Worker threads (0 = all cores)")->capture_default_str();
+
+  // ---- vbc actor ...
+  CLI::App* actor_cmd = app.add_subcommand("actor", "Build, import and inspect actors (.glb)");
+  actor_cmd->require_subcommand(1);
+
+  CLI::App* build = actor_cmd->add_subcommand(
+      "build", "Build an actor from an unrigged mesh plus a joints file (bone-heat weights), or the sample actor");
+  bool sample = false;
+  std::string mesh_file, joints_file, out_file;
+  SampleActorOptions sample_options;
+  build->add_flag("--sample", sample,
+                  "The sample actor: Debian's MakeHuman mesh (assimp-testmodels) with vbc's joints, bone-heat "
+                  "weights and a painted outfit");
+  build->add_option("--mesh", mesh_file, "Mesh file Assimp reads (OBJ, glTF, FBX, Collada, ...)")->check(CLI::ExistingFile);
+  build->add_option("--joints", joints_file, "Joints file (JSON; see data/sample_actor/joints.json)")->check(CLI::ExistingFile);
+  build->add_option("--texture-size", sample_options.outfit.texture_size, "Sample outfit texture size, pixels")->capture_default_str();
+  build->add_option("--seed", sample_options.outfit.seed, "Sample outfit random seed")->capture_default_str();
+  build->add_option("--heat", sample_options.build.bone_heat.heat_constant, "Bone-heat constant c (Baran & Popovic: 1)")->capture_default_str();
+  build->add_option("-o,--output", out_file, "Output actor (.glb)")->required();
+
+  CLI::App* import = actor_cmd->add_subcommand("import", "Import a rigged actor (glTF/GLB, FBX, Collada) into vbc's .glb");
+  std::string import_file;
+  ActorImportOptions import_options;
+  import->add_option("file", import_file, "Rigged, textured asset")->required()->check(CLI::ExistingFile);
+  import->add_option("--unit-scale", import_options.unit_scale, "Scale to metres (0.01 for centimetre FBX)")->capture_default_str();
+  import->add_option("-o,--output", out_file, "Output actor (.glb)")->required();
+
+  CLI::App* info = actor_cmd->add_subcommand("info", "Summarize an actor (vbc .glb or any rigged asset)");
+  std::string info_file;
+  bool json = false;
+  info->add_option("file", info_file, "Actor file")->required()->check(CLI::ExistingFile);
+  info->add_flag("--json", json, "Print a stable JSON object instead of text");
+
+  // ---- vbc motion ...
+  CLI::App* motion_cmd = app.add_subcommand("motion", "Inspect and retarget motion files (BVH, FBX, glTF)");
+  motion_cmd->require_subcommand(1);
+  CLI::App* motion_info = motion_cmd->add_subcommand("info", "Summarize a motion file");
+  std::string motion_file;
+  motion_info->add_option("file", motion_file, "Motion file")->required()->check(CLI::ExistingFile);
+  motion_info->add_flag("--json", json, "Print a stable JSON object instead of text");
+
+  CLI::App* retarget = motion_cmd->add_subcommand("retarget", "Retarget a motion onto an actor; writes BVH on the actor's skeleton");
+  std::string actor_file, joint_map, frames;
+  double fps = 0;
+  retarget->add_option("--actor", actor_file, "Actor (.glb)")->required()->check(CLI::ExistingFile);
+  retarget->add_option("--motion", motion_file, "Motion file (BVH, FBX, glTF)")->required()->check(CLI::ExistingFile);
+  retarget->add_option("--joint-map", joint_map, "JSON {source joint: hub joint or \"\"} for names no table knows")->check(CLI::ExistingFile);
+  retarget->add_option("--fps", fps, "Resample to this frame rate first (0 = keep)")->capture_default_str();
+  retarget->add_option("--frames", frames, "Frame range a:b:step of the result");
+  retarget->add_option("-o,--output", out_file, "Output .bvh (or .json: retarget summary)")->required();
+  retarget->add_flag("--json", json, "Print the retarget summary as JSON");
+
+  // ---- vbc preview
+  CLI::App* preview = app.add_subcommand("preview", "Contact sheet of an actor performing a motion");
+  PreviewOptions preview_options;
+  std::string view = "front", shading = "texture", camera_file;
+  preview->add_option("--actor", actor_file, "Actor (.glb or rigged asset)")->required()->check(CLI::ExistingFile);
+  preview->add_option("--motion", motion_file, "Motion file (BVH, FBX, glTF)")->required()->check(CLI::ExistingFile);
+  preview->add_option("--joint-map", joint_map, "JSON joint map for unknown source joint names")->check(CLI::ExistingFile);
+  preview->add_option("--frames", preview_options.frames, "Frames a:b:step of the motion (default: 12 spread over the clip)");
+  preview->add_option("--fps", fps, "Resample the motion first (0 = keep)")->capture_default_str();
+  preview->add_option("--view", view, "Tracking view: front, back, left, right, three-quarter")->capture_default_str();
+  preview->add_option("--camera", camera_file, "Camera path JSON (vbc camera path) instead of the tracking view")->check(CLI::ExistingFile);
+  preview->add_option("--shading", shading, "texture, parts (body-part colours) or weights (dominant joint)")->capture_default_str();
+  preview->add_flag("--skeleton", preview_options.draw_skeleton, "Draw the bones on top");
+  preview->add_option("--columns", preview_options.columns, "Cells per row")->capture_default_str();
+  preview->add_option("--cell", preview_options.cell_width, "Cell width in pixels (height = 1.4 x width)")->capture_default_str();
+  preview->add_option("-o,--output", out_file, "Output image (.png/.jpg)")->required();
+
+  // ---- vbc camera ...
+  CLI::App* camera_cmd = app.add_subcommand("camera", "Camera calibrations and camera paths");
+  camera_cmd->require_subcommand(1);
+  CLI::App* path_cmd = camera_cmd->add_subcommand("path", "Write a camera path preset as JSON");
+  std::string preset = "orbit";
+  OrbitPathOptions orbit;
+  FixedPathOptions fixed;
+  DollyPathOptions dolly;
+  std::vector<double> center = {0, 1.0, 0};
+  double radius = 3.5, height = 1.4, duration = 4.0, fov = 40;
+  path_cmd->add_option("--preset", preset, "fixed, orbit or dolly")->capture_default_str();
+  path_cmd->add_option("--center", center, "Point looked at (x y z), metres")->expected(3)->capture_default_str();
+  path_cmd->add_option("--radius", radius, "Distance from the centre, metres (dolly: start distance)")->capture_default_str();
+  path_cmd->add_option("--height", height, "Camera height, metres")->capture_default_str();
+  path_cmd->add_option("--duration", duration, "Seconds (orbit: one turn; dolly: the move)")->capture_default_str();
+  path_cmd->add_option("--fov", fov, "Vertical field of view, degrees")->capture_default_str();
+  path_cmd->add_option("-o,--output", out_file, "Output camera path (.json)")->required();
+
+  CLI::App* convert = camera_cmd->add_subcommand("convert", "Convert calibrations between vbc JSON and EasyMocap YAML");
+  std::string calib_in;
+  convert->add_option("input", calib_in, "cameras.json, intri.yml or a folder with intri.yml + extri.yml")->required()->check(CLI::ExistingPath);
+  convert->add_option("-o,--output", out_file, "cameras.json, or a folder for intri.yml + extri.yml")->required();
+
+  CLI::App* calib_info = camera_cmd->add_subcommand("info", "List the cameras of a calibration");
+  calib_info->add_option("input", calib_in, "cameras.json, intri.yml or a folder")->required()->check(CLI::ExistingPath);
+  calib_info->add_flag("--json", json, "Print JSON");
+
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    return app.exit(e);
+  }
+
+  try {
+    SetLogLevel(log_level);
+    spdlog::set_pattern("[%H:%M:%S] %^%l%$ %v");
+    ThreadLimit thread_limit(threads);
+    Timer timer;
+
+    if (*build) {
+      ActorBuildSummary summary;
+      Actor actor;
+      if (sample) {
+        if (!mesh_file.empty() || !joints_file.empty()) throw InputError("--sample builds the sample actor; drop --mesh/--joints");
+        VBC_LOG_INFO("building the sample actor from {}", sample_options.mesh_file.string());
+        actor = BuildSampleActor(sample_options, &summary);
+      } else {
+        if (mesh_file.empty() || joints_file.empty()) throw InputError("actor build needs --sample, or both --mesh and --joints");
+        ActorBuildOptions options = sample_options.build;
+        actor = BuildActorFromMesh(options, mesh_file, joints_file, &summary);
+      }
+      SaveActorGlb(actor, out_file);
+      VBC_LOG_INFO("bone heat: {}", summary.bone_heat.ToString());
+      VBC_LOG_INFO("wrote {} ({} vertices, {} joints) in {:.1f} s", out_file, actor.mesh.num_vertices(),
+                   actor.skeleton.num_joints(), timer.ElapsedSeconds());
+    } else if (*import) {
+      const Actor actor = ImportRiggedActor(import_options, import_file);
+      SaveActorGlb(actor, out_file);
+      VBC_LOG_INFO("wrote {} ({} vertices, {} joints)", out_file, actor.mesh.num_vertices(), actor.skeleton.num_joints());
+    } else if (*info) {
+      const Actor actor = LoadActor(info_file);
+      PrintJsonOrText(json, ActorInfoJson(actor), ActorInfoText(actor));
+    } else if (*motion_info) {
+      const Motion motion = ImportMotion(MotionImportOptions{}, motion_file);
+      PrintJsonOrText(json, MotionInfoJson(motion), MotionInfoText(motion));
+    } else if (*retarget) {
+      const Actor actor = LoadActor(actor_file);
+      RetargetSummary summary;
+      const Motion motion = LoadMotionForActor(actor, motion_file, joint_map, fps, frames, &summary);
+      if (fs::path(out_file).extension() == ".json") {
+        WriteJsonFile(out_file, summary.ToJson());
+      } else {
+        WriteBvh(out_file, motion);
+      }
+      PrintJsonOrText(json, summary.ToJson(), summary.ToText());
+      VBC_LOG_INFO("wrote {} ({} frames at {:g} fps)", out_file, motion.num_frames(), motion.fps);
+    } else if (*preview) {
+      const Actor actor = LoadActor(actor_file);
+      RetargetSummary retarget_summary;
+      const Motion motion = LoadMotionForActor(actor, motion_file, joint_map, fps, "", &retarget_summary);
+      preview_options.view = PreviewViewFromString(view);
+      preview_options.shading = PreviewShadingFromString(shading);
+      preview_options.cell_height = static_cast<int>(1.4 * preview_options.cell_width);
+      if (!camera_file.empty()) preview_options.camera_path = ReadCameraPath(camera_file);
+      PreviewSummary summary;
+      const cv::Mat sheet = RenderPreviewSheet(preview_options, actor, motion, &summary);
+      WriteImage(out_file, sheet);
+      VBC_LOG_INFO("wrote {} ({} frames of {}; lowest vertex at {:.3f} m) in {:.1f} s", out_file, summary.cells,
+                   motion.num_frames(), summary.min_vertex_height_m, timer.ElapsedSeconds());
+    } else if (*path_cmd) {
+      const Vec3d c(center[0], center[1], center[2]);
+      CameraPath path = CameraPath::Fixed(fixed);
+      switch (CameraPathPresetFromString(preset, "--preset")) {
+        case CameraPathPreset::kFixed:
+          fixed.position_in_world = c + Vec3d(0, height - c.y(), radius);
+          fixed.target_in_world = c;
+          fixed.vertical_fov_deg = fov;
+          path = CameraPath::Fixed(fixed);
+          break;
+        case CameraPathPreset::kOrbit:
+          orbit.center_in_world = c;
+          orbit.radius_m = radius;
+          orbit.height_m = height - c.y();
+          orbit.duration_s = duration;
+          orbit.vertical_fov_deg = fov;
+          path = CameraPath::Orbit(orbit);
+          break;
+        case CameraPathPreset::kDolly:
+          dolly.target_in_world = c;
+          dolly.start_distance_m = radius;
+          dolly.duration_s = duration;
+          dolly.vertical_fov_deg = fov;
+          path = CameraPath::Dolly(dolly);
+          break;
+        default:
+          throw InputError("--preset: keyframe paths are written by hand (see docs); use fixed, orbit or dolly");
+      }
+      WriteCameraPath(out_file, path);
+      VBC_LOG_INFO("wrote {}", out_file);
+    } else if (*convert) {
+      const std::vector<Camera> cameras = ReadCameras(calib_in);
+      if (fs::path(out_file).extension() == ".json") {
+        WriteCamerasJson(out_file, cameras);
+      } else {
+        WriteCamerasEasyMocap(cameras, fs::path(out_file) / "intri.yml", fs::path(out_file) / "extri.yml");
+      }
+      VBC_LOG_INFO("wrote {} camera(s) to {}", cameras.size(), out_file);
+    } else if (*calib_info) {
+      const std::vector<Camera> cameras = ReadCameras(calib_in);
+      Json j = Json::array();
+      std::string text;
+      for (const Camera& cam : cameras) {
+        j.push_back(CameraToJson(cam));
+        const Vec3d c = cam.CenterInWorld();
+        text += fmt::format("{:<12} {}x{}  f=({:.1f}, {:.1f})  c=({:.1f}, {:.1f})  centre=({:.3f}, {:.3f}, {:.3f})\n",
+                            cam.name, cam.width, cam.height, cam.fx, cam.fy, cam.cx, cam.cy, c.x(), c.y(), c.z());
+      }
+      PrintJsonOrText(json, j, text);
+    }
+  } catch (const InputError& e) {
+    std::fprintf(stderr, "vbc: error: %s\n", e.what());
+    return 2;
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "vbc: internal error: %s\n", e.what());
+    return 3;
+  }
+  return 0;
+}
