@@ -76,7 +76,8 @@ Camera TrackingCamera(const PreviewOptions& o, const Vec3d& root, double facing_
     case PreviewView::kRight: angle -= M_PI / 2; break;
     case PreviewView::kThreeQuarter: angle += M_PI / 4; break;
   }
-  const Vec3d target(root.x(), 0.85, root.z());
+  // Follow the root vertically too (climbs, jumps), never lower than a crouch.
+  const Vec3d target(root.x(), std::max(0.6, root.y() - 0.08), root.z());
   const Vec3d eye = target + Vec3d(o.distance_m * std::sin(angle), 0.25, o.distance_m * std::cos(angle));
   return LookAtCamera("preview", eye, target, Vec3d::UnitY(), o.fov_deg, w, h);
 }
