@@ -69,7 +69,7 @@ std::vector<T> ReadAccessor(const tinygltf::Model& model, int index, int compone
   }
   (void)components;
   std::vector<T> out(a.count);
-  for (size_t i = 0; i < a.count; ++i) std::memcpy(&out[i], data.data() + begin + i * stride, element);
+  for (size_t i = 0; i < a.count; ++i) std::memcpy(static_cast<void*>(&out[i]), data.data() + begin + i * stride, element);
   return out;
 }
 

@@ -167,7 +167,9 @@ int main(int argc, char** argv) {
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
-    return app.exit(e);
+    // Help and version exit 0; every usage error (unknown flag, missing file, ...) exits 2, like
+    // bad input found later.
+    return app.exit(e) == 0 ? 0 : 2;
   }
 
   try {

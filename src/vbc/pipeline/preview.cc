@@ -8,6 +8,7 @@
 #include "vbc/util/exception.h"
 #include "vbc/motion/resample.h"
 #include "vbc/util/parallel.h"
+#include "vbc/util/progress.h"
 #include "vbc/util/timer.h"
 
 namespace vbc {
@@ -208,6 +209,9 @@ cv::Mat RenderPreviewSheet(const PreviewOptions& options, const Actor& actor, co
   const int left_hip = actor.canonical_joints[static_cast<int>(CanonicalJoint::kLeftHip)];
   const int right_hip = actor.canonical_joints[static_cast<int>(CanonicalJoint::kRightHip)];
   std::vector<double> min_heights(cells, 0.0);
+  ProgressOptions progress_options;
+  progress_options.quiet = options.quiet;
+  ProgressBar progress("preview", cells, progress_options);
   ParallelFor(cells, [&](int64_t c) {
     const int frame = frames[c];
     const Pose& pose = motion.frames[frame];
@@ -231,7 +235,9 @@ cv::Mat RenderPreviewSheet(const PreviewOptions& options, const Actor& actor, co
     float lowest = 1e30f;
     for (const Vec3f& p : positions) lowest = std::min(lowest, p.y());
     min_heights[c] = lowest;
+    progress.Advance();
   });
+  progress.Finish();
   if (summary) {
     summary->cells = cells;
     summary->frames = frames;

@@ -42,6 +42,8 @@ struct PreviewOptions {
   bool draw_skeleton = false;
   // Supersampling factor of the rasterizer (anti-aliasing); 1..4.
   int supersample = 2;
+  // No progress output.
+  bool quiet = false;
   void Check() const;
 };
 
