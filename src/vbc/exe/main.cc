@@ -5,6 +5,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <iostream>
+#include <sstream>
 #include <opencv2/imgcodecs.hpp>
 
 #include "vbc/actor/actor_gltf.h"
@@ -19,6 +20,7 @@
 #include "vbc/motion/resample.h"
 #include "vbc/motion/retarget.h"
 #include "vbc/pipeline/preview.h"
+#include "vbc/query/query.h"
 #include "vbc/util/atomic_file.h"
 #include "vbc/util/exception.h"
 #include "vbc/util/json_io.h"
@@ -137,6 +139,22 @@ int main(int argc, char** argv) {
   preview->add_option("--cell", preview_options.cell_width, "Cell width in pixels (height = 1.4 x width)")->capture_default_str();
   preview->add_option("-o,--output", out_file, "Output image (.png/.jpg)")->required();
 
+  // ---- vbc query ...
+  CLI::App* query_cmd = app.add_subcommand("query", "Queries: what to synthesize (motion, camera path, fps, size, frames)");
+  query_cmd->require_subcommand(1);
+  CLI::App* query_create = query_cmd->add_subcommand("create", "Write a query.json; presets are placed around the actor's motion so it stays in frame");
+  QueryCreateOptions query_options;
+  std::string camera_path_spec = "orbit", size = "640x480";
+  query_create->add_option("--actor", actor_file, "Actor (.glb or rigged asset)")->required()->check(CLI::ExistingFile);
+  query_create->add_option("--motion", motion_file, "Motion file (BVH, FBX, glTF)")->required()->check(CLI::ExistingFile);
+  query_create->add_option("--joint-map", joint_map, "JSON joint map for unknown source joint names")->check(CLI::ExistingFile);
+  query_create->add_option("--camera-path", camera_path_spec, "Preset (orbit, fixed, dolly) or a camera path JSON file")->capture_default_str();
+  query_create->add_option("--fps", query_options.fps, "Target frame rate (the motion is resampled)")->capture_default_str();
+  query_create->add_option("--size", size, "Output size WxH")->capture_default_str();
+  query_create->add_option("--frames", query_options.frames, "Frames a:b:step of the resampled motion (default: all)");
+  query_create->add_option("--fov", query_options.vertical_fov_deg, "Vertical field of view of the presets, degrees")->capture_default_str();
+  query_create->add_option("-o,--output", out_file, "Output query (.json)")->required();
+
   // ---- vbc camera ...
   CLI::App* camera_cmd = app.add_subcommand("camera", "Camera calibrations and camera paths");
   camera_cmd->require_subcommand(1);
@@ -228,6 +246,22 @@ int main(int argc, char** argv) {
       WriteImage(out_file, sheet);
       VBC_LOG_INFO("wrote {} ({} frames of {}; lowest vertex at {:.3f} m) in {:.1f} s", out_file, summary.cells,
                    motion.num_frames(), summary.min_vertex_height_m, timer.ElapsedSeconds());
+    } else if (*query_create) {
+      const Actor actor = LoadActor(actor_file);
+      int w = 0, h = 0;
+      char x = 0;
+      std::istringstream size_stream(size);
+      if (!(size_stream >> w >> x >> h) || x != 'x' || w <= 0 || h <= 0) {
+        throw InputError("--size '" + size + "': expected WxH, e.g. 640x480");
+      }
+      query_options.width = w;
+      query_options.height = h;
+      query_options.joint_map_file = joint_map;
+      const Query query = CreateQuery(query_options, actor, motion_file, camera_path_spec);
+      WriteQuery(out_file, query);
+      const QueryEvaluation eval = EvaluateQuery(query, actor);
+      VBC_LOG_INFO("wrote {}: {} frames at {:g} fps, {}x{}, camera {}{}", out_file, eval.frames.size(), query.fps,
+                   w, h, camera_path_spec, eval.camera_path_held ? " (the path ends early: its last pose is held)" : "");
     } else if (*path_cmd) {
       const Vec3d c(center[0], center[1], center[2]);
       CameraPath path = CameraPath::Fixed(fixed);

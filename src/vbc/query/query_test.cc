@@ -1,0 +1,103 @@
+#include "vbc/query/query.h"
+
+#include <gtest/gtest.h>
+
+#include "vbc/actor/sample_actor.h"
+#include "vbc/util/exception.h"
+#include "vbc/util/test_paths.h"
+
+namespace vbc {
+namespace {
+
+namespace fs = std::filesystem;
+
+const fs::path kBoxing = "/usr/share/assimp/models/BVH/Boxing_Toes.bvh";
+
+class QueryTest : public ::testing::Test {
+ protected:
+  static void SetUpTestSuite() {
+    if (!fs::exists(SampleActorOptions{}.mesh_file) || !fs::exists(kBoxing)) return;
+    actor_ = new Actor(BuildSampleActor(SampleActorOptions{}, nullptr));
+  }
+  static void TearDownTestSuite() { delete actor_; }
+  void SetUp() override {
+    if (actor_ == nullptr) GTEST_SKIP() << "human.zae or Boxing_Toes.bvh absent (install assimp-testmodels)";
+  }
+  static Actor* actor_;
+};
+Actor* QueryTest::actor_ = nullptr;
+
+// Every joint of every frame projects inside the image, in front of the camera.
+void ExpectActorInFrame(const QueryEvaluation& eval, const Actor& actor) {
+  for (const QueryFrame& f : eval.frames) {
+    for (const Rigid3d& t : ForwardKinematics(actor.skeleton, f.pose)) {
+      Vec2d px;
+      ASSERT_TRUE(f.camera.Project(t.translation(), &px)) << "frame " << f.index;
+      EXPECT_GE(px.x(), 0);
+      EXPECT_LT(px.x(), f.camera.width);
+      EXPECT_GE(px.y(), 0);
+      EXPECT_LT(px.y(), f.camera.height) << "frame " << f.index;
+    }
+  }
+}
+
+TEST_F(QueryTest, OrbitAndFixedPresetsKeepTheActorInFrame) {
+  QueryCreateOptions options;
+  options.width = 640;
+  options.height = 480;
+  options.frames = "0:120";
+  for (const char* preset : {"orbit", "fixed", "dolly"}) {
+    const Query q = CreateQuery(options, *actor_, kBoxing, preset);
+    const QueryEvaluation eval = EvaluateQuery(q, *actor_);
+    EXPECT_EQ(eval.frames.size(), 120u) << preset;
+    ExpectActorInFrame(eval, *actor_);
+  }
+  // The whole clip too (the actor travels).
+  options.frames = "";
+  options.fps = 10;
+  const Query q = CreateQuery(options, *actor_, kBoxing, "orbit");
+  ExpectActorInFrame(EvaluateQuery(q, *actor_), *actor_);
+}
+
+TEST_F(QueryTest, JsonRoundTripAndOrbitMovesTheCamera) {
+  QueryCreateOptions options;
+  options.frames = "0:90";
+  const Query q = CreateQuery(options, *actor_, kBoxing, "orbit");
+  const fs::path path = testing::TempDir("query") / "q.json";
+  WriteQuery(path, q);
+  const Query back = ReadQuery(path);
+  EXPECT_EQ(back.ToJson(), q.ToJson());
+  const QueryEvaluation eval = EvaluateQuery(back, *actor_);
+  // One turn over the clip: halfway round, the camera is across the circle.
+  EXPECT_GT((eval.frames.front().camera.CenterInWorld() - eval.frames[45].camera.CenterInWorld()).norm(), 2.0);
+  EXPECT_FALSE(eval.camera_path_held);
+}
+
+TEST_F(QueryTest, ShortCameraPathHoldsItsEnd) {
+  QueryCreateOptions options;
+  options.frames = "0:90";
+  Query q = CreateQuery(options, *actor_, kBoxing, "orbit");
+  OrbitPathOptions orbit = q.camera_path.orbit_options();
+  orbit.duration_s = 0.5;  // the motion lasts 2 s
+  q.camera_path = CameraPath::Orbit(orbit);
+  const QueryEvaluation eval = EvaluateQuery(q, *actor_);
+  EXPECT_TRUE(eval.camera_path_held);
+  EXPECT_NEAR((eval.frames[60].camera.CenterInWorld() - eval.frames[89].camera.CenterInWorld()).norm(), 0, 1e-9);
+}
+
+TEST(Query, BadFilesNameTheProblem) {
+  const fs::path dir = testing::TempDir("query_bad");
+  WriteJsonFile(dir / "other.json", Json{{"format", "something"}});
+  EXPECT_THROW(ReadQuery(dir / "other.json"), InputError);
+  WriteJsonFile(dir / "newer.json", Json{{"format", "vbc-query"}, {"version", 7}});
+  try {
+    ReadQuery(dir / "newer.json");
+    FAIL();
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("newer"), std::string::npos);
+  }
+  EXPECT_THROW(QueryCameraPresetFromString("spiral"), InputError);
+}
+
+}  // namespace
+}  // namespace vbc
