@@ -85,19 +85,32 @@ int RenormalizeWeights(SkinWeights* weights, int fallback_joint) {
 
 namespace {
 
-inline void SkinVertex(const Vec3f& p, const Vec3f& n, const std::array<int, kMaxInfluences>& j,
-                       const std::array<float, kMaxInfluences>& w,
-                       const std::vector<Affine3f>& transforms, Vec3f* out_p, Vec3f* out_n) {
-  // Blend the 3x4 matrices first, then apply once (cheaper than blending four points).
-  Eigen::Matrix<float, 3, 4> m = w[0] * transforms[j[0]].matrix().topRows<3>();
-  for (int k = 1; k < kMaxInfluences; ++k) {
-    if (w[k] != 0.f) m.noalias() += w[k] * transforms[j[k]].matrix().topRows<3>();
+template <bool kWithNormals>
+void SkinRange(int64_t begin, int64_t end, const Vec3f* rest_positions, const Vec3f* rest_normals,
+               const std::array<int, kMaxInfluences>* joints,
+               const std::array<float, kMaxInfluences>* weights, const Affine3f* transforms,
+               Vec3f* positions, Vec3f* normals) {
+  static_assert(kMaxInfluences == 4);
+  for (int64_t v = begin; v < end; ++v) {
+    const std::array<int, kMaxInfluences>& j = joints[v];
+    const std::array<float, kMaxInfluences>& w = weights[v];
+    // Blend the matrices first, then apply once (cheaper than blending four points). The full
+    // column-major 4x4 matrices are blended: four SIMD columns each (their top-3-row block is
+    // strided and would be blended one float at a time). Unused slots have weight 0 and a valid
+    // joint, so all four are blended without a branch.
+    const Eigen::Matrix4f m = w[0] * transforms[j[0]].matrix() + w[1] * transforms[j[1]].matrix() +
+                              w[2] * transforms[j[2]].matrix() + w[3] * transforms[j[3]].matrix();
+    const Vec3f& p = rest_positions[v];
+    const Eigen::Vector4f moved = m.col(0) * p.x() + m.col(1) * p.y() + m.col(2) * p.z() + m.col(3);
+    positions[v] = moved.head<3>();
+    if constexpr (kWithNormals) {
+      // The blended linear part; LBS matrices are near-rotations, so no inverse-transpose.
+      const Vec3f& n = rest_normals[v];
+      const Eigen::Vector4f turned = m.col(0) * n.x() + m.col(1) * n.y() + m.col(2) * n.z();
+      const float length2 = turned.head<3>().squaredNorm();
+      normals[v] = length2 > 0 ? Vec3f(turned.head<3>() * (1.f / std::sqrt(length2))) : n;
+    }
   }
-  *out_p = m.leftCols<3>() * p + m.col(3);
-  // Normals with the blended linear part; LBS matrices are near-rotations, so no inverse-transpose.
-  const Vec3f rn = m.leftCols<3>() * n;
-  const float len = rn.norm();
-  *out_n = len > 0 ? Vec3f(rn / len) : n;
 }
 
 }  // namespace
@@ -111,11 +124,12 @@ void SkinMesh(const std::vector<Vec3f>& rest_positions, const std::vector<Vec3f>
   positions->resize(n);
   if (with_normals) normals->resize(n);
   ParallelForRange(n, 2048, [&](int64_t begin, int64_t end) {
-    Vec3f unused;
-    for (int64_t v = begin; v < end; ++v) {
-      SkinVertex(rest_positions[v], with_normals ? rest_normals[v] : Vec3f::UnitY(),
-                 weights.joints[v], weights.weights[v], transforms, &(*positions)[v],
-                 with_normals ? &(*normals)[v] : &unused);
+    if (with_normals) {
+      SkinRange<true>(begin, end, rest_positions.data(), rest_normals.data(), weights.joints.data(),
+                      weights.weights.data(), transforms.data(), positions->data(), normals->data());
+    } else {
+      SkinRange<false>(begin, end, rest_positions.data(), nullptr, weights.joints.data(),
+                       weights.weights.data(), transforms.data(), positions->data(), nullptr);
     }
   });
 }
