@@ -1,0 +1,96 @@
+// `vbc eval`: compares one or more results (modes: full, static, best-frame, ...) with the ground
+// truth frame by frame (DESIGN.md §7; the metrics are defined in metrics.h).
+//
+// Outputs in out_dir, each written atomically:
+//  - per_frame_<mode>.csv: `frame,psnr,ssim,tof,tde` per frame; tof/tde of row t belong to the
+//    pair (t, t+1), so the last row leaves them empty, as does a frame whose region is empty.
+//  - summary.json: `frames`, `truth`, `options`, and per mode `modes.<name>.{psnr,ssim,tof,tde}`
+//    (means over frames; tof/tde over frame pairs), `.min.{...}`, `.max.{...}`, `.result`,
+//    `.psnr_capped_frames`, `.empty_region_frames`. A metric without any value is null.
+//  - metrics.png: per-frame curves, one panel per metric, one line per mode.
+#pragma once
+
+#include <filesystem>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include "vbc/eval/metrics.h"
+#include "vbc/eval/metrics_plot.h"
+#include "vbc/util/json_io.h"
+#include "vbc/util/progress.h"
+
+namespace vbc {
+
+struct EvalOptions {
+  MetricsOptions metrics;
+  PlotOptions plot;
+  ProgressOptions progress;
+
+  // Throws InputError naming the field, its value and the rule it breaks.
+  void Check() const;
+};
+
+// Metrics of frame t of one mode. NaN where undefined: tof/tde of the last frame, every metric of
+// a frame whose actor region is empty (actor absent from both result and truth).
+struct FrameMetrics {
+  double psnr = 0;           // dB, at most options.metrics.psnr_cap_db.
+  bool psnr_capped = false;  // psnr is the cap (identical region).
+  double ssim = 0;           // In [-1, 1], 1 = identical.
+  double tof = 0;            // Pixels, pair (t, t+1).
+  double tde = 0;            // 8-bit units, pair (t, t+1).
+  int64_t region_pixels = 0;
+};
+
+// Mean, min and max of one metric over the frames (or frame pairs) where it is defined; NaN and
+// count 0 when it is nowhere defined.
+struct MetricStats {
+  double mean = 0, min = 0, max = 0;
+  int count = 0;
+};
+
+struct ModeSummary {
+  std::string name;
+  std::filesystem::path result_folder;
+  std::vector<FrameMetrics> frames;
+  MetricStats psnr, ssim, tof, tde;
+  int psnr_capped_frames = 0;
+  int empty_region_frames = 0;
+};
+
+struct EvalSummary {
+  int frames = 0;
+  int width = 0, height = 0;
+  std::filesystem::path truth_folder;
+  std::filesystem::path out_dir;
+  std::vector<ModeSummary> modes;           // In the order given.
+  std::vector<std::filesystem::path> files;  // Written files.
+  double seconds = 0;
+};
+
+// Statistics over the finite values.
+MetricStats ComputeStats(const std::vector<double>& values);
+
+// Evaluates every (mode name, result folder) against the truth folder and writes the outputs.
+// InputError for bad options, an empty or duplicate mode name (names: letters, digits, '_', '-',
+// '.'), unreadable folders or frames, frame counts or sizes that differ from the truth's.
+// Parallel over frames (TBB); the numbers do not depend on the thread count.
+EvalSummary Evaluate(const EvalOptions& options,
+                     const std::vector<std::pair<std::string, std::filesystem::path>>& results,
+                     const std::filesystem::path& truth, const std::filesystem::path& out_dir);
+
+// The JSON written to summary.json.
+Json EvalSummaryJson(const EvalOptions& options, const EvalSummary& summary);
+
+// Parses a `--result` value: "name=path", or "path" alone (name = the folder's name, "result" if
+// it has none). InputError for an empty name or path.
+std::pair<std::string, std::filesystem::path> ParseResultSpec(const std::string& spec);
+
+// For the CLI: parses the result specs and calls Evaluate. InputError when there is no result.
+EvalSummary RunEvalCommand(const EvalOptions& options, const std::vector<std::string>& result_specs,
+                           const std::string& truth, const std::string& out_dir);
+
+// Human-readable table of the summary (one row per mode, means with min–max), ending in "\n".
+std::string EvalSummaryText(const EvalSummary& summary);
+
+}  // namespace vbc
