@@ -257,6 +257,34 @@ TEST(EvaluateTest, MismatchedFoldersAndBadNamesAreInputErrors) {
   EXPECT_FALSE(fs::exists(out / "summary.json"));
 }
 
+TEST(EvaluateTest, FramesWithoutActorAndSingleFramesAreSkippedNotZero) {
+  const fs::path root = TempDir("eval_empty");
+  std::vector<EvalFrame> frames = StaticTruth();
+  frames.resize(2);
+  frames[1].mask = cv::Mat(kSize, CV_8UC1, cv::Scalar(0));  // Actor absent (a new buffer: the
+                                                           // frames share their pixels).
+  const fs::path truth = Folder(root, "truth", frames);
+  const EvalSummary summary = Evaluate(QuietOptions(), {{"r", truth}}, truth, root / "out");
+  const ModeSummary& mode = summary.modes[0];
+  EXPECT_EQ(mode.empty_region_frames, 1);
+  EXPECT_TRUE(std::isnan(mode.frames[1].psnr));
+  EXPECT_TRUE(std::isnan(mode.frames[1].ssim));
+  EXPECT_EQ(mode.psnr.count, 1);
+  EXPECT_EQ(mode.frames[0].tde, 0.0);  // The pair still has frame 0's region.
+  const auto rows = ReadCsv(root / "out" / "per_frame_r.csv");
+  ASSERT_EQ(rows.size(), 3u);
+  EXPECT_EQ(rows[2][0], "1");
+  EXPECT_TRUE(rows[2].size() < 2 || rows[2][1].empty());
+
+  // One frame: no pair, so tof/tde are null in summary.json.
+  const fs::path single = Folder(root, "single", {frames[0]});
+  Evaluate(QuietOptions(), {{"r", single}}, single, root / "out1");
+  const Json json = ReadJsonFile(root / "out1" / "summary.json");
+  EXPECT_TRUE(json.at("modes").at("r").at("tof").is_null());
+  EXPECT_TRUE(json.at("modes").at("r").at("tde").is_null());
+  EXPECT_EQ(json.at("modes").at("r").at("psnr").get<double>(), 100.0);
+}
+
 TEST(EvaluateTest, ResultSpecsParseNameAndFolder) {
   EXPECT_EQ(ParseResultSpec("full=/tmp/r1").first, "full");
   EXPECT_EQ(ParseResultSpec("full=/tmp/r1").second, fs::path("/tmp/r1"));
