@@ -93,7 +93,7 @@ std::string PerFrameCsv(const ModeSummary& mode) {
 
 Json JsonNumber(double v) { return std::isfinite(v) ? Json(v) : Json(nullptr); }
 
-cv::Mat MetricsPlot(const PlotOptions& options, const EvalSummary& summary) {
+cv::Mat MetricsPlot(const PlotOptions& options, double psnr_cap_db, const EvalSummary& summary) {
   struct Metric {
     const char* title;
     double FrameMetrics::*field;
@@ -105,6 +105,8 @@ cv::Mat MetricsPlot(const PlotOptions& options, const EvalSummary& summary) {
   std::vector<PlotPanel> panels;
   for (const Metric& metric : metrics) {
     PlotPanel panel{metric.title, {}};
+    // Capped PSNRs (identical frames) would squash the other curves.
+    if (metric.field == &FrameMetrics::psnr) panel.y_ceiling = psnr_cap_db;
     for (const ModeSummary& mode : summary.modes) {
       PlotSeries series{mode.name, {}};
       for (const FrameMetrics& f : mode.frames) series.values.push_back(f.*metric.field);
@@ -240,7 +242,7 @@ EvalSummary Evaluate(const EvalOptions& options,
     summary.files.push_back(csv);
   }
   const fs::path plot = out_dir / "metrics.png";
-  WritePng(plot, MetricsPlot(options.plot, summary));
+  WritePng(plot, MetricsPlot(options.plot, options.metrics.psnr_cap_db, summary));
   summary.files.push_back(plot);
   const fs::path json = out_dir / "summary.json";
   summary.files.push_back(json);

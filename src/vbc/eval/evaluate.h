@@ -7,7 +7,8 @@
 //  - summary.json: `frames`, `truth`, `options`, and per mode `modes.<name>.{psnr,ssim,tof,tde}`
 //    (means over frames; tof/tde over frame pairs), `.min.{...}`, `.max.{...}`, `.result`,
 //    `.psnr_capped_frames`, `.empty_region_frames`. A metric without any value is null.
-//  - metrics.png: per-frame curves, one panel per metric, one line per mode.
+//  - metrics.png: per-frame curves, one panel per metric, one line per mode; capped PSNRs are
+//    drawn on a band at the top of the PSNR panel (labelled ">=cap") instead of stretching it.
 #pragma once
 
 #include <filesystem>

@@ -50,12 +50,19 @@ void DrawPanel(const PlotPanel& panel, cv::Mat canvas) {
   // Data ranges: x over frames, y over the finite values (padded; flat data gets ±1).
   size_t frames = 0;
   double lo = std::numeric_limits<double>::infinity(), hi = -lo;
+  bool above_ceiling = false;
   for (const PlotSeries& s : panel.series) {
     frames = std::max(frames, s.values.size());
     for (double v : s.values) {
-      if (std::isfinite(v)) lo = std::min(lo, v), hi = std::max(hi, v);
+      if (!std::isfinite(v)) continue;
+      if (v >= panel.y_ceiling) {
+        above_ceiling = true;
+        continue;
+      }
+      lo = std::min(lo, v), hi = std::max(hi, v);
     }
   }
+  if (!(lo <= hi) && above_ceiling) lo = hi = panel.y_ceiling;  // Only ceiling values.
   if (!(lo <= hi)) lo = 0, hi = 1;
   if (hi - lo < 1e-12 * std::max(1.0, std::abs(hi))) {
     const double pad = std::max(1e-3, 0.05 * std::abs(hi));
@@ -64,8 +71,12 @@ void DrawPanel(const PlotPanel& panel, cv::Mat canvas) {
     const double pad = 0.05 * (hi - lo);
     lo -= pad, hi += pad;
   }
+  // Values above the ceiling get a band of their own at the top, labelled ">= ceiling".
+  const bool ceiling_band = above_ceiling && hi < panel.y_ceiling;
+  if (ceiling_band) hi += 0.12 * (hi - lo);
   const double x_max = std::max<double>(1, static_cast<double>(frames) - 1);
   auto to_pixel = [&](double x, double y) {
+    y = std::min(y, hi);  // Values above the ceiling sit on the top edge.
     return cv::Point2d(axes.x + x / x_max * axes.width,
                        axes.y + axes.height - (y - lo) / (hi - lo) * axes.height);
   };
@@ -76,6 +87,7 @@ void DrawPanel(const PlotPanel& panel, cv::Mat canvas) {
   const int y_decimals = y_ticks.size() > 1 ? TickDecimals(y_ticks[1] - y_ticks[0]) : 2;
   for (double t : y_ticks) {
     const int y = static_cast<int>(std::lround(to_pixel(0, t).y));
+    if (ceiling_band && y < axes.y + 12) continue;  // Leave the top to the ceiling label.
     cv::line(canvas, {axes.x, y}, {axes.x + axes.width, y}, grid, 1);
     cv::line(canvas, {axes.x - 4, y}, {axes.x, y}, ink, 1);
     const std::string label = fmt::format("{:.{}f}", t, y_decimals);
@@ -93,6 +105,11 @@ void DrawPanel(const PlotPanel& panel, cv::Mat canvas) {
             kTickFontScale);
   }
   cv::rectangle(canvas, axes, ink, 1);
+  if (ceiling_band) {
+    const std::string label = fmt::format(">={:g}", panel.y_ceiling);
+    const cv::Size size = TextSize(label, kTickFontScale);
+    PutText(&canvas, label, {axes.x - 7 - size.width, axes.y + size.height / 2}, kTickFontScale);
+  }
   PutText(&canvas, panel.title, {axes.x, kMarginTop - 8}, kTitleFontScale);
   const cv::Size frame_size = TextSize("frame", kTickFontScale);
   PutText(&canvas, "frame", {axes.x + axes.width - frame_size.width, canvas.rows - 4},

@@ -5,6 +5,7 @@
 
 #include <opencv2/core.hpp>
 
+#include <limits>
 #include <string>
 #include <vector>
 
@@ -20,6 +21,9 @@ struct PlotSeries {
 struct PlotPanel {
   std::string title;  // e.g. "PSNR [dB]".
   std::vector<PlotSeries> series;
+  // Values >= y_ceiling (e.g. capped PSNRs) do not widen the y axis: they are drawn on its top
+  // edge, so that the other values keep their resolution. Infinity = no ceiling.
+  double y_ceiling = std::numeric_limits<double>::infinity();
 };
 
 struct PlotOptions {
