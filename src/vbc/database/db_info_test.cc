@@ -1,0 +1,141 @@
+#include "vbc/database/db_info.h"
+
+#include <gtest/gtest.h>
+
+#include <fstream>
+#include <opencv2/imgcodecs.hpp>
+
+#include "vbc/database/database_test_util.h"
+#include "vbc/database/sqlite.h"
+#include "vbc/util/exception.h"
+
+namespace vbc {
+namespace {
+namespace fs = std::filesystem;
+using testing::FreshDatabaseDir;
+using testing::TestFrame;
+using testing::TestOptions;
+using testing::TestSequence;
+
+// Two sequences: "walk" complete with 3 frames, "run" with 2 of 4 frames.
+fs::path MakeDatabase(const std::string& name) {
+  const fs::path dir = FreshDatabaseDir(name);
+  const DatabaseCreateOptions options = TestOptions();
+  Database db = Database::Create(dir, options);
+  const int walk = db.FindOrAddSequence(TestSequence("walk", 3));
+  for (int f = 0; f < 3; ++f) db.WriteFrame(walk, TestFrame(options, 1, f));
+  db.MarkSequenceComplete(walk);
+  const int run = db.FindOrAddSequence(TestSequence("run", 4));
+  for (int f = 0; f < 2; ++f) db.WriteFrame(run, TestFrame(options, 2, f));
+  return dir;
+}
+
+bool HasProblem(const VerifyReport& report, const std::string& file_part,
+                const std::string& what_part) {
+  for (const VerifyProblem& p : report.problems) {
+    if ((p.file + " " + p.what).find(file_part) != std::string::npos &&
+        (p.file + " " + p.what).find(what_part) != std::string::npos)
+      return true;
+  }
+  return false;
+}
+
+TEST(DbInfoTest, JsonHasTheCounts) {
+  const fs::path dir = MakeDatabase("db_info_json");
+  const Database db = Database::Open(dir);
+  const Json info = DatabaseInfoJson(db);
+  EXPECT_EQ(info["cameras"], 3);
+  EXPECT_EQ(info["sequences"], 2);
+  EXPECT_EQ(info["complete_sequences"], 1);
+  EXPECT_EQ(info["frames"], 5);
+  EXPECT_EQ(info["images"], 15);
+  EXPECT_EQ(info["tracked"], true);
+  EXPECT_EQ(info["true_poses"], true);
+  EXPECT_EQ(info["format_version"], kDatabaseFormatVersion);
+  EXPECT_EQ(info["image_format"], "png");
+  ASSERT_EQ(info["sequence_list"].size(), 2u);
+  EXPECT_EQ(info["sequence_list"][1]["name"], "run");
+  EXPECT_EQ(info["sequence_list"][1]["frames_stored"], 2);
+  EXPECT_EQ(info["sequence_list"][1]["complete"], false);
+  const std::string text = DatabaseInfoText(db);
+  EXPECT_NE(text.find("walk"), std::string::npos) << text;
+  EXPECT_NE(text.find("(incomplete)"), std::string::npos) << text;
+}
+
+TEST(DbInfoTest, VerifyPassesOnAGoodDatabase) {
+  const fs::path dir = MakeDatabase("db_verify_good");
+  const VerifyReport report = VerifyDatabase(dir);
+  EXPECT_TRUE(report.ok()) << report.ToText();
+  EXPECT_EQ(report.frame_views_checked, 15);
+  EXPECT_EQ(report.files_checked, 30);
+  EXPECT_TRUE(report.ToJson()["ok"].get<bool>());
+}
+
+TEST(DbInfoTest, MissingAndUndecodableImagesAreReportedAndThrow) {
+  const fs::path dir = MakeDatabase("db_verify_bad_images");
+  fs::remove(dir / "images/walk/c1/000002.png");
+  { std::ofstream(dir / "masks/run/c0/000001.png", std::ios::trunc) << "garbage bytes, not a PNG"; }
+  const VerifyReport report = VerifyDatabase(dir);
+  EXPECT_FALSE(report.ok());
+  EXPECT_EQ(report.num_problems, 2) << report.ToText();
+  EXPECT_TRUE(HasProblem(report, "images/walk/c1/000002.png", "missing")) << report.ToText();
+  EXPECT_TRUE(HasProblem(report, "masks/run/c0/000001.png", "decoded")) << report.ToText();
+
+  const Database db = Database::Open(dir);
+  try {
+    db.ReadImage(1, 2, 1);
+    FAIL();
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("images/walk/c1/000002.png"), std::string::npos);
+  }
+  try {
+    db.ReadMask(2, 1, 0);
+    FAIL();
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("masks/run/c0/000001.png"), std::string::npos);
+  }
+}
+
+TEST(DbInfoTest, VerifyFindsWrongSizesBrokenBlobsAndNaN) {
+  const fs::path dir = MakeDatabase("db_verify_blobs");
+  {
+    // An image of the wrong size, a truncated visibility blob, a NaN camera centre, a lost view.
+    cv::Mat small(10, 10, CV_8UC3, cv::Scalar::all(7));
+    std::vector<uchar> png;
+    cv::imencode(".png", small, png);
+    std::ofstream(dir / "images/walk/c2/000000.png", std::ios::binary | std::ios::trunc)
+        .write(reinterpret_cast<const char*>(png.data()), png.size());
+    SqliteConnection sql((dir / kCatalogFileName).string(), false);
+    sql.Exec("UPDATE frame_views SET visibility = x'0102' WHERE sequence_id = 1 AND "
+             "frame_index = 1 AND camera_index = 0");
+    const float nan3[3] = {NAN, 0, 0};
+    sql.Prepare("UPDATE frame_views SET registered_camera_center = ? WHERE sequence_id = 2 AND "
+                "frame_index = 0 AND camera_index = 2")
+        .BindBlob(1, std::string_view(reinterpret_cast<const char*>(nan3), sizeof(nan3)))
+        .Run();
+    sql.Exec("DELETE FROM frame_views WHERE sequence_id = 2 AND frame_index = 1 AND "
+             "camera_index = 1");
+  }
+  const VerifyReport report = VerifyDatabase(dir);
+  EXPECT_TRUE(HasProblem(report, "images/walk/c2/000000.png", "10x10")) << report.ToText();
+  EXPECT_TRUE(HasProblem(report, "sequence 1 frame 1 camera 0", "visibility")) << report.ToText();
+  EXPECT_TRUE(HasProblem(report, "camera 'c2'", "not finite")) << report.ToText();
+  EXPECT_TRUE(HasProblem(report, "frame 1 camera 1", "no such frame-view")) << report.ToText();
+  EXPECT_TRUE(HasProblem(report, "catalog", "14 frame-views for 5 frames")) << report.ToText();
+  EXPECT_EQ(report.num_problems, 5) << report.ToText();
+}
+
+TEST(DbInfoTest, VerifyReportsANewerFormatVersion) {
+  const fs::path dir = MakeDatabase("db_verify_newer");
+  {
+    SqliteConnection sql((dir / kCatalogFileName).string(), false);
+    sql.Exec("UPDATE format_version SET version = 2");
+  }
+  const VerifyReport report = VerifyDatabase(dir);
+  ASSERT_EQ(report.num_problems, 1);
+  EXPECT_NE(report.problems[0].what.find("newer"), std::string::npos) << report.ToText();
+  EXPECT_FALSE(VerifyDatabase(dir / "missing").ok());
+}
+
+}  // namespace
+}  // namespace vbc
