@@ -82,7 +82,7 @@ struct StudioOptions {
 
   // ---- shadows
   // Shadow map resolution, pixels per side, [64, 4096].
-  int shadow_map_size = 640;
+  int shadow_map_size = 512;
   // Depth bias, metres along the light, >= 0.
   float shadow_bias_m = 0.012f;
   // Offset of the lookup point along the surface normal, in shadow-map texels, >= 0.
