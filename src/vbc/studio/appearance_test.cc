@@ -158,6 +158,8 @@ TEST_F(StudioRenderTest, LooksLitShadowedAndPlausible) {
     EXPECT_LT(luma, 200) << rig[c].name;
     EXPECT_GT(cv::countNonZero(view.mask), 4000) << rig[c].name;
   }
+  const Camera paper = MakeRig(RigPreset::kPaper12)[1];
+  MaybeWriteImage("paper12_cam01.png", renderer.Render(pose, paper, MakeCameraResponse(renderer.options(), 1), 1).image);
   const Vec3d knee = JointInWorld(pose, CanonicalJoint::kLeftKnee);
   const Vec3d elbow = JointInWorld(pose, CanonicalJoint::kLeftElbow);
   MaybeWriteImage("knee_back.png", renderer.Render(pose, CloseCamera(knee + Vec3d(0.3, 0.2, -1.2), knee), kIdentityResponse, 0).image);
