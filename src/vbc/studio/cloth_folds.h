@@ -28,12 +28,6 @@ namespace vbc {
 
 struct StudioOptions;
 
-// One vertex's fold state in a pose.
-struct FoldVertexState {
-  float amplitude = 0;  // fold amplitude, [0, fold_strength]
-  float crease = 0;     // crease darkening factor, [0, crease_darkening]
-};
-
 class ClothFolds {
  public:
   ClothFolds(const StudioOptions& options, const Actor& actor);
