@@ -19,6 +19,11 @@
 #include "vbc/motion/motion_import.h"
 #include "vbc/motion/resample.h"
 #include "vbc/motion/retarget.h"
+#include "vbc/database/catalog.h"
+#include "vbc/database/db_info.h"
+#include "vbc/eval/evaluate.h"
+#include "vbc/pipeline/capture.h"
+#include "vbc/pipeline/ground_truth.h"
 #include "vbc/pipeline/preview.h"
 #include "vbc/query/query.h"
 #include "vbc/util/atomic_file.h"
@@ -155,6 +160,61 @@ int main(int argc, char** argv) {
   query_create->add_option("--fov", query_options.vertical_fov_deg, "Vertical field of view of the presets, degrees")->capture_default_str();
   query_create->add_option("-o,--output", out_file, "Output query (.json)")->required();
 
+  // ---- vbc studio ...
+  CLI::App* studio_cmd = app.add_subcommand("studio", "The virtual studio: film an actor into a database, render ground truth");
+  studio_cmd->require_subcommand(1);
+  CLI::App* capture = studio_cmd->add_subcommand(
+      "capture", "Film the actor with a rig into a multi-view database (resumable: rerun to finish)");
+  CaptureOptions capture_options;
+  std::string image_format = "png";
+  std::vector<std::string> capture_motions;
+  capture->add_option("--actor", actor_file, "Actor (.glb or rigged asset)")->required()->check(CLI::ExistingFile);
+  capture->add_option("--rig", capture_options.rig, "Rig preset (small8, paper12) or a calibration file/folder")->capture_default_str();
+  capture->add_option("--motion", capture_motions, "builtin:all, builtin:<name> or motion files; repeatable")->required();
+  capture->add_option("--joint-map", capture_options.joint_map_file, "JSON joint map for motion files")->check(CLI::ExistingFile);
+  capture->add_option("--directions", capture_options.directions, "Perform each motion facing N directions (0, 360/N, ...)")->capture_default_str();
+  capture->add_option("--frames", capture_options.frames, "Frames per sequence: N (the first N) or a:b:step; default all");
+  capture->add_option("--fps", capture_options.fps, "Capture frame rate (0 = the rig's)")->capture_default_str();
+  capture->add_option("--tracking-noise", capture_options.noise.mean_joint_error_m, "Mean joint error of the stored (tracked) poses, metres")->capture_default_str();
+  capture->add_option("--noise-seed", capture_options.noise.seed, "Seed of the tracking errors")->capture_default_str();
+  capture->add_option("--seed", capture_options.studio.seed, "Seed of the studio (sensor noise, colour responses)")->capture_default_str();
+  capture->add_option("--format", image_format, "Image storage: png, jpeg or mp4 (masks are always PNG)")->capture_default_str();
+  capture->add_option("-o,--output", out_file, "Database folder (created, or resumed when it exists)")->required();
+
+  CLI::App* render = studio_cmd->add_subcommand("render", "Ground truth for a query: RGBA frames, masks, mp4");
+  GroundTruthOptions gt_options;
+  std::string query_file;
+  render->add_option("--actor", actor_file, "Actor (.glb or rigged asset)")->required()->check(CLI::ExistingFile);
+  render->add_option("--query", query_file, "query.json (vbc query create)")->required()->check(CLI::ExistingFile);
+  render->add_option("--frames", gt_options.frames, "Target frames a:b:step (default all)");
+  render->add_flag("--noise", gt_options.sensor_noise, "Add the studio's sensor noise to the truth");
+  render->add_flag("!--no-video", gt_options.write_video, "Skip video.mp4");
+  render->add_option("-o,--output", out_file, "Output folder")->required();
+
+  // ---- vbc db ...
+  CLI::App* db_cmd = app.add_subcommand("db", "Inspect and check multi-view databases");
+  db_cmd->require_subcommand(1);
+  std::string db_dir;
+  CLI::App* db_info = db_cmd->add_subcommand("info", "Summarize a database");
+  db_info->add_option("database", db_dir, "Database folder")->required()->check(CLI::ExistingDirectory);
+  db_info->add_flag("--json", json, "Print a stable JSON object instead of text");
+  CLI::App* db_verify = db_cmd->add_subcommand("verify", "Check every file and count; exits 1 on any problem");
+  bool presence_only = false;
+  db_verify->add_option("database", db_dir, "Database folder")->required()->check(CLI::ExistingDirectory);
+  db_verify->add_flag("--presence-only", presence_only, "Check that files exist without decoding them");
+  db_verify->add_flag("--json", json, "Print the report as JSON");
+
+  // ---- vbc eval
+  CLI::App* eval_cmd = app.add_subcommand("eval", "Compare results with ground truth: PSNR, SSIM, tOF, tDE");
+  std::vector<std::string> result_specs;
+  std::string truth_dir;
+  EvalOptions eval_options;
+  eval_cmd->add_option("--result", result_specs, "name=FOLDER (or FOLDER); repeat to compare modes")->required();
+  eval_cmd->add_option("--truth", truth_dir, "Ground-truth folder (vbc studio render)")->required()->check(CLI::ExistingDirectory);
+  eval_cmd->add_option("--dilation", eval_options.metrics.region_dilation_px, "Actor region: union of masks dilated by this many pixels")->capture_default_str();
+  eval_cmd->add_option("--psnr-cap", eval_options.metrics.psnr_cap_db, "PSNR reported for identical frames, dB")->capture_default_str();
+  eval_cmd->add_option("-o,--output", out_file, "Output folder: per-frame CSV, summary.json, metrics.png")->required();
+
   // ---- vbc camera ...
   CLI::App* camera_cmd = app.add_subcommand("camera", "Camera calibrations and camera paths");
   camera_cmd->require_subcommand(1);
@@ -262,6 +322,32 @@ int main(int argc, char** argv) {
       const QueryEvaluation eval = EvaluateQuery(query, actor);
       VBC_LOG_INFO("wrote {}: {} frames at {:g} fps, {}x{}, camera {}{}", out_file, eval.frames.size(), query.fps,
                    w, h, camera_path_spec, eval.camera_path_held ? " (the path ends early: its last pose is held)" : "");
+    } else if (*capture) {
+      const Actor actor = LoadActor(actor_file);
+      capture_options.motions = capture_motions;
+      capture_options.images.format = ImageFormatFromName(image_format);
+      const CaptureSummary summary = CaptureDatabase(capture_options, actor, out_file);
+      std::cout << "capture: " << summary.ToText() << "\n";
+      const Database db = Database::Open(out_file, /*read_only=*/true);
+      std::cout << DatabaseInfoText(db);
+    } else if (*render) {
+      const Actor actor = LoadActor(actor_file);
+      const GroundTruthSummary summary = RenderGroundTruth(gt_options, actor, ReadQuery(query_file), out_file);
+      VBC_LOG_INFO("wrote {} ground-truth frames ({}x{}) to {} ({:.1f} ms/frame){}", summary.frames, summary.width,
+                   summary.height, out_file, summary.ms_per_frame,
+                   summary.camera_path_held ? "; the camera path ends early and holds its last pose" : "");
+    } else if (*db_info) {
+      const Database db = Database::Open(db_dir, /*read_only=*/true);
+      PrintJsonOrText(json, DatabaseInfoJson(db), DatabaseInfoText(db));
+    } else if (*db_verify) {
+      VerifyOptions verify_options;
+      verify_options.decode_images = !presence_only;
+      const VerifyReport report = VerifyDatabase(db_dir, verify_options);
+      PrintJsonOrText(json, report.ToJson(), report.ToText());
+      if (!report.ok()) return 1;
+    } else if (*eval_cmd) {
+      const EvalSummary summary = RunEvalCommand(eval_options, result_specs, truth_dir, out_file);
+      std::cout << EvalSummaryText(summary);
     } else if (*path_cmd) {
       const Vec3d c(center[0], center[1], center[2]);
       CameraPath path = CameraPath::Fixed(fixed);

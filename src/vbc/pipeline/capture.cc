@@ -1,0 +1,278 @@
+#include "vbc/pipeline/capture.h"
+
+#include <algorithm>
+#include <cmath>
+#include <functional>
+#include <mutex>
+
+#include "vbc/database/catalog.h"
+#include "vbc/database/registration.h"
+#include "vbc/motion/basic_motions.h"
+#include "vbc/motion/joint_map.h"
+#include "vbc/motion/motion_import.h"
+#include "vbc/motion/resample.h"
+#include "vbc/motion/retarget.h"
+#include "vbc/raster/rasterizer.h"
+#include "vbc/raster/visibility.h"
+#include "vbc/studio/rig.h"
+#include "vbc/util/exception.h"
+#include "vbc/util/logging.h"
+#include "vbc/util/parallel.h"
+#include "vbc/util/progress.h"
+#include "vbc/util/timer.h"
+
+namespace vbc {
+namespace fs = std::filesystem;
+
+void CaptureOptions::Check() const {
+  if (motions.empty()) VBC_THROW_INPUT("--motion: at least one motion is needed");
+  if (directions < 1 || directions > 36) VBC_THROW_INPUT("--directions {} must be in 1..36", directions);
+  if (!(fps >= 0) || !std::isfinite(fps)) VBC_THROW_INPUT("--fps {} must be >= 0", fps);
+  noise.Check();
+  studio.Check();
+  images.Check();
+}
+
+std::string CaptureSummary::ToText() const {
+  return fmt::format(
+      "{} sequences, {} frames ({} written, {} already present), {} images in {:.1f} s "
+      "({:.1f} images/s; rendering {:.1f} s), mean tracking error {:.4f} m",
+      sequences, frames_total, frames_written, frames_skipped, images_written, seconds, images_per_second,
+      render_seconds, mean_tracking_error_m);
+}
+
+nlohmann::json CaptureSummary::ToJson() const {
+  return {{"sequences", sequences},         {"frames", frames_total},
+          {"frames_written", frames_written}, {"frames_skipped", frames_skipped},
+          {"images_written", images_written}, {"seconds", seconds},
+          {"render_seconds", render_seconds}, {"images_per_second", images_per_second},
+          {"mean_tracking_error_m", mean_tracking_error_m}};
+}
+
+namespace {
+
+struct PlannedSequence {
+  std::string name;
+  std::string source;
+  double direction_deg = 0;
+  Motion truth;    // on the actor's skeleton, recentred, selected frames
+  Motion tracked;  // truth + tracking noise
+};
+
+// ExpandMotionSpecs gives basic motions as bare names ("walk") and files as paths.
+std::string MotionLabel(const std::string& spec) {
+  if (IsBasicMotionName(spec)) return spec;
+  std::string stem = fs::path(spec).stem().string();
+  for (char& c : stem) {
+    if (!std::isalnum(static_cast<unsigned char>(c)) && c != '-' && c != '_') c = '_';
+  }
+  return stem;
+}
+
+Motion LoadSourceMotion(const std::string& spec, double fps) {
+  if (IsBasicMotionName(spec)) {
+    BasicMotionOptions options;
+    options.fps = fps;
+    return MakeBasicMotion(spec, options);
+  }
+  if (!fs::exists(spec)) VBC_THROW_INPUT("--motion '{}': no such file and not builtin:<name>", spec);
+  return ResampleMotion(ImportMotion(MotionImportOptions{}, spec), fps);
+}
+
+Motion SelectCaptureFrames(const Motion& motion, const std::string& frames) {
+  if (frames.empty()) return motion;
+  const bool bare_count = frames.find(':') == std::string::npos;
+  if (bare_count) {
+    // "N": the first N frames (or all, when the clip is shorter).
+    FrameRange range = ParseFrameRange("0:" + frames, "--frames");
+    range.end = std::min(range.end, motion.num_frames());
+    return SelectFrames(motion, range);
+  }
+  return SelectFrames(motion, ParseFrameRange(frames, "--frames"));
+}
+
+// Moves the clip horizontally so its mean root position is at x = z = 0.
+void Recentre(Motion* motion) {
+  if (motion->frames.empty()) return;
+  Vec3d mean = Vec3d::Zero();
+  for (const Pose& p : motion->frames) mean += p.root_translation;
+  mean /= motion->num_frames();
+  for (Pose& p : motion->frames) {
+    p.root_translation.x() -= mean.x();
+    p.root_translation.z() -= mean.z();
+  }
+}
+
+CanonicalJointPositions CanonicalPositions(const Actor& actor, const std::vector<Rigid3d>& world) {
+  CanonicalJointPositions p;
+  for (int c = 0; c < kNumCanonicalJoints; ++c) p[c] = world[actor.canonical_joints[c]].translation();
+  return p;
+}
+
+FramePose ToFramePose(const Actor& actor, const Pose& pose) {
+  FramePose f;
+  f.pose = pose;
+  const std::vector<Rigid3d> world = ForwardKinematics(actor.skeleton, pose);
+  for (int c = 0; c < kNumCanonicalJoints; ++c) f.joints_in_world[c] = world[actor.canonical_joints[c]].translation().cast<float>();
+  return f;
+}
+
+uint64_t HashName(const std::string& s) {
+  uint64_t h = 1469598103934665603ull;
+  for (unsigned char c : s) h = (h ^ c) * 1099511628211ull;
+  return h;
+}
+
+}  // namespace
+
+CaptureSummary CaptureDatabase(const CaptureOptions& options, const Actor& actor, const fs::path& folder) {
+  options.Check();
+  Timer timer;
+  CaptureSummary summary;
+
+  const double fps = options.fps > 0 ? options.fps : (IsRigPresetName(options.rig) ? RigFps(RigPresetFromString(options.rig)) : 45.0);
+
+  // Sequences: every motion in every direction, retargeted, recentred, cut, with tracking noise.
+  std::vector<PlannedSequence> plan;
+  RetargetOptions retarget_options;
+  if (!options.joint_map_file.empty()) retarget_options.joint_map = ReadJointMap(options.joint_map_file);
+  for (const std::string& spec : ExpandMotionSpecs(options.motions)) {
+    const Motion source = LoadSourceMotion(spec, fps);
+    const Motion on_actor = RetargetMotion(retarget_options, source, actor);
+    for (int d = 0; d < options.directions; ++d) {
+      PlannedSequence s;
+      s.direction_deg = 360.0 * d / options.directions;
+      s.name = fmt::format("{}_dir{:03d}", MotionLabel(spec), static_cast<int>(std::lround(s.direction_deg)));
+      s.source = IsBasicMotionName(spec) ? "builtin:" + spec : spec;
+      s.truth = SelectCaptureFrames(RotateMotion(on_actor, s.direction_deg), options.frames);
+      Recentre(&s.truth);
+      s.tracked = AddTrackingNoise(options.noise, actor, s.truth, HashName(s.name));
+      plan.push_back(std::move(s));
+    }
+  }
+  // Rig: a calibration as it is, or a preset framed to the capture volume the sequences need
+  // (the widest horizontal reach of any joint, plus the body's girth).
+  std::vector<Camera> cameras;
+  if (IsRigPresetName(options.rig)) {
+    double reach = 0;
+    for (const PlannedSequence& s : plan) {
+      for (const Pose& pose : s.truth.frames) {
+        for (const Rigid3d& t : ForwardKinematics(actor.skeleton, pose)) {
+          reach = std::max(reach, std::hypot(t.translation().x(), t.translation().z()));
+        }
+      }
+    }
+    RigOptions rig_options;
+    rig_options.fit_radius_m = std::max(rig_options.fit_radius_m, reach + 0.15);
+    cameras = MakeRig(RigPresetFromString(options.rig), rig_options);
+  } else {
+    cameras = LoadRig(options.rig);
+  }
+  // Check the rig sees the actor standing in the middle of the studio.
+  const AlignedBox3 box = BoundingBox(actor.mesh.positions);
+  CheckRigSeesActor(cameras, box, options.rig);
+
+  // Database: open to resume, or create.
+  std::optional<Database> db;
+  if (fs::exists(folder / kCatalogFileName)) {
+    db.emplace(Database::Open(folder, /*read_only=*/false));
+    const std::vector<Camera>& stored = db->Cameras();
+    bool same = stored.size() == cameras.size();
+    for (size_t i = 0; same && i < cameras.size(); ++i) same = stored[i].name == cameras[i].name;
+    if (!same) throw InputError(folder.string(), "", "exists with a different camera rig; choose another folder");
+    VBC_LOG_INFO("resuming the capture in {}", folder.string());
+  } else {
+    DatabaseCreateOptions create;
+    create.cameras = cameras;
+    create.actor_name = actor.name;
+    create.skeleton_joint_names = actor.skeleton.joint_names;
+    create.tracked = true;
+    create.num_facets = actor.mesh.num_faces();
+    create.images = options.images;
+    create.provenance = {{"created_by", "vbc studio capture"},
+                         {"rig", options.rig},
+                         {"fps", fps},
+                         {"directions", options.directions},
+                         {"frames", options.frames},
+                         {"tracking_noise_m", options.noise.mean_joint_error_m},
+                         {"noise_seed", options.noise.seed},
+                         {"studio_seed", options.studio.seed}};
+    db.emplace(Database::Create(folder, create));
+  }
+
+  int total = 0;
+  for (const PlannedSequence& s : plan) total += s.truth.num_frames();
+  summary.frames_total = total;
+  summary.sequences = static_cast<int>(plan.size());
+  ProgressOptions progress_options;
+  progress_options.quiet = options.quiet;
+  ProgressBar progress("capture", total, progress_options);
+  const StudioRenderer renderer(options.studio, actor);
+  std::vector<CameraResponse> responses;
+  for (size_t c = 0; c < cameras.size(); ++c) responses.push_back(MakeCameraResponse(options.studio, static_cast<int>(c)));
+  double error_sum = 0;
+
+  for (const PlannedSequence& s : plan) {
+    SequenceInfo info;
+    info.name = s.name;
+    info.motion_source = s.source;
+    info.direction_deg = s.direction_deg;
+    info.num_frames = s.truth.num_frames();
+    info.fps = fps;
+    info.provenance = {{"recentred", true}};
+    const int sequence_id = db->FindOrAddSequence(info);
+    std::vector<int> done = db->CompletedFrames(sequence_id);
+    std::vector<bool> have(s.truth.num_frames(), false);
+    for (int f : done) {
+      if (f >= 0 && f < s.truth.num_frames()) have[f] = true;
+    }
+    error_sum += MeanCanonicalJointError(actor, s.truth, s.tracked) * s.truth.num_frames();
+    for (int f = 0; f < s.truth.num_frames(); ++f) {
+      if (have[f]) {
+        ++summary.frames_skipped;
+        progress.Advance();
+        continue;
+      }
+      const Pose& true_pose = s.truth.frames[f];
+      const Pose& tracked_pose = s.tracked.frames[f];
+      FrameInput input;
+      input.frame = f;
+      input.truth = ToFramePose(actor, true_pose);
+      input.tracked = ToFramePose(actor, tracked_pose);
+      const CanonicalJointPositions tracked_joints = CanonicalPositions(actor, ForwardKinematics(actor.skeleton, tracked_pose));
+      std::vector<Vec3f> tracked_positions;
+      SkinMesh(actor.mesh.positions, {}, actor.weights, SkinningTransforms(actor.skeleton, tracked_pose), &tracked_positions, nullptr);
+      input.views.resize(cameras.size());
+      Timer render_timer;
+      // Views in parallel; each view is deterministic on its own (noise keyed by sequence, frame, camera).
+      ParallelFor(static_cast<int64_t>(cameras.size()), [&](int64_t c) {
+        const uint64_t key = HashName(s.name) ^ (static_cast<uint64_t>(f) * 0x9E3779B97F4A7C15ull) ^ (static_cast<uint64_t>(c) << 48);
+        StudioView view = renderer.Render(true_pose, cameras[c], responses[c], key);
+        FrameViewInput& v = input.views[c];
+        v.image = std::move(view.image);
+        v.mask = std::move(view.mask);
+        v.registered = RegisterFrame(tracked_joints, cameras[c].CenterInWorld());
+        // Facets visible in this view of the tracked mesh (what retrieval can know).
+        RasterOptions raster;
+        raster.compute_labels = false;
+        raster.compute_coverage = false;
+        RasterBuffers buffers;
+        Rasterize(raster, cameras[c], tracked_positions, actor.mesh.faces, {}, &buffers);
+        ComputeVisibleFacets(VisibilityOptions{}, buffers, actor.mesh.num_faces(), &v.visible_facets);
+      });
+      summary.render_seconds += render_timer.ElapsedSeconds();
+      db->WriteFrame(sequence_id, input);
+      ++summary.frames_written;
+      summary.images_written += static_cast<int64_t>(cameras.size());
+      progress.Advance();
+    }
+    db->MarkSequenceComplete(sequence_id);
+  }
+  progress.Finish();
+  summary.seconds = timer.ElapsedSeconds();
+  summary.images_per_second = summary.seconds > 0 ? summary.images_written / summary.seconds : 0;
+  summary.mean_tracking_error_m = total > 0 ? error_sum / total : 0;
+  return summary;
+}
+
+}  // namespace vbc

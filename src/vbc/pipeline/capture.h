@@ -1,0 +1,60 @@
+// `vbc studio capture`: the virtual studio films an actor into a multi-view database, exactly as a
+// real capture would arrive (images, masks, calibration, tracked poses), plus the precomputed
+// retrieval data per frame-view (registered joints and camera centre, facet visibility).
+//
+// Sequences are (motion, direction) pairs named "<motion>_dir<deg>". Each sequence is recentred
+// so its mean root position is over the studio's centre. Frames are written one transaction
+// each, after their files, so a killed capture resumes where it stopped: rerun the same command
+// and only the missing frames are rendered (frames already stored are skipped; the result is
+// identical to an uninterrupted run because every pixel's noise is keyed by camera and frame).
+#pragma once
+
+#include <filesystem>
+#include <string>
+#include <vector>
+
+#include "vbc/body/actor.h"
+#include "vbc/database/image_store.h"
+#include "vbc/pipeline/tracking_noise.h"
+#include "vbc/studio/appearance.h"
+
+namespace vbc {
+
+struct CaptureOptions {
+  // Rig preset (small8, paper12) or a calibration file/folder.
+  std::string rig = "small8";
+  // Motion specs: "builtin:all", "builtin:<name>" or motion files (BVH, FBX, glTF).
+  std::vector<std::string> motions = {"builtin:all"};
+  // JSON joint map for motion files with unknown joint names (empty = none).
+  std::filesystem::path joint_map_file;
+  // Each motion performed facing this many directions (0, 360/N, ...); 1..36.
+  int directions = 1;
+  // Frames per sequence: "N" = the first N frames, "a:b:step" = a range, "" = all.
+  std::string frames;
+  // Capture frame rate; 0 = the rig's (paper12: 45 fps).
+  double fps = 0;
+  TrackingNoiseOptions noise;
+  StudioOptions studio;
+  ImageStoreOptions images;
+  bool quiet = false;  // no progress bar
+  void Check() const;
+};
+
+struct CaptureSummary {
+  int sequences = 0;
+  int frames_total = 0;
+  int frames_written = 0;
+  int frames_skipped = 0;  // already in the database (resume)
+  int64_t images_written = 0;
+  double seconds = 0;
+  double render_seconds = 0;
+  double images_per_second = 0;  // written images / wall seconds
+  double mean_tracking_error_m = 0;
+  std::string ToText() const;
+  nlohmann::json ToJson() const;
+};
+
+CaptureSummary CaptureDatabase(const CaptureOptions& options, const Actor& actor,
+                               const std::filesystem::path& database_folder);
+
+}  // namespace vbc

@@ -1,0 +1,100 @@
+#include "vbc/pipeline/ground_truth.h"
+
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
+#include <opencv2/videoio.hpp>
+
+#include "vbc/motion/resample.h"
+#include "vbc/util/atomic_file.h"
+#include "vbc/util/exception.h"
+#include "vbc/util/json_io.h"
+#include "vbc/util/parallel.h"
+#include "vbc/util/progress.h"
+#include "vbc/util/timer.h"
+
+namespace vbc {
+namespace fs = std::filesystem;
+
+nlohmann::json GroundTruthSummary::ToJson() const {
+  return {{"frames", frames}, {"width", width}, {"height", height}, {"fps", fps},
+          {"ms_per_frame", ms_per_frame}, {"camera_path_held", camera_path_held}};
+}
+
+namespace {
+
+void WritePng(const fs::path& path, const cv::Mat& image) {
+  WriteFileAtomically(path, [&](const fs::path& tmp) {
+    if (!cv::imwrite(tmp.string(), image)) throw InputError(path.string(), "", "cannot write PNG");
+  });
+}
+
+}  // namespace
+
+GroundTruthSummary RenderGroundTruth(const GroundTruthOptions& options, const Actor& actor,
+                                     const Query& query, const fs::path& out_dir) {
+  Timer timer;
+  const QueryEvaluation eval = EvaluateQuery(query, actor);
+  if (eval.frames.empty()) throw InputError("query", "", "selects no frame");
+  std::vector<int> frames;
+  if (options.frames.empty()) {
+    for (size_t i = 0; i < eval.frames.size(); ++i) frames.push_back(static_cast<int>(i));
+  } else {
+    frames = FrameIndices(ParseFrameRange(options.frames, "--frames"), static_cast<int>(eval.frames.size()), "query");
+  }
+  StudioOptions studio = options.studio;
+  if (!options.sensor_noise) studio.noise_sigma = 0;
+  const StudioRenderer renderer(studio, actor);
+  CameraResponse neutral;
+  neutral.gain = Vec3f::Ones();
+  neutral.offset = Vec3f::Zero();
+  fs::create_directories(out_dir / "masks");
+
+  ProgressOptions progress_options;
+  progress_options.quiet = options.quiet;
+  ProgressBar progress("ground truth", static_cast<int64_t>(frames.size()), progress_options);
+  std::vector<cv::Mat> video_frames(options.write_video ? frames.size() : 0);
+  ParallelFor(static_cast<int64_t>(frames.size()), [&](int64_t k) {
+    const QueryFrame& f = eval.frames[frames[k]];
+    StudioView view = renderer.Render(f.pose, f.camera, neutral, static_cast<uint64_t>(f.index) * 0x9E3779B97F4A7C15ull);
+    cv::Mat rgba;
+    cv::cvtColor(view.image, rgba, cv::COLOR_BGR2BGRA);
+    std::vector<cv::Mat> channels;
+    cv::split(rgba, channels);
+    channels[3] = view.coverage;
+    cv::merge(channels, rgba);
+    const std::string name = fmt::format("frame_{:06d}.png", f.index);
+    WritePng(out_dir / name, rgba);
+    WritePng(out_dir / "masks" / name, view.mask);
+    if (options.write_video) video_frames[k] = view.image;
+    progress.Advance();
+  });
+  progress.Finish();
+
+  if (options.write_video) {
+    // H.264 needs even sizes: crop the last row/column when odd.
+    const int w = query.width & ~1, h = query.height & ~1;
+    const fs::path video = out_dir / "video.mp4";
+    WriteFileAtomically(video, [&](const fs::path& tmp) {
+      cv::VideoWriter writer(tmp.string(), cv::VideoWriter::fourcc('a', 'v', 'c', '1'), query.fps, cv::Size(w, h));
+      if (!writer.isOpened()) throw InputError(video.string(), "", "cannot open an H.264 (avc1) video writer");
+      for (const cv::Mat& m : video_frames) writer.write(m(cv::Rect(0, 0, w, h)));
+      writer.release();
+    });
+  }
+
+  GroundTruthSummary summary;
+  summary.frames = static_cast<int>(frames.size());
+  summary.width = query.width;
+  summary.height = query.height;
+  summary.fps = query.fps;
+  summary.ms_per_frame = timer.ElapsedMs() / std::max<size_t>(1, frames.size());
+  summary.camera_path_held = eval.camera_path_held;
+  Json j = summary.ToJson();
+  j["query"] = query.ToJson();
+  j["sensor_noise"] = options.sensor_noise;
+  j["studio_seed"] = studio.seed;
+  WriteJsonFile(out_dir / "summary.json", j);
+  return summary;
+}
+
+}  // namespace vbc
