@@ -1,5 +1,7 @@
 #include "vbc/camera/calibration_io.h"
 
+#include <algorithm>
+
 #include <cmath>
 #include <opencv2/core.hpp>
 #include <set>
@@ -324,9 +326,17 @@ std::vector<Camera> ReadCamerasEasyMocap(const CalibrationReadOptions& options,
   cv::FileStorage extri = OpenYaml(extri_path);
   const std::vector<std::string> names = ReadNames(intri, intri_source, /*required=*/true);
   const std::vector<std::string> extri_names = ReadNames(extri, extri_source, false);
-  if (!extri_names.empty() && extri_names != names) {
-    VBC_LOG_WARN("{}: 'names' ({}) differs from {} ({}); using the intrinsics' list", extri_source,
-                 JoinNames(extri_names), intri_source, JoinNames(names));
+  if (!extri_names.empty()) {
+    // The same cameras in another order is fine (the intrinsics' order is used); different
+    // cameras mean the two files do not belong together.
+    std::vector<std::string> a = names, b = extri_names;
+    std::sort(a.begin(), a.end());
+    std::sort(b.begin(), b.end());
+    if (a != b) {
+      throw InputError(extri_source, "'names'",
+                       fmt::format("lists cameras ({}) that differ from {} ({})", JoinNames(extri_names),
+                                   intri_source, JoinNames(names)));
+    }
   }
 
   std::vector<Camera> cameras;

@@ -331,3 +331,20 @@ TEST(CalibrationIoTest, WriteRejectsNamesThatAreNotYamlKeys) {
 
 }  // namespace
 }  // namespace vbc
+
+namespace vbc {
+namespace {
+
+TEST(CalibrationIoTest, InconsistentCameraNamesAreAnError) {
+  const fs::path dir = testing::TempDir("calib_names");
+  WriteText(dir / "intri.yml", std::string(kIntriHeader) + kGoodK);
+  // extri.yml lists a camera the intrinsics do not know.
+  std::string extri = kExtriRodrigues;
+  const std::string names = "names:\n  - \"a\"\n";
+  extri.replace(extri.find(names), names.size(), "names:\n  - \"a\"\n  - \"b\"\n");
+  WriteText(dir / "extri.yml", extri);
+  ExpectInputError([&] { ReadCameras(dir); }, {"extri.yml", "'names'", "differ"});
+}
+
+}  // namespace
+}  // namespace vbc
