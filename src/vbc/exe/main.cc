@@ -175,6 +175,7 @@ int main(int argc, char** argv) {
   capture->add_option("--directions", capture_options.directions, "Perform each motion facing N directions (0, 360/N, ...)")->capture_default_str();
   capture->add_option("--frames", capture_options.frames, "Frames per sequence: N (the first N) or a:b:step; default all");
   capture->add_option("--fps", capture_options.fps, "Capture frame rate (0 = the rig's)")->capture_default_str();
+  capture->add_flag("!--travel", capture_options.in_place, "Keep the motions' travel over the floor (default: in place)");
   capture->add_option("--tracking-noise", capture_options.noise.mean_joint_error_m, "Mean joint error of the stored (tracked) poses, metres")->capture_default_str();
   capture->add_option("--noise-seed", capture_options.noise.seed, "Seed of the tracking errors")->capture_default_str();
   capture->add_option("--seed", capture_options.studio.seed, "Seed of the studio (sensor noise, colour responses)")->capture_default_str();

@@ -91,6 +91,27 @@ Motion SelectCaptureFrames(const Motion& motion, const std::string& frames) {
   return SelectFrames(motion, ParseFrameRange(frames, "--frames"));
 }
 
+// Removes the root's average horizontal velocity (least-squares line through x(t), z(t)).
+void RemoveHorizontalDrift(Motion* motion) {
+  const int n = motion->num_frames();
+  if (n < 2) return;
+  const double t_mean = 0.5 * (n - 1);
+  Vec3d p_mean = Vec3d::Zero();
+  for (const Pose& p : motion->frames) p_mean += p.root_translation;
+  p_mean /= n;
+  Vec3d num = Vec3d::Zero();
+  double den = 0;
+  for (int f = 0; f < n; ++f) {
+    num += (f - t_mean) * (motion->frames[f].root_translation - p_mean);
+    den += (f - t_mean) * (f - t_mean);
+  }
+  const Vec3d velocity = num / den;  // per frame
+  for (int f = 0; f < n; ++f) {
+    motion->frames[f].root_translation.x() -= velocity.x() * (f - t_mean);
+    motion->frames[f].root_translation.z() -= velocity.z() * (f - t_mean);
+  }
+}
+
 // Moves the clip horizontally so its mean root position is at x = z = 0.
 void Recentre(Motion* motion) {
   if (motion->frames.empty()) return;
@@ -145,6 +166,7 @@ CaptureSummary CaptureDatabase(const CaptureOptions& options, const Actor& actor
       s.name = fmt::format("{}_dir{:03d}", MotionLabel(spec), static_cast<int>(std::lround(s.direction_deg)));
       s.source = IsBasicMotionName(spec) ? "builtin:" + spec : spec;
       s.truth = SelectCaptureFrames(RotateMotion(on_actor, s.direction_deg), options.frames);
+      if (options.in_place) RemoveHorizontalDrift(&s.truth);
       Recentre(&s.truth);
       s.tracked = AddTrackingNoise(options.noise, actor, s.truth, HashName(s.name));
       plan.push_back(std::move(s));
@@ -163,7 +185,8 @@ CaptureSummary CaptureDatabase(const CaptureOptions& options, const Actor& actor
       }
     }
     RigOptions rig_options;
-    rig_options.fit_radius_m = std::max(rig_options.fit_radius_m, reach + 0.15);
+    // Never wider than a 1.5 m radius: beyond that the actor gets too small in the images.
+    rig_options.fit_radius_m = std::clamp(reach + 0.15, rig_options.fit_radius_m, 1.5);
     cameras = MakeRig(RigPresetFromString(options.rig), rig_options);
   } else {
     cameras = LoadRig(options.rig);
@@ -194,6 +217,7 @@ CaptureSummary CaptureDatabase(const CaptureOptions& options, const Actor& actor
                          {"fps", fps},
                          {"directions", options.directions},
                          {"frames", options.frames},
+                         {"in_place", options.in_place},
                          {"tracking_noise_m", options.noise.mean_joint_error_m},
                          {"noise_seed", options.noise.seed},
                          {"studio_seed", options.studio.seed}};

@@ -3,7 +3,7 @@
 // retrieval data per frame-view (registered joints and camera centre, facet visibility).
 //
 // Sequences are (motion, direction) pairs named "<motion>_dir<deg>". Each sequence is recentred
-// so its mean root position is over the studio's centre. Frames are written one transaction
+// so its mean root position is over the studio's centre, and by default performed in place. Frames are written one transaction
 // each, after their files, so a killed capture resumes where it stopped: rerun the same command
 // and only the missing frames are rendered (frames already stored are skipped; the result is
 // identical to an uninterrupted run because every pixel's noise is keyed by camera and frame).
@@ -33,6 +33,10 @@ struct CaptureOptions {
   std::string frames;
   // Capture frame rate; 0 = the rig's (paper12: 45 fps).
   double fps = 0;
+  // Perform locomotion in place (a treadmill): the root's average horizontal velocity is removed,
+  // so walks and runs stay in the middle of the studio at full resolution. Registered poses (what
+  // retrieval uses) do not change; only the root's drift over the floor does.
+  bool in_place = true;
   TrackingNoiseOptions noise;
   StudioOptions studio;
   ImageStoreOptions images;
