@@ -1,0 +1,241 @@
+#include "vbc/database/capture_import.h"
+
+#include <fmt/format.h>
+
+#include <algorithm>
+#include <memory>
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
+#include <opencv2/videoio.hpp>
+
+#include "vbc/camera/calibration_io.h"
+#include "vbc/camera/qualisys_io.h"
+#include "vbc/database/catalog.h"
+#include "vbc/util/exception.h"
+#include "vbc/util/strings.h"
+
+namespace vbc {
+namespace fs = std::filesystem;
+
+namespace {
+
+bool IsImageFile(const fs::path& p) {
+  const std::string ext = ToLower(p.extension().string());
+  return ext == ".png" || ext == ".jpg" || ext == ".jpeg" || ext == ".bmp" || ext == ".tif" ||
+         ext == ".tiff";
+}
+
+// One camera's frames, from an image folder or a video (read sequentially).
+class FrameSource {
+ public:
+  FrameSource(std::string camera, fs::path path) : camera_(std::move(camera)), path_(std::move(path)) {
+    if (fs::is_directory(path_)) {
+      for (const auto& entry : fs::directory_iterator(path_))
+        if (entry.is_regular_file() && IsImageFile(entry.path())) files_.push_back(entry.path());
+      std::sort(files_.begin(), files_.end());
+      if (files_.empty())
+        throw InputError(path_.string(), fmt::format("camera '{}'", camera_), "no image files");
+      cv::Mat first = cv::imread(files_[0].string(), cv::IMREAD_COLOR);
+      if (first.empty())
+        throw InputError(files_[0].string(), fmt::format("camera '{}'", camera_), "cannot decode image");
+      size_ = first.size();
+      count_ = static_cast<int>(files_.size());
+    } else {
+      video_ = std::make_unique<cv::VideoCapture>(path_.string());
+      if (!video_->isOpened())
+        throw InputError(path_.string(), fmt::format("camera '{}'", camera_), "cannot open video");
+      size_ = cv::Size(static_cast<int>(video_->get(cv::CAP_PROP_FRAME_WIDTH)),
+                       static_cast<int>(video_->get(cv::CAP_PROP_FRAME_HEIGHT)));
+      count_ = static_cast<int>(video_->get(cv::CAP_PROP_FRAME_COUNT));
+      fps_ = video_->get(cv::CAP_PROP_FPS);
+    }
+  }
+  const std::string& camera() const { return camera_; }
+  const fs::path& path() const { return path_; }
+  cv::Size size() const { return size_; }
+  int count() const { return count_; }  // video: the container's frame count (may be inexact)
+  double fps() const { return fps_; }
+  bool is_video() const { return video_ != nullptr; }
+
+  // Frame `index` (ascending calls only for videos); empty when the source has no such frame.
+  cv::Mat Read(int index) {
+    cv::Mat image;
+    if (!video_) {
+      if (index < 0 || index >= count_) return image;
+      image = cv::imread(files_[index].string(), cv::IMREAD_COLOR);
+      if (image.empty())
+        throw InputError(files_[index].string(), fmt::format("camera '{}'", camera_),
+                         "cannot decode image");
+      return image;
+    }
+    while (next_ < index) {
+      if (!video_->grab()) return image;
+      ++next_;
+    }
+    if (!video_->read(image)) return cv::Mat();
+    ++next_;
+    return image;
+  }
+
+ private:
+  std::string camera_;
+  fs::path path_;
+  std::vector<fs::path> files_;
+  std::unique_ptr<cv::VideoCapture> video_;
+  cv::Size size_;
+  int count_ = 0;
+  double fps_ = 0;
+  int next_ = 0;
+};
+
+fs::path FindSource(const ImportOptions& options, const std::string& camera) {
+  if (auto it = options.videos.find(camera); it != options.videos.end()) return it->second;
+  if (options.images.empty())
+    throw InputError("import", fmt::format("camera '{}'", camera),
+                     "no source: neither an images folder nor a video for it");
+  const fs::path folder = options.images / camera;
+  if (fs::is_directory(folder)) return folder;
+  for (const char* ext : {".mp4", ".avi", ".mov", ".mkv", ".MP4"}) {
+    const fs::path video = options.images / (camera + ext);
+    if (fs::is_regular_file(video)) return video;
+  }
+  throw InputError(options.images.string(), fmt::format("camera '{}'", camera),
+                   fmt::format("no image folder '{}/' or video '{}.mp4' for the camera", camera,
+                               camera));
+}
+
+}  // namespace
+
+void ImportOptions::Check() const {
+  if (calibration.empty()) throw InputError("import options: calibration is empty");
+  if (images.empty() && videos.empty())
+    throw InputError("import options: give an images folder or per-camera videos");
+  if (first_frame < 0) throw InputError(fmt::format("import options: first_frame = {} < 0", first_frame));
+  if (num_frames == 0 || num_frames < -1)
+    throw InputError(fmt::format("import options: num_frames = {}: must be >= 1 or -1 (all)", num_frames));
+  if (fps < 0) throw InputError(fmt::format("import options: fps = {} < 0", fps));
+  if (size_tolerance_px < 0) throw InputError("import options: size_tolerance_px < 0");
+  CheckStorageName(sequence, "sequence");
+  store.Check();
+}
+
+Json ImportSummary::ToJson() const {
+  return Json{{"sequence", sequence},      {"cameras", num_cameras}, {"frames", num_frames},
+              {"images", images_written}, {"fps", fps},             {"notes", notes}};
+}
+
+std::vector<Camera> ReadAnyCalibration(const fs::path& path) {
+  const std::string name = ToLower(path.filename().string());
+  const std::string ext = ToLower(path.extension().string());
+  if (ext == ".qca" || (name.size() > 8 && name.substr(name.size() - 8) == ".qca.txt"))
+    return ReadQualisysCalibration(path);
+  return ReadCameras(path);
+}
+
+ImportSummary ImportCapture(const ImportOptions& options, const fs::path& out_db) {
+  options.Check();
+  std::vector<Camera> cameras = ReadAnyCalibration(options.calibration);
+  for (const auto& [camera, path] : options.videos) {
+    if (std::none_of(cameras.begin(), cameras.end(),
+                     [&](const Camera& c) { return c.name == camera; }))
+      throw InputError(path.string(), fmt::format("camera '{}'", camera),
+                       fmt::format("not a camera of the calibration {}", options.calibration.string()));
+  }
+  ImportSummary summary;
+  summary.sequence = options.sequence;
+  std::vector<FrameSource> sources;
+  for (Camera& camera : cameras) {
+    sources.emplace_back(camera.name, FindSource(options, camera.name));
+    const FrameSource& s = sources.back();
+    const cv::Size size = s.size();
+    if (size.width != camera.width || size.height != camera.height) {
+      const int dw = camera.width - size.width, dh = camera.height - size.height;
+      if (dw < 0 || dh < 0 || dw > options.size_tolerance_px || dh > options.size_tolerance_px)
+        throw InputError(s.path().string(), fmt::format("camera '{}'", camera.name),
+                         fmt::format("images are {}x{} but the calibration says {}x{}{}", size.width,
+                                     size.height, camera.width, camera.height,
+                                     dw >= 0 && dh >= 0
+                                         ? fmt::format(" (set a size tolerance >= {} to accept a "
+                                                       "right/bottom crop)", std::max(dw, dh))
+                                         : ""));
+      summary.notes.push_back(fmt::format(
+          "camera '{}': images are {}x{}, calibration {}x{}: taken as cropped at the right/bottom "
+          "(intrinsics kept)", camera.name, size.width, size.height, camera.width, camera.height));
+      camera.width = size.width;
+      camera.height = size.height;
+    }
+  }
+  int available = 0;
+  double fps = options.fps;
+  for (const FrameSource& s : sources) {
+    available = std::max(available, s.count());
+    if (fps <= 0 && s.is_video() && s.fps() > 0) fps = s.fps();
+  }
+  if (fps <= 0) fps = 25;
+  const int num_frames = options.num_frames > 0 ? options.num_frames : available - options.first_frame;
+  if (num_frames <= 0)
+    throw InputError(options.images.string(), "",
+                     fmt::format("no frames from first_frame {} ({} available)", options.first_frame,
+                                 available));
+
+  DatabaseCreateOptions create;
+  create.cameras = cameras;
+  create.actor_name = options.actor_name;
+  create.tracked = false;
+  create.num_facets = 0;
+  create.images = options.store;
+  create.provenance = Json{{"import", {{"calibration", options.calibration.string()},
+                                       {"images", options.images.string()},
+                                       {"first_frame", options.first_frame},
+                                       {"masks", "all 255 (no segmentation)"},
+                                       {"notes", summary.notes}}}};
+  std::string motion_source = "import:" + (options.images.empty() ? options.calibration.parent_path().string()
+                                                                   : options.images.string());
+  const bool existed = fs::exists(out_db / kCatalogFileName);
+  try {
+    Database db = Database::Create(out_db, create);
+    SequenceInfo info;
+    info.name = options.sequence;
+    info.motion_source = motion_source;
+    info.num_frames = num_frames;
+    info.fps = fps;
+    const int sequence_id = db.FindOrAddSequence(info);
+    for (int f = 0; f < num_frames; ++f) {
+      FrameInput input;
+      input.frame = f;
+      input.views.resize(cameras.size());
+      for (size_t c = 0; c < cameras.size(); ++c) {
+        cv::Mat image = sources[c].Read(options.first_frame + f);
+        if (image.empty())
+          throw InputError(sources[c].path().string(), fmt::format("camera '{}'", cameras[c].name),
+                           fmt::format("missing frames: frame {} (source frame {}) is absent; the "
+                                       "camera has {} frames",
+                                       f, options.first_frame + f, sources[c].is_video() ? f : sources[c].count()));
+        if (image.cols != cameras[c].width || image.rows != cameras[c].height)
+          throw InputError(sources[c].path().string(), fmt::format("camera '{}'", cameras[c].name),
+                           fmt::format("frame {} is {}x{}, expected {}x{}", options.first_frame + f,
+                                       image.cols, image.rows, cameras[c].width, cameras[c].height));
+        input.views[c].image = image;
+        input.views[c].mask = cv::Mat(image.size(), CV_8UC1, cv::Scalar(255));
+      }
+      db.WriteFrame(sequence_id, input);
+      summary.images_written += static_cast<int64_t>(cameras.size());
+    }
+    db.MarkSequenceComplete(sequence_id);
+  } catch (...) {
+    // Leave no half-imported database behind (only what this call created).
+    if (!existed) {
+      std::error_code ec;
+      fs::remove(out_db / kCatalogFileName, ec);
+      for (const char* suffix : {"-wal", "-shm", "-journal"})
+        fs::remove(out_db / (std::string(kCatalogFileName) + suffix), ec);
+    }
+    throw;
+  }
+  summary.num_cameras = static_cast<int>(cameras.size());
+  summary.num_frames = num_frames;
+  summary.fps = fps;
+  return summary;
+}
+
+}  // namespace vbc

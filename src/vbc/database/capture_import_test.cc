@@ -1,0 +1,152 @@
+#include "vbc/database/capture_import.h"
+
+#include <gtest/gtest.h>
+
+#include <opencv2/core.hpp>
+#include <opencv2/imgcodecs.hpp>
+#include <random>
+
+#include "vbc/camera/calibration_io.h"
+#include "vbc/database/catalog.h"
+#include "vbc/database/database_test_util.h"
+#include "vbc/database/db_info.h"
+#include "vbc/util/exception.h"
+#include "vbc/util/test_paths.h"
+
+namespace vbc {
+namespace {
+namespace fs = std::filesystem;
+
+cv::Mat NoiseImage(int width, int height, int seed) {
+  cv::Mat image(height, width, CV_8UC3);
+  cv::RNG rng(seed);
+  rng.fill(image, cv::RNG::UNIFORM, 0, 256);
+  return image;
+}
+
+// Writes <root>/images/<camera>/NNNN.png for `frames` frames and <root>/cameras.json.
+std::vector<Camera> WriteCapture(const fs::path& root, int frames) {
+  const std::vector<Camera> cameras = testing::TestCameras();
+  fs::remove_all(root);
+  fs::create_directories(root);
+  WriteCamerasJson(root / "cameras.json", cameras);
+  for (size_t c = 0; c < cameras.size(); ++c) {
+    fs::create_directories(root / "images" / cameras[c].name);
+    for (int f = 0; f < frames; ++f)
+      cv::imwrite((root / "images" / cameras[c].name / fmt::format("{:04d}.png", f)).string(),
+                  NoiseImage(cameras[c].width, cameras[c].height, 100 * f + static_cast<int>(c)));
+  }
+  return cameras;
+}
+
+TEST(CaptureImport, ImageFoldersRoundTrip) {
+  const fs::path root = testing::TempDir("import_src");
+  const std::vector<Camera> cameras = WriteCapture(root, 5);
+  const fs::path out = testing::FreshDatabaseDir("import_db");
+  ImportOptions options;
+  options.calibration = root / "cameras.json";
+  options.images = root / "images";
+  options.sequence = "take1";
+  options.first_frame = 1;
+  options.num_frames = 3;
+  const ImportSummary summary = ImportCapture(options, out);
+  EXPECT_EQ(summary.num_cameras, 3);
+  EXPECT_EQ(summary.num_frames, 3);
+  EXPECT_EQ(summary.images_written, 9);
+
+  const VerifyReport report = VerifyDatabase(out);
+  EXPECT_TRUE(report.ok()) << report.ToText();
+  Database db = Database::Open(out);
+  EXPECT_FALSE(db.tracked());
+  EXPECT_FALSE(DatabaseInfoJson(db)["tracked"].get<bool>());
+  ASSERT_EQ(db.Sequences().size(), 1u);
+  const SequenceInfo seq = db.Sequences()[0];
+  EXPECT_EQ(seq.name, "take1");
+  EXPECT_TRUE(seq.complete);
+  for (int f = 0; f < 3; ++f) {
+    for (int c = 0; c < 3; ++c) {
+      const cv::Mat expected = NoiseImage(cameras[c].width, cameras[c].height, 100 * (f + 1) + c);
+      const cv::Mat got = db.ReadImage(seq.id, f, c);
+      ASSERT_EQ(got.size(), expected.size());
+      EXPECT_EQ(cv::norm(got, expected, cv::NORM_INF), 0) << "frame " << f << " camera " << c;
+      const cv::Mat mask = db.ReadMask(seq.id, f, c);
+      EXPECT_EQ(cv::countNonZero(mask != 255), 0);
+    }
+  }
+}
+
+TEST(CaptureImport, MissingFrameNamesCameraAndFrame) {
+  const fs::path root = testing::TempDir("import_missing");
+  WriteCapture(root, 4);
+  fs::remove(root / "images" / "c1" / "0003.png");
+  ImportOptions options;
+  options.calibration = root / "cameras.json";
+  options.images = root / "images";
+  const fs::path out = testing::FreshDatabaseDir("import_missing_db");
+  try {
+    ImportCapture(options, out);
+    FAIL() << "expected InputError";
+  } catch (const InputError& e) {
+    const std::string what = e.what();
+    EXPECT_NE(what.find("'c1'"), std::string::npos) << what;
+    EXPECT_NE(what.find("missing frames"), std::string::npos) << what;
+    EXPECT_NE(what.find("frame 3"), std::string::npos) << what;
+  }
+  EXPECT_FALSE(fs::exists(out / kCatalogFileName));
+  // A camera with no source at all.
+  fs::remove_all(root / "images" / "c2");
+  EXPECT_THROW(ImportCapture(options, testing::FreshDatabaseDir("import_missing_db2")), InputError);
+}
+
+TEST(CaptureImport, SizeMismatchIsAnError) {
+  const fs::path root = testing::TempDir("import_size");
+  std::vector<Camera> cameras = WriteCapture(root, 2);
+  cameras[0].width += 4;
+  WriteCamerasJson(root / "cameras.json", cameras);
+  ImportOptions options;
+  options.calibration = root / "cameras.json";
+  options.images = root / "images";
+  EXPECT_THROW(ImportCapture(options, testing::FreshDatabaseDir("import_size_db")), InputError);
+  options.size_tolerance_px = 4;
+  const ImportSummary summary = ImportCapture(options, testing::FreshDatabaseDir("import_size_db"));
+  EXPECT_EQ(summary.notes.size(), 1u);
+}
+
+TEST(CaptureImport, Pose2SimVideosWithQualisysCalibration) {
+  const fs::path demo = testing::SharedDataDir() / "multiview/pose2sim-demo/Demo_SinglePerson";
+  VBC_REQUIRE_FILE(demo / "calibration/Calib.qca.txt");
+  VBC_REQUIRE_FILE(demo / "videos/cam01.mp4");
+  ImportOptions options;
+  options.calibration = demo / "calibration/Calib.qca.txt";
+  options.images = demo / "videos";
+  options.sequence = "single_person";
+  options.store.format = ImageFormat::kJpeg;
+  // cam01.mp4 and cam02.mp4 are 1080 wide (cv::VideoCapture), the calibration says 1088:
+  // refused without a tolerance.
+  EXPECT_THROW(ImportCapture(options, testing::FreshDatabaseDir("import_p2s_strict")), InputError);
+  options.size_tolerance_px = 8;
+  const fs::path out = testing::FreshDatabaseDir("import_p2s");
+  const ImportSummary summary = ImportCapture(options, out);
+  EXPECT_EQ(summary.num_cameras, 4);
+  EXPECT_EQ(summary.num_frames, 100);
+  EXPECT_EQ(summary.images_written, 400);
+  EXPECT_NEAR(summary.fps, 60, 0.5);
+  ASSERT_EQ(summary.notes.size(), 2u);
+  EXPECT_NE(summary.notes[0].find("cam01"), std::string::npos);
+  EXPECT_NE(summary.notes[1].find("cam02"), std::string::npos);
+  VerifyOptions verify;
+  const VerifyReport report = VerifyDatabase(out, verify);
+  EXPECT_TRUE(report.ok()) << report.ToText();
+  Database db = Database::Open(out);
+  const Json info = DatabaseInfoJson(db);
+  EXPECT_FALSE(info["tracked"].get<bool>());
+  EXPECT_EQ(info["cameras"].get<int>(), 4);
+  EXPECT_EQ(info["frames"].get<int>(), 100);
+  EXPECT_EQ(db.Cameras()[0].width, 1080);
+  EXPECT_EQ(db.Cameras()[1].width, 1080);
+  EXPECT_EQ(db.Cameras()[2].width, 1088);
+  EXPECT_EQ(db.ReadImage(db.Sequences()[0].id, 50, 2).size(), cv::Size(1088, 1920));
+}
+
+}  // namespace
+}  // namespace vbc
