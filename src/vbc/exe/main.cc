@@ -19,6 +19,7 @@
 #include "vbc/motion/motion_import.h"
 #include "vbc/motion/resample.h"
 #include "vbc/motion/retarget.h"
+#include "vbc/database/capture_import.h"
 #include "vbc/database/catalog.h"
 #include "vbc/database/db_info.h"
 #include "vbc/eval/evaluate.h"
@@ -205,6 +206,20 @@ int main(int argc, char** argv) {
   db_verify->add_flag("--presence-only", presence_only, "Check that files exist without decoding them");
   db_verify->add_flag("--json", json, "Print the report as JSON");
 
+  CLI::App* db_import = db_cmd->add_subcommand(
+      "import", "Import a real capture (calibration + an image folder or a video per camera) as an untracked database");
+  ImportOptions import_capture;
+  std::string import_format = "png";
+  db_import->add_option("--calibration", import_capture.calibration, "cameras.json, EasyMocap folder/intri.yml, or Qualisys .qca.txt")->required()->check(CLI::ExistingPath);
+  db_import->add_option("--images", import_capture.images, "Folder with one image folder or video (<camera>.mp4) per camera")->required()->check(CLI::ExistingDirectory);
+  db_import->add_option("--sequence", import_capture.sequence, "Sequence name")->capture_default_str();
+  db_import->add_option("--first-frame", import_capture.first_frame, "First frame to import")->capture_default_str();
+  db_import->add_option("--num-frames", import_capture.num_frames, "Frames to import (-1 = all)")->capture_default_str();
+  db_import->add_option("--fps", import_capture.fps, "Frame rate (0 = the videos', 25 for image folders)")->capture_default_str();
+  db_import->add_option("--size-tolerance", import_capture.size_tolerance_px, "Accept sources up to N px smaller than the calibration (cropped)")->capture_default_str();
+  db_import->add_option("--format", import_format, "Image storage: png, jpeg or mp4")->capture_default_str();
+  db_import->add_option("-o,--output", out_file, "Database folder to create")->required();
+
   // ---- vbc eval
   CLI::App* eval_cmd = app.add_subcommand("eval", "Compare results with ground truth: PSNR, SSIM, tOF, tDE");
   std::vector<std::string> result_specs;
@@ -346,6 +361,11 @@ int main(int argc, char** argv) {
       const VerifyReport report = VerifyDatabase(db_dir, verify_options);
       PrintJsonOrText(json, report.ToJson(), report.ToText());
       if (!report.ok()) return 1;
+    } else if (*db_import) {
+      import_capture.store.format = ImageFormatFromName(import_format);
+      const ImportSummary summary = ImportCapture(import_capture, out_file);
+      for (const std::string& note : summary.notes) VBC_LOG_WARN("{}", note);
+      std::cout << summary.ToJson().dump(2) << "\n";
     } else if (*eval_cmd) {
       const EvalSummary summary = RunEvalCommand(eval_options, result_specs, truth_dir, out_file);
       std::cout << EvalSummaryText(summary);
