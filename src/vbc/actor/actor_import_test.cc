@@ -6,6 +6,7 @@
 #include <opencv2/core.hpp>
 
 #include "vbc/actor/actor_gltf.h"
+#include "vbc/actor/actor_test_util.h"
 #include "vbc/util/exception.h"
 #include "vbc/util/test_paths.h"
 
@@ -17,15 +18,6 @@ namespace fs = std::filesystem;
 fs::path SharedActor() { return testing::SharedDataDir() / "actors/mh-male-casual/actor.glb"; }
 
 void WriteText(const fs::path& path, const std::string& text) { std::ofstream(path) << text; }
-
-std::string ErrorOf(const std::function<void()>& f) {
-  try {
-    f();
-  } catch (const InputError& e) {
-    return e.what();
-  }
-  return "";
-}
 
 TEST(ActorImport, SharedRiggedTexturedGltf) {
   VBC_REQUIRE_FILE(SharedActor());
@@ -51,36 +43,13 @@ TEST(ActorGltf, SaveLoadRoundTripsExactly) {
   const fs::path path = testing::TempDir("actor_gltf") / "roundtrip.glb";
   SaveActorGlb(a, path);
   ASSERT_TRUE(IsVbcActorFile(path));
-  const Actor b = LoadActorGlb(path);
-  EXPECT_EQ(a.mesh.positions, b.mesh.positions);
-  EXPECT_EQ(a.mesh.normals, b.mesh.normals);
-  EXPECT_EQ(a.mesh.uvs, b.mesh.uvs);
-  EXPECT_EQ(a.mesh.faces, b.mesh.faces);
-  EXPECT_EQ(a.mesh.face_materials, b.mesh.face_materials);
-  EXPECT_EQ(a.mesh.weld, b.mesh.weld);
-  EXPECT_EQ(a.weights.joints, b.weights.joints);
-  EXPECT_EQ(a.weights.weights, b.weights.weights);
-  EXPECT_EQ(a.skeleton.joint_names, b.skeleton.joint_names);
-  EXPECT_EQ(a.skeleton.parents, b.skeleton.parents);
-  for (int j = 0; j < a.skeleton.num_joints(); ++j) {
-    EXPECT_EQ(a.skeleton.rest_offsets[j], b.skeleton.rest_offsets[j]);
-    EXPECT_EQ(a.skeleton.rest_rotations[j].coeffs(), b.skeleton.rest_rotations[j].coeffs());
-  }
-  EXPECT_EQ(a.canonical_joints, b.canonical_joints);
-  EXPECT_EQ(a.vertex_parts, b.vertex_parts);
-  EXPECT_EQ(a.face_parts, b.face_parts);
-  EXPECT_EQ(a.head_faces, b.head_faces);
-  EXPECT_EQ(a.face_faces, b.face_faces);
-  ASSERT_EQ(a.mesh.materials.size(), b.mesh.materials.size());
-  for (size_t m = 0; m < a.mesh.materials.size(); ++m) {
-    EXPECT_EQ(cv::norm(a.mesh.materials[m].texture, b.mesh.materials[m].texture, cv::NORM_INF), 0.0) << m;
-  }
+  testing::ExpectSameActor(a, LoadActorGlb(path));
 }
 
 TEST(ActorImport, MeshWithoutUvsIsAnError) {
   const fs::path dir = testing::TempDir("actor_bad");
   WriteText(dir / "no_uv.obj", "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n");
-  const std::string m = ErrorOf([&] { ImportScene({}, dir / "no_uv.obj"); });
+  const std::string m = testing::InputErrorMessage([&] { ImportScene({}, dir / "no_uv.obj"); });
   EXPECT_NE(m.find("no_uv.obj"), std::string::npos) << m;
   EXPECT_NE(m.find("no texture coordinates"), std::string::npos) << m;
 }
@@ -89,7 +58,7 @@ TEST(ActorImport, MissingTextureFileIsAnError) {
   const fs::path dir = testing::TempDir("actor_bad");
   WriteText(dir / "tex.mtl", "newmtl skin\nKd 1 1 1\nmap_Kd missing_texture.png\n");
   WriteText(dir / "tex.obj", "mtllib tex.mtl\nv 0 0 0\nv 1 0 0\nv 0 1 0\nvt 0 0\nvt 1 0\nvt 0 1\nusemtl skin\nf 1/1 2/2 3/3\n");
-  const std::string m = ErrorOf([&] { ImportScene({}, dir / "tex.obj"); });
+  const std::string m = testing::InputErrorMessage([&] { ImportScene({}, dir / "tex.obj"); });
   EXPECT_NE(m.find("missing_texture.png"), std::string::npos) << m;
   EXPECT_NE(m.find("missing"), std::string::npos) << m;
   // Not required: a warning, base colour kept.
@@ -101,11 +70,11 @@ TEST(ActorImport, MissingTextureFileIsAnError) {
 TEST(ActorImport, UnriggedMeshIsNotARiggedActor) {
   const fs::path dir = testing::TempDir("actor_bad");
   WriteText(dir / "tri.obj", "v 0 0 0\nv 1 0 0\nv 0 1 0\nvt 0 0\nvt 1 0\nvt 0 1\nf 1/1 2/2 3/3\n");
-  const std::string m = ErrorOf([&] { ImportRiggedActor({}, dir / "tri.obj"); });
+  const std::string m = testing::InputErrorMessage([&] { ImportRiggedActor({}, dir / "tri.obj"); });
   EXPECT_NE(m.find("no skeleton"), std::string::npos) << m;
-  EXPECT_NE(ErrorOf([&] { ImportScene({}, dir / "absent.glb"); }).find("no such file"), std::string::npos);
+  EXPECT_NE(testing::InputErrorMessage([&] { ImportScene({}, dir / "absent.glb"); }).find("no such file"), std::string::npos);
   WriteText(dir / "garbage.glb", "this is not gltf");
-  EXPECT_NE(ErrorOf([&] { LoadActor(dir / "garbage.glb"); }).find("garbage.glb"), std::string::npos);
+  EXPECT_NE(testing::InputErrorMessage([&] { LoadActor(dir / "garbage.glb"); }).find("garbage.glb"), std::string::npos);
 }
 
 }  // namespace

@@ -35,15 +35,6 @@ double CycleSeconds(const Motion& m) {
   return std::stod(note.substr(at + 6));
 }
 
-std::string ErrorOf(const std::function<void()>& f) {
-  try {
-    f();
-  } catch (const InputError& e) {
-    return e.what();
-  }
-  return "";
-}
-
 TEST(BasicMotions, EveryNameBuildsOnTheCmuSkeleton) {
   const std::vector<std::string> names = BasicMotionNames();
   ASSERT_EQ(names.size(), 11u);
@@ -92,14 +83,14 @@ TEST(BasicMotions, RequestedFpsAndDuration) {
 TEST(BasicMotions, BadOptionsAndUnknownNamesAreInputErrors) {
   BasicMotionOptions o;
   o.fps = 0;
-  EXPECT_NE(ErrorOf([&] { MakeBasicMotion("walk", o); }).find("BasicMotionOptions.fps = 0"), std::string::npos);
+  EXPECT_NE(testing::InputErrorMessage([&] { MakeBasicMotion("walk", o); }).find("BasicMotionOptions.fps = 0"), std::string::npos);
   o = {};
   o.duration_s = -1;
-  EXPECT_NE(ErrorOf([&] { MakeBasicMotion("walk", o); }).find("duration_s"), std::string::npos);
+  EXPECT_NE(testing::InputErrorMessage([&] { MakeBasicMotion("walk", o); }).find("duration_s"), std::string::npos);
   o = {};
   o.variation = 0.5;
-  EXPECT_NE(ErrorOf([&] { MakeBasicMotion("walk", o); }).find("variation"), std::string::npos);
-  const std::string e = ErrorOf([] { MakeBasicMotion("moonwalk", {}); });
+  EXPECT_NE(testing::InputErrorMessage([&] { MakeBasicMotion("walk", o); }).find("variation"), std::string::npos);
+  const std::string e = testing::InputErrorMessage([] { MakeBasicMotion("moonwalk", {}); });
   EXPECT_NE(e.find("unknown basic motion 'moonwalk'"), std::string::npos) << e;
   for (const std::string& name : BasicMotionNames()) EXPECT_NE(e.find(name), std::string::npos) << e;
 }
@@ -114,7 +105,7 @@ TEST(BasicMotions, ExpandMotionSpecs) {
   EXPECT_EQ(ExpandMotionSpecs({"/data/02_01.bvh", "builtin:kick", "builtin:all", "clip.fbx"}), expected);
   EXPECT_TRUE(ExpandMotionSpecs({}).empty());
   for (const std::string& bad : {"builtin:moonwalk", "builtin:", "builtin:Walk"}) {
-    const std::string e = ErrorOf([&] { ExpandMotionSpecs({"walk.bvh", bad}); });
+    const std::string e = testing::InputErrorMessage([&] { ExpandMotionSpecs({"walk.bvh", bad}); });
     EXPECT_NE(e.find(bad), std::string::npos) << e;
     EXPECT_NE(e.find("punch_leftright"), std::string::npos) << e;
     EXPECT_NE(e.find("builtin:all"), std::string::npos) << e;

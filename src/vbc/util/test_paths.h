@@ -4,7 +4,10 @@
 #include <gtest/gtest.h>
 
 #include <filesystem>
+#include <functional>
 #include <string>
+
+#include "vbc/util/exception.h"
 
 namespace vbc::testing {
 
@@ -20,6 +23,16 @@ inline std::filesystem::path TempDir(const std::string& name) {
   auto dir = std::filesystem::temp_directory_path() / ("vbc_test_" + name);
   std::filesystem::create_directories(dir);
   return dir;
+}
+
+// The message of the InputError `f` throws, or "" when it throws none.
+inline std::string InputErrorMessage(const std::function<void()>& f) {
+  try {
+    f();
+  } catch (const InputError& e) {
+    return e.what();
+  }
+  return "";
 }
 
 }  // namespace vbc::testing
