@@ -22,6 +22,13 @@ namespace {
 // Frames ahead of the decoder's position that are decoded forward instead of seeking.
 constexpr int kMaxForwardDecode = 48;
 
+// OpenCV applies its speed-tuned PNG settings (SUB filter, zlib level 1, RLE) only when no
+// compression level is given; an explicit level selects libpng's adaptive filtering.
+std::vector<int> PngParams(int compression) {
+  if (compression == ImageStoreOptions::kPngFast) return {};
+  return {cv::IMWRITE_PNG_COMPRESSION, compression};
+}
+
 std::string FrameFileName(int frame, const char* extension) {
   return fmt::format("{:06d}.{}", frame, extension);
 }
@@ -72,8 +79,9 @@ ImageFormat ImageFormatFromName(const std::string& name) {
 void ImageStoreOptions::Check() const {
   if (jpeg_quality < 1 || jpeg_quality > 100)
     throw InputError(fmt::format("jpeg_quality = {}: must be in 1..100", jpeg_quality));
-  if (png_compression < 0 || png_compression > 9)
-    throw InputError(fmt::format("png_compression = {}: must be in 0..9", png_compression));
+  if (png_compression != kPngFast && (png_compression < 0 || png_compression > 9))
+    throw InputError(
+        fmt::format("png_compression = {}: must be in 0..9 or {} (fast)", png_compression, kPngFast));
   if (decode_cache_frames < 1)
     throw InputError(fmt::format("decode_cache_frames = {}: must be >= 1", decode_cache_frames));
   if (max_open_videos < 1)
@@ -155,7 +163,7 @@ std::string ImageStore::WriteImage(const std::string& sequence, const std::strin
       ext = ".jpg";
       params = {cv::IMWRITE_JPEG_QUALITY, options_.jpeg_quality};
     } else {
-      params = {cv::IMWRITE_PNG_COMPRESSION, options_.png_compression};
+      params = PngParams(options_.png_compression);
     }
     if (!cv::imencode(ext, image, bytes, params))
       throw InputError(ref, "", "OpenCV cannot encode the image");
@@ -194,7 +202,7 @@ std::string ImageStore::WriteMask(const std::string& sequence, const std::string
   VBC_CHECK(mask.type() == CV_8UC1 && !mask.empty());
   const std::string ref = MaskRef(sequence, camera, frame);
   std::vector<uchar> bytes;
-  if (!cv::imencode(".png", mask, bytes, {cv::IMWRITE_PNG_COMPRESSION, options_.png_compression}))
+  if (!cv::imencode(".png", mask, bytes, PngParams(options_.png_compression)))
     throw InputError(ref, "", "OpenCV cannot encode the mask");
   WriteFileAtomically(ref, bytes);
   return ref;

@@ -44,9 +44,11 @@ struct ImageStoreOptions {
   ImageFormat format = ImageFormat::kPng;
   // JPEG quality, 1..100.
   int jpeg_quality = 95;
-  // PNG zlib compression level, 0 (fastest) .. 9 (smallest). 1 encodes a 640x480 studio image
-  // about 2.3x faster than 3 for files ~12% larger.
-  int png_compression = 1;
+  // PNG zlib compression level, 0 .. 9 (smallest), or kPngFast: OpenCV's speed-tuned encoding
+  // (SUB filter, zlib level 1, RLE strategy). On a 640x480 studio image kPngFast takes 8.5 ms and
+  // 398 kB, level 1 (adaptive filters) 20 ms and 459 kB, level 0 10 ms and 924 kB.
+  static constexpr int kPngFast = -1;
+  int png_compression = kPngFast;
   // mp4 only: decoded frames kept in the LRU cache, >= 1.
   int decode_cache_frames = 32;
   // mp4 only: video decoders kept open at once, >= 1.

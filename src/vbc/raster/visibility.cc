@@ -40,20 +40,33 @@ void CheckSameSize(const FacetBitset& a, const FacetBitset& b) {
 }
 }  // namespace
 
+__attribute__((target_clones("popcnt", "default"))) int CountCommonWords(const uint64_t* a,
+                                                                          const uint64_t* b,
+                                                                          int num_words) {
+  int count = 0;
+  for (int w = 0; w < num_words; ++w) count += std::popcount(a[w] & b[w]);
+  return count;
+}
+
+__attribute__((target_clones("popcnt", "default"))) int CountCommonWords(const uint64_t* a,
+                                                                          const uint64_t* b,
+                                                                          const uint64_t* mask,
+                                                                          int num_words) {
+  int count = 0;
+  for (int w = 0; w < num_words; ++w) count += std::popcount(a[w] & b[w] & mask[w]);
+  return count;
+}
+
 int CountCommon(const FacetBitset& a, const FacetBitset& b) {
   CheckSameSize(a, b);
-  int count = 0;
-  for (size_t w = 0; w < a.words.size(); ++w) count += std::popcount(a.words[w] & b.words[w]);
-  return count;
+  return CountCommonWords(a.words.data(), b.words.data(), static_cast<int>(a.words.size()));
 }
 
 int CountCommon(const FacetBitset& a, const FacetBitset& b, const FacetBitset& mask) {
   CheckSameSize(a, b);
   CheckSameSize(a, mask);
-  int count = 0;
-  for (size_t w = 0; w < a.words.size(); ++w)
-    count += std::popcount(a.words[w] & b.words[w] & mask.words[w]);
-  return count;
+  return CountCommonWords(a.words.data(), b.words.data(), mask.words.data(),
+                          static_cast<int>(a.words.size()));
 }
 
 void VisibilityOptions::Check() const {

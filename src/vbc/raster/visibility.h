@@ -32,6 +32,12 @@ struct FacetBitset {
 // Throws InputError when a facet is out of range.
 FacetBitset FacetBitsetFromList(int num_facets, const std::vector<int>& facets);
 
+// popcount(a & b) over `num_words` words (the hot loop of retrieval; uses the POPCNT instruction
+// when the CPU has it, chosen at load time).
+int CountCommonWords(const uint64_t* a, const uint64_t* b, int num_words);
+// popcount(a & b & mask) over `num_words` words.
+int CountCommonWords(const uint64_t* a, const uint64_t* b, const uint64_t* mask, int num_words);
+
 // popcount(a & b): facets set in both. Throws InputError when the sizes differ.
 int CountCommon(const FacetBitset& a, const FacetBitset& b);
 // popcount(a & b & mask): common facets restricted to `mask`.
