@@ -55,6 +55,9 @@ namespace vbc {
 
 inline constexpr int kDatabaseFormatVersion = 1;
 inline constexpr const char* kCatalogFileName = "catalog.sqlite";
+// The actor (template mesh, skeleton, weights) a tracked database was captured with, as .glb
+// (actor_gltf.h); written by `vbc studio capture`, read by retrieval.
+inline constexpr const char* kDatabaseActorFileName = "actor.glb";
 
 struct DatabaseCreateOptions {
   // Cameras of the rig, in index order; names unique and usable as folder names.

@@ -5,6 +5,7 @@
 #include <functional>
 #include <mutex>
 
+#include "vbc/actor/actor_gltf.h"
 #include "vbc/database/catalog.h"
 #include "vbc/database/registration.h"
 #include "vbc/motion/basic_motions.h"
@@ -223,6 +224,8 @@ CaptureSummary CaptureDatabase(const CaptureOptions& options, const Actor& actor
                          {"studio_seed", options.studio.seed}};
     db.emplace(Database::Create(folder, create));
   }
+  // The tracked template mesh travels with the database: retrieval poses it for the query.
+  if (!fs::exists(folder / kDatabaseActorFileName)) SaveActorGlb(actor, folder / kDatabaseActorFileName);
 
   int total = 0;
   for (const PlannedSequence& s : plan) total += s.truth.num_frames();

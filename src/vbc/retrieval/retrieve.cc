@@ -1,0 +1,90 @@
+#include "vbc/retrieval/retrieve.h"
+
+#include "vbc/actor/actor_gltf.h"
+#include "vbc/database/catalog.h"
+#include "vbc/query/query.h"
+#include "vbc/retrieval/plan_io.h"
+#include "vbc/util/exception.h"
+#include "vbc/util/logging.h"
+#include "vbc/util/parallel.h"
+#include "vbc/util/timer.h"
+
+namespace vbc {
+namespace fs = std::filesystem;
+
+Actor LoadDatabaseActor(const Database& database, const fs::path& override_file) {
+  const fs::path file = override_file.empty() ? database.folder() / kDatabaseActorFileName : override_file;
+  if (!fs::exists(file)) {
+    throw InputError(database.folder().string(), "",
+                     fmt::format("no {} (databases captured before it was stored); pass the actor "
+                                 "it was captured with, --actor FILE",
+                                 kDatabaseActorFileName));
+  }
+  Actor actor = LoadActor(file);
+  if (actor.skeleton.joint_names != database.skeleton_joint_names())
+    throw InputError(file.string(), "",
+                     fmt::format("skeleton ({} joints) differs from the database's ({} joints, actor "
+                                 "'{}'): use the actor the database was captured with",
+                                 actor.skeleton.joint_names.size(),
+                                 database.skeleton_joint_names().size(), database.actor_name()));
+  if (actor.mesh.num_faces() != database.num_facets())
+    throw InputError(file.string(), "",
+                     fmt::format("mesh has {} facets, the database's visibility {}: use the actor "
+                                 "the database was captured with",
+                                 actor.mesh.num_faces(), database.num_facets()));
+  return actor;
+}
+
+Json RunRetrieve(const RetrieveCommandOptions& options) {
+  options.retrieval.Check();
+  ThreadLimit limit(options.threads);
+  Json stage_ms = Json::object();
+  Timer total;
+
+  Timer timer;
+  const Database database = Database::Open(options.database, /*read_only=*/true);
+  if (!database.tracked())
+    throw InputError(options.database.string(), "",
+                     "the database has no tracked poses (an untracked import); retrieval needs the "
+                     "tracked skeleton of every frame");
+  const Actor actor = LoadDatabaseActor(database, options.actor);
+  const RetrievalDatabase db = LoadRetrievalDatabase(options.retrieval, database, actor.face_faces);
+  stage_ms["load_database"] = timer.ElapsedMs();
+
+  timer.Restart();
+  const Query query = ReadQuery(options.query);
+  const QueryEvaluation evaluation =
+      EvaluateQuery(query, actor, fs::absolute(options.query).parent_path());
+  if (evaluation.frames.empty())
+    throw InputError(options.query.string(), "", "the query selects no frames");
+  if (evaluation.camera_path_held)
+    VBC_LOG_WARN("{}: the camera path ends before the motion; its last camera is held",
+                 options.query.string());
+  std::vector<QueryTarget> targets;
+  for (const QueryFrame& f : evaluation.frames) targets.push_back({f.pose, f.camera});
+  const QueryFeatures features = PrepareQueryFeatures(options.retrieval, actor, targets);
+  stage_ms["prepare_query"] = timer.ElapsedMs();
+
+  timer.Restart();
+  const auto candidates = FindCandidates(options.retrieval, db, features);
+  stage_ms["candidates"] = timer.ElapsedMs();
+  timer.Restart();
+  const RetrievalPlan plan = MatchSequences(options.retrieval, db, features, candidates);
+  stage_ms["matching"] = timer.ElapsedMs();
+  const int n = features.num_frames();
+
+  PlanContext context;
+  context.database = fs::absolute(options.database);
+  context.query = fs::absolute(options.query);
+  context.actor = fs::absolute(options.actor.empty() ? options.database / kDatabaseActorFileName : options.actor);
+  context.camera_path_held = evaluation.camera_path_held;
+  context.threads = options.threads;
+  context.ms_per_frame = (stage_ms["candidates"].get<double>() + stage_ms["matching"].get<double>()) / n;
+  stage_ms["total"] = total.ElapsedMs();
+  context.stage_ms = stage_ms;
+  Json json = PlanToJson(options.retrieval, db, features, candidates, plan, context);
+  WriteJsonFile(options.output, json);
+  return json;
+}
+
+}  // namespace vbc

@@ -1,0 +1,31 @@
+// `vbc retrieve`: database + query -> plan.json (and optionally the timeline picture).
+#pragma once
+
+#include <filesystem>
+#include <string>
+
+#include "vbc/body/actor.h"
+#include "vbc/retrieval/retrieval.h"
+#include "vbc/util/json_io.h"
+
+namespace vbc {
+
+struct RetrieveCommandOptions {
+  std::filesystem::path database;  // folder with catalog.sqlite
+  std::filesystem::path query;     // query.json
+  std::filesystem::path actor;     // empty = the database's actor.glb
+  std::filesystem::path output;    // plan.json
+  std::filesystem::path timeline;  // optional .png of the timeline
+  RetrievalOptions retrieval;
+  int threads = 0;                 // 0 = all cores
+  bool quiet = false;
+};
+
+// The actor a database was captured with: `override_file` when given, else DB/actor.glb. Checks
+// that its skeleton and facet count are the database's (InputError naming both otherwise).
+Actor LoadDatabaseActor(const Database& database, const std::filesystem::path& override_file);
+
+// Runs retrieval and writes the plan atomically. Returns the plan JSON.
+Json RunRetrieve(const RetrieveCommandOptions& options);
+
+}  // namespace vbc
