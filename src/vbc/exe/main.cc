@@ -27,6 +27,9 @@
 #include "vbc/pipeline/ground_truth.h"
 #include "vbc/pipeline/preview.h"
 #include "vbc/query/query.h"
+#include "vbc/retrieval/plan_io.h"
+#include "vbc/retrieval/plan_view.h"
+#include "vbc/retrieval/retrieve.h"
 #include "vbc/util/atomic_file.h"
 #include "vbc/util/exception.h"
 #include "vbc/util/json_io.h"
@@ -220,6 +223,34 @@ int main(int argc, char** argv) {
   db_import->add_option("--format", import_format, "Image storage: png, jpeg or mp4")->capture_default_str();
   db_import->add_option("-o,--output", out_file, "Database folder to create")->required();
 
+  // ---- vbc retrieve
+  CLI::App* retrieve_cmd = app.add_subcommand(
+      "retrieve", "Find the database frames to synthesize every target frame from (paper §5) -> plan.json");
+  RetrieveCommandOptions retrieve_options;
+  RetrievalOptions& ro = retrieve_options.retrieval;
+  retrieve_cmd->add_option("--db", retrieve_options.database, "Database folder (vbc studio capture)")->required()->check(CLI::ExistingDirectory);
+  retrieve_cmd->add_option("--query", retrieve_options.query, "query.json (vbc query create)")->required()->check(CLI::ExistingFile);
+  retrieve_cmd->add_option("--actor", retrieve_options.actor, "Actor the database was captured with (default: DB/actor.glb)")->check(CLI::ExistingFile);
+  retrieve_cmd->add_option("--candidates", ro.num_candidates, "Candidates per target frame, K")->capture_default_str();
+  retrieve_cmd->add_option("--lambda", ro.lambda, "Weight of the camera distance in D")->capture_default_str();
+  retrieve_cmd->add_option("--min-length", ro.min_sequence_length, "Shortest sequence-to-sequence match, l")->capture_default_str();
+  retrieve_cmd->add_option("--alpha-rank", ro.alpha_rank, "Weight of the mean rank in the sequence score")->capture_default_str();
+  retrieve_cmd->add_option("--theta-vis", ro.theta_vis_factor, "Factor of the frame-to-sequence visibility threshold")->capture_default_str();
+  retrieve_cmd->add_option("--transition-window", ro.transition_window, "Frames blended where two sequences meet")->capture_default_str();
+  retrieve_cmd->add_option("--timeline", retrieve_options.timeline, "Also draw the timeline (.png)");
+  retrieve_cmd->add_option("-o,--output", retrieve_options.output, "Output plan (.json)")->required();
+
+  // ---- vbc plan ...
+  CLI::App* plan_cmd = app.add_subcommand("plan", "Inspect retrieval plans");
+  plan_cmd->require_subcommand(1);
+  CLI::App* plan_show = plan_cmd->add_subcommand("show", "Print a plan readably; -o draws its timeline (paper Fig. 3)");
+  std::string plan_file;
+  bool per_frame = false;
+  plan_show->add_option("plan", plan_file, "plan.json (vbc retrieve)")->required()->check(CLI::ExistingFile);
+  plan_show->add_flag("--frames", per_frame, "Also one line per target frame");
+  plan_show->add_flag("--json", json, "Print the plan's summary as JSON");
+  plan_show->add_option("-o,--output", out_file, "Timeline picture (.png/.jpg)");
+
   // ---- vbc eval
   CLI::App* eval_cmd = app.add_subcommand("eval", "Compare results with ground truth: PSNR, SSIM, tOF, tDE");
   std::vector<std::string> result_specs;
@@ -366,6 +397,22 @@ int main(int argc, char** argv) {
       const ImportSummary summary = ImportCapture(import_capture, out_file);
       for (const std::string& note : summary.notes) VBC_LOG_WARN("{}", note);
       std::cout << summary.ToJson().dump(2) << "\n";
+    } else if (*retrieve_cmd) {
+      retrieve_options.threads = threads;
+      const Json plan = RunRetrieve(retrieve_options);
+      if (!retrieve_options.timeline.empty()) WritePlanTimeline(PlanTimelineOptions{}, plan, retrieve_options.timeline);
+      const Json& s = plan["summary"];
+      std::cout << PlanText(plan, false);
+      VBC_LOG_INFO("wrote {}: {} frames, {} sequence-to-sequence, {} frame-to-sequence, {} sequences, {:.3f} ms/frame",
+                   retrieve_options.output.string(), s["frames"].get<int>(), s["seq_to_seq_frames"].get<int>(),
+                   s["frame_to_seq_frames"].get<int>(), s["sequences"].get<int>(), s["ms_per_frame"].get<double>());
+    } else if (*plan_show) {
+      const Json plan = ReadPlanJson(plan_file);
+      PrintJsonOrText(json, plan["summary"], PlanText(plan, per_frame));
+      if (!out_file.empty()) {
+        WritePlanTimeline(PlanTimelineOptions{}, plan, out_file);
+        VBC_LOG_INFO("wrote {}", out_file);
+      }
     } else if (*eval_cmd) {
       const EvalSummary summary = RunEvalCommand(eval_options, result_specs, truth_dir, out_file);
       std::cout << EvalSummaryText(summary);
