@@ -1,6 +1,7 @@
 #include "vbc/retrieval/retrieval.h"
 
 #include <algorithm>
+#include <bit>
 #include <cmath>
 #include <cstring>
 #include <limits>
@@ -109,6 +110,7 @@ RetrievalDatabase PrepareRetrievalDatabase(const RetrievalOptions& options, Fram
     throw InputError(source, "", "registered joints or camera centres are not finite");
   db.num_facets = views.num_facets;
   db.face_mask = FacetBitsetFromList(views.num_facets, face_facets);
+  db.face_facets = db.face_mask.ToList();
 
   // Sequence index per view (ids are database ids).
   std::vector<int> index_of_id;
@@ -218,6 +220,14 @@ RetrievalDatabase PrepareRetrievalDatabase(const RetrievalOptions& options, Fram
   db.cam_normalizer = std::max(cam_sum / options.normalization_pairs, 1e-6);
 
   db.views = std::move(views);
+  db.face_words_per_view = (static_cast<int>(db.face_facets.size()) + 63) / 64;
+  db.face_visibility.resize(n * db.face_words_per_view);
+  ParallelForRange(static_cast<int64_t>(n), 1024, [&](int64_t begin, int64_t end) {
+    for (int64_t i = begin; i < end; ++i) {
+      const std::vector<uint64_t> face = CompactFaceVisibility(db, db.views.Visibility(i));
+      std::copy(face.begin(), face.end(), db.face_visibility.begin() + i * db.face_words_per_view);
+    }
+  });
   db.sequences = std::move(sequences);
   db.camera_names = std::move(camera_names);
   return db;
@@ -282,6 +292,15 @@ double ViewDistance(const RetrievalOptions& options, const RetrievalDatabase& db
 int ViewVisibility(const RetrievalDatabase& db, const FacetBitset& target, int view) {
   VBC_CHECK_EQ(target.num_facets, db.num_facets);
   return CountCommonWords(target.words.data(), db.views.Visibility(view), db.views.words_per_view);
+}
+
+std::vector<uint64_t> CompactFaceVisibility(const RetrievalDatabase& db, const uint64_t* words) {
+  std::vector<uint64_t> out(db.face_words_per_view, 0);
+  for (size_t i = 0; i < db.face_facets.size(); ++i) {
+    const int f = db.face_facets[i];
+    if ((words[f >> 6] >> (f & 63)) & 1) out[i >> 6] |= uint64_t{1} << (i & 63);
+  }
+  return out;
 }
 
 void BruteForceDistances(const RetrievalDatabase& db, const RegisteredFrame& target,
@@ -675,21 +694,34 @@ RetrievalPlan MatchSequences(const RetrievalOptions& options, const RetrievalDat
     plan.best_frame_others[t] = others_of(t, plan.best_frame[t], options.best_frame_cameras);
   }
 
-  // ---- Head (§5.4): most visible face facets among the candidates, held by the same rule.
+  // ---- Head (§5.4): the most visible face facets, held by the same rule. Searched among the
+  // candidates' database frames seen by every camera: the body's candidates are chosen for the whole
+  // body, and another camera of the same pose often sees the face far better.
   plan.heads.resize(n);
   std::vector<int> best_head(n);
   std::vector<int> query_face(n);
-  const int words = db.views.words_per_view;
+  std::vector<std::vector<uint64_t>> query_face_words(n);
+  for (int t = 0; t < n; ++t) query_face_words[t] = CompactFaceVisibility(db, query.visible[t].words.data());
   auto face_score = [&](int t, int view) {
-    return CountCommonWords(query.visible[t].words.data(), db.views.Visibility(view),
-                            db.face_mask.words.data(), words);
+    return CountCommonWords(query_face_words[t].data(), db.FaceVisibility(view), db.face_words_per_view);
   };
+  std::vector<int> seen_group;
   for (int t = 0; t < n; ++t) {
-    query_face[t] = CountCommonWords(query.visible[t].words.data(), db.face_mask.words.data(), words);
+    query_face[t] = CountCommonWords(query.visible[t].words.data(), db.face_mask.words.data(),
+                                     db.views.words_per_view);
     int best_view = candidates[t].front().view, best_v = -1;
+    seen_group.clear();
     for (const Candidate& c : candidates[t]) {  // in rank order: ties keep the better rank
-      const int v = face_score(t, c.view);
-      if (v > best_v) best_v = v, best_view = c.view;
+      const int g = db.group_of_view[c.view];
+      if (std::find(seen_group.begin(), seen_group.end(), g) != seen_group.end()) continue;
+      seen_group.push_back(g);
+      // The candidate itself first, then the other cameras of its frame.
+      for (int k = -1; k < db.group_begin[g + 1] - db.group_begin[g]; ++k) {
+        const int view = k < 0 ? c.view : db.group_begin[g] + k;
+        if (k >= 0 && view == c.view) continue;
+        const int v = face_score(t, view);
+        if (v > best_v) best_v = v, best_view = view;
+      }
     }
     best_head[t] = best_view;
   }

@@ -82,6 +82,14 @@ struct RetrievalDatabase {
   double cam_normalizer = 1;              // n_cam
   int num_facets = 0;
   FacetBitset face_mask;                  // the actor's face facets
+  std::vector<int> face_facets;           // sorted
+  // Per view the visibility of the face facets alone, compacted (bit i = face_facets[i]):
+  // face_words_per_view words each. Head retrieval scores thousands of views per frame on these.
+  std::vector<uint64_t> face_visibility;
+  int face_words_per_view = 0;
+  const uint64_t* FaceVisibility(size_t view) const {
+    return face_visibility.data() + view * face_words_per_view;
+  }
   std::string source;                     // folder, for messages
 
   int num_groups() const { return static_cast<int>(group_begin.size()) - 1; }
@@ -198,5 +206,7 @@ double SkelDistance(const RetrievalDatabase& db, const RegisteredFrame& a, const
 double ViewDistance(const RetrievalOptions& options, const RetrievalDatabase& db,
                     const RegisteredFrame& target, int view);
 int ViewVisibility(const RetrievalDatabase& db, const FacetBitset& target, int view);
+// The face facets of a full visibility bitset, compacted as RetrievalDatabase::face_visibility.
+std::vector<uint64_t> CompactFaceVisibility(const RetrievalDatabase& db, const uint64_t* words);
 
 }  // namespace vbc
