@@ -1,8 +1,12 @@
-// The `vbc` binary end to end: help texts, actor/motion/preview/camera commands on real files, and
-// bad inputs (exit code 2 and a message naming the file).
+// The `vbc` binary end to end: help texts, actor/motion/preview/camera commands on real files,
+// retrieval (`vbc retrieve`, `vbc plan show`) on a tiny capture, and bad inputs (exit code 2 and a
+// message naming the file).
 #include <gtest/gtest.h>
 #include <sys/wait.h>
 
+#include <algorithm>
+#include <cmath>
+#include <cstdint>
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
@@ -10,6 +14,7 @@
 #include <nlohmann/json.hpp>
 #include <sstream>
 #include <string>
+#include <vector>
 
 #include "vbc/util/test_paths.h"
 
@@ -62,23 +67,45 @@ void ExpectInputError(const CommandResult& run, const std::string& file) {
   EXPECT_NE(run.err.find(file), std::string::npos) << "message does not name " << file << ": " << run.err;
 }
 
-// PNG signature and IHDR size.
+// A whole PNG file: signature, IHDR first, every chunk complete with a correct CRC, IDAT data, IEND
+// last. Returns the IHDR size.
 bool PngSize(const fs::path& path, int* width, int* height) {
   const std::string s = ReadText(path);
-  if (s.size() < 24 || s.compare(0, 8, "\x89PNG\r\n\x1a\n") != 0) return false;
+  if (s.size() < 24 || s.compare(0, 8, "\x89PNG\r\n\x1a\n") != 0 || s.compare(12, 4, "IHDR") != 0) return false;
   auto be32 = [&](size_t at) {
-    return (static_cast<uint8_t>(s[at]) << 24) | (static_cast<uint8_t>(s[at + 1]) << 16) |
-           (static_cast<uint8_t>(s[at + 2]) << 8) | static_cast<uint8_t>(s[at + 3]);
+    return (uint32_t{static_cast<uint8_t>(s[at])} << 24) | (uint32_t{static_cast<uint8_t>(s[at + 1])} << 16) |
+           (uint32_t{static_cast<uint8_t>(s[at + 2])} << 8) | uint32_t{static_cast<uint8_t>(s[at + 3])};
   };
-  *width = static_cast<int>(be32(16));
-  *height = static_cast<int>(be32(20));
-  return true;
+  auto crc32 = [&](size_t begin, size_t end) {  // zlib's CRC-32, bitwise
+    uint32_t crc = 0xffffffffu;
+    for (size_t i = begin; i < end; ++i) {
+      crc ^= static_cast<uint8_t>(s[i]);
+      for (int bit = 0; bit < 8; ++bit) crc = (crc >> 1) ^ (0xedb88320u & (0u - (crc & 1u)));
+    }
+    return ~crc;
+  };
+  bool idat = false;
+  for (size_t at = 8; at + 12 <= s.size();) {
+    const size_t length = be32(at);
+    if (at + 12 + length > s.size() || crc32(at + 4, at + 8 + length) != be32(at + 8 + length)) return false;
+    const std::string type = s.substr(at + 4, 4);
+    idat = idat || type == "IDAT";
+    at += 12 + length;
+    if (type == "IEND") {
+      *width = static_cast<int>(be32(16));
+      *height = static_cast<int>(be32(20));
+      return idat && at == s.size();
+    }
+  }
+  return false;
 }
+
+size_t CountLines(const std::string& text) { return static_cast<size_t>(std::count(text.begin(), text.end(), '\n')); }
 
 TEST(Cli, HelpListsCommandsAndOptions) {
   const CommandResult top = Vbc("--help");
   EXPECT_EQ(top.exit_code, 0) << top.err;
-  for (const char* word : {"actor", "motion", "preview", "camera", "--threads"}) {
+  for (const char* word : {"actor", "motion", "preview", "camera", "retrieve", "plan", "--threads"}) {
     EXPECT_NE(top.out.find(word), std::string::npos) << word;
   }
   const std::vector<std::pair<std::string, std::vector<std::string>>> commands = {
@@ -90,7 +117,11 @@ TEST(Cli, HelpListsCommandsAndOptions) {
       {"preview", {"--actor", "--motion", "--camera", "--view", "--shading", "--cell", "--output"}},
       {"camera path", {"--preset", "--radius", "--output"}},
       {"camera convert", {"--output"}},
-      {"camera info", {"--json"}}};
+      {"camera info", {"--json"}},
+      {"retrieve",
+       {"--db", "--query", "--actor", "--candidates", "--lambda", "--min-length", "--alpha-rank", "--theta-vis",
+        "--transition-window", "--timeline", "--output"}},
+      {"plan show", {"--frames", "--json", "--output"}}};
   for (const auto& [command, options] : commands) {
     const CommandResult run = Vbc(command + " --help");
     EXPECT_EQ(run.exit_code, 0) << command << ": " << run.err;
@@ -106,6 +137,7 @@ class CliWithSampleActor : public ::testing::Test {
   static void SetUpTestSuite() {
     dir_ = testing::TempDir("cli");
     if (!fs::exists(kSampleMesh)) return;
+    if (build_.exit_code == 0 && fs::exists(ActorPath())) return;  // built by an earlier suite
     fs::remove(ActorPath());
     build_ = Vbc("actor build --sample -o " + Quote(ActorPath().string()));
   }
@@ -195,6 +227,106 @@ TEST_F(CliWithSampleActor, PreviewWithTrackingViewAndCameraPath) {
   EXPECT_EQ(width, 3 * 64);
 }
 
+// ---- Retrieval on a tiny capture.
+
+// cameras.json: `count` level cameras of 160x120 (45 degrees vertical field of view) on a circle of
+// 3.5 m at 1 m height, all looking at the vertical axis through the origin.
+void WriteTinyRig(const fs::path& path, int count) {
+  json cameras = json::array();
+  const double f = 60 / std::tan(22.5 * M_PI / 180);
+  for (int c = 0; c < count; ++c) {
+    // Centre (3.5 sin a, 1, 3.5 cos a), looking along -(sin a, 0, cos a) with +Y up.
+    const double a = 2 * M_PI * c / count, ca = std::cos(a), sa = std::sin(a);
+    cameras.push_back({{"name", "c" + std::to_string(c)}, {"width", 160}, {"height", 120}, {"fx", f}, {"fy", f},
+                       {"cx", 79.5}, {"cy", 59.5}, {"R", {ca, 0, -sa, 0, -1, 0, -sa, 0, -ca}}, {"t", {0, 1.0, 3.5}}});
+  }
+  WriteText(path, json{{"cameras", cameras}}.dump(1));
+}
+
+// A tiny database (3 cameras, the builtin walk and punch, 15 frames each; ~1.5 s) and a 30-frame
+// query of Boxing_Toes.bvh, made once for the suite on the sample actor.
+class CliWithCapture : public CliWithSampleActor {
+ protected:
+  static void SetUpTestSuite() {
+    CliWithSampleActor::SetUpTestSuite();
+    if (build_.exit_code != 0 || !fs::exists(kBoxing)) return;
+    const std::string actor = Quote(ActorPath().string());
+    WriteTinyRig(dir_ / "rig.json", 3);
+    fs::remove_all(DbPath());
+    capture_ = Vbc("studio capture --actor " + actor + " --rig " + Quote((dir_ / "rig.json").string()) +
+                   " --motion builtin:walk --motion builtin:punch --frames 15 --fps 30 -o " + Quote(DbPath().string()));
+    query_ = Vbc("query create --actor " + actor + " --motion " + Quote(kBoxing.string()) +
+                 " --frames 0:30 --size 160x120 -o " + Quote(QueryPath().string()));
+  }
+  void SetUp() override {
+    CliWithSampleActor::SetUp();
+    if (IsSkipped() || HasFatalFailure()) return;
+    VBC_REQUIRE_FILE(kBoxing);
+    ASSERT_EQ(capture_.exit_code, 0) << capture_.err;
+    ASSERT_EQ(query_.exit_code, 0) << query_.err;
+  }
+  static fs::path DbPath() { return dir_ / "db"; }
+  static fs::path QueryPath() { return dir_ / "query.json"; }
+  static CommandResult capture_, query_;
+};
+
+CommandResult CliWithCapture::capture_;
+CommandResult CliWithCapture::query_;
+
+TEST_F(CliWithCapture, RetrieveWritesPlanAndTimelineThatPlanShowReads) {
+  const fs::path plan = dir_ / "plan.json", timeline = dir_ / "plan.png", shown = dir_ / "shown.png";
+  for (const fs::path& p : {plan, timeline, shown}) fs::remove(p);
+  // The database's own actor.glb is the actor (no --actor).
+  const CommandResult run = Vbc("retrieve --db " + Quote(DbPath().string()) + " --query " + Quote(QueryPath().string()) +
+                                " -o " + Quote(plan.string()) + " --timeline " + Quote(timeline.string()));
+  ASSERT_EQ(run.exit_code, 0) << run.err;
+  EXPECT_NE(run.out.find("Retrieval plan"), std::string::npos) << run.out;
+  const json j = json::parse(ReadText(plan));
+  EXPECT_EQ(j.at("format").get<std::string>(), "vbc-plan");
+  EXPECT_EQ(fs::path(j.at("actor").get<std::string>()).filename(), "actor.glb");
+  const json& summary = j.at("summary");
+  EXPECT_EQ(summary.at("frames").get<int>(), 30);
+  EXPECT_EQ(summary.at("seq_to_seq_frames").get<int>() + summary.at("frame_to_seq_frames").get<int>(), 30);
+  EXPECT_EQ(summary.at("database_frames").get<int>(), 30);
+  EXPECT_EQ(summary.at("database_frame_views").get<int>(), 90);
+  EXPECT_EQ(j.at("frames").size(), 30u);
+  int width = 0, height = 0;
+  EXPECT_TRUE(PngSize(timeline, &width, &height)) << timeline;
+  EXPECT_GT(width, 0);
+  EXPECT_GT(height, 0);
+
+  const std::string plan_arg = Quote(plan.string());
+  const CommandResult show = Vbc("plan show " + plan_arg);
+  ASSERT_EQ(show.exit_code, 0) << show.err;
+  EXPECT_NE(show.out.find("Retrieval plan"), std::string::npos) << show.out;
+  const CommandResult frames = Vbc("plan show " + plan_arg + " --frames");
+  ASSERT_EQ(frames.exit_code, 0) << frames.err;
+  EXPECT_EQ(frames.out.compare(0, show.out.size(), show.out), 0) << "--frames only appends";
+  EXPECT_GE(CountLines(frames.out), CountLines(show.out) + 30) << frames.out;
+  const CommandResult summary_json = Vbc("plan show " + plan_arg + " --json");
+  ASSERT_EQ(summary_json.exit_code, 0) << summary_json.err;
+  EXPECT_EQ(json::parse(summary_json.out).at("frames").get<int>(), 30);
+  const CommandResult draw = Vbc("plan show " + plan_arg + " -o " + Quote(shown.string()));
+  ASSERT_EQ(draw.exit_code, 0) << draw.err;
+  int shown_width = 0, shown_height = 0;
+  EXPECT_TRUE(PngSize(shown, &shown_width, &shown_height)) << shown;
+  EXPECT_EQ(shown_width, width);
+  EXPECT_EQ(shown_height, height);
+}
+
+TEST_F(CliWithCapture, RetrieveOnFolderWithoutCatalog) {
+  const fs::path empty = testing::TempDir("cli_bad") / "no_catalog";
+  fs::remove_all(empty);
+  fs::create_directories(empty);
+  const fs::path plan = dir_ / "never_plan.json";
+  const CommandResult run = Vbc("retrieve --db " + Quote(empty.string()) + " --query " + Quote(QueryPath().string()) +
+                                " -o " + Quote(plan.string()));
+  ExpectInputError(run, empty.string());
+  EXPECT_NE(run.err.find("catalog"), std::string::npos) << run.err;
+  EXPECT_FALSE(fs::exists(plan));
+  EXPECT_TRUE(fs::is_empty(empty)) << "retrieval must not create a database";
+}
+
 // ---- Bad inputs.
 
 TEST(Cli, TruncatedBvh) {
@@ -242,6 +374,24 @@ TEST(Cli, MissingActorFile) {
     // CLI11's existence check on file options rejects it before vbc runs, also with exit code 2.
     ExpectInputError(Vbc(args), missing);
   }
+}
+
+TEST(Cli, RetrieveMissingQuery) {
+  const fs::path dir = testing::TempDir("cli_bad");
+  const std::string missing = (dir / "no_such_query.json").string();
+  // CLI11's existence check rejects it before vbc runs (exit code 2).
+  ExpectInputError(Vbc("retrieve --db " + Quote(dir.string()) + " --query " + Quote(missing) + " -o " +
+                       Quote((dir / "never_plan.json").string())),
+                   missing);
+  EXPECT_FALSE(fs::exists(dir / "never_plan.json"));
+}
+
+TEST(Cli, PlanShowOnJsonThatIsNotAPlan) {
+  const fs::path bad = testing::TempDir("cli_bad") / "not_a_plan.json";
+  WriteText(bad, R"({"fps": 45, "frames": "0:30"})");
+  const CommandResult run = Vbc("plan show " + Quote(bad.string()));
+  ExpectInputError(run, bad.string());
+  EXPECT_NE(run.err.find("vbc-plan"), std::string::npos) << run.err;
 }
 
 TEST(Cli, CalibrationWithoutIntrinsicMatrix) {
