@@ -2,6 +2,8 @@
 
 #include <gtest/gtest.h>
 
+#include <opencv2/imgproc.hpp>
+
 #include <opencv2/core.hpp>
 #include <opencv2/imgcodecs.hpp>
 #include <random>
@@ -146,6 +148,57 @@ TEST(CaptureImport, Pose2SimVideosWithQualisysCalibration) {
   EXPECT_EQ(db.Cameras()[1].width, 1080);
   EXPECT_EQ(db.Cameras()[2].width, 1088);
   EXPECT_EQ(db.ReadImage(db.Sequences()[0].id, 50, 2).size(), cv::Size(1088, 1920));
+
+  // A point seen in all four views reprojects consistently: the actor's cyan cap, found by colour
+  // in each imported image, triangulated from the four calibrated cameras (linear least squares on
+  // undistorted rays), projects back onto each view's cap.
+  const int seq = db.Sequences()[0].id;
+  for (int frame : {0, 30, 60, 99}) {
+    std::vector<Vec2d> caps;
+    std::vector<double> cap_radius;
+    for (int c = 0; c < 4; ++c) {
+      const cv::Mat image = db.ReadImage(seq, frame, c);
+      cv::Mat hsv, cyan;
+      cv::cvtColor(image, hsv, cv::COLOR_BGR2HSV);
+      cv::inRange(hsv, cv::Scalar(84, 110, 90), cv::Scalar(96, 255, 255), cyan);
+      cyan.rowRange(cyan.rows / 2, cyan.rows).setTo(0);  // the cap is in the upper half
+      cv::Mat labels, stats, centroids;
+      const int n = cv::connectedComponentsWithStats(cyan, labels, stats, centroids);
+      int best = 0;
+      for (int i = 1; i < n; ++i) {
+        if (best == 0 || stats.at<int>(i, cv::CC_STAT_AREA) > stats.at<int>(best, cv::CC_STAT_AREA)) best = i;
+      }
+      ASSERT_GT(best, 0) << "no cap in camera " << c << " frame " << frame;
+      EXPECT_GT(stats.at<int>(best, cv::CC_STAT_AREA), 500) << c;
+      caps.push_back(Vec2d(centroids.at<double>(best, 0), centroids.at<double>(best, 1)));
+      cap_radius.push_back(std::sqrt(stats.at<int>(best, cv::CC_STAT_AREA) / M_PI));
+    }
+    // Nearest point to the four rays.
+    Mat3d a = Mat3d::Zero();
+    Vec3d b = Vec3d::Zero();
+    for (int c = 0; c < 4; ++c) {
+      const Camera& cam = db.Cameras()[c];
+      const Vec3d o = cam.CenterInWorld(), d = cam.UnprojectDirection(caps[c]);
+      const Mat3d p = Mat3d::Identity() - d * d.transpose();
+      a += p;
+      b += p * o;
+    }
+    const Vec3d point = a.ldlt().solve(b);
+    for (int c = 0; c < 4; ++c) {
+      const Camera& cam = db.Cameras()[c];
+      const Vec3d o = cam.CenterInWorld(), d = cam.UnprojectDirection(caps[c]);
+      EXPECT_LT((point - o - d * d.dot(point - o)).norm(), 0.05) << "ray " << c << " misses the point";
+    }
+    EXPECT_GT(point.z(), 1.2) << "cap height (world +z up)";
+    EXPECT_LT(point.z(), 2.1);
+    for (int c = 0; c < 4; ++c) {
+      Vec2d projected;
+      ASSERT_TRUE(db.Cameras()[c].Project(point, &projected));
+      // The cap's centroid is a slightly different surface point in each view (it is ~20 cm
+      // across): the reprojection must land on the cap, within its radius in that image.
+      EXPECT_LT((projected - caps[c]).norm(), cap_radius[c]) << "camera " << c << " frame " << frame;
+    }
+  }
 }
 
 }  // namespace
