@@ -1,0 +1,69 @@
+// Poisson image blending (Pérez, Gangnet and Blake 2003, "Poisson image editing", seamless cloning
+// with the region kept in place); DESIGN.md §5.3: target-silhouette pixels still empty after the
+// warps are taken from F_static this way.
+//
+// Inside the region Ω (nonzero pixels of `region_mask`) the result f solves, per channel and per
+// pixel p of Ω, the discrete Poisson equation with the source g as guidance field:
+//   sum_{q in N(p)} (f_p - f_q) = sum_{q in N(p)} (g_p - g_q),
+// N(p) the 4-neighbours of p that lie inside the image, and f_q = destination_q for q outside Ω
+// (Dirichlet values from the destination on the ring around Ω). Outside Ω the result is the
+// destination, unchanged.
+//
+// The image border (PoissonBorder):
+//   kNeumann      pixels beyond the image are no neighbours (the natural condition of the
+//                 variational problem: across the border the result follows the source's
+//                 gradient, nothing is pinned). A region covering the whole image has no Dirichlet
+//                 values at all; its result is the source shifted to the destination's mean.
+//   kDestination  region pixels on the image's outermost rows and columns keep the destination's
+//                 values and act as Dirichlet boundary for the rest.
+//
+// Solved exactly (sparse Cholesky, AMD ordering, in double) over the region's bounding box only;
+// each connected component of Ω is an independent block of the one system. Colours are in the
+// images' own channel order and units (levels 0..255 for CV_8UC3).
+#pragma once
+
+#include <opencv2/core.hpp>
+
+#include <string>
+#include <string_view>
+
+#include "vbc/util/json_io.h"
+
+namespace vbc {
+
+enum class PoissonBorder { kNeumann, kDestination };
+// "neumann", "destination".
+std::string ToString(PoissonBorder border);
+// Inverse of ToString (case-insensitive); InputError lists the accepted names.
+PoissonBorder PoissonBorderFromString(std::string_view name,
+                                      const std::string& source = "poisson border");
+
+struct PoissonOptions {
+  PoissonBorder border = PoissonBorder::kNeumann;  // treatment of the image border, see above
+
+  Json ToJson() const;
+};
+
+struct PoissonSummary {
+  int num_unknowns = 0;  // pixels of Ω solved for
+  cv::Rect box;          // bounding box of Ω, image pixels (empty when Ω is)
+  double setup_ms = 0;   // assembly and factorization
+  double solve_ms = 0;   // back-substitution of the three channels and write-back
+
+  Json ToJson() const;
+};
+
+// Blends `source` into `destination` over `region_mask`. `source` and `destination`: same size,
+// same type, CV_8UC3 or CV_32FC3; `region_mask`: CV_8U, same size. `*result` gets CV_32FC3 (not
+// rounded). `result` may be the destination. InputError on a size or type mismatch.
+PoissonSummary PoissonBlendFloat(const PoissonOptions& options, const cv::Mat& source,
+                                 const cv::Mat& destination, const cv::Mat& region_mask,
+                                 cv::Mat* result);
+
+// As PoissonBlendFloat, the result rounded and clamped to the destination's type (CV_8UC3 or
+// CV_32FC3, the latter unclamped).
+PoissonSummary PoissonBlend(const PoissonOptions& options, const cv::Mat& source,
+                            const cv::Mat& destination, const cv::Mat& region_mask,
+                            cv::Mat* result);
+
+}  // namespace vbc
