@@ -8,6 +8,7 @@
 #include <cmath>
 #include <cstdio>
 #include <random>
+#include <vector>
 
 #include "vbc/synthesis/color_transfer.h"
 #include "vbc/synthesis/poisson.h"
@@ -234,6 +235,20 @@ cv::Mat TwoBlobs(int width, int height) {
   return mask;
 }
 
+// Both borders with both solvers.
+std::vector<PoissonOptions> AllOptions() {
+  std::vector<PoissonOptions> all;
+  for (PoissonBorder border : {PoissonBorder::kNeumann, PoissonBorder::kDestination}) {
+    for (PoissonSolver solver : {PoissonSolver::kMultigrid, PoissonSolver::kDirect}) {
+      PoissonOptions options;
+      options.border = border;
+      options.solver = solver;
+      all.push_back(options);
+    }
+  }
+  return all;
+}
+
 cv::Mat ToFloat(const cv::Mat& image) {
   cv::Mat f;
   image.convertTo(f, CV_32FC3);
@@ -266,12 +281,12 @@ double MaxEquationResidual(const cv::Mat& f, const cv::Mat& g, const cv::Mat& re
 TEST(Poisson, SourceEqualToDestinationGivesTheDestination) {
   const cv::Mat image = RandomImage(120, 90, 0, 255, 10);
   const cv::Mat mask = TwoBlobs(120, 90);
-  for (PoissonBorder border : {PoissonBorder::kNeumann, PoissonBorder::kDestination}) {
+  for (const PoissonOptions& options : AllOptions()) {
     cv::Mat f, b;
-    PoissonBlendFloat({border}, image, image, mask, &f);
-    PoissonBlend({border}, image, image, mask, &b);
-    EXPECT_LT(MaxAbsDiff(f, image), 1e-3) << ToString(border);
-    EXPECT_EQ(MaxAbsDiff(b, image), 0) << ToString(border);
+    PoissonBlendFloat(options, image, image, mask, &f);
+    PoissonBlend(options, image, image, mask, &b);
+    EXPECT_LT(MaxAbsDiff(f, image), 1e-3) << options.ToJson().dump();
+    EXPECT_EQ(MaxAbsDiff(b, image), 0) << options.ToJson().dump();
   }
 }
 
@@ -279,10 +294,11 @@ TEST(Poisson, SolvesTheDiscreteEquationAndKeepsTheOutside) {
   const cv::Mat source = RandomImage(120, 90, 0, 255, 11);
   const cv::Mat destination = RandomImage(120, 90, 0, 255, 12);
   const cv::Mat mask = TwoBlobs(120, 90);
-  for (PoissonBorder border : {PoissonBorder::kNeumann, PoissonBorder::kDestination}) {
-    SCOPED_TRACE(ToString(border));
+  for (const PoissonOptions& options : AllOptions()) {
+    SCOPED_TRACE(options.ToJson().dump());
+    const PoissonBorder border = options.border;
     cv::Mat f;
-    const PoissonSummary summary = PoissonBlendFloat({border}, source, destination, mask, &f);
+    const PoissonSummary summary = PoissonBlendFloat(options, source, destination, mask, &f);
     ASSERT_EQ(f.type(), CV_32FC3);
     cv::Mat solved = mask.clone();
     if (border == PoissonBorder::kDestination) {
@@ -297,7 +313,7 @@ TEST(Poisson, SolvesTheDiscreteEquationAndKeepsTheOutside) {
     EXPECT_GT(MaxAbsDiff(f, source, solved), 1);
     // The 8-bit variant is the float result rounded and clamped.
     cv::Mat b, rounded;
-    PoissonBlend({border}, source, destination, mask, &b);
+    PoissonBlend(options, source, destination, mask, &b);
     f.convertTo(rounded, CV_8UC3);
     EXPECT_EQ(MaxAbsDiff(b, rounded), 0);
   }
@@ -310,11 +326,13 @@ TEST(Poisson, ConstantOffsetsPerComponentAreRemoved) {
   cv::Mat source = destination.clone();
   source.colRange(0, 60) += cv::Scalar::all(30);
   source.colRange(60, 120) -= cv::Scalar::all(25);
-  cv::Mat f, b;
-  PoissonBlendFloat({}, source, destination, mask, &f);
-  PoissonBlend({}, source, destination, mask, &b);
-  EXPECT_LT(MaxAbsDiff(f, destination), 1e-3);
-  EXPECT_EQ(MaxAbsDiff(b, destination), 0);
+  for (const PoissonOptions& options : AllOptions()) {
+    cv::Mat f, b;
+    PoissonBlendFloat(options, source, destination, mask, &f);
+    PoissonBlend(options, source, destination, mask, &b);
+    EXPECT_LT(MaxAbsDiff(f, destination), 1e-3) << options.ToJson().dump();
+    EXPECT_EQ(MaxAbsDiff(b, destination), 0) << options.ToJson().dump();
+  }
 }
 
 TEST(Poisson, LinearRampsAreRemovedAndHarmonicFieldsInterpolated) {
@@ -330,18 +348,23 @@ TEST(Poisson, LinearRampsAreRemovedAndHarmonicFieldsInterpolated) {
   // Interior region: every linear ramp is harmonic, so adding one to the source changes nothing.
   cv::Mat interior = cv::Mat::zeros(height, width, CV_8U);
   cv::circle(interior, cv::Point(50, 40), 25, cv::Scalar(1), cv::FILLED);
-  cv::Mat f;
-  PoissonBlendFloat({}, destination + ramp_x + ramp_y, destination, interior, &f);
-  EXPECT_LT(MaxAbsDiff(f, destination), 1e-3);
-  // A region on the left border (Neumann): a ramp along the border is still removed.
   cv::Mat left = cv::Mat::zeros(height, width, CV_8U);
   cv::circle(left, cv::Point(0, 40), 30, cv::Scalar(1), cv::FILLED);
-  PoissonBlendFloat({}, destination + ramp_y, destination, left, &f);
-  EXPECT_LT(MaxAbsDiff(f, destination), 1e-3);
-  // Membrane interpolation: a flat source over a ramp destination reproduces the ramp.
   const cv::Mat flat(height, width, CV_32FC3, cv::Scalar::all(17));
-  PoissonBlendFloat({}, flat, ramp_x + ramp_y, interior, &f);
-  EXPECT_LT(MaxAbsDiff(f, ramp_x + ramp_y), 1e-3);
+  for (PoissonSolver solver : {PoissonSolver::kMultigrid, PoissonSolver::kDirect}) {
+    SCOPED_TRACE(ToString(solver));
+    PoissonOptions options;
+    options.solver = solver;
+    cv::Mat f;
+    PoissonBlendFloat(options, destination + ramp_x + ramp_y, destination, interior, &f);
+    EXPECT_LT(MaxAbsDiff(f, destination), 1e-3);
+    // A region on the left border (Neumann): a ramp along the border is still removed.
+    PoissonBlendFloat(options, destination + ramp_y, destination, left, &f);
+    EXPECT_LT(MaxAbsDiff(f, destination), 1e-3);
+    // Membrane interpolation: a flat source over a ramp destination reproduces the ramp.
+    PoissonBlendFloat(options, flat, ramp_x + ramp_y, interior, &f);
+    EXPECT_LT(MaxAbsDiff(f, ramp_x + ramp_y), 1e-3);
+  }
 }
 
 TEST(Poisson, WholeImageAndEmptyRegions) {
@@ -378,6 +401,31 @@ TEST(Poisson, BadInputsThrow) {
   EXPECT_THROW(PoissonBorderFromString("dirichlet"), InputError);
 }
 
+TEST(Poisson, MultigridAgreesWithTheDirectReference) {
+  const cv::Mat source = RandomImage(160, 120, 0, 255, 19);
+  const cv::Mat destination = RandomImage(160, 120, 0, 255, 20);
+  const cv::Mat mask = TwoBlobs(160, 120);
+  for (PoissonBorder border : {PoissonBorder::kNeumann, PoissonBorder::kDestination}) {
+    PoissonOptions direct{border};
+    direct.solver = PoissonSolver::kDirect;
+    PoissonOptions multigrid{border};
+    multigrid.solver = PoissonSolver::kMultigrid;
+    cv::Mat f_direct, f_multigrid;
+    PoissonBlendFloat(direct, source, destination, mask, &f_direct);
+    const PoissonSummary s = PoissonBlendFloat(multigrid, source, destination, mask, &f_multigrid);
+    EXPECT_TRUE(s.converged) << s.ToJson().dump();
+    EXPECT_LE(s.residual, multigrid.tolerance);
+    EXPECT_LT(MaxAbsDiff(f_direct, f_multigrid), 1e-2) << ToString(border);
+    if (border == PoissonBorder::kNeumann) {
+      EXPECT_LT(MaxEquationResidual(f_multigrid, ToFloat(source), mask), 1e-3);
+    }
+  }
+  PoissonOptions bad;
+  bad.tolerance = 0;
+  cv::Mat out;
+  EXPECT_THROW(PoissonBlend(bad, source, destination, mask, &out), InputError);
+}
+
 // Solve times for synthesis-sized holes in a 640x480 frame; printed, not asserted.
 TEST(Poisson, ReportsSolveTimes) {
   const cv::Mat source = RandomImage(640, 480, 0, 255, 17);
@@ -398,17 +446,21 @@ TEST(Poisson, ReportsSolveTimes) {
   cases.push_back({"band", band});
   for (const Case& c : cases) {
     cv::Mat result;
-    double best_setup = 1e30, best_solve = 1e30;
-    int unknowns = 0;
-    for (int repeat = 0; repeat < 3; ++repeat) {
-      const PoissonSummary s = PoissonBlend({}, source, destination, c.mask, &result);
-      best_setup = std::min(best_setup, s.setup_ms);
-      best_solve = std::min(best_solve, s.solve_ms);
-      unknowns = s.num_unknowns;
+    for (PoissonSolver solver : {PoissonSolver::kMultigrid, PoissonSolver::kDirect}) {
+      PoissonOptions options;
+      options.solver = solver;
+      PoissonSummary s;
+      double best_setup = 1e30, best_solve = 1e30;
+      for (int repeat = 0; repeat < 3; ++repeat) {
+        s = PoissonBlend(options, source, destination, c.mask, &result);
+        best_setup = std::min(best_setup, s.setup_ms);
+        best_solve = std::min(best_solve, s.solve_ms);
+      }
+      std::printf("[ timing   ] Poisson %-9s %-4s %6d px: setup %.1f ms, solve %.1f ms "
+                  "(%d iterations, residual %.1e)\n", ToString(solver).c_str(), c.name,
+                  s.num_unknowns, best_setup, best_solve, s.iterations, s.residual);
+      EXPECT_GT(s.num_unknowns, 0);
     }
-    std::printf("[ timing   ] Poisson %-4s %6d px: setup+factor %.1f ms, solve %.1f ms\n", c.name,
-                unknowns, best_setup, best_solve);
-    EXPECT_GT(unknowns, 0);
   }
 }
 

@@ -17,8 +17,10 @@
 //   kDestination  region pixels on the image's outermost rows and columns keep the destination's
 //                 values and act as Dirichlet boundary for the rest.
 //
-// Solved exactly (sparse Cholesky, AMD ordering, in double) over the region's bounding box only;
-// each connected component of Ω is an independent block of the one system. Colours are in the
+// Solved over the region's bounding box only, in double: by default exactly by sparse Cholesky;
+// or with conjugate gradients preconditioned by a multigrid V-cycle (coarse levels by Galerkin
+// aggregation of 2x2 cells, symmetric Gauss-Seidel smoothing) to `tolerance`. Each connected
+// component of Ω is an independent block of the one system. Colours are in the
 // images' own channel order and units (levels 0..255 for CV_8UC3).
 #pragma once
 
@@ -38,8 +40,24 @@ std::string ToString(PoissonBorder border);
 PoissonBorder PoissonBorderFromString(std::string_view name,
                                       const std::string& source = "poisson border");
 
+enum class PoissonSolver {
+  kMultigrid,  // conjugate gradients preconditioned by an aggregation multigrid V-cycle, to
+               // `tolerance`; linear in the box area, but slower than kDirect up to ~50k pixels
+  kDirect,     // sparse Cholesky (AMD ordering), exact; the default
+};
+// "multigrid", "direct".
+std::string ToString(PoissonSolver solver);
+PoissonSolver PoissonSolverFromString(std::string_view name,
+                                      const std::string& source = "poisson solver");
+
 struct PoissonOptions {
   PoissonBorder border = PoissonBorder::kNeumann;  // treatment of the image border, see above
+  PoissonSolver solver = PoissonSolver::kDirect;    // see PoissonSolver
+  double tolerance = 1e-4;   // multigrid: stop at max |equation residual| below this, levels, > 0
+  int max_iterations = 200;  // multigrid: conjugate-gradient iterations per channel, >= 1
+
+  // Throws InputError naming the option, the value and the rule.
+  void Check() const;
 
   Json ToJson() const;
 };
@@ -48,7 +66,10 @@ struct PoissonSummary {
   int num_unknowns = 0;  // pixels of Ω solved for
   cv::Rect box;          // bounding box of Ω, image pixels (empty when Ω is)
   double setup_ms = 0;   // assembly and factorization
-  double solve_ms = 0;   // back-substitution of the three channels and write-back
+  double solve_ms = 0;   // back-substitution / iterations of the three channels and write-back
+  int iterations = 0;    // multigrid: most conjugate-gradient iterations of a channel
+  double residual = 0;   // multigrid: largest |equation residual| left, levels
+  bool converged = true;  // multigrid: every channel reached `tolerance`
 
   Json ToJson() const;
 };
