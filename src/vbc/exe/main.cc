@@ -30,6 +30,7 @@
 #include "vbc/retrieval/plan_io.h"
 #include "vbc/retrieval/plan_view.h"
 #include "vbc/retrieval/retrieve.h"
+#include "vbc/synthesis/synth_command.h"
 #include "vbc/util/atomic_file.h"
 #include "vbc/util/exception.h"
 #include "vbc/util/json_io.h"
@@ -251,6 +252,39 @@ int main(int argc, char** argv) {
   plan_show->add_flag("--json", json, "Print the plan's summary as JSON");
   plan_show->add_option("-o,--output", out_file, "Timeline picture (.png/.jpg)");
 
+  // ---- vbc synth / vbc run
+  CLI::App* synth_cmd = app.add_subcommand("synth", "Synthesize the target video from a plan (paper §6): RGBA frames, video.mp4, summary.json");
+  CLI::App* run_cmd = app.add_subcommand("run", "retrieve + synth in one go: OUT/plan.json, OUT/plan.png and the video");
+  SynthCommandOptions synth_options;
+  std::string synth_mode = "full", mls_kind = "rigid";
+  for (CLI::App* c : {synth_cmd, run_cmd}) {
+    SynthOptions& so = synth_options.synth;
+    c->add_option("--mode", synth_mode, "full, static or best-frame")->capture_default_str();
+    c->add_option("--frames", synth_options.frames, "Target frames a:b:step (default all); any range gives the same pixels");
+    c->add_option("--background", synth_options.background, "Background plate: image, folder of frame_XXXXXX.png (e.g. GT/backdrop), or #rrggbb");
+    c->add_option("--mls", mls_kind, "MLS variant: rigid, similarity or affine")->capture_default_str();
+    c->add_option("--grid", so.mls.grid_step, "MLS grid spacing, pixels")->capture_default_str();
+    c->add_option("--mls-alpha", so.mls.alpha, "MLS weight falloff: w = 1/|p - v|^(2 alpha)")->capture_default_str();
+    c->add_option("--constraints", so.constraints_per_part, "Constraint vertices per body part")->capture_default_str();
+    c->add_option("--deghost", so.deghost_px, "Ignore source pixels this close to depth/label discontinuities (0 = off)")->capture_default_str();
+    c->add_option("--fill-cameras", so.max_fill_cameras, "Other cameras used to fill holes")->capture_default_str();
+    c->add_flag("!--no-color-adjust", so.color_adjust, "Do not colour-adjust filling cameras");
+    c->add_flag("!--no-temporal-blend", so.temporal_blending, "Do not blend transition windows");
+    c->add_flag("!--no-color-match", so.color_match_sequences, "Do not colour-match new sequences to the previous frame");
+    c->add_option("--shadow-lights", so.shadow_lights, "Lights of the ground shadows (0 = none)")->capture_default_str();
+    c->add_flag("--debug", so.debug_layers, "Also write debug/ layers (sources, holes, ignored source pixels)");
+    c->add_flag("!--no-video", synth_options.write_video, "Skip video.mp4");
+  }
+  synth_cmd->add_option("--plan", synth_options.plan, "plan.json (vbc retrieve)")->required()->check(CLI::ExistingFile);
+  synth_cmd->add_option("--db", synth_options.database, "Database folder (default: the plan's)")->check(CLI::ExistingDirectory);
+  synth_cmd->add_option("--actor", synth_options.actor, "Actor (default: DB/actor.glb)")->check(CLI::ExistingFile);
+  synth_cmd->add_option("-o,--output", synth_options.output, "Output folder")->required();
+  std::string run_db, run_query, run_actor;
+  run_cmd->add_option("--db", run_db, "Database folder (vbc studio capture)")->required()->check(CLI::ExistingDirectory);
+  run_cmd->add_option("--query", run_query, "query.json (vbc query create)")->required()->check(CLI::ExistingFile);
+  run_cmd->add_option("--actor", run_actor, "Actor the database was captured with (default: DB/actor.glb)")->check(CLI::ExistingFile);
+  run_cmd->add_option("-o,--output", synth_options.output, "Output folder")->required();
+
   // ---- vbc eval
   CLI::App* eval_cmd = app.add_subcommand("eval", "Compare results with ground truth: PSNR, SSIM, tOF, tDE");
   std::vector<std::string> result_specs;
@@ -413,6 +447,28 @@ int main(int argc, char** argv) {
         WritePlanTimeline(PlanTimelineOptions{}, plan, out_file);
         VBC_LOG_INFO("wrote {}", out_file);
       }
+    } else if (*synth_cmd || *run_cmd) {
+      synth_options.threads = threads;
+      synth_options.synth.mode = SynthModeFromString(synth_mode);
+      synth_options.synth.mls.kind = MlsKindFromString(mls_kind);
+      if (*run_cmd) {
+        RetrieveCommandOptions r;
+        r.database = run_db;
+        r.query = run_query;
+        r.actor = run_actor;
+        r.output = fs::path(synth_options.output) / "plan.json";
+        r.threads = threads;
+        const Json plan = RunRetrieve(r);
+        WritePlanTimeline(PlanTimelineOptions{}, plan, fs::path(synth_options.output) / "plan.png");
+        std::cout << PlanText(plan, false);
+        synth_options.plan = r.output;
+        synth_options.database = run_db;
+        synth_options.actor = run_actor;
+      }
+      const Json summary = RunSynth(synth_options);
+      VBC_LOG_INFO("wrote {} frames ({}) to {} ({:.1f} ms/frame)", summary["frames"].get<int>(),
+                   summary["mode"].get<std::string>(), synth_options.output.string(),
+                   summary["ms_per_frame"].get<double>());
     } else if (*eval_cmd) {
       const EvalSummary summary = RunEvalCommand(eval_options, result_specs, truth_dir, out_file);
       std::cout << EvalSummaryText(summary);

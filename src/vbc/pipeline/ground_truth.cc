@@ -44,6 +44,10 @@ GroundTruthSummary RenderGroundTruth(const GroundTruthOptions& options, const Ac
   StudioOptions studio = options.studio;
   if (!options.sensor_noise) studio.noise_sigma = 0;
   const StudioRenderer renderer(studio, actor);
+  StudioOptions empty_set = studio;
+  empty_set.hide_actor = true;
+  const StudioRenderer backdrop_renderer(empty_set, actor);
+  if (options.write_backdrop) fs::create_directories(out_dir / "backdrop");
   CameraResponse neutral;
   neutral.gain = Vec3f::Ones();
   neutral.offset = Vec3f::Zero();
@@ -65,6 +69,10 @@ GroundTruthSummary RenderGroundTruth(const GroundTruthOptions& options, const Ac
     const std::string name = fmt::format("frame_{:06d}.png", f.index);
     WritePng(out_dir / name, rgba);
     WritePng(out_dir / "masks" / name, view.mask);
+    if (options.write_backdrop) {
+      const StudioView plate = backdrop_renderer.Render(f.pose, f.camera, neutral, 0);
+      WritePng(out_dir / "backdrop" / name, plate.image);
+    }
     if (options.write_video) video_frames[k] = view.image;
     progress.Advance();
   });

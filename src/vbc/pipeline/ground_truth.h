@@ -2,8 +2,9 @@
 // motion from the query camera (DESIGN.md §7), as RGBA PNG frames (alpha = the actor's coverage),
 // exact masks and an mp4.
 //
-// Output folder: frame_000000.png ... (RGBA), masks/frame_000000.png (0/255), video.mp4 (BGR over
-// the studio backdrop, even size), summary.json (frames, size, fps, timings, options).
+// Output folder: frame_000000.png ... (RGBA), masks/frame_000000.png (0/255), backdrop/
+// frame_000000.png (the empty set, BGR), video.mp4 (BGR over the studio backdrop, even size),
+// summary.json (frames, size, fps, timings, options).
 // Frames are independent: any subset can be rendered, in any order, with identical results.
 #pragma once
 
@@ -21,6 +22,9 @@ struct GroundTruthOptions {
   bool sensor_noise = false;
   // Also encode video.mp4.
   bool write_video = true;
+  // Also write backdrop/frame_XXXXXX.png: the empty studio seen by the target camera (the
+  // background plate synthesis composites over, so results and truth share their background).
+  bool write_backdrop = true;
   // Target frames to render, "a:b:step"; empty = all.
   std::string frames;
   bool quiet = false;

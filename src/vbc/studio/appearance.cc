@@ -273,7 +273,7 @@ StudioView StudioRenderer::Render(const Pose& pose, const Camera& camera,
     light_dir[l] = lights[l]->direction_to_light.normalized();
     light_rgb[l] = lights[l]->color * lights[l]->intensity;
     light_on[l] = lights[l]->intensity > 0;
-    light_shadow[l] = light_on[l] && lights[l]->casts_shadow && o.shadow_strength > 0;
+    light_shadow[l] = light_on[l] && lights[l]->casts_shadow && o.shadow_strength > 0 && !o.hide_actor;
     if (light_shadow[l]) {
       s.shadows[l].Build(light_dir[l], s.positions, mesh.faces, sphere_center, sphere_radius,
                          o.shadow_map_size, &s.light);
@@ -289,7 +289,8 @@ StudioView StudioRenderer::Render(const Pose& pose, const Camera& camera,
   raster.compute_labels = false;
   raster.compute_coverage = true;
   raster.parallel = true;
-  Rasterize(raster, camera, s.positions, mesh.faces, {}, &s.view);
+  static const std::vector<Vec3i> kNoFaces;
+  Rasterize(raster, camera, s.positions, o.hide_actor ? kNoFaces : mesh.faces, {}, &s.view);
 
   const int width = camera.width, height = camera.height;
   StudioView view;

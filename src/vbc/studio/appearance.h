@@ -93,6 +93,8 @@ struct StudioOptions {
   float shadow_strength = 1.0f;
   // Darkening of the floor in the key light's full shadow, [0, 1].
   float floor_shadow = 0.35f;
+  // Render the empty set: backdrop and floor without the actor or its shadow (a background plate).
+  bool hide_actor = false;
 
   // ---- pose-dependent cloth folds and creases
   // Fold amplitude multiplier, [0, 4]; 0 switches folds off.

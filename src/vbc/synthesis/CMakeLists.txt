@@ -1,0 +1,11 @@
+vbc_add_library(NAME vbc_synthesis
+  SRCS mls.cc color_transfer.cc poisson.cc synth.cc synth_command.cc
+  DEPS vbc_retrieval vbc_query vbc_database vbc_actor vbc_raster vbc_body vbc_camera vbc_util Eigen3::Eigen ${OpenCV_LIBS})
+
+vbc_add_test(NAME mls_test
+  SRCS mls_test.cc
+  DEPS vbc_synthesis)
+
+vbc_add_test(NAME blending_test
+  SRCS blending_test.cc
+  DEPS vbc_synthesis)

@@ -1,0 +1,928 @@
+#include "vbc/synthesis/synth.h"
+
+#include <algorithm>
+#include <cmath>
+#include <deque>
+#include <limits>
+
+#include <opencv2/imgproc.hpp>
+#include <opencv2/photo.hpp>
+#include <opencv2/video/tracking.hpp>
+
+#include "vbc/body/skinning.h"
+#include "vbc/raster/rasterizer.h"
+#include "vbc/synthesis/poisson.h"
+#include "vbc/util/exception.h"
+#include "vbc/util/logging.h"
+#include "vbc/util/timer.h"
+
+namespace vbc {
+
+namespace {
+
+constexpr uint8_t kNone = kNoBodyPart;
+
+// ---- Rendering of a posed mesh in a camera ---------------------------------------------------
+
+struct MeshView {
+  Camera camera;
+  std::vector<Vec3f> positions;  // posed, world
+  RasterBuffers buffers;
+  int width = 0, height = 0;
+  uint8_t Label(int x, int y) const { return buffers.labels[y * width + x]; }
+  float Depth(int x, int y) const { return buffers.depth[y * width + x]; }
+};
+
+MeshView RenderMesh(const Actor& actor, const Pose& pose, const Camera& camera, int supersample,
+                    bool barycentrics) {
+  MeshView v;
+  v.camera = camera;
+  v.width = camera.width;
+  v.height = camera.height;
+  SkinMesh(actor.mesh.positions, {}, actor.weights, SkinningTransforms(actor.skeleton, pose),
+           &v.positions, nullptr);
+  RasterOptions raster;
+  raster.supersample = supersample;
+  raster.compute_labels = true;
+  raster.compute_coverage = supersample > 1;
+  raster.compute_barycentrics = barycentrics;
+  Rasterize(raster, camera, v.positions, actor.mesh.faces, actor.face_parts, &v.buffers);
+  return v;
+}
+
+// Projection of vertex `i` and whether it is the visible surface there (its part is the pixel's
+// label and it lies on the z-buffer).
+bool VisibleVertex(const MeshView& view, const Actor& actor, int i, Vec2d* pixel) {
+  double z = 0;
+  if (!view.camera.Project(view.positions[i].cast<double>(), pixel, &z)) return false;
+  // The rasterizer ignores distortion; so do these projections.
+  const Vec3d pc = view.camera.cam_from_world * view.positions[i].cast<double>();
+  *pixel = view.camera.ProjectUndistortedCam(pc);
+  const int x = static_cast<int>(std::lround(pixel->x())), y = static_cast<int>(std::lround(pixel->y()));
+  if (x < 0 || y < 0 || x >= view.width || y >= view.height) return false;
+  if (view.Label(x, y) != actor.vertex_parts[i]) return false;
+  const float depth = view.Depth(x, y);
+  return std::abs(pc.z() - depth) < 0.015 + 0.01 * pc.z();
+}
+
+// Depth discontinuities inside the foreground, and label discontinuities between parts that are
+// not connected (an arm over the torso), dilated by `radius`.
+cv::Mat DiscontinuityMask(const MeshView& view, const std::array<std::array<bool, kNumBodyParts>, kNumBodyParts>& connected,
+                          double depth_edge_m, int radius) {
+  cv::Mat edges = cv::Mat::zeros(view.height, view.width, CV_8UC1);
+  if (radius <= 0) return edges;
+  for (int y = 0; y < view.height; ++y) {
+    uint8_t* e = edges.ptr<uint8_t>(y);
+    for (int x = 0; x < view.width; ++x) {
+      const uint8_t l = view.Label(x, y);
+      if (l == kNone) continue;
+      const float d = view.Depth(x, y);
+      for (const auto [dx, dy] : {std::pair{1, 0}, std::pair{0, 1}}) {
+        const int nx = x + dx, ny = y + dy;
+        if (nx >= view.width || ny >= view.height) continue;
+        const uint8_t m = view.Label(nx, ny);
+        if (m == kNone) continue;
+        const bool depth_jump = std::abs(view.Depth(nx, ny) - d) > depth_edge_m;
+        const bool label_jump = m != l && !connected[l][m];
+        if (depth_jump || label_jump) {
+          e[x] = 255;
+          edges.at<uint8_t>(ny, nx) = 255;
+        }
+      }
+    }
+  }
+  cv::Mat dilated;
+  cv::dilate(edges, dilated, cv::getStructuringElement(cv::MORPH_ELLIPSE, cv::Size(2 * radius + 1, 2 * radius + 1)));
+  return dilated;
+}
+
+cv::Vec3b SampleBilinear(const cv::Mat& image, float x, float y) {
+  const int x0 = static_cast<int>(std::floor(x)), y0 = static_cast<int>(std::floor(y));
+  const float fx = x - x0, fy = y - y0;
+  const int x1 = std::min(x0 + 1, image.cols - 1), y1 = std::min(y0 + 1, image.rows - 1);
+  const int xa = std::max(x0, 0), ya = std::max(y0, 0);
+  const cv::Vec3b& a = image.at<cv::Vec3b>(ya, xa);
+  const cv::Vec3b& b = image.at<cv::Vec3b>(ya, x1);
+  const cv::Vec3b& c = image.at<cv::Vec3b>(y1, xa);
+  const cv::Vec3b& d = image.at<cv::Vec3b>(y1, x1);
+  cv::Vec3b out;
+  for (int k = 0; k < 3; ++k) {
+    const float top = a[k] + fx * (b[k] - a[k]);
+    const float bottom = c[k] + fx * (d[k] - c[k]);
+    out[k] = cv::saturate_cast<uint8_t>(top + fy * (bottom - top));
+  }
+  return out;
+}
+
+float SampleBilinear1(const cv::Mat& image, float x, float y) {
+  const int x0 = static_cast<int>(std::floor(x)), y0 = static_cast<int>(std::floor(y));
+  const float fx = x - x0, fy = y - y0;
+  const int x1 = std::min(x0 + 1, image.cols - 1), y1 = std::min(y0 + 1, image.rows - 1);
+  const int xa = std::max(x0, 0), ya = std::max(y0, 0);
+  const float a = image.at<uint8_t>(ya, xa), b = image.at<uint8_t>(ya, x1);
+  const float c = image.at<uint8_t>(y1, xa), d = image.at<uint8_t>(y1, x1);
+  const float top = a + fx * (b - a), bottom = c + fx * (d - c);
+  return top + fy * (bottom - top);
+}
+
+// Farthest-point samples of each part's vertices on the rest mesh: constraint vertices spread
+// over the whole part.
+std::vector<std::vector<int>> ConstraintVertices(const Actor& actor, int per_part) {
+  std::vector<std::vector<int>> by_part(kNumBodyParts);
+  for (int i = 0; i < static_cast<int>(actor.vertex_parts.size()); ++i) {
+    if (actor.vertex_parts[i] < kNumBodyParts) by_part[actor.vertex_parts[i]].push_back(i);
+  }
+  std::vector<std::vector<int>> out(kNumBodyParts);
+  for (int k = 0; k < kNumBodyParts; ++k) {
+    const std::vector<int>& verts = by_part[k];
+    if (verts.empty()) continue;
+    std::vector<float> dist(verts.size(), std::numeric_limits<float>::infinity());
+    // Start at the vertex farthest from the part's centroid (deterministic).
+    Vec3f centroid = Vec3f::Zero();
+    for (int v : verts) centroid += actor.mesh.positions[v];
+    centroid /= static_cast<float>(verts.size());
+    size_t next = 0;
+    float best = -1;
+    for (size_t i = 0; i < verts.size(); ++i) {
+      const float d = (actor.mesh.positions[verts[i]] - centroid).squaredNorm();
+      if (d > best) best = d, next = i;
+    }
+    const int count = std::min<int>(per_part, static_cast<int>(verts.size()));
+    for (int s = 0; s < count; ++s) {
+      out[k].push_back(verts[next]);
+      const Vec3f& p = actor.mesh.positions[verts[next]];
+      float far = -1;
+      size_t far_i = 0;
+      for (size_t i = 0; i < verts.size(); ++i) {
+        dist[i] = std::min(dist[i], (actor.mesh.positions[verts[i]] - p).squaredNorm());
+        if (dist[i] > far) far = dist[i], far_i = i;
+      }
+      next = far_i;
+    }
+  }
+  return out;
+}
+
+}  // namespace
+
+// ---- Options -------------------------------------------------------------------------------
+
+std::string ToString(SynthMode mode) {
+  switch (mode) {
+    case SynthMode::kFull: return "full";
+    case SynthMode::kStatic: return "static";
+    case SynthMode::kBestFrame: return "best-frame";
+  }
+  return "?";
+}
+
+SynthMode SynthModeFromString(const std::string& name) {
+  if (name == "full") return SynthMode::kFull;
+  if (name == "static") return SynthMode::kStatic;
+  if (name == "best-frame" || name == "best_frame") return SynthMode::kBestFrame;
+  VBC_THROW_INPUT("--mode '{}': expected full, static or best-frame", name);
+}
+
+void SynthOptions::Check() const {
+  mls.Check();
+  color_fit.Check();
+  if (constraints_per_part < 3) VBC_THROW_INPUT("constraints_per_part {} must be >= 3", constraints_per_part);
+  if (deghost_px < 0 || deghost_px > 64) VBC_THROW_INPUT("--deghost {} must be in 0..64", deghost_px);
+  if (!(depth_edge_m > 0)) VBC_THROW_INPUT("depth_edge_m {} must be > 0", depth_edge_m);
+  if (boundary_blend_px < 0 || boundary_blend_px > 64) VBC_THROW_INPUT("boundary_blend_px {} must be in 0..64", boundary_blend_px);
+  if (max_fill_cameras < 0) VBC_THROW_INPUT("max_fill_cameras {} must be >= 0", max_fill_cameras);
+  if (color_match_frames < 1) VBC_THROW_INPUT("color_match_frames {} must be >= 1", color_match_frames);
+  if (alpha_band_px < 0 || alpha_band_px > 32) VBC_THROW_INPUT("alpha_band_px {} must be in 0..32", alpha_band_px);
+  if (shadow_lights < 0 || shadow_lights > 64) VBC_THROW_INPUT("--shadow-lights {} must be in 0..64", shadow_lights);
+  if (!(shadow_strength >= 0 && shadow_strength <= 1)) VBC_THROW_INPUT("shadow_strength {} must be in [0, 1]", shadow_strength);
+}
+
+Json SynthOptions::ToJson() const {
+  return {{"mode", ToString(mode)},
+          {"mls", {{"kind", ToString(mls.kind)}, {"alpha", mls.alpha}, {"grid_step", mls.grid_step}}},
+          {"constraints_per_part", constraints_per_part},
+          {"deghost_px", deghost_px},
+          {"depth_edge_m", depth_edge_m},
+          {"boundary_blend_px", boundary_blend_px},
+          {"max_fill_cameras", max_fill_cameras},
+          {"color_adjust", color_adjust},
+          {"temporal_blending", temporal_blending},
+          {"color_match_sequences", color_match_sequences},
+          {"color_match_frames", color_match_frames},
+          {"head_source", head_source},
+          {"poisson", poisson},
+          {"alpha_band_px", alpha_band_px},
+          {"shadow_lights", shadow_lights},
+          {"shadow_strength", shadow_strength},
+          {"background_color", {background_color[0], background_color[1], background_color[2]}},
+          {"color_fit", color_fit.ToJson()}};
+}
+
+// ---- Plan ----------------------------------------------------------------------------------
+
+std::vector<PlanFrame> ParsePlanFrames(const Json& plan, const Database& database, const std::string& source) {
+  std::map<int, int> frames_of_sequence;
+  for (const SequenceInfo& s : database.Sequences()) frames_of_sequence[s.id] = s.num_frames;
+  const int cameras = database.NumCameras();
+  auto ref = [&](const Json& j, const std::string& where) {
+    SourceRef r;
+    try {
+      r.sequence_id = j.at("db_sequence_id").get<int>();
+      r.frame = j.at("frame").get<int>();
+      r.camera = j.at("camera_index").get<int>();
+    } catch (const Json::exception& e) {
+      throw InputError(source, where, std::string("malformed source reference: ") + e.what());
+    }
+    auto it = frames_of_sequence.find(r.sequence_id);
+    if (it == frames_of_sequence.end())
+      throw InputError(source, where,
+                       fmt::format("database sequence id {} is not in {} (a plan of another database?)",
+                                   r.sequence_id, database.folder().string()));
+    if (r.frame < 0 || r.frame >= it->second || r.camera < 0 || r.camera >= cameras)
+      throw InputError(source, where,
+                       fmt::format("frame {} camera {} is outside the database ({} frames, {} cameras)",
+                                   r.frame, r.camera, it->second, cameras));
+    if (j.contains("camera") && j["camera"].is_string() &&
+        j["camera"].get<std::string>() != database.Cameras()[r.camera].name)
+      throw InputError(source, where,
+                       fmt::format("camera '{}' is '{}' in the database (a plan of another database?)",
+                                   j["camera"].get<std::string>(), database.Cameras()[r.camera].name));
+    return r;
+  };
+  std::vector<PlanFrame> out;
+  const Json& frames = plan.at("frames");
+  int run_start = 0;
+  for (size_t i = 0; i < frames.size(); ++i) {
+    const Json& f = frames[i];
+    const std::string where = fmt::format("frames[{}]", i);
+    PlanFrame p;
+    p.target = static_cast<int>(i);
+    p.sequence_to_sequence = f.value("how", "") == "sequence_to_sequence";
+    p.match = ref(f.at("match"), where + ".match");
+    for (const Json& o : f.value("other_cameras", Json::array())) p.others.push_back(ref(o, where + ".other_cameras"));
+    if (f.contains("head") && f["head"].is_object()) p.head = ref(f["head"], where + ".head");
+    if (f.contains("transition") && f["transition"].is_object()) {
+      p.partner = ref(f["transition"].at("partner"), where + ".transition.partner");
+      p.partner_weight = f["transition"].value("partner_weight", 0.0);
+    }
+    if (f.contains("best_frame") && f["best_frame"].is_object()) {
+      p.best_frame = ref(f["best_frame"].at("match"), where + ".best_frame");
+      for (const Json& o : f["best_frame"].value("other_cameras", Json::array()))
+        p.best_frame_others.push_back(ref(o, where + ".best_frame.other_cameras"));
+    } else {
+      p.best_frame = p.match;
+      p.best_frame_others = p.others;
+    }
+    // A run (sequence or hold) starts where the source does not continue the previous frame's.
+    if (i > 0) {
+      const SourceRef& prev = out.back().match;
+      const bool continues = (prev.sequence_id == p.match.sequence_id && prev.camera == p.match.camera &&
+                              (p.match.frame == prev.frame + 1 || p.match.frame == prev.frame));
+      if (!continues) run_start = static_cast<int>(i);
+    }
+    p.run_start = run_start;
+    out.push_back(std::move(p));
+  }
+  return out;
+}
+
+// ---- Implementation ------------------------------------------------------------------------
+
+struct SourceView {
+  MeshView view;
+  cv::Mat image, mask;  // CV_8UC3, CV_8UC1
+  cv::Mat ghost;        // CV_8UC1, 255 = not usable (deghosting)
+};
+
+struct WarpOut {
+  cv::Mat bgr;    // CV_8UC3
+  cv::Mat valid;  // CV_8UC1
+  cv::Mat alpha;  // CV_8UC1, the warped source mask
+  cv::Mat ghost;  // CV_8UC1, target pixels whose source pixel was ignored (deghosting)
+  int ghost_pixels = 0;
+};
+
+struct TargetView {
+  MeshView view;
+  cv::Mat silhouette;  // CV_8UC1, 255 where the query mesh covers the pixel centre
+  cv::Mat coverage;    // CV_8UC1
+  cv::Mat ext_label;   // CV_8UC1, labels extended alpha_band_px outside the silhouette
+  cv::Mat band_other;  // CV_8UC1, the connected part across the nearest part boundary, or 255
+  cv::Mat band_dist;   // CV_32F, distance to that boundary (pixels)
+  std::vector<Vec2d> vertex_pixel;
+  std::vector<uint8_t> vertex_visible;
+};
+
+struct Synthesizer::Impl {
+  const Database* database = nullptr;
+  const Actor* actor = nullptr;
+  SynthOptions options;
+  std::vector<QueryFrame> query_frames;
+  std::vector<std::vector<int>> constraints;  // per part
+  std::array<std::array<bool, kNumBodyParts>, kNumBodyParts> connected{};
+  // F_static: the first database frame, posed; per facet the camera that sees it best.
+  std::vector<Vec3f> static_positions;
+  std::vector<int> static_camera;  // per facet, -1 = unseen
+  std::vector<cv::Mat> static_images;
+  std::vector<Camera> cameras;
+  // Colour matching of runs, cached by run start (deterministic: depends on the plan only).
+  mutable std::mutex cache_mutex;
+  mutable std::map<int, ColorTransform> run_color;
+  const std::vector<PlanFrame>* frames = nullptr;
+
+  SourceView LoadSource(const SourceRef& r) const {
+    SourceView s;
+    const std::optional<FramePose> pose = database->LoadFramePose(r.sequence_id, r.frame, PoseKind::kTracked);
+    if (!pose)
+      throw InputError(database->folder().string(), "",
+                       fmt::format("sequence {} frame {} has no tracked pose", r.sequence_id, r.frame));
+    s.view = RenderMesh(*actor, pose->pose, cameras[r.camera], 1, false);
+    s.image = database->ReadImage(r.sequence_id, r.frame, r.camera);
+    s.mask = database->ReadMask(r.sequence_id, r.frame, r.camera);
+    s.ghost = DiscontinuityMask(s.view, connected, options.depth_edge_m, options.deghost_px);
+    return s;
+  }
+
+  TargetView PrepareTarget(int t) const {
+    TargetView tv;
+    const QueryFrame& q = query_frames[t];
+    tv.view = RenderMesh(*actor, q.pose, q.camera, 2, true);
+    const int w = tv.view.width, h = tv.view.height;
+    tv.silhouette = cv::Mat::zeros(h, w, CV_8UC1);
+    tv.coverage = cv::Mat(h, w, CV_8UC1, tv.view.buffers.coverage.data()).clone();
+    for (int y = 0; y < h; ++y) {
+      for (int x = 0; x < w; ++x) {
+        if (tv.view.Label(x, y) != kNone && tv.coverage.at<uint8_t>(y, x) >= 128) tv.silhouette.at<uint8_t>(y, x) = 255;
+      }
+    }
+    // Labels extended outside the silhouette by nearest-label propagation (alpha band).
+    tv.ext_label = cv::Mat(h, w, CV_8UC1, cv::Scalar(kNone));
+    std::deque<std::pair<int, int>> queue;
+    cv::Mat dist(h, w, CV_32SC1, cv::Scalar(std::numeric_limits<int>::max()));
+    for (int y = 0; y < h; ++y) {
+      for (int x = 0; x < w; ++x) {
+        const uint8_t l = tv.view.Label(x, y);
+        if (l != kNone) {
+          tv.ext_label.at<uint8_t>(y, x) = l;
+          dist.at<int>(y, x) = 0;
+          queue.push_back({x, y});
+        }
+      }
+    }
+    const int band = options.alpha_band_px + 1;
+    while (!queue.empty()) {
+      const auto [x, y] = queue.front();
+      queue.pop_front();
+      const int d = dist.at<int>(y, x);
+      if (d >= band) continue;
+      for (const auto [dx, dy] : {std::pair{1, 0}, std::pair{-1, 0}, std::pair{0, 1}, std::pair{0, -1}}) {
+        const int nx = x + dx, ny = y + dy;
+        if (nx < 0 || ny < 0 || nx >= w || ny >= h || dist.at<int>(ny, nx) <= d + 1) continue;
+        dist.at<int>(ny, nx) = d + 1;
+        tv.ext_label.at<uint8_t>(ny, nx) = tv.ext_label.at<uint8_t>(y, x);
+        queue.push_back({nx, ny});
+      }
+    }
+    // Boundary band between connected parts (not across occlusion edges): for each pixel the part
+    // on the other side of the nearest such boundary and the distance to it.
+    tv.band_other = cv::Mat(h, w, CV_8UC1, cv::Scalar(kNone));
+    tv.band_dist = cv::Mat(h, w, CV_32FC1, cv::Scalar(std::numeric_limits<float>::infinity()));
+    const int B = options.boundary_blend_px;
+    if (B > 0) {
+      struct Seed { int x, y; uint8_t a, b; };
+      std::vector<Seed> seeds;
+      for (int y = 0; y < h; ++y) {
+        for (int x = 0; x < w; ++x) {
+          const uint8_t a = tv.view.Label(x, y);
+          if (a == kNone) continue;
+          for (const auto [dx, dy] : {std::pair{1, 0}, std::pair{0, 1}}) {
+            const int nx = x + dx, ny = y + dy;
+            if (nx >= w || ny >= h) continue;
+            const uint8_t b = tv.view.Label(nx, ny);
+            if (b == kNone || b == a || !connected[a][b]) continue;
+            if (std::abs(tv.view.Depth(nx, ny) - tv.view.Depth(x, y)) > options.depth_edge_m) continue;
+            seeds.push_back({x, y, a, b});
+            seeds.push_back({nx, ny, b, a});
+          }
+        }
+      }
+      // Brute force over the band around each seed (bands are a few pixels wide).
+      for (const Seed& s : seeds) {
+        for (int y = std::max(0, s.y - B); y <= std::min(h - 1, s.y + B); ++y) {
+          for (int x = std::max(0, s.x - B); x <= std::min(w - 1, s.x + B); ++x) {
+            const uint8_t l = tv.ext_label.at<uint8_t>(y, x);
+            uint8_t other;
+            if (l == s.a) other = s.b;
+            else if (l == s.b) other = s.a;
+            else continue;
+            // Distance to the boundary between the seed pixel and its neighbour (half a pixel).
+            const float d = std::hypot(static_cast<float>(x - s.x), static_cast<float>(y - s.y)) + (l == s.a ? 0.5f : -0.5f);
+            float& best = tv.band_dist.at<float>(y, x);
+            const float dd = std::max(0.0f, d);
+            if (dd < best && dd <= B) {
+              best = dd;
+              tv.band_other.at<uint8_t>(y, x) = other;
+            }
+          }
+        }
+      }
+    }
+    // Constraint vertices: projection and visibility.
+    tv.vertex_pixel.assign(actor->mesh.num_vertices(), Vec2d::Zero());
+    tv.vertex_visible.assign(actor->mesh.num_vertices(), 0);
+    for (const std::vector<int>& part : constraints) {
+      for (int v : part) tv.vertex_visible[v] = VisibleVertex(tv.view, *actor, v, &tv.vertex_pixel[v]);
+    }
+    return tv;
+  }
+
+  // Warps `source` into the target over the pixels of `want` (CV_8UC1).
+  WarpOut Warp(const TargetView& tv, const SourceView& sv, const cv::Mat& want) const {
+    const int w = tv.view.width, h = tv.view.height;
+    WarpOut out;
+    out.bgr = cv::Mat::zeros(h, w, CV_8UC3);
+    out.valid = cv::Mat::zeros(h, w, CV_8UC1);
+    out.alpha = cv::Mat::zeros(h, w, CV_8UC1);
+    out.ghost = cv::Mat::zeros(h, w, CV_8UC1);
+    // Per part, the bounding box of its domain: the part's pixels plus the band pixels of
+    // connected neighbours. Maps are computed over that box only.
+    std::array<cv::Rect, kNumBodyParts> boxes;
+    {
+      std::array<int, kNumBodyParts> x0, y0, x1, y1;
+      x0.fill(w), y0.fill(h), x1.fill(-1), y1.fill(-1);
+      auto grow = [&](int k, int x, int y) {
+        x0[k] = std::min(x0[k], x), x1[k] = std::max(x1[k], x);
+        y0[k] = std::min(y0[k], y), y1[k] = std::max(y1[k], y);
+      };
+      for (int y = 0; y < h; ++y) {
+        const uint8_t* wa = want.ptr<uint8_t>(y);
+        const uint8_t* el = tv.ext_label.ptr<uint8_t>(y);
+        const uint8_t* bo = tv.band_other.ptr<uint8_t>(y);
+        for (int x = 0; x < w; ++x) {
+          if (!wa[x] || el[x] == kNone) continue;
+          grow(el[x], x, y);
+          if (bo[x] != kNone) grow(bo[x], x, y);
+        }
+      }
+      for (int k = 0; k < kNumBodyParts; ++k) {
+        if (x1[k] >= 0) boxes[k] = cv::Rect(x0[k], y0[k], x1[k] - x0[k] + 1, y1[k] - y0[k] + 1);
+      }
+    }
+    // Deformers per part, in box coordinates (p shifted by the box origin; q stays in the source).
+    std::array<std::unique_ptr<MlsDeformer>, kNumBodyParts> deformers;
+    std::array<cv::Mat, kNumBodyParts> maps;
+    for (int k = 0; k < kNumBodyParts; ++k) {
+      if (boxes[k].empty()) continue;
+      const Vec2d origin(boxes[k].x, boxes[k].y);
+      std::vector<Vec2d> p, q;
+      for (int v : constraints[k]) {
+        if (!tv.vertex_visible[v]) continue;
+        Vec2d qs;
+        if (!VisibleVertex(sv.view, *actor, v, &qs)) continue;
+        p.push_back(tv.vertex_pixel[v] - origin);
+        q.push_back(qs);
+      }
+      if (p.size() < 3) continue;
+      deformers[k] = std::make_unique<MlsDeformer>(options.mls, std::move(p), std::move(q));
+      const cv::Rect& r = boxes[k];
+      cv::Mat domain = cv::Mat::zeros(r.size(), CV_8UC1), exact = cv::Mat::zeros(r.size(), CV_8UC1);
+      for (int y = 0; y < r.height; ++y) {
+        const uint8_t* wa = want.ptr<uint8_t>(r.y + y) + r.x;
+        const uint8_t* el = tv.ext_label.ptr<uint8_t>(r.y + y) + r.x;
+        const uint8_t* bo = tv.band_other.ptr<uint8_t>(r.y + y) + r.x;
+        uint8_t* d = domain.ptr<uint8_t>(y);
+        uint8_t* e = exact.ptr<uint8_t>(y);
+        for (int x = 0; x < r.width; ++x) {
+          if (!wa[x]) continue;
+          if (el[x] == k) {
+            d[x] = 255;
+            if (bo[x] != kNone) e[x] = 255;
+          } else if (bo[x] == k && el[x] != kNone) {
+            d[x] = 255, e[x] = 255;
+          }
+        }
+      }
+      MlsBackwardMap(*deformers[k], r.size(), domain, exact, &maps[k]);
+    }
+    auto map_at = [&](int k, int x, int y) {
+      return maps[k].at<cv::Vec2f>(y - boxes[k].y, x - boxes[k].x);
+    };
+    const float B = static_cast<float>(std::max(1, options.boundary_blend_px));
+    for (int y = 0; y < h; ++y) {
+      const uint8_t* wa = want.ptr<uint8_t>(y);
+      const uint8_t* el = tv.ext_label.ptr<uint8_t>(y);
+      const uint8_t* bo = tv.band_other.ptr<uint8_t>(y);
+      const float* bd = tv.band_dist.ptr<float>(y);
+      for (int x = 0; x < w; ++x) {
+        if (!wa[x] || el[x] == kNone) continue;
+        const int k = el[x];
+        if (!deformers[k] || maps[k].empty()) continue;
+        cv::Vec2f src = map_at(k, x, y);
+        const int j = bo[x];
+        const bool blend = j != kNone && deformers[j] && !maps[j].empty();
+        if (blend) {
+          const float own = 0.5f + 0.5f * std::min(1.0f, bd[x] / B);
+          const cv::Vec2f other = map_at(j, x, y);
+          if (other[0] >= 0) src = own * src + (1 - own) * other;
+        }
+        if (src[0] < 0 || src[1] < 0 || src[0] > w - 1 || src[1] > h - 1) continue;
+        const int sx = static_cast<int>(std::lround(src[0])), sy = static_cast<int>(std::lround(src[1]));
+        const uint8_t sl = sv.view.Label(sx, sy);
+        if (sl != k && !(j != kNone && sl == j)) continue;  // another part (or background) there
+        if (sv.ghost.at<uint8_t>(sy, sx)) {
+          ++out.ghost_pixels;
+          out.ghost.at<uint8_t>(y, x) = 255;
+          continue;
+        }
+        if (sv.mask.at<uint8_t>(sy, sx) == 0) continue;
+        out.bgr.at<cv::Vec3b>(y, x) = SampleBilinear(sv.image, src[0], src[1]);
+        out.alpha.at<uint8_t>(y, x) = cv::saturate_cast<uint8_t>(SampleBilinear1(sv.mask, src[0], src[1]));
+        out.valid.at<uint8_t>(y, x) = 255;
+      }
+    }
+    return out;
+  }
+
+  // F_static for the target: every silhouette pixel's surface point on the first database frame,
+  // seen by the camera that saw its facet best.
+  cv::Mat RenderStatic(const TargetView& tv, cv::Mat* valid) const {
+    const int w = tv.view.width, h = tv.view.height;
+    cv::Mat out = cv::Mat::zeros(h, w, CV_8UC3);
+    *valid = cv::Mat::zeros(h, w, CV_8UC1);
+    cv::Mat missing = cv::Mat::zeros(h, w, CV_8UC1);
+    for (int y = 0; y < h; ++y) {
+      for (int x = 0; x < w; ++x) {
+        const int i = y * w + x;
+        const int f = tv.view.buffers.face_id[i];
+        if (f < 0) continue;
+        const int c = static_camera[f];
+        if (c < 0) {
+          missing.at<uint8_t>(y, x) = 255;
+          continue;
+        }
+        const Vec2f& b = tv.view.buffers.barycentrics[i];
+        const Vec3i& face = actor->mesh.faces[f];
+        const Vec3f p = (1 - b.x() - b.y()) * static_positions[face[0]] + b.x() * static_positions[face[1]] +
+                        b.y() * static_positions[face[2]];
+        const Vec2d px = cameras[c].ProjectUndistortedCam(cameras[c].cam_from_world * p.cast<double>());
+        if (!(px.x() >= 0 && px.y() >= 0 && px.x() <= cameras[c].width - 1 && px.y() <= cameras[c].height - 1)) {
+          missing.at<uint8_t>(y, x) = 255;
+          continue;
+        }
+        out.at<cv::Vec3b>(y, x) = SampleBilinear(static_images[c], static_cast<float>(px.x()), static_cast<float>(px.y()));
+        valid->at<uint8_t>(y, x) = 255;
+      }
+    }
+    if (cv::countNonZero(missing) > 0) {
+      cv::inpaint(out, missing, out, 3, cv::INPAINT_TELEA);
+      cv::bitwise_or(*valid, missing, *valid);
+    }
+    return out;
+  }
+
+  // Soft ground shadows of the query mesh from several lights above the actor.
+  cv::Mat ShadowMap(const TargetView& tv) const {
+    const int w = tv.view.width, h = tv.view.height;
+    cv::Mat shadow = cv::Mat::zeros(h / 2, w / 2, CV_32FC1);
+    const int lights = options.shadow_lights;
+    if (lights == 0) return cv::Mat::zeros(h, w, CV_32FC1);
+    Camera half = tv.view.camera;
+    half.width = w / 2, half.height = h / 2;
+    half.fx /= 2, half.fy /= 2, half.cx = (half.cx + 0.5) / 2 - 0.5, half.cy = (half.cy + 0.5) / 2 - 0.5;
+    std::vector<Vec3f> flat(tv.view.positions.size());
+    RasterBuffers buffers;
+    RasterOptions raster;
+    raster.compute_labels = false;
+    raster.compute_coverage = false;
+    for (int l = 0; l < lights; ++l) {
+      // Lights on a cone 55 degrees above the horizon, spread in azimuth, brightest from the front.
+      const double azimuth = 2 * M_PI * (l + 0.5) / lights + 0.6;
+      const double elevation = 55.0 * M_PI / 180;
+      const Vec3f toward_floor = -Vec3d(std::cos(elevation) * std::sin(azimuth), std::sin(elevation),
+                                        std::cos(elevation) * std::cos(azimuth)).cast<float>();
+      for (size_t i = 0; i < flat.size(); ++i) {
+        const Vec3f& p = tv.view.positions[i];
+        const float s = std::max(0.0f, p.y()) / -toward_floor.y();
+        flat[i] = p + s * toward_floor;
+        flat[i].y() = 0.001f;
+      }
+      Rasterize(raster, half, flat, actor->mesh.faces, {}, &buffers);
+      for (int y = 0; y < half.height; ++y) {
+        float* row = shadow.ptr<float>(y);
+        for (int x = 0; x < half.width; ++x) row[x] += buffers.face_id[y * half.width + x] >= 0 ? 1.0f / lights : 0.0f;
+      }
+    }
+    cv::Mat full;
+    cv::GaussianBlur(shadow, shadow, cv::Size(5, 5), 0);
+    cv::resize(shadow, full, cv::Size(w, h), 0, 0, cv::INTER_LINEAR);
+    return full;
+  }
+
+  // The body: match, then the other cameras into what is missing (colour-adjusted).
+  void SynthesizeBody(const TargetView& tv, const SourceRef& match, const std::vector<SourceRef>& others,
+                      const cv::Mat& want, cv::Mat* acc, cv::Mat* valid, cv::Mat* alpha, FrameSynthStats* stats,
+                      cv::Mat* debug_sources, int* ghosts, const std::string& label,
+                      cv::Mat* ghost_mask = nullptr) const {
+    const SourceView sv = LoadSource(match);
+    WarpOut m = Warp(tv, sv, want);
+    if (ghosts) *ghosts += m.ghost_pixels;
+    if (ghost_mask) *ghost_mask = m.ghost;
+    const cv::Mat take = m.valid & want & ~(*valid);
+    m.bgr.copyTo(*acc, take);
+    m.alpha.copyTo(*alpha, take);
+    valid->setTo(255, take);
+    stats->filled_by.push_back({label + ":match", cv::countNonZero(take)});
+    if (debug_sources) debug_sources->setTo(cv::Scalar(60, 180, 60), take);
+    const int cams = std::min<int>(options.max_fill_cameras, static_cast<int>(others.size()));
+    for (int o = 0; o < cams; ++o) {
+      cv::Mat holes = want & tv.silhouette & ~(*valid);
+      if (cv::countNonZero(holes) == 0) break;
+      cv::Mat ring_area;
+      cv::dilate(holes, ring_area, cv::getStructuringElement(cv::MORPH_ELLIPSE, cv::Size(13, 13)));
+      ring_area &= tv.silhouette;
+      const SourceView ov = LoadSource(others[o]);
+      WarpOut warp = Warp(tv, ov, ring_area);
+      cv::Mat fill = warp.valid & holes;
+      if (cv::countNonZero(fill) == 0) continue;
+      if (options.color_adjust) {
+        const cv::Mat overlap = warp.valid & *valid & ring_area;
+        const ColorFitSummary fit = FitColorTransform(options.color_fit, warp.bgr, *acc, overlap);
+        if (fit.fitted) fit.transform.ApplyInPlace(fill, &warp.bgr);
+        Json j = fit.ToJson();
+        j["source"] = fmt::format("{}:camera{}", label, others[o].camera);
+        stats->color_fits.push_back(j);
+      }
+      warp.bgr.copyTo(*acc, fill);
+      warp.alpha.copyTo(*alpha, fill);
+      valid->setTo(255, fill);
+      stats->filled_by.push_back({fmt::format("{}:camera{}", label, others[o].camera), cv::countNonZero(fill)});
+      if (debug_sources) {
+        const int hue = (o * 37 + 20) % 180;
+        cv::Mat hsv(1, 1, CV_8UC3, cv::Scalar(hue, 200, 220)), bgr;
+        cv::cvtColor(hsv, bgr, cv::COLOR_HSV2BGR);
+        debug_sources->setTo(bgr.at<cv::Vec3b>(0, 0), fill);
+      }
+    }
+  }
+
+  // Warp of the match alone (no filling), for colour matching of runs.
+  ColorTransform RunColorTransform(int run_start) const {
+    {
+      std::lock_guard lock(cache_mutex);
+      auto it = run_color.find(run_start);
+      if (it != run_color.end()) return it->second;
+    }
+    ColorTransform transform;
+    const PlanFrame& now = (*frames)[run_start];
+    const PlanFrame& before = (*frames)[run_start - 1];
+    const TargetView tv = PrepareTarget(run_start);
+    const WarpOut a = Warp(tv, LoadSource(now.match), tv.silhouette);
+    const WarpOut b = Warp(tv, LoadSource(before.match), tv.silhouette);
+    const cv::Mat overlap = a.valid & b.valid;
+    const ColorFitSummary fit = FitColorTransform(options.color_fit, a.bgr, b.bgr, overlap);
+    if (fit.fitted) transform = fit.transform;
+    std::lock_guard lock(cache_mutex);
+    run_color[run_start] = transform;
+    return transform;
+  }
+};
+
+Synthesizer::Synthesizer(const SynthOptions& options, const Database& database, const Actor& actor, const Json& plan,
+                         const QueryEvaluation& query, std::filesystem::path query_source)
+    : options_(options), impl_(std::make_unique<Impl>()) {
+  options.Check();
+  const std::string source = plan.value("query", std::string("plan"));
+  frames_ = ParsePlanFrames(plan, database, "plan");
+  if (static_cast<int>(query.frames.size()) != static_cast<int>(frames_.size()))
+    throw InputError(query_source.string(), "",
+                     fmt::format("the query has {} frames, the plan {}: not the plan's query", query.frames.size(),
+                                 frames_.size()));
+  if (actor.mesh.num_faces() != database.num_facets())
+    throw InputError(database.folder().string(), "",
+                     fmt::format("the actor has {} facets, the database {}", actor.mesh.num_faces(), database.num_facets()));
+  Impl& impl = *impl_;
+  impl.database = &database;
+  impl.actor = &actor;
+  impl.options = options;
+  impl.query_frames = query.frames;
+  impl.frames = &frames_;
+  impl.cameras = database.Cameras();
+  impl.constraints = ConstraintVertices(actor, options.constraints_per_part);
+  for (const auto& [a, b] : ConnectedBodyParts()) {
+    impl.connected[static_cast<int>(a)][static_cast<int>(b)] = true;
+    impl.connected[static_cast<int>(b)][static_cast<int>(a)] = true;
+  }
+  // F_static from the first frame of the first sequence.
+  const std::vector<SequenceInfo> sequences = database.Sequences();
+  if (sequences.empty()) throw InputError(database.folder().string(), "", "the database has no sequences");
+  const SequenceInfo& first = sequences.front();
+  const std::optional<FramePose> pose = database.LoadFramePose(first.id, 0, PoseKind::kTracked);
+  if (!pose) throw InputError(database.folder().string(), "", "the first frame has no tracked pose");
+  std::vector<int> best_count(actor.mesh.num_faces(), 0);
+  impl.static_camera.assign(actor.mesh.num_faces(), -1);
+  for (int c = 0; c < database.NumCameras(); ++c) {
+    const MeshView view = RenderMesh(actor, pose->pose, impl.cameras[c], 1, false);
+    if (c == 0) impl.static_positions = view.positions;
+    std::vector<int> count(actor.mesh.num_faces(), 0);
+    for (int id : view.buffers.face_id) {
+      if (id >= 0) ++count[id];
+    }
+    for (int f = 0; f < actor.mesh.num_faces(); ++f) {
+      if (count[f] > best_count[f]) best_count[f] = count[f], impl.static_camera[f] = c;
+    }
+    impl.static_images.push_back(database.ReadImage(first.id, 0, c));
+  }
+}
+
+Synthesizer::~Synthesizer() = default;
+
+const Camera& Synthesizer::target_camera(int t) const { return impl_->query_frames[t].camera; }
+
+FrameSynthResult Synthesizer::SynthesizeFrame(int t, const cv::Mat& background) const {
+  VBC_CHECK(t >= 0 && t < num_frames());
+  const Impl& impl = *impl_;
+  const SynthOptions& o = options_;
+  const PlanFrame& pf = frames_[t];
+  FrameSynthResult result;
+  FrameSynthStats& stats = result.stats;
+  Timer timer;
+  auto stage = [&](const char* name) {
+    stats.stage_ms[name] += timer.ElapsedMs();
+    timer.Restart();
+  };
+
+  const TargetView tv = impl.PrepareTarget(t);
+  const int w = tv.view.width, h = tv.view.height;
+  stats.silhouette_pixels = cv::countNonZero(tv.silhouette);
+  stage("target");
+
+  cv::Mat bg;
+  if (background.empty()) {
+    bg = cv::Mat(h, w, CV_8UC3, cv::Scalar(o.background_color[0], o.background_color[1], o.background_color[2]));
+  } else {
+    if (background.size() != cv::Size(w, h) || background.type() != CV_8UC3)
+      VBC_THROW_INPUT("background {}x{} does not match the target {}x{}", background.cols, background.rows, w, h);
+    bg = background.clone();
+  }
+
+  cv::Mat acc = cv::Mat::zeros(h, w, CV_8UC3), valid = cv::Mat::zeros(h, w, CV_8UC1);
+  // Alpha of the pixels warps fill comes from the warped source masks; F_static pixels keep the
+  // query mesh's coverage.
+  cv::Mat alpha_warp = tv.coverage.clone();
+  cv::Mat debug_sources = o.debug_layers ? cv::Mat::zeros(h, w, CV_8UC3) : cv::Mat();
+  cv::Mat want;
+  tv.ext_label.copyTo(want);
+  want = want != kNone;
+  int ghosts = 0;
+  cv::Mat ghost_mask = cv::Mat::zeros(h, w, CV_8UC1);
+
+  if (o.mode != SynthMode::kStatic) {
+    const bool full = o.mode == SynthMode::kFull;
+    const SourceRef match = full ? pf.match : pf.best_frame;
+    const std::vector<SourceRef>& others = full ? pf.others : pf.best_frame_others;
+    // Head first, from its own source (full mode).
+    if (full && o.head_source && pf.head) {
+      const cv::Mat head_want = tv.ext_label == static_cast<uint8_t>(BodyPart::kHead);
+      if (cv::countNonZero(head_want) > 0) {
+        const SourceView hs = impl.LoadSource(*pf.head);
+        WarpOut head = impl.Warp(tv, hs, head_want);
+        // Keep the head consistent with the body: fit it to the match's warp of the same region.
+        if (o.color_adjust && !(*pf.head == match)) {
+          const WarpOut body_head = impl.Warp(tv, impl.LoadSource(match), head_want);
+          const ColorFitSummary fit = FitColorTransform(o.color_fit, head.bgr, body_head.bgr, head.valid & body_head.valid);
+          if (fit.fitted) fit.transform.ApplyInPlace(head.valid, &head.bgr);
+        }
+        head.bgr.copyTo(acc, head.valid);
+        head.alpha.copyTo(alpha_warp, head.valid);
+        valid.setTo(255, head.valid);
+        stats.filled_by.push_back({"head", cv::countNonZero(head.valid)});
+        if (o.debug_layers) debug_sources.setTo(cv::Scalar(200, 80, 200), head.valid);
+      }
+      stage("head");
+    }
+    impl.SynthesizeBody(tv, match, others, want, &acc, &valid, &alpha_warp, &stats,
+                        o.debug_layers ? &debug_sources : nullptr, &ghosts, "body", &ghost_mask);
+    stats.ghost_pixels = ghosts;
+    stage("body");
+
+    // Colour matching of a new run to the previous target frame's source, fading out.
+    if (full && o.color_match_sequences && pf.run_start > 0 && t - pf.run_start < o.color_match_frames) {
+      const ColorTransform run = impl.RunColorTransform(pf.run_start);
+      const double weight = 1.0 - static_cast<double>(t - pf.run_start) / o.color_match_frames;
+      ColorTransform faded;
+      faded.A = Mat3d::Identity() + weight * (run.A - Mat3d::Identity());
+      faded.b = weight * run.b;
+      if (!faded.IsIdentity(1e-9)) faded.ApplyInPlace(valid, &acc);
+      stage("color_match");
+    }
+
+    // Temporal blending in a transition window: the partner sequence, aligned by optical flow.
+    if (full && o.temporal_blending && pf.partner && pf.partner_weight > 0) {
+      cv::Mat acc2 = cv::Mat::zeros(h, w, CV_8UC3), valid2 = cv::Mat::zeros(h, w, CV_8UC1);
+      cv::Mat alpha2 = cv::Mat::zeros(h, w, CV_8UC1);
+      std::vector<SourceRef> partner_others;
+      // The partner's frame seen by the same cameras, in the same order of closeness.
+      std::vector<int> order = {match.camera};
+      for (const SourceRef& r : others) order.push_back(r.camera);
+      for (int c : order) {
+        if (c != pf.partner->camera) partner_others.push_back({pf.partner->sequence_id, pf.partner->frame, c});
+      }
+      FrameSynthStats scratch;
+      impl.SynthesizeBody(tv, *pf.partner, partner_others, want, &acc2, &valid2, &alpha2, &scratch, nullptr, nullptr, "partner");
+      cv::Mat g1, g2, flow;
+      cv::cvtColor(acc, g1, cv::COLOR_BGR2GRAY);
+      cv::cvtColor(acc2, g2, cv::COLOR_BGR2GRAY);
+      cv::Ptr<cv::DISOpticalFlow> dis = cv::DISOpticalFlow::create(cv::DISOpticalFlow::PRESET_FAST);
+      dis->calc(g1, g2, flow);
+      cv::Mat map(h, w, CV_32FC2);
+      for (int y = 0; y < h; ++y) {
+        for (int x = 0; x < w; ++x) {
+          const cv::Vec2f f = flow.at<cv::Vec2f>(y, x);
+          map.at<cv::Vec2f>(y, x) = cv::Vec2f(x + f[0], y + f[1]);
+        }
+      }
+      cv::Mat aligned, aligned_valid;
+      cv::remap(acc2, aligned, map, cv::noArray(), cv::INTER_LINEAR, cv::BORDER_REPLICATE);
+      cv::remap(valid2, aligned_valid, map, cv::noArray(), cv::INTER_NEAREST, cv::BORDER_CONSTANT);
+      const float wp = static_cast<float>(pf.partner_weight);
+      for (int y = 0; y < h; ++y) {
+        for (int x = 0; x < w; ++x) {
+          if (!valid.at<uint8_t>(y, x) || !aligned_valid.at<uint8_t>(y, x)) continue;
+          cv::Vec3b& a = acc.at<cv::Vec3b>(y, x);
+          const cv::Vec3b& b = aligned.at<cv::Vec3b>(y, x);
+          for (int k = 0; k < 3; ++k) a[k] = cv::saturate_cast<uint8_t>((1 - wp) * a[k] + wp * b[k]);
+        }
+      }
+      stats.blended = true;
+      stage("temporal_blend");
+    }
+  }
+
+  // F_static: the whole actor in static mode, the last holes (Poisson) otherwise.
+  cv::Mat static_valid;
+  const cv::Mat fstatic = impl.RenderStatic(tv, &static_valid);
+  cv::Mat holes = tv.silhouette & ~valid;
+  stats.static_pixels = cv::countNonZero(holes & static_valid);
+  if (o.mode == SynthMode::kStatic) {
+    fstatic.copyTo(acc, static_valid);
+    valid = static_valid.clone();
+  } else if (stats.static_pixels > 0) {
+    cv::Mat fill = holes & static_valid;
+    if (o.poisson) {
+      cv::Mat dest = acc.clone();
+      fstatic.copyTo(dest, fill);
+      // Destination outside the actor: F_static as well, so the Dirichlet values are surface colours.
+      cv::Mat outside = ~valid & static_valid;
+      fstatic.copyTo(dest, outside & ~fill);
+      cv::Mat blended;
+      PoissonBlend(PoissonOptions{}, fstatic, dest, fill, &blended);
+      blended.copyTo(acc, fill);
+    } else {
+      fstatic.copyTo(acc, fill);
+    }
+    valid.setTo(255, fill);
+  }
+  stats.hole_pixels = cv::countNonZero(tv.silhouette & ~valid);
+  stage("static");
+
+  // Alpha: warped source masks near the silhouette, the query mesh's coverage elsewhere.
+  cv::Mat alpha = tv.coverage.clone();
+  if (o.mode != SynthMode::kStatic && o.alpha_band_px > 0) {
+    cv::Mat inner, outer;
+    const cv::Mat k = cv::getStructuringElement(cv::MORPH_ELLIPSE, cv::Size(2 * o.alpha_band_px + 1, 2 * o.alpha_band_px + 1));
+    cv::erode(tv.silhouette, inner, k);
+    cv::dilate(tv.silhouette, outer, k);
+    const cv::Mat band = outer & ~inner & valid;
+    alpha_warp.copyTo(alpha, band);
+    alpha.setTo(0, ~outer);
+  }
+  alpha.setTo(0, ~valid & ~tv.silhouette);
+  // Pixels the actor should cover but nothing filled: background shows (counted as holes).
+
+  // Shadows and compositing.
+  const cv::Mat shadow = impl.ShadowMap(tv);
+  result.bgr.create(h, w, CV_8UC3);
+  for (int y = 0; y < h; ++y) {
+    const cv::Vec3b* b = bg.ptr<cv::Vec3b>(y);
+    const cv::Vec3b* a = acc.ptr<cv::Vec3b>(y);
+    const uint8_t* al = alpha.ptr<uint8_t>(y);
+    const uint8_t* va = valid.ptr<uint8_t>(y);
+    const float* sh = shadow.ptr<float>(y);
+    cv::Vec3b* out = result.bgr.ptr<cv::Vec3b>(y);
+    for (int x = 0; x < w; ++x) {
+      const float dark = 1.0f - static_cast<float>(o.shadow_strength) * sh[x];
+      const float av = va[x] ? al[x] / 255.0f : 0.0f;
+      for (int c = 0; c < 3; ++c) out[x][c] = cv::saturate_cast<uint8_t>(av * a[x][c] + (1 - av) * dark * b[x][c]);
+    }
+  }
+  result.alpha = alpha;
+  if (o.debug_layers) {
+    result.debug_sources = debug_sources;
+    result.debug_holes = tv.silhouette & ~valid;
+    result.debug_ignored = ghost_mask;
+  }
+  stage("composite");
+  return result;
+}
+
+}  // namespace vbc

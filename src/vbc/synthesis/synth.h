@@ -1,0 +1,161 @@
+// Warping-based synthesis (Xu et al. 2011, §6; DESIGN.md §5): a target frame assembled from the
+// database images a retrieval plan names, by moving-least-squares warps guided by the tracked mesh.
+//
+// Per target frame (SynthesizeFrame):
+//  1. The query mesh is posed and rasterized in the target camera: depth, facet ids, body-part
+//     labels, barycentrics, coverage. Labels are extended a few pixels outside the silhouette so
+//     the warps also cover the soft boundary (alpha).
+//  2. Each source view (database frame + camera) is rendered the same way from its tracked pose.
+//     Deghosting: source pixels within `deghost_px` of a depth discontinuity, or of a label
+//     discontinuity between parts that are not connected, are not used.
+//  3. Warp of a source into the target, per body part: constraint pairs p_i (projection of a
+//     well-spread constraint vertex of the part into the target) -> q_i (its projection into the
+//     source), over vertices visible in both views; a pixel uses only its own part's deformer; in a
+//     band along the boundary of two connected parts both deformers are evaluated (exactly, not on
+//     the grid) and their source positions blended by distance to the boundary, except across
+//     occlusion edges (a depth jump in the target). A warped pixel is kept only when the source
+//     pixel is foreground, carries the same part (or the neighbour in the band), and is not ghosted.
+//  4. Head first from the head source, then the body: the match fills the rest, then the other
+//     cameras of the match's database frame, nearest first, only where pixels are still missing,
+//     each colour-adjusted to what is already there by a linear colour transform fitted on a ring
+//     of overlap around the holes. Pixels of the target silhouette still empty come from F_static
+//     (the query mesh projectively textured from all cameras of the first database frame) by
+//     Poisson blending.
+//  5. Temporal blending in transition windows: the frame is synthesized from both sequences, the
+//     second aligned to the first with DIS optical flow and blended with the plan's weight. A new
+//     sequence (or frame-to-sequence hold) is colour-matched to the source of the previous target
+//     frame, the correction fading out over `color_match_frames`.
+//  6. Compositing: alpha from the warped source masks within `alpha_band_px` of the target
+//     silhouette (coverage of the query mesh elsewhere), soft ground shadows of the query mesh from
+//     `shadow_lights` lights, over a background plate.
+// Modes: `full` (all of the above), `static` (F_static only), `best-frame` (per frame the plan's
+// best-visibility frame and its nearest cameras, no head source, no temporal blending or colour
+// matching of sequences).
+// Every frame depends only on the plan, the database and the query: frames can be rendered in any
+// order and range with identical results.
+#pragma once
+
+#include <filesystem>
+#include <map>
+#include <memory>
+#include <mutex>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include <opencv2/core.hpp>
+
+#include "vbc/body/actor.h"
+#include "vbc/database/catalog.h"
+#include "vbc/query/query.h"
+#include "vbc/synthesis/color_transfer.h"
+#include "vbc/synthesis/mls.h"
+#include "vbc/util/json_io.h"
+
+namespace vbc {
+
+enum class SynthMode { kFull, kStatic, kBestFrame };
+std::string ToString(SynthMode mode);
+SynthMode SynthModeFromString(const std::string& name);  // InputError lists the names
+
+struct SynthOptions {
+  SynthMode mode = SynthMode::kFull;
+  MlsOptions mls;                    // rigid, alpha 1, grid 8
+  int constraints_per_part = 48;     // well-spread constraint vertices per body part, >= 3
+  int deghost_px = 5;                // paper: 4 to 8; 0 = off
+  double depth_edge_m = 0.04;        // depth jump that counts as a discontinuity
+  int boundary_blend_px = 6;         // band where two connected parts' warps are blended
+  int max_fill_cameras = 7;          // other cameras used to fill holes
+  bool color_adjust = true;          // colour transform of each filling camera
+  bool temporal_blending = true;     // transition windows
+  bool color_match_sequences = true; // new sequences matched to the previous target frame
+  int color_match_frames = 10;       // frames over which that correction fades out
+  bool head_source = true;           // head from the plan's head source (full mode)
+  bool poisson = true;               // F_static into the last holes with Poisson blending
+  int alpha_band_px = 3;             // alpha from warped masks this close to the silhouette
+  int shadow_lights = 8;             // ground shadows: lights (0 = no shadows)
+  double shadow_strength = 0.35;     // darkening of the background under a full shadow, [0, 1]
+  cv::Vec3b background_color = {118, 120, 122};  // BGR, when there is no background plate
+  bool debug_layers = false;         // per-pixel source ids, holes, ignored source pixels
+  ColorFitOptions color_fit;
+
+  void Check() const;
+  Json ToJson() const;
+};
+
+// A database frame-view named by a plan.
+struct SourceRef {
+  int sequence_id = -1, frame = -1, camera = -1;
+  bool operator==(const SourceRef& o) const {
+    return sequence_id == o.sequence_id && frame == o.frame && camera == o.camera;
+  }
+  bool operator<(const SourceRef& o) const {
+    return std::tie(sequence_id, frame, camera) < std::tie(o.sequence_id, o.frame, o.camera);
+  }
+};
+
+// What synthesis needs of one plan frame.
+struct PlanFrame {
+  int target = 0;
+  bool sequence_to_sequence = false;
+  int run_start = 0;                 // first target frame of this frame's sequence or hold
+  SourceRef match;
+  std::vector<SourceRef> others;     // other cameras of the match's frame, nearest first
+  std::optional<SourceRef> head;
+  std::optional<SourceRef> partner;  // transition window
+  double partner_weight = 0;
+  SourceRef best_frame;
+  std::vector<SourceRef> best_frame_others;
+};
+
+// Per-frame statistics (summary.json).
+struct FrameSynthStats {
+  int silhouette_pixels = 0;
+  std::vector<std::pair<std::string, int>> filled_by;  // source label -> pixels it filled
+  int static_pixels = 0;     // from F_static (Poisson)
+  int hole_pixels = 0;       // still empty after everything (left to the background)
+  int ghost_pixels = 0;      // source pixels ignored by deghosting (match)
+  bool blended = false;      // transition blending ran
+  std::map<std::string, double> stage_ms;
+  Json color_fits = Json::array();
+};
+
+struct FrameSynthResult {
+  cv::Mat bgr;    // CV_8UC3 composite over the background
+  cv::Mat alpha;  // CV_8UC1, the actor's alpha
+  FrameSynthStats stats;
+  // Debug layers (options.debug_layers): CV_8UC3 source colours, CV_8UC1 holes, CV_8UC1 ignored.
+  cv::Mat debug_sources, debug_holes, debug_ignored;
+};
+
+class Synthesizer {
+ public:
+  // Loads what every frame shares: the plan's frames, the evaluated query, constraint vertices,
+  // F_static. `plan` is the plan JSON (ReadPlanJson); the database must be the plan's (its
+  // sequences and cameras are checked), `query` the plan's query. InputError otherwise.
+  Synthesizer(const SynthOptions& options, const Database& database, const Actor& actor,
+              const Json& plan, const QueryEvaluation& query, std::filesystem::path query_source);
+  ~Synthesizer();
+
+  int num_frames() const { return static_cast<int>(frames_.size()); }
+  const PlanFrame& plan_frame(int t) const { return frames_[t]; }
+  const Camera& target_camera(int t) const;
+
+  // Synthesizes target frame t over `background` (CV_8UC3 of the target size, or empty for the
+  // options' colour). Thread-safe; deterministic.
+  FrameSynthResult SynthesizeFrame(int t, const cv::Mat& background) const;
+
+  struct Impl;
+
+ private:
+  SynthOptions options_;
+  std::vector<PlanFrame> frames_;
+  std::unique_ptr<Impl> impl_;
+};
+
+// Parses the frames of a plan JSON into PlanFrames; InputError naming `source` on malformed
+// entries, unknown sequences or cameras of `database`.
+std::vector<PlanFrame> ParsePlanFrames(const Json& plan, const Database& database,
+                                       const std::string& source);
+
+}  // namespace vbc

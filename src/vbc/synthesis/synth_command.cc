@@ -1,0 +1,186 @@
+#include "vbc/synthesis/synth_command.h"
+
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
+#include <opencv2/videoio.hpp>
+
+#include "vbc/actor/actor_gltf.h"
+#include "vbc/motion/resample.h"
+#include "vbc/retrieval/plan_io.h"
+#include "vbc/retrieval/retrieve.h"
+#include "vbc/util/atomic_file.h"
+#include "vbc/util/exception.h"
+#include "vbc/util/logging.h"
+#include "vbc/util/parallel.h"
+#include "vbc/util/progress.h"
+#include "vbc/util/timer.h"
+
+namespace vbc {
+namespace fs = std::filesystem;
+
+namespace {
+
+void WriteEncoded(const fs::path& path, const cv::Mat& image) {
+  std::vector<uchar> bytes;
+  if (!cv::imencode(".png", image, bytes)) throw InputError(path.string(), "", "cannot encode PNG");
+  WriteBytesAtomically(path, std::string_view(reinterpret_cast<const char*>(bytes.data()), bytes.size()));
+}
+
+// The background plate of target frame t (empty = the options' colour).
+class Background {
+ public:
+  Background(const std::string& spec, cv::Size size, SynthOptions* options) : size_(size) {
+    if (spec.empty()) return;
+    if (spec[0] == '#') {
+      unsigned r = 0, g = 0, b = 0;
+      if (spec.size() != 7 || std::sscanf(spec.c_str(), "#%02x%02x%02x", &r, &g, &b) != 3)
+        VBC_THROW_INPUT("--background '{}': a colour is #rrggbb", spec);
+      options->background_color = cv::Vec3b(b, g, r);
+      return;
+    }
+    if (fs::is_directory(spec)) {
+      folder_ = spec;
+      return;
+    }
+    if (!fs::exists(spec)) VBC_THROW_INPUT("--background '{}': no such image, folder or #rrggbb colour", spec);
+    image_ = cv::imread(spec, cv::IMREAD_COLOR);
+    if (image_.empty()) throw InputError(spec, "", "cannot decode the background image");
+    if (image_.size() != size)
+      throw InputError(spec, "", fmt::format("background is {}x{}, the target frames {}x{}", image_.cols,
+                                             image_.rows, size.width, size.height));
+  }
+  cv::Mat At(int t) const {
+    if (!folder_.empty()) {
+      const fs::path file = folder_ / fmt::format("frame_{:06d}.png", t);
+      cv::Mat m = cv::imread(file.string(), cv::IMREAD_COLOR);
+      if (m.empty()) throw InputError(file.string(), "", "missing or undecodable background plate");
+      if (m.size() != size_)
+        throw InputError(file.string(), "", fmt::format("background is {}x{}, the target frames {}x{}", m.cols,
+                                                        m.rows, size_.width, size_.height));
+      return m;
+    }
+    return image_;
+  }
+
+ private:
+  cv::Size size_;
+  fs::path folder_;
+  cv::Mat image_;
+};
+
+}  // namespace
+
+Json RunSynth(const SynthCommandOptions& options) {
+  options.synth.Check();
+  ThreadLimit limit(options.threads);
+  Timer total;
+  const Json plan = ReadPlanJson(options.plan);
+  const fs::path db_folder = options.database.empty() ? fs::path(plan.value("database", "")) : options.database;
+  if (db_folder.empty()) throw InputError(options.plan.string(), "", "names no database; pass --db");
+  const Database database = Database::Open(db_folder, /*read_only=*/true);
+  if (!options.database.empty() && plan.contains("database") &&
+      fs::weakly_canonical(plan["database"].get<std::string>()) != fs::weakly_canonical(options.database))
+    VBC_LOG_WARN("{}: made for database {}, synthesizing from {}", options.plan.string(),
+                 plan["database"].get<std::string>(), options.database.string());
+  const Actor actor = LoadDatabaseActor(database, options.actor);
+  const fs::path query_file = plan.value("query", "");
+  const Query query = ReadQuery(query_file);
+  const QueryEvaluation evaluation = EvaluateQuery(query, actor, query_file.parent_path());
+
+  SynthOptions synth = options.synth;
+  Background background(options.background, cv::Size(query.width, query.height), &synth);
+  const Synthesizer synthesizer(synth, database, actor, plan, evaluation, query_file);
+  const int n = synthesizer.num_frames();
+  std::vector<int> frames;
+  if (options.frames.empty()) {
+    for (int i = 0; i < n; ++i) frames.push_back(i);
+  } else {
+    frames = FrameIndices(ParseFrameRange(options.frames, "--frames"), n, "the plan");
+  }
+  const double setup_ms = total.ElapsedMs();
+
+  fs::create_directories(options.output);
+  if (synth.debug_layers) fs::create_directories(options.output / "debug");
+  ProgressOptions progress_options;
+  progress_options.quiet = options.quiet;
+  ProgressBar progress(fmt::format("synth {}", ToString(synth.mode)), static_cast<int64_t>(frames.size()),
+                       progress_options);
+  std::vector<FrameSynthStats> stats(frames.size());
+  std::vector<cv::Mat> video(options.write_video ? frames.size() : 0);
+  std::atomic<int> empty_frames{0};
+  Timer frames_timer;
+  ParallelFor(static_cast<int64_t>(frames.size()), [&](int64_t k) {
+    const int t = frames[k];
+    FrameSynthResult r = synthesizer.SynthesizeFrame(t, background.At(t));
+    if (r.stats.silhouette_pixels == 0) ++empty_frames;
+    cv::Mat rgba;
+    cv::cvtColor(r.bgr, rgba, cv::COLOR_BGR2BGRA);
+    std::vector<cv::Mat> channels;
+    cv::split(rgba, channels);
+    channels[3] = r.alpha;
+    cv::merge(channels, rgba);
+    const std::string name = fmt::format("frame_{:06d}.png", t);
+    WriteEncoded(options.output / name, rgba);
+    if (synth.debug_layers) {
+      WriteEncoded(options.output / "debug" / fmt::format("sources_{:06d}.png", t), r.debug_sources);
+      WriteEncoded(options.output / "debug" / fmt::format("holes_{:06d}.png", t), r.debug_holes);
+      WriteEncoded(options.output / "debug" / fmt::format("ignored_{:06d}.png", t), r.debug_ignored);
+    }
+    if (options.write_video) video[k] = r.bgr;
+    stats[k] = std::move(r.stats);
+    progress.Advance();
+  });
+  progress.Finish();
+  const double frames_ms = frames_timer.ElapsedMs();
+  if (empty_frames > 0)
+    VBC_LOG_WARN("{} target frame(s) show nothing of the actor (the camera does not see it): background only",
+                 empty_frames.load());
+
+  if (options.write_video && !video.empty()) {
+    const int w = query.width & ~1, h = query.height & ~1;
+    const fs::path file = options.output / "video.mp4";
+    WriteFileAtomically(file, [&](const fs::path& tmp) {
+      cv::VideoWriter writer(tmp.string(), cv::VideoWriter::fourcc('a', 'v', 'c', '1'), query.fps, cv::Size(w, h));
+      if (!writer.isOpened()) throw InputError(file.string(), "", "cannot open an H.264 (avc1) video writer");
+      for (const cv::Mat& m : video) writer.write(m(cv::Rect(0, 0, w, h)));
+      writer.release();
+    });
+  }
+
+  Json summary;
+  summary["frames"] = frames.size();
+  summary["mode"] = ToString(synth.mode);
+  summary["ms_per_frame"] = frames_ms / std::max<size_t>(1, frames.size());
+  summary["setup_ms"] = setup_ms;
+  summary["threads"] = options.threads;
+  std::map<std::string, double> stage_ms;
+  std::map<std::string, int64_t> filled;
+  int64_t silhouette = 0, static_pixels = 0, holes = 0, ghosts = 0;
+  int blended = 0;
+  for (const FrameSynthStats& s : stats) {
+    for (const auto& [k, v] : s.stage_ms) stage_ms[k] += v;
+    for (const auto& [k, v] : s.filled_by) filled[k] += v;
+    silhouette += s.silhouette_pixels;
+    static_pixels += s.static_pixels;
+    holes += s.hole_pixels;
+    ghosts += s.ghost_pixels;
+    blended += s.blended;
+  }
+  for (auto& [k, v] : stage_ms) v /= std::max<size_t>(1, frames.size());
+  summary["stage_ms"] = stage_ms;  // per frame, summed over threads
+  summary["holes"] = {{"silhouette_pixels", silhouette},
+                      {"filled_by_source", filled},
+                      {"static_pixels", static_pixels},
+                      {"unfilled_pixels", holes},
+                      {"deghosted_source_pixels", ghosts}};
+  summary["blended_frames"] = blended;
+  summary["empty_frames"] = empty_frames.load();
+  summary["plan"] = fs::absolute(options.plan).string();
+  summary["database"] = fs::absolute(db_folder).string();
+  summary["options"] = synth.ToJson();
+  summary["frame_range"] = options.frames;
+  WriteJsonFile(options.output / "summary.json", summary);
+  return summary;
+}
+
+}  // namespace vbc

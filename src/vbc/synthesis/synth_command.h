@@ -1,0 +1,36 @@
+// `vbc synth`: plan.json -> the target video.
+//
+// Output folder: frame_XXXXXX.png (RGBA: the composite over the background, alpha = the actor),
+// video.mp4 (the composite, even size; written when all frames are rendered), summary.json
+// (frames, mode, ms_per_frame, stage_ms per stage, hole statistics per source, blended_frames,
+// options), and with --debug debug/sources_XXXXXX.png (which source each pixel came from),
+// debug/holes_XXXXXX.png, debug/ignored_XXXXXX.png (target pixels whose source pixel deghosting
+// ignored).
+#pragma once
+
+#include <filesystem>
+#include <string>
+
+#include "vbc/synthesis/synth.h"
+
+namespace vbc {
+
+struct SynthCommandOptions {
+  std::filesystem::path plan;
+  std::filesystem::path database;  // empty = the plan's
+  std::filesystem::path actor;     // empty = DB/actor.glb
+  std::filesystem::path output;
+  // Background plate: empty (options' colour), an image of the target size, a folder of
+  // frame_XXXXXX.png per target frame (e.g. the ground truth's backdrop/), or a colour "#rrggbb".
+  std::string background;
+  std::string frames;  // "a:b:step" of the target frames; empty = all
+  SynthOptions synth;
+  int threads = 0;
+  bool write_video = true;
+  bool quiet = false;
+};
+
+// Runs synthesis; returns summary.json's content.
+Json RunSynth(const SynthCommandOptions& options);
+
+}  // namespace vbc
