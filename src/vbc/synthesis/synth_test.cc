@@ -1,0 +1,500 @@
+// End to end on a small studio capture: the sample actor filmed by 5 cameras at 320x240 (walk,
+// wave, punch), a boxing query seen by an orbiting camera, its plan and its ground truth, built once
+// for the whole suite. Synthesis is checked for frame independence, deghosting of a planted ghost,
+// the three modes against the truth, and clear errors on bad input.
+#include "vbc/synthesis/synth.h"
+
+#include <gtest/gtest.h>
+
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
+
+#include "vbc/actor/sample_actor.h"
+#include "vbc/body/skinning.h"
+#include "vbc/camera/calibration_io.h"
+#include "vbc/database/catalog.h"
+#include "vbc/pipeline/capture.h"
+#include "vbc/pipeline/ground_truth.h"
+#include "vbc/query/query.h"
+#include "vbc/raster/rasterizer.h"
+#include "vbc/retrieval/plan_io.h"
+#include "vbc/retrieval/retrieve.h"
+#include "vbc/synthesis/synth_command.h"
+#include "vbc/util/exception.h"
+#include "vbc/util/test_paths.h"
+
+namespace vbc {
+namespace {
+
+namespace fs = std::filesystem;
+
+const fs::path kBoxing = "/usr/share/assimp/models/BVH/Boxing_Toes.bvh";
+constexpr int kWidth = 320, kHeight = 240;
+constexpr int kQueryFrames = 60;
+
+// A ring of 5 cameras around the studio centre at two heights.
+std::vector<Camera> SmallRig() {
+  std::vector<Camera> cameras;
+  for (int c = 0; c < 5; ++c) {
+    const double a = 2 * M_PI * c / 5;
+    const double y = c % 2 == 0 ? 1.2 : 1.8;
+    cameras.push_back(LookAtCamera(fmt::format("cam{:02d}", c), Vec3d(3.2 * std::sin(a), y, 3.2 * std::cos(a)),
+                                   Vec3d(0, 0.9, 0), Vec3d::UnitY(), 45, kWidth, kHeight));
+  }
+  return cameras;
+}
+
+// The actor posed and rasterized in a camera (labels = body parts, depth, coverage at 2x2).
+RasterBuffers RenderPose(const Actor& actor, const Pose& pose, const Camera& camera, int supersample) {
+  std::vector<Vec3f> positions;
+  SkinMesh(actor.mesh.positions, {}, actor.weights, SkinningTransforms(actor.skeleton, pose), &positions, nullptr);
+  RasterOptions ro;
+  ro.supersample = supersample;
+  ro.compute_labels = true;
+  ro.compute_coverage = true;
+  RasterBuffers b;
+  Rasterize(ro, camera, positions, actor.mesh.faces, actor.face_parts, &b);
+  return b;
+}
+
+cv::Mat LabelImage(const RasterBuffers& b) {
+  return cv::Mat(b.height, b.width, CV_8UC1, const_cast<uint8_t*>(b.labels.data())).clone();
+}
+
+bool IsArm(uint8_t l) {
+  return l >= static_cast<uint8_t>(BodyPart::kLeftUpperArm) && l <= static_cast<uint8_t>(BodyPart::kRightHand);
+}
+bool IsTorso(uint8_t l) {
+  return l == static_cast<uint8_t>(BodyPart::kChest) || l == static_cast<uint8_t>(BodyPart::kAbdomen);
+}
+
+// Arm pixels in front of a torso pixel (4-neighbours, a depth jump of more than `jump_m`).
+cv::Mat ArmOverTorsoEdge(const RasterBuffers& b, double jump_m) {
+  cv::Mat edge = cv::Mat::zeros(b.height, b.width, CV_8UC1);
+  for (int y = 1; y + 1 < b.height; ++y) {
+    for (int x = 1; x + 1 < b.width; ++x) {
+      const int i = b.Index(x, y);
+      if (!IsArm(b.labels[i])) continue;
+      for (const auto [dx, dy] : {std::pair{1, 0}, std::pair{-1, 0}, std::pair{0, 1}, std::pair{0, -1}}) {
+        const int j = b.Index(x + dx, y + dy);
+        if (IsTorso(b.labels[j]) && b.depth[j] - b.depth[i] > jump_m) edge.at<uint8_t>(y, x) = 255;
+      }
+    }
+  }
+  return edge;
+}
+
+cv::Mat ReadRgba(const fs::path& file) {
+  cv::Mat m = cv::imread(file.string(), cv::IMREAD_UNCHANGED);
+  EXPECT_FALSE(m.empty()) << file;
+  EXPECT_EQ(m.type(), CV_8UC4) << file;
+  return m;
+}
+
+std::string FrameName(int t) { return fmt::format("frame_{:06d}.png", t); }
+
+// Pixels where green clearly dominates (the planted ghost's colour, also after bilinear sampling).
+int CountGreen(const cv::Mat& bgr, const cv::Mat& where) {
+  int n = 0;
+  for (int y = 0; y < bgr.rows; ++y) {
+    for (int x = 0; x < bgr.cols; ++x) {
+      if (!where.at<uint8_t>(y, x)) continue;
+      const cv::Vec3b p = bgr.at<cv::Vec3b>(y, x);
+      n += p[1] > 120 && p[1] > p[0] + 60 && p[1] > p[2] + 60;
+    }
+  }
+  return n;
+}
+
+// PSNR over the actor region as `vbc eval` measures it (vbc/eval/metrics.h: the union of both masks
+// dilated by 3 px; MSE over region pixels and channels). Written out here because synth_test links
+// the synthesis and pipeline stages only.
+double RegionPsnr(const cv::Mat& result, const cv::Mat& result_mask, const cv::Mat& truth, const cv::Mat& truth_mask) {
+  cv::Mat region;
+  cv::dilate((result_mask > 0) | (truth_mask > 0), region, cv::getStructuringElement(cv::MORPH_ELLIPSE, cv::Size(7, 7)));
+  double sum = 0;
+  int64_t n = 0;
+  for (int y = 0; y < result.rows; ++y) {
+    for (int x = 0; x < result.cols; ++x) {
+      if (!region.at<uint8_t>(y, x)) continue;
+      for (int k = 0; k < 3; ++k) {
+        const double d = result.at<cv::Vec3b>(y, x)[k] - truth.at<cv::Vec3b>(y, x)[k];
+        sum += d * d;
+      }
+      n += 3;
+    }
+  }
+  EXPECT_GT(n, 0);
+  return 10 * std::log10(255.0 * 255.0 / (sum / std::max<int64_t>(n, 1)));
+}
+
+void CopyFolder(const fs::path& from, const fs::path& to) {
+  fs::remove_all(to);
+  fs::copy(from, to, fs::copy_options::recursive);
+}
+
+class SynthTest : public ::testing::Test {
+ protected:
+  static void SetUpTestSuite() {
+    if (!fs::exists(SampleActorOptions{}.mesh_file) || !fs::exists(kBoxing)) return;
+    dir_ = new fs::path(testing::TempDir("synth"));
+    fs::remove_all(*dir_);
+    fs::create_directories(*dir_);
+    actor_ = new Actor(BuildSampleActor(SampleActorOptions{}, nullptr));
+
+    // Capture: 3 motions x 20 frames x 5 cameras.
+    WriteCamerasJson(*dir_ / "rig.json", SmallRig());
+    CaptureOptions capture;
+    capture.rig = (*dir_ / "rig.json").string();
+    capture.motions = {"builtin:walk", "builtin:wave", "builtin:punch"};
+    capture.frames = "20";
+    capture.fps = 30;
+    capture.quiet = true;
+    CaptureDatabase(capture, *actor_, *dir_ / "db");
+
+    // Query: 60 frames of boxing, orbit camera.
+    QueryCreateOptions qo;
+    qo.fps = 30;
+    qo.width = kWidth;
+    qo.height = kHeight;
+    qo.frames = fmt::format("60:{}", 60 + kQueryFrames);
+    WriteQuery(*dir_ / "query.json", CreateQuery(qo, *actor_, kBoxing, "orbit"));
+
+    RetrieveCommandOptions ro;
+    ro.database = *dir_ / "db";
+    ro.query = *dir_ / "query.json";
+    ro.output = *dir_ / "plan.json";
+    ro.quiet = true;
+    RunRetrieve(ro);
+
+    GroundTruthOptions go;
+    go.write_video = false;
+    go.quiet = true;
+    RenderGroundTruth(go, *actor_, ReadQuery(*dir_ / "query.json"), *dir_ / "gt");
+
+    // The reference: every frame in full mode on 2 threads.
+    full_summary_ = new Json(RunSynth(SynthCommand("full", "", 2)));
+  }
+  static void TearDownTestSuite() {
+    delete full_summary_;
+    delete actor_;
+    delete dir_;
+  }
+  void SetUp() override {
+    if (actor_ == nullptr) GTEST_SKIP() << "human.zae or Boxing_Toes.bvh absent (install assimp-testmodels)";
+  }
+
+  // RunSynth over the fixture's plan, composited over the ground truth's backdrop.
+  static SynthCommandOptions SynthCommand(const std::string& out, const std::string& frames, int threads,
+                                          SynthMode mode = SynthMode::kFull) {
+    SynthCommandOptions o;
+    o.plan = *dir_ / "plan.json";
+    o.output = *dir_ / out;
+    o.background = (*dir_ / "gt" / "backdrop").string();
+    o.frames = frames;
+    o.threads = threads;
+    o.synth.mode = mode;
+    o.write_video = false;
+    o.quiet = true;
+    fs::remove_all(o.output);
+    return o;
+  }
+  static Json Plan() { return ReadPlanJson(*dir_ / "plan.json"); }
+  static fs::path WritePlan(const Json& plan, const std::string& name) {
+    const fs::path file = *dir_ / name;
+    WriteJsonFile(file, plan);
+    return file;
+  }
+  // The database image file of a plan source reference.
+  static fs::path ImageFile(const fs::path& db, const Json& ref) {
+    return db / "images" / ref["db_sequence"].get<std::string>() / ref["camera"].get<std::string>() /
+           fmt::format("{:06d}.png", ref["frame"].get<int>());
+  }
+
+  static fs::path* dir_;
+  static Actor* actor_;
+  static Json* full_summary_;
+};
+fs::path* SynthTest::dir_ = nullptr;
+Actor* SynthTest::actor_ = nullptr;
+Json* SynthTest::full_summary_ = nullptr;
+
+TEST_F(SynthTest, FramesRenderedAloneEqualTheSameFramesOfAFullRun) {
+  EXPECT_EQ((*full_summary_)["frames"], kQueryFrames);
+  const Json part = RunSynth(SynthCommand("part", "40:60", 1));
+  EXPECT_EQ(part["frames"], 20);
+  int compared = 0;
+  for (int t = 40; t < 60; ++t) {
+    const cv::Mat a = ReadRgba(*dir_ / "full" / FrameName(t));
+    const cv::Mat b = ReadRgba(*dir_ / "part" / FrameName(t));
+    ASSERT_EQ(a.size(), b.size());
+    EXPECT_EQ(cv::norm(a, b, cv::NORM_INF), 0) << "frame " << t;
+    ++compared;
+  }
+  EXPECT_EQ(compared, 20);
+  // Frames outside the range are not written.
+  EXPECT_FALSE(fs::exists(*dir_ / "part" / FrameName(39)));
+}
+
+TEST_F(SynthTest, ModesCoverTheQuerySilhouetteAndResembleTheTruth) {
+  const std::string frames = "0:60:6";
+  const Json static_summary = RunSynth(SynthCommand("static", frames, 2, SynthMode::kStatic));
+  const Json best_summary = RunSynth(SynthCommand("best", frames, 2, SynthMode::kBestFrame));
+
+  // Which sources filled the actor.
+  const Json& full_filled = (*full_summary_)["holes"]["filled_by_source"];
+  ASSERT_TRUE(full_filled.contains("head")) << full_filled.dump();
+  EXPECT_GT(full_filled["head"].get<int64_t>(), 0);
+  EXPECT_GT(full_filled["body:match"].get<int64_t>(), 0);
+  EXPECT_FALSE(best_summary["holes"]["filled_by_source"].contains("head"));
+  EXPECT_GT(best_summary["holes"]["filled_by_source"]["body:match"].get<int64_t>(), 0);
+  EXPECT_TRUE(static_summary["holes"]["filled_by_source"].empty());
+  EXPECT_GT(static_summary["holes"]["static_pixels"].get<int64_t>(),
+            0.9 * static_summary["holes"]["silhouette_pixels"].get<int64_t>());
+  for (const Json* s : {static_cast<const Json*>(full_summary_), &static_summary, &best_summary}) {
+    EXPECT_EQ((*s)["empty_frames"], 0);
+    // Almost nothing of the silhouette is left unfilled.
+    EXPECT_LT((*s)["holes"]["unfilled_pixels"].get<int64_t>(), 0.01 * (*s)["holes"]["silhouette_pixels"].get<int64_t>())
+        << (*s)["mode"];
+  }
+
+  const Query query = ReadQuery(*dir_ / "query.json");
+  const QueryEvaluation eval = EvaluateQuery(query, *actor_, dir_->parent_path());
+  std::map<std::string, double> psnr_sum;
+  int frames_checked = 0;
+  double static_full_diff = 0;
+  for (int t = 0; t < kQueryFrames; t += 6) {
+    // The query mesh's silhouette, eroded and dilated.
+    const RasterBuffers b = RenderPose(*actor_, eval.frames[t].pose, eval.frames[t].camera, 2);
+    cv::Mat silhouette = cv::Mat::zeros(kHeight, kWidth, CV_8UC1);
+    for (int y = 0; y < kHeight; ++y) {
+      for (int x = 0; x < kWidth; ++x) {
+        if (b.labels[b.Index(x, y)] != kNoBodyPart && b.coverage[b.Index(x, y)] >= 128) silhouette.at<uint8_t>(y, x) = 255;
+      }
+    }
+    cv::Mat inner, outer;
+    cv::erode(silhouette, inner, cv::getStructuringElement(cv::MORPH_ELLIPSE, cv::Size(11, 11)));
+    cv::dilate(silhouette, outer, cv::getStructuringElement(cv::MORPH_ELLIPSE, cv::Size(17, 17)));
+    ASSERT_GT(cv::countNonZero(inner), 200) << "frame " << t;
+
+    const cv::Mat truth_rgba = ReadRgba(*dir_ / "gt" / FrameName(t));
+    cv::Mat truth;
+    cv::cvtColor(truth_rgba, truth, cv::COLOR_BGRA2BGR);
+    const cv::Mat truth_mask = cv::imread((*dir_ / "gt" / "masks" / FrameName(t)).string(), cv::IMREAD_GRAYSCALE);
+    std::map<std::string, cv::Mat> bgr_of;
+    for (const std::string mode : {"full", "static", "best"}) {
+      const cv::Mat rgba = ReadRgba(*dir_ / mode / FrameName(t));
+      std::vector<cv::Mat> ch;
+      cv::split(rgba, ch);
+      const cv::Mat& alpha = ch[3];
+      // Opaque inside (a pixel of a mesh crack keeps its partial coverage), transparent far outside.
+      EXPECT_EQ(cv::countNonZero((alpha < 128) & inner), 0) << mode << " frame " << t;
+      EXPECT_LE(cv::countNonZero((alpha != 255) & inner), 0.01 * cv::countNonZero(inner)) << mode << " frame " << t;
+      EXPECT_EQ(cv::countNonZero((alpha != 0) & ~outer), 0) << mode << " frame " << t;
+      cv::Mat bgr;
+      cv::cvtColor(rgba, bgr, cv::COLOR_BGRA2BGR);
+      const double psnr = RegionPsnr(bgr, alpha > 127, truth, truth_mask);
+      EXPECT_TRUE(std::isfinite(psnr)) << mode << " frame " << t;
+      EXPECT_GT(psnr, 12) << mode << " frame " << t;
+      psnr_sum[mode] += psnr;
+      bgr_of[mode] = bgr;
+    }
+    static_full_diff += cv::norm(bgr_of["static"], bgr_of["full"], cv::NORM_L1, inner) / cv::countNonZero(inner);
+    ++frames_checked;
+  }
+  ASSERT_EQ(frames_checked, 10);
+  // The warps use the matched frames, F_static one posed frame: they must differ inside the actor
+  // (mean absolute difference over 3 channels, 8-bit units per pixel).
+  EXPECT_GT(static_full_diff / frames_checked, 3.0);
+  std::cout << "mean PSNR inside the actor: full " << psnr_sum["full"] / frames_checked << " dB, best-frame "
+            << psnr_sum["best"] / frames_checked << " dB, static " << psnr_sum["static"] / frames_checked
+            << " dB; mean |static - full| " << static_full_diff / frames_checked << "\n";
+}
+
+TEST_F(SynthTest, DeghostingRemovesAPlantedGhost) {
+  const Database db = Database::Open(*dir_ / "db", true);
+  const std::vector<Camera> cameras = db.Cameras();
+  // The frame-view with the longest edge of an arm in front of the torso.
+  struct Best { int sequence = -1, frame = -1, camera = -1, edge = 0; } best;
+  for (const SequenceInfo& seq : db.Sequences()) {
+    for (int f = 0; f < seq.num_frames; ++f) {
+      const Pose pose = db.LoadFramePose(seq.id, f, PoseKind::kTracked)->pose;
+      for (int c = 0; c < db.NumCameras(); ++c) {
+        const int edge = cv::countNonZero(ArmOverTorsoEdge(RenderPose(*actor_, pose, cameras[c], 1), 0.08));
+        if (edge > best.edge) best = {seq.id, f, c, edge};
+      }
+    }
+  }
+  ASSERT_GE(best.edge, 20) << "no arm in front of the torso in the capture";
+  std::string sequence_name;
+  for (const SequenceInfo& s : db.Sequences()) {
+    if (s.id == best.sequence) sequence_name = s.name;
+  }
+  const Pose source_pose = db.LoadFramePose(best.sequence, best.frame, PoseKind::kTracked)->pose;
+
+  // Plant the ghost in a copy of the database: the arm and a 3 px band of torso beside its
+  // occluding edge become pure green, as if the real arm were wider than the tracked one.
+  const fs::path ghost_db = *dir_ / "db_ghost";
+  CopyFolder(*dir_ / "db", ghost_db);
+  const fs::path image_file = ghost_db / "images" / sequence_name / cameras[best.camera].name /
+                              fmt::format("{:06d}.png", best.frame);
+  ASSERT_TRUE(fs::exists(image_file)) << image_file;
+  {
+    const RasterBuffers b = RenderPose(*actor_, source_pose, cameras[best.camera], 1);
+    const cv::Mat labels = LabelImage(b);
+    cv::Mat band;
+    cv::dilate(ArmOverTorsoEdge(b, 0.08), band, cv::getStructuringElement(cv::MORPH_ELLIPSE, cv::Size(7, 7)));
+    cv::Mat image = cv::imread(image_file.string(), cv::IMREAD_COLOR);
+    const cv::Mat mask = db.ReadMask(best.sequence, best.frame, best.camera);
+    int planted = 0;
+    for (int y = 0; y < kHeight; ++y) {
+      for (int x = 0; x < kWidth; ++x) {
+        const uint8_t l = labels.at<uint8_t>(y, x);
+        if (mask.at<uint8_t>(y, x) && (IsArm(l) || (IsTorso(l) && band.at<uint8_t>(y, x)))) {
+          image.at<cv::Vec3b>(y, x) = cv::Vec3b(0, 255, 0);
+          planted += IsTorso(l);
+        }
+      }
+    }
+    ASSERT_GT(planted, 40);
+    ASSERT_TRUE(cv::imwrite(image_file.string(), image));
+  }
+
+  // Target: the same pose from a camera turned 6 degrees about the actor, so the torso beside the
+  // arm's edge is in view; the plan's one frame names the planted view and the other cameras.
+  const Vec3d centre(0, 0.9, 0);
+  const Vec3d eye = cameras[best.camera].CenterInWorld();
+  const Vec3d turned = centre + Eigen::AngleAxisd(6 * M_PI / 180, Vec3d::UnitY()) * (eye - centre);
+  QueryEvaluation query;
+  QueryFrame qf;
+  qf.pose = source_pose;
+  qf.camera = LookAtCamera("target", turned, centre, Vec3d::UnitY(), 45, kWidth, kHeight);
+  query.frames = {qf};
+  auto ref = [&](int camera) {
+    return Json{{"db_sequence", sequence_name}, {"db_sequence_id", best.sequence}, {"frame", best.frame},
+                {"camera", cameras[camera].name}, {"camera_index", camera}};
+  };
+  Json others = Json::array();
+  std::vector<int> order;
+  for (int c = 0; c < db.NumCameras(); ++c) {
+    if (c != best.camera) order.push_back(c);
+  }
+  std::sort(order.begin(), order.end(), [&](int a, int b) {
+    return (cameras[a].CenterInWorld() - eye).norm() < (cameras[b].CenterInWorld() - eye).norm();
+  });
+  for (int c : order) others.push_back(ref(c));
+  const Json plan = {{"frames", Json::array({Json{{"target", 0}, {"how", "frame_to_sequence"}, {"match", ref(best.camera)},
+                                                  {"other_cameras", others}}})}};
+
+  const RasterBuffers target = RenderPose(*actor_, qf.pose, qf.camera, 1);
+  cv::Mat target_torso = cv::Mat::zeros(kHeight, kWidth, CV_8UC1);
+  for (int y = 0; y < kHeight; ++y) {
+    for (int x = 0; x < kWidth; ++x) target_torso.at<uint8_t>(y, x) = IsTorso(target.labels[target.Index(x, y)]) ? 255 : 0;
+  }
+  const Database ghost = Database::Open(ghost_db, true);
+  auto green_on_torso = [&](const Database& database, int deghost_px, int* ghost_pixels) {
+    SynthOptions o;
+    o.deghost_px = deghost_px;
+    o.shadow_lights = 0;
+    const Synthesizer synth(o, database, *actor_, plan, query, "deghost_query");
+    const FrameSynthResult r = synth.SynthesizeFrame(0, cv::Mat());
+    if (ghost_pixels) *ghost_pixels = r.stats.ghost_pixels;
+    return CountGreen(r.bgr, target_torso);
+  };
+  int ghosts_off = 0, ghosts_on = 0;
+  const int clean = green_on_torso(db, 0, nullptr);
+  const int without = green_on_torso(ghost, 0, &ghosts_off);
+  const int with = green_on_torso(ghost, 5, &ghosts_on);
+  std::cout << "green pixels on the target torso: clean " << clean << ", planted ghost " << without
+            << ", deghosted " << with << " (" << ghosts_on << " source pixels ignored)\n";
+  EXPECT_EQ(clean, 0);
+  EXPECT_EQ(ghosts_off, 0);
+  EXPECT_GT(ghosts_on, 0);
+  EXPECT_GT(without, 30) << "the planted ghost does not reach the target torso: the test has no teeth";
+  EXPECT_LT(with, 0.2 * without);
+}
+
+TEST_F(SynthTest, PlanOfAnotherDatabaseIsAnInputError) {
+  Json plan = Plan();
+  plan["frames"][0]["match"]["db_sequence_id"] = 999;
+  SynthCommandOptions o = SynthCommand("other_db", "0:1", 1);
+  o.plan = WritePlan(plan, "plan_other_db.json");
+  const std::string message = testing::InputErrorMessage([&] { RunSynth(o); });
+  EXPECT_NE(message.find("999"), std::string::npos) << message;
+  EXPECT_NE(message.find("another database"), std::string::npos) << message;
+}
+
+TEST_F(SynthTest, PlanWithSwappedCameraNamesIsAnInputError) {
+  Json plan = Plan();
+  Json& match = plan["frames"][0]["match"];
+  const int c = match["camera_index"].get<int>();
+  const std::string wrong = fmt::format("cam{:02d}", (c + 1) % 5);
+  match["camera"] = wrong;
+  SynthCommandOptions o = SynthCommand("swapped", "0:1", 1);
+  o.plan = WritePlan(plan, "plan_swapped.json");
+  const std::string message = testing::InputErrorMessage([&] { RunSynth(o); });
+  EXPECT_NE(message.find("'" + wrong + "'"), std::string::npos) << message;
+  EXPECT_NE(message.find("frames[0].match"), std::string::npos) << message;
+}
+
+TEST_F(SynthTest, MissingSourceImageIsAnInputErrorNamingTheFile) {
+  const fs::path db = *dir_ / "db_missing";
+  CopyFolder(*dir_ / "db", db);
+  const Json plan = Plan();
+  const fs::path missing = ImageFile(db, plan["frames"][0]["match"]);
+  ASSERT_TRUE(fs::exists(missing)) << missing;
+  fs::remove(missing);
+  SynthCommandOptions o = SynthCommand("missing", "0:1", 1);
+  o.database = db;
+  const std::string message = testing::InputErrorMessage([&] { RunSynth(o); });
+  EXPECT_NE(message.find(missing.string()), std::string::npos) << message;
+  EXPECT_NE(message.find("missing"), std::string::npos) << message;
+}
+
+TEST_F(SynthTest, CameraThatSeesNothingGivesBackgroundOnlyFrames) {
+  Query away = ReadQuery(*dir_ / "query.json");
+  FixedPathOptions fixed;
+  fixed.position_in_world = Vec3d(0, 1.5, 4);
+  fixed.target_in_world = Vec3d(0, 1.5, 10);  // looking away from the studio centre
+  away.camera_path = CameraPath::Fixed(fixed);
+  WriteQuery(*dir_ / "query_away.json", away);
+  Json plan = Plan();
+  plan["query"] = (*dir_ / "query_away.json").string();
+  SynthCommandOptions o = SynthCommand("away", "0:3", 2);
+  o.plan = WritePlan(plan, "plan_away.json");
+  o.background = "#204060";
+  const Json summary = RunSynth(o);
+  EXPECT_EQ(summary["empty_frames"], 3);
+  EXPECT_EQ(summary["holes"]["silhouette_pixels"], 0);
+  for (int t = 0; t < 3; ++t) {
+    const cv::Mat rgba = ReadRgba(*dir_ / "away" / FrameName(t));
+    ASSERT_EQ(rgba.size(), cv::Size(kWidth, kHeight));
+    // Everything is the background colour (BGR 0x60, 0x40, 0x20), alpha 0.
+    std::vector<cv::Mat> ch;
+    cv::split(rgba, ch);
+    EXPECT_EQ(cv::countNonZero(ch[3]), 0) << t;
+    EXPECT_EQ(cv::countNonZero(ch[0] != 0x60), 0) << t;
+    EXPECT_EQ(cv::countNonZero(ch[1] != 0x40), 0) << t;
+    EXPECT_EQ(cv::countNonZero(ch[2] != 0x20), 0) << t;
+  }
+}
+
+TEST_F(SynthTest, BackgroundOfTheWrongSizeIsAnInputError) {
+  const fs::path file = *dir_ / "small_background.png";
+  cv::imwrite(file.string(), cv::Mat(kHeight / 2, kWidth / 2, CV_8UC3, cv::Scalar(10, 20, 30)));
+  SynthCommandOptions o = SynthCommand("bad_background", "0:1", 1);
+  o.background = file.string();
+  const std::string message = testing::InputErrorMessage([&] { RunSynth(o); });
+  EXPECT_NE(message.find(file.string()), std::string::npos) << message;
+  EXPECT_NE(message.find("160x120"), std::string::npos) << message;
+  EXPECT_FALSE(fs::exists(o.output / FrameName(0)));
+
+  // The same through the library: a plate of another size for one frame.
+  const Database db = Database::Open(*dir_ / "db", true);
+  const QueryEvaluation eval = EvaluateQuery(ReadQuery(*dir_ / "query.json"), *actor_);
+  const Synthesizer synth(SynthOptions{}, db, *actor_, Plan(), eval, *dir_ / "query.json");
+  EXPECT_THROW(synth.SynthesizeFrame(0, cv::Mat(kHeight, kWidth + 2, CV_8UC3)), InputError);
+}
+
+}  // namespace
+}  // namespace vbc
