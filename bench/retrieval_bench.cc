@@ -92,6 +92,7 @@ const Setup* GetSetup() {
     arrays.camera_centers.resize(total * 3);
     arrays.visibility.assign(total * arrays.words_per_view, 0);
     std::vector<SequenceInfo> sequences;
+    std::vector<float> facing(size_t{kSequences} * kFramesPerSequence);  // world facing per frame
     for (int q = 0; q < kSequences; ++q) {
       const Motion m = OnActor(actor, names[q], kFramesPerSequence);
       SequenceInfo info;
@@ -105,6 +106,8 @@ const Setup* GetSetup() {
         const std::vector<Rigid3d> world = ForwardKinematics(actor.skeleton, pose);
         CanonicalJointPositions joints;
         for (int c = 0; c < kNumCanonicalJoints; ++c) joints[c] = world[actor.canonical_joints[c]].translation();
+        const Vec3d forward = BodyFacingInWorld(joints);
+        facing[size_t{static_cast<size_t>(q)} * kFramesPerSequence + f] = static_cast<float>(std::atan2(forward.x(), forward.z()));
         std::vector<Vec3f> positions;
         SkinMesh(actor.mesh.positions, {}, actor.weights, SkinningTransforms(actor.skeleton, pose), &positions, nullptr);
         for (int c = 0; c < kCameras; ++c) {
@@ -129,6 +132,7 @@ const Setup* GetSetup() {
       ThreadLimit one(1);
       Timer prepare;
       s->db = PrepareRetrievalDatabase(RetrievalOptions{}, std::move(arrays), sequences, camera_names, actor.face_faces, "bench");
+      SetGroupFacing(RetrievalOptions{}, facing, &s->db);
       s->prepare_ms = prepare.ElapsedMs();
     }
 
@@ -139,6 +143,7 @@ const Setup* GetSetup() {
     const int n = query.num_frames();
     s->query.registered.resize(n);
     s->query.visible.assign(n, FacetBitset(actor.mesh.num_faces()));
+    s->query.facing.resize(n);
     ParallelFor(n, [&](int64_t t) {
       const double a = 2 * M_PI * t / n + 0.3;
       const Vec3d eye(3.0 * std::sin(a), 1.6, 3.0 * std::cos(a));
@@ -146,6 +151,8 @@ const Setup* GetSetup() {
       CanonicalJointPositions joints;
       for (int c = 0; c < kNumCanonicalJoints; ++c) joints[c] = world[actor.canonical_joints[c]].translation();
       s->query.registered[t] = RegisterFrame(joints, eye);
+      const Vec3d forward = BodyFacingInWorld(joints);
+      s->query.facing[t] = static_cast<float>(std::atan2(forward.x(), forward.z()));
       std::vector<Vec3f> positions;
       SkinMesh(actor.mesh.positions, {}, actor.weights, SkinningTransforms(actor.skeleton, query.frames[t]), &positions, nullptr);
       BackFaceVisibility(actor, positions, eye, s->query.visible[t].words.data());
@@ -157,7 +164,7 @@ const Setup* GetSetup() {
       std::vector<float> d;
       Timer floor;
       const int sample = 50;
-      for (int t = 0; t < sample; ++t) BruteForceDistances(s->db, s->query.registered[t * n / sample], 2.0, &d);
+      for (int t = 0; t < sample; ++t) BruteForceDistances(RetrievalOptions{}, s->db, s->query.registered[t * n / sample], s->query.facing[t * n / sample], &d);
       s->floor_ms_per_frame = floor.ElapsedMs() / sample;
     }
     return s;
@@ -243,7 +250,8 @@ void BM_BruteForceDistancePass(benchmark::State& state) {
   std::vector<float> d;
   int t = 0;
   for (auto _ : state) {
-    BruteForceDistances(s->db, s->query.registered[t++ % s->query.num_frames()], 2.0, &d);
+    const int q = t++ % s->query.num_frames();
+    BruteForceDistances(RetrievalOptions{}, s->db, s->query.registered[q], s->query.facing[q], &d);
     benchmark::DoNotOptimize(d.data());
   }
   state.counters["frame_views"] = static_cast<double>(s->db.size());

@@ -238,6 +238,8 @@ int main(int argc, char** argv) {
   retrieve_cmd->add_option("--alpha-rank", ro.alpha_rank, "Weight of the mean rank in the sequence score")->capture_default_str();
   retrieve_cmd->add_option("--theta-vis", ro.theta_vis_factor, "Factor of the frame-to-sequence visibility threshold")->capture_default_str();
   retrieve_cmd->add_option("--transition-window", ro.transition_window, "Frames blended where two sequences meet")->capture_default_str();
+  retrieve_cmd->add_option("--facing-weight", ro.facing_weight, "Weight of the world-facing difference in D (lighting; 0 = the paper's D)")->capture_default_str();
+  retrieve_cmd->add_flag("!--no-blend-holds", ro.blend_holds, "Blend only where sequences meet (the paper), not at frame-to-sequence holds");
   retrieve_cmd->add_option("--timeline", retrieve_options.timeline, "Also draw the timeline (.png)");
   retrieve_cmd->add_option("-o,--output", retrieve_options.output, "Output plan (.json)")->required();
 

@@ -93,6 +93,8 @@ Json PlanToJson(const RetrievalOptions& options, const RetrievalDatabase& db,
     transitions.push_back({{"index", i},
                            {"from", t.from_sequence},
                            {"to", t.to_sequence},
+                           {"from_hold", OrNull(t.from_hold)},
+                           {"to_hold", OrNull(t.to_hold)},
                            {"at", t.at},
                            {"window", {t.window_begin, t.window_end}}});
   }

@@ -12,7 +12,9 @@
 //    "sequences": [{"index", "target_first", "target_last", "length", "lambda", "log_lambda",
 //                   "e_dis", "mean_rank", "alpha_dis", "db_sequence", "db_sequence_id",
 //                   "camera", "camera_index", "db_first_frame", "db_last_frame"}],
-//    "transitions": [{"index", "from", "to", "at", "window": [begin, end)}],
+//    "transitions": [{"index", "from", "to" (sequence indices, -1 for a frame-to-sequence hold),
+//                     "from_hold", "to_hold" (first target frame of a hold side, else null),
+//                     "at", "window": [begin, end)}],
 //    "frames": [{"target", "how": "sequence_to_sequence" | "frame_to_sequence",
 //                "sequence" (index into sequences, or null), "hold_start" (frame-to-sequence: the
 //                first target frame of its hold, else null),

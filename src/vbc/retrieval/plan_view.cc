@@ -423,6 +423,7 @@ std::string PlanText(const Json& plan, bool per_frame) {
   line("");
   line(fmt::format("Transitions: {}", p.transitions.size()));
   auto sequence_label = [&p](int s) {
+    if (s == -1) return std::string("hold");
     return s >= 0 && s < static_cast<int>(p.sequences.size()) ? p.sequences[s].source.Label()
                                                               : std::string("?");
   };

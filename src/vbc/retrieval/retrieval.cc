@@ -40,6 +40,12 @@ Eigen::Matrix<float, kJointDims, 1> ScaledJoints(const RetrievalDatabase& db,
   return x;
 }
 
+// |a - b| wrapped to [0, pi].
+float AngleDifference(float a, float b) {
+  float d = std::fmod(std::abs(a - b), 2 * static_cast<float>(M_PI));
+  return d > static_cast<float>(M_PI) ? 2 * static_cast<float>(M_PI) - d : d;
+}
+
 float CamDistance(const RetrievalDatabase& db, const Vec3f& center, int view) {
   const float* c = db.views.CameraCenter(view);
   const float dx = center.x() - c[0], dy = center.y() - c[1], dz = center.z() - c[2];
@@ -65,6 +71,8 @@ void RetrievalOptions::Check() const {
     VBC_THROW_INPUT("--transition-window {} must be >= 0", transition_window);
   if (best_frame_cameras < 0)
     VBC_THROW_INPUT("best_frame_cameras {} must be >= 0", best_frame_cameras);
+  if (!(facing_weight >= 0) || !std::isfinite(facing_weight))
+    VBC_THROW_INPUT("--facing-weight {} must be >= 0", facing_weight);
   if (normalization_pairs < 1)
     VBC_THROW_INPUT("normalization_pairs {} must be >= 1", normalization_pairs);
 }
@@ -77,8 +85,10 @@ Json RetrievalOptions::ToJson() const {
           {"alpha_mot_divisor", alpha_mot_divisor},
           {"theta_vis_factor", theta_vis_factor},
           {"transition_window", transition_window},
+          {"blend_holds", blend_holds},
           {"best_frame_cameras", best_frame_cameras},
           {"normalization_pairs", normalization_pairs},
+          {"facing_weight", facing_weight},
           {"seed", seed}};
 }
 
@@ -233,6 +243,20 @@ RetrievalDatabase PrepareRetrievalDatabase(const RetrievalOptions& options, Fram
   return db;
 }
 
+void SetGroupFacing(const RetrievalOptions& options, std::vector<float> facing, RetrievalDatabase* db) {
+  VBC_CHECK_EQ(static_cast<int>(facing.size()), db->num_groups());
+  db->group_facing = std::move(facing);
+  std::mt19937_64 rng(options.seed + 1);
+  std::uniform_int_distribution<int> pick(0, db->num_groups() - 1);
+  double sum = 0;
+  for (int p = 0; p < options.normalization_pairs; ++p) {
+    sum += AngleDifference(db->group_facing[pick(rng)], db->group_facing[pick(rng)]);
+  }
+  // All frames facing one way: any turn is then unlike the database; normalize by pi/2.
+  const double mean = sum / options.normalization_pairs;
+  db->facing_normalizer = mean > 1e-3 ? mean : M_PI / 2;
+}
+
 RetrievalDatabase LoadRetrievalDatabase(const RetrievalOptions& options, const Database& database,
                                         const std::vector<int>& face_facets) {
   const std::string source = database.folder().string();
@@ -244,8 +268,23 @@ RetrievalDatabase LoadRetrievalDatabase(const RetrievalOptions& options, const D
     throw InputError(source, "", "the database has no frames (nothing to retrieve from)");
   std::vector<std::string> names;
   for (const Camera& c : database.Cameras()) names.push_back(c.name);
-  return PrepareRetrievalDatabase(options, database.LoadAllFrameViews(), database.Sequences(),
-                                  std::move(names), face_facets, source);
+  RetrievalDatabase db = PrepareRetrievalDatabase(options, database.LoadAllFrameViews(), database.Sequences(),
+                                                  std::move(names), face_facets, source);
+  // World facing of every database frame, from its tracked joints.
+  std::vector<float> facing(db.num_groups());
+  for (int g = 0; g < db.num_groups(); ++g) {
+    const int v = db.group_begin[g];
+    const std::optional<FramePose> pose =
+        database.LoadFramePose(db.views.sequence_ids[v], db.views.frames[v], PoseKind::kTracked);
+    if (!pose) throw InputError(source, "", fmt::format("frame {} of sequence id {} has no tracked pose",
+                                                         db.views.frames[v], db.views.sequence_ids[v]));
+    CanonicalJointPositions joints;
+    for (int j = 0; j < kNumCanonicalJoints; ++j) joints[j] = pose->joints_in_world[j].cast<double>();
+    const Vec3d forward = BodyFacingInWorld(joints);
+    facing[g] = static_cast<float>(std::atan2(forward.x(), forward.z()));
+  }
+  SetGroupFacing(options, std::move(facing), &db);
+  return db;
 }
 
 // ---- Query ---------------------------------------------------------------------------------
@@ -257,12 +296,15 @@ QueryFeatures PrepareQueryFeatures(const RetrievalOptions& options, const Actor&
   const int n = static_cast<int>(targets.size());
   q.registered.resize(n);
   q.visible.resize(n);
+  q.facing.resize(n);
   ParallelFor(n, [&](int64_t i) {
     const QueryTarget& t = targets[i];
     const std::vector<Rigid3d> world = ForwardKinematics(actor.skeleton, t.pose);
     CanonicalJointPositions joints;
     for (int c = 0; c < kNumCanonicalJoints; ++c) joints[c] = world[actor.canonical_joints[c]].translation();
     q.registered[i] = RegisterFrame(joints, t.camera.CenterInWorld());
+    const Vec3d forward = BodyFacingInWorld(joints);
+    q.facing[i] = static_cast<float>(std::atan2(forward.x(), forward.z()));
     std::vector<Vec3f> positions;
     SkinMesh(actor.mesh.positions, {}, actor.weights, SkinningTransforms(actor.skeleton, t.pose),
              &positions, nullptr);
@@ -282,11 +324,17 @@ double SkelDistance(const RetrievalDatabase& db, const RegisteredFrame& a, const
   return (ScaledJoints(db, a) - ScaledJoints(db, b)).cast<double>().norm();
 }
 
+double FacingTerm(const RetrievalOptions& options, const RetrievalDatabase& db, float target_facing, int group) {
+  if (db.group_facing.empty() || !std::isfinite(target_facing) || options.facing_weight == 0) return 0;
+  return options.facing_weight * AngleDifference(target_facing, db.group_facing[group]) / db.facing_normalizer;
+}
+
 double ViewDistance(const RetrievalOptions& options, const RetrievalDatabase& db,
-                    const RegisteredFrame& target, int view) {
+                    const RegisteredFrame& target, int view, float target_facing) {
   const double skel =
       (ScaledJoints(db, target) - db.scaled_joints.col(db.group_of_view[view])).cast<double>().norm();
-  return skel / db.skel_normalizer + options.lambda * CamDistance(db, target.camera_center, view) / db.cam_normalizer;
+  return skel / db.skel_normalizer + options.lambda * CamDistance(db, target.camera_center, view) / db.cam_normalizer +
+         FacingTerm(options, db, target_facing, db.group_of_view[view]);
 }
 
 int ViewVisibility(const RetrievalDatabase& db, const FacetBitset& target, int view) {
@@ -303,8 +351,10 @@ std::vector<uint64_t> CompactFaceVisibility(const RetrievalDatabase& db, const u
   return out;
 }
 
-void BruteForceDistances(const RetrievalDatabase& db, const RegisteredFrame& target,
-                         double lambda, std::vector<float>* distances) {
+void BruteForceDistances(const RetrievalOptions& options, const RetrievalDatabase& db,
+                         const RegisteredFrame& target, float target_facing,
+                         std::vector<float>* distances) {
+  const double lambda = options.lambda;
   const size_t n = db.size();
   distances->resize(n);
   std::array<float, kJointDims> q;
@@ -324,7 +374,9 @@ void BruteForceDistances(const RetrievalDatabase& db, const RegisteredFrame& tar
       const float d = q[k] - s[k];
       sum += d * d * inv_sigma_sq[k];
     }
-    (*distances)[i] = std::sqrt(sum) * skel_scale + CamDistance(db, target.camera_center, static_cast<int>(i)) * cam_scale;
+    (*distances)[i] = std::sqrt(sum) * skel_scale +
+                      CamDistance(db, target.camera_center, static_cast<int>(i)) * cam_scale +
+                      static_cast<float>(FacingTerm(options, db, target_facing, db.group_of_view[i]));
   }
 }
 
@@ -415,6 +467,11 @@ std::vector<std::vector<Candidate>> FindCandidates(const RetrievalOptions& optio
       for (int g = 0; g < groups; ++g) {
         col[g] = std::sqrt(std::max(0.0f, db.scaled_sq_norms[g] + q_sq - 2 * col[g])) * skel_scale;
       }
+      // The facing term is per pose group too: it joins D_skel in the bound (both are >= 0).
+      const float facing = t < static_cast<int>(query.facing.size()) ? query.facing[t] : NAN;
+      if (!db.group_facing.empty() && std::isfinite(facing) && options.facing_weight > 0) {
+        for (int g = 0; g < groups; ++g) col[g] += static_cast<float>(FacingTerm(options, db, facing, g));
+      }
       NearestViews(options, db, query.registered[t], col, options.num_candidates, &s.groups, &s.views);
       std::vector<Candidate>& out = result[t];
       out.resize(s.views.size());
@@ -437,6 +494,10 @@ std::vector<std::vector<Candidate>> FindCandidates(const RetrievalOptions& optio
 // ---- Matching ------------------------------------------------------------------------------
 
 namespace {
+
+float QueryFacing(const QueryFeatures& query, int t) {
+  return t < static_cast<int>(query.facing.size()) ? query.facing[t] : NAN;
+}
 
 // E_motion between consecutive target frames: e[i] = D_skel(q_i, q_{i+1}).
 std::vector<double> QueryMotionEnergy(const RetrievalDatabase& db, const QueryFeatures& query) {
@@ -667,7 +728,7 @@ RetrievalPlan MatchSequences(const RetrievalOptions& options, const RetrievalDat
   for (int t = 0; t < n; ++t) {
     FrameMatch& m = plan.matches[t];
     m.visibility = ViewVisibility(db, query.visible[t], m.view);
-    m.distance = static_cast<float>(ViewDistance(options, db, query.registered[t], m.view));
+    m.distance = static_cast<float>(ViewDistance(options, db, query.registered[t], m.view, QueryFacing(query, t)));
   }
 
   // ---- Other cameras of the matched frame, nearest registered camera centre first.
@@ -735,32 +796,54 @@ RetrievalPlan MatchSequences(const RetrievalOptions& options, const RetrievalDat
         });
   }
 
-  // ---- Transition windows where two chosen sequences meet.
+  // ---- Transition windows where two runs meet: chosen sequences (the paper), and with
+  // blend_holds also frame-to-sequence holds. Each side of a meeting point is continued into the
+  // other's frames: a sequence along its database sequence, a hold by its held frame. A window
+  // takes at most half of either run, so windows never overlap.
+  struct Run {
+    int first, last;
+    int sequence;  // index into plan.sequences, or -1 for a hold
+  };
+  std::vector<Run> runs;
+  for (int t = 0; t < n; ++t) {
+    const FrameMatch& m = plan.matches[t];
+    const bool starts = t == 0 || (m.kind == MatchKind::kSequence ? m.sequence != plan.matches[t - 1].sequence
+                                                                   : m.hold_start == t);
+    if (starts) runs.push_back({t, t, m.kind == MatchKind::kSequence ? m.sequence : -1});
+    runs.back().last = t;
+  }
   const int half = options.transition_window / 2;
-  for (size_t s = 0; s + 1 < plan.sequences.size() && options.transition_window > 0; ++s) {
-    const ChosenSequence& a = plan.sequences[s];
-    const ChosenSequence& b = plan.sequences[s + 1];
-    if (a.last_target + 1 != b.first_target) continue;
-    const int at = b.first_target;
-    // Continue each sequence into the other's frames in the database, as far as the window asks,
-    // the database sequence allows and the other sequence is long enough.
-    int forward = 0;  // frames of a available after its end
-    for (int v = plan.matches[a.last_target].view; forward < half && forward < b.length();) {
-      v = db.next_view[v];
-      if (v < 0) break;
+  for (size_t r = 0; r + 1 < runs.size() && options.transition_window > 0; ++r) {
+    const Run& a = runs[r];
+    const Run& b = runs[r + 1];
+    if (!options.blend_holds && (a.sequence < 0 || b.sequence < 0)) continue;
+    const int at = b.first;
+    const int len_a = a.last - a.first + 1, len_b = b.last - b.first + 1;
+    // The view of run a continued k >= 1 frames past its end, of run b k frames before its start.
+    auto continue_a = [&](int k) {
+      int v = plan.matches[a.last].view;
+      if (a.sequence < 0) return v;
+      for (int i = 0; i < k && v >= 0; ++i) v = db.next_view[v];
+      return v;
+    };
+    auto continue_b = [&](int k) {
+      int v = plan.matches[b.first].view;
+      if (b.sequence < 0) return v;
+      for (int i = 0; i < k && v >= 0; ++i) v = db.prev_view[v];
+      return v;
+    };
+    int forward = 0;  // frames after the meeting point where a's continuation exists
+    while (forward < half && forward < len_b / 2 && continue_a(forward + 1) >= 0)
       ++forward;
-    }
-    int backward = 0;  // frames of b available before its start
-    for (int v = plan.matches[b.first_target].view; backward < options.transition_window - half &&
-                                                    backward < a.length();) {
-      v = db.prev_view[v];
-      if (v < 0) break;
+    int backward = 0;  // frames before it where b's continuation exists
+    while (backward < options.transition_window - half && backward < len_a / 2 && continue_b(backward + 1) >= 0)
       ++backward;
-    }
     if (forward + backward == 0) continue;
     Transition tr;
-    tr.from_sequence = static_cast<int>(s);
-    tr.to_sequence = static_cast<int>(s + 1);
+    tr.from_sequence = a.sequence;
+    tr.to_sequence = b.sequence;
+    tr.from_hold = a.sequence < 0 ? a.first : -1;
+    tr.to_hold = b.sequence < 0 ? b.first : -1;
     tr.at = at;
     tr.window_begin = at - backward;
     tr.window_end = at + forward;
@@ -768,19 +851,15 @@ RetrievalPlan MatchSequences(const RetrievalOptions& options, const RetrievalDat
     plan.transitions.push_back(tr);
     const int width = tr.window_end - tr.window_begin;
     for (int t = tr.window_begin; t < tr.window_end; ++t) {
-      // Weight of the later sequence rises linearly across the window.
+      // Weight of the later run rises linearly across the window.
       const float w_to = (t - tr.window_begin + 0.5f) / width;
       FrameBlend& blend = plan.blends[t];
       blend.transition = index;
       if (t < at) {  // the match is from a; the partner is b continued backwards
-        int v = plan.matches[at].view;
-        for (int k = t; k < at; ++k) v = db.prev_view[v];
-        blend.partner_view = v;
+        blend.partner_view = continue_b(at - t);
         blend.partner_weight = w_to;
       } else {  // the match is from b; the partner is a continued forwards
-        int v = plan.matches[at - 1].view;
-        for (int k = at - 1; k < t; ++k) v = db.next_view[v];
-        blend.partner_view = v;
+        blend.partner_view = continue_a(t - at + 1);
         blend.partner_weight = 1 - w_to;
       }
     }

@@ -31,6 +31,7 @@
 #pragma once
 
 #include <array>
+#include <cmath>
 #include <cstdint>
 #include <string>
 #include <vector>
@@ -55,9 +56,16 @@ struct RetrievalOptions {
   double alpha_mot_divisor = 200;    // alpha_mot = alpha_dis / this (paper: 200), > 0
   double theta_vis_factor = 0.9;     // factor of theta_vis (paper: 0.9), in (0, 1]
   int transition_window = 8;         // frames blended where two sequences meet (paper: 6-10), >= 0
+  bool blend_holds = true;           // also blend where frame-to-sequence holds meet sequences or
+                                     // each other (an extension; the paper blends sequences only)
   int best_frame_cameras = 6;        // best-frame baseline: other cameras of the frame (DESIGN §5)
   int normalization_pairs = 20000;   // random database pairs that estimate n_skel and n_cam
   uint64_t seed = 1;                 // of those pairs
+  // Weight of the difference in world facing (normalized by its mean over database pairs) added
+  // to D: studio lights are fixed in the world, so a body turned another way is lit differently
+  // even when the registered camera matches. An extension of the paper (0 = the paper's D); used
+  // when the database provides world facings (LoadRetrievalDatabase does).
+  double facing_weight = 1.0;
 
   // Throws InputError naming the option, the value and the rule.
   void Check() const;
@@ -80,6 +88,8 @@ struct RetrievalDatabase {
   std::array<float, kNumCanonicalJoints> sigma{};  // sigma_j, metres
   double skel_normalizer = 1;             // n_skel
   double cam_normalizer = 1;              // n_cam
+  std::vector<float> group_facing;        // per pose group: world facing angle (radians), or empty
+  double facing_normalizer = 1;           // mean facing difference over random pairs (radians)
   int num_facets = 0;
   FacetBitset face_mask;                  // the actor's face facets
   std::vector<int> face_facets;           // sorted
@@ -111,6 +121,7 @@ RetrievalDatabase LoadRetrievalDatabase(const RetrievalOptions& options, const D
 // What retrieval needs of the query, per target frame.
 struct QueryFeatures {
   std::vector<RegisteredFrame> registered;
+  std::vector<float> facing;         // world facing angle of the body (radians), per target frame
   std::vector<FacetBitset> visible;  // facets of the posed query mesh visible in the query camera
   int num_frames() const { return static_cast<int>(registered.size()); }
 };
@@ -139,8 +150,9 @@ std::vector<std::vector<Candidate>> FindCandidates(const RetrievalOptions& optio
 
 // D of one target frame against every frame-view, computed independently per view (the
 // brute-force reference of FindCandidates and the floor of the benchmark).
-void BruteForceDistances(const RetrievalDatabase& db, const RegisteredFrame& target,
-                         double lambda, std::vector<float>* distances);
+void BruteForceDistances(const RetrievalOptions& options, const RetrievalDatabase& db,
+                         const RegisteredFrame& target, float target_facing,
+                         std::vector<float>* distances);
 
 enum class MatchKind { kSequence, kFrame };  // sequence-to-sequence, frame-to-sequence
 std::string ToString(MatchKind kind);
@@ -164,7 +176,8 @@ struct ChosenSequence {
 };
 
 struct Transition {
-  int from_sequence = -1, to_sequence = -1;  // indices into Plan::sequences
+  int from_sequence = -1, to_sequence = -1;  // indices into Plan::sequences; -1 = a hold
+  int from_hold = -1, to_hold = -1;          // first target frame of a hold side, else -1
   int at = 0;                                // first target frame of to_sequence
   int window_begin = 0, window_end = 0;      // target frames [begin, end) blended
 };
@@ -203,8 +216,12 @@ RetrievalPlan MatchSequences(const RetrievalOptions& options, const RetrievalDat
 
 // Helpers shared with tests and the plan writer.
 double SkelDistance(const RetrievalDatabase& db, const RegisteredFrame& a, const RegisteredFrame& b);
+// D of one frame-view; target_facing NaN (or a database without facings) leaves out the facing
+// term.
 double ViewDistance(const RetrievalOptions& options, const RetrievalDatabase& db,
-                    const RegisteredFrame& target, int view);
+                    const RegisteredFrame& target, int view, float target_facing = NAN);
+// The world facings of the database's pose groups (radians) and their normalizer.
+void SetGroupFacing(const RetrievalOptions& options, std::vector<float> facing, RetrievalDatabase* db);
 int ViewVisibility(const RetrievalDatabase& db, const FacetBitset& target, int view);
 // The face facets of a full visibility bitset, compacted as RetrievalDatabase::face_visibility.
 std::vector<uint64_t> CompactFaceVisibility(const RetrievalDatabase& db, const uint64_t* words);

@@ -187,6 +187,24 @@ TEST_F(RetrievalTest, RigidMotionOfTheWholeQueryGivesTheSamePlan) {
     EXPECT_GE(same, static_cast<int>(0.95 * a.matches.size())) << motion->num_frames();
     EXPECT_EQ(a.NumFrames(MatchKind::kSequence) > 0, b.NumFrames(MatchKind::kSequence) > 0);
   }
+  // With the world-facing (lighting) term, a translation still changes nothing; a turn changes the
+  // facing term by design (lights stay put), so that check runs without it above.
+  {
+    RetrievalDatabase lit = Prepare(options, db(), actor());
+    std::vector<float> facing(lit.num_groups(), 0.0f);  // the test motions face +Z
+    SetGroupFacing(options, facing, &lit);
+    Motion shifted = kick;
+    for (Pose& p : shifted.frames) p.root_translation += Vec3d(1.5, 0, -2.0);
+    std::vector<Camera> shifted_camera = new_camera;
+    Rigid3d shift = Rigid3d::Identity();
+    shift.translation() = Vec3d(1.5, 0, -2.0);
+    shifted_camera[0].cam_from_world = shifted_camera[0].cam_from_world * shift.inverse();
+    const RetrievalPlan a = Retrieve(options, lit, PrepareQueryFeatures(options, actor(), Targets(kick, new_camera[0])));
+    const RetrievalPlan b = Retrieve(options, lit, PrepareQueryFeatures(options, actor(), Targets(shifted, shifted_camera[0])));
+    int same = 0;
+    for (size_t t = 0; t < a.matches.size(); ++t) same += a.matches[t].view == b.matches[t].view;
+    EXPECT_GE(same, static_cast<int>(0.95 * a.matches.size()));
+  }
   // The replay itself is exactly the same.
   const RetrievalPlan a = Retrieve(options, rdb, PrepareQueryFeatures(options, actor(), Targets(replay, replay_camera[0])));
   Motion moved = replay;
@@ -206,7 +224,7 @@ TEST_F(RetrievalTest, CandidatesAreTheExactNearestViews) {
   const auto candidates = FindCandidates(options, rdb, q);
   std::vector<float> d;
   for (int t = 0; t < q.num_frames(); ++t) {
-    BruteForceDistances(rdb, q.registered[t], options.lambda, &d);
+    BruteForceDistances(options, rdb, q.registered[t], q.facing[t], &d);
     std::vector<int> order(d.size());
     std::iota(order.begin(), order.end(), 0);
     std::sort(order.begin(), order.end(), [&](int a, int b) { return d[a] < d[b] || (d[a] == d[b] && a < b); });
@@ -216,7 +234,7 @@ TEST_F(RetrievalTest, CandidatesAreTheExactNearestViews) {
     for (const Candidate& c : candidates[t]) {
       got.insert(c.view);
       EXPECT_NEAR(c.distance, d[c.view], 1e-3 * (1 + d[c.view]));
-      EXPECT_NEAR(c.distance, ViewDistance(options, rdb, q.registered[t], c.view), 1e-3);
+      EXPECT_NEAR(c.distance, ViewDistance(options, rdb, q.registered[t], c.view, q.facing[t]), 1e-3);
     }
     // Same set up to float ties at the K-th distance.
     int common = 0;
@@ -398,6 +416,9 @@ class RetrieveCommandTest : public RetrievalTest {
         if (tracked) {
           FramePose fp;
           fp.pose = t.motions[s].frames[f];
+          const std::vector<Rigid3d> world = ForwardKinematics(actor().skeleton, fp.pose);
+          for (int c = 0; c < kNumCanonicalJoints; ++c)
+            fp.joints_in_world[c] = world[actor().canonical_joints[c]].translation().cast<float>();
           in.tracked = fp;
         }
         for (size_t c = 0; c < cameras.size(); ++c, ++view) {

@@ -9,3 +9,8 @@ vbc_add_test(NAME mls_test
 vbc_add_test(NAME blending_test
   SRCS blending_test.cc
   DEPS vbc_synthesis)
+
+# End to end on a small studio capture (needs the pipeline to film one).
+vbc_add_test(NAME synth_test
+  SRCS synth_test.cc
+  DEPS vbc_synthesis vbc_pipeline)

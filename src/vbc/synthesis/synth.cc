@@ -525,7 +525,7 @@ struct Synthesizer::Impl {
           const cv::Vec2f other = map_at(j, x, y);
           if (other[0] >= 0) src = own * src + (1 - own) * other;
         }
-        if (src[0] < 0 || src[1] < 0 || src[0] > w - 1 || src[1] > h - 1) continue;
+        if (src[0] < 0 || src[1] < 0 || src[0] > sv.view.width - 1 || src[1] > sv.view.height - 1) continue;
         const int sx = static_cast<int>(std::lround(src[0])), sy = static_cast<int>(std::lround(src[1]));
         const uint8_t sl = sv.view.Label(sx, sy);
         if (sl != k && !(j != kNone && sl == j)) continue;  // another part (or background) there
@@ -622,8 +622,10 @@ struct Synthesizer::Impl {
   void SynthesizeBody(const TargetView& tv, const SourceRef& match, const std::vector<SourceRef>& others,
                       const cv::Mat& want, cv::Mat* acc, cv::Mat* valid, cv::Mat* alpha, FrameSynthStats* stats,
                       cv::Mat* debug_sources, int* ghosts, const std::string& label,
-                      cv::Mat* ghost_mask = nullptr) const {
-    const SourceView sv = LoadSource(match);
+                      cv::Mat* ghost_mask = nullptr, const SourceView* preloaded = nullptr) const {
+    std::optional<SourceView> loaded;
+    if (preloaded == nullptr) loaded.emplace(LoadSource(match));
+    const SourceView& sv = preloaded ? *preloaded : *loaded;
     WarpOut m = Warp(tv, sv, want);
     if (ghosts) *ghosts += m.ghost_pixels;
     if (ghost_mask) *ghost_mask = m.ghost;
@@ -634,9 +636,11 @@ struct Synthesizer::Impl {
     stats->filled_by.push_back({label + ":match", cv::countNonZero(take)});
     if (debug_sources) debug_sources->setTo(cv::Scalar(60, 180, 60), take);
     const int cams = std::min<int>(options.max_fill_cameras, static_cast<int>(others.size()));
+    const int enough = std::max(16, cv::countNonZero(tv.silhouette) / 500);
     for (int o = 0; o < cams; ++o) {
       cv::Mat holes = want & tv.silhouette & ~(*valid);
-      if (cv::countNonZero(holes) == 0) break;
+      // A few scattered pixels are left to F_static: another camera costs a render and a warp.
+      if (cv::countNonZero(holes) < enough) break;
       cv::Mat ring_area;
       cv::dilate(holes, ring_area, cv::getStructuringElement(cv::MORPH_ELLIPSE, cv::Size(13, 13)));
       ring_area &= tv.silhouette;
@@ -688,11 +692,11 @@ struct Synthesizer::Impl {
 };
 
 Synthesizer::Synthesizer(const SynthOptions& options, const Database& database, const Actor& actor, const Json& plan,
-                         const QueryEvaluation& query, std::filesystem::path query_source)
+                         const QueryEvaluation& query, std::filesystem::path query_source,
+                         const std::string& plan_source)
     : options_(options), impl_(std::make_unique<Impl>()) {
   options.Check();
-  const std::string source = plan.value("query", std::string("plan"));
-  frames_ = ParsePlanFrames(plan, database, "plan");
+  frames_ = ParsePlanFrames(plan, database, plan_source);
   if (static_cast<int>(query.frames.size()) != static_cast<int>(frames_.size()))
     throw InputError(query_source.string(), "",
                      fmt::format("the query has {} frames, the plan {}: not the plan's query", query.frames.size(),
@@ -780,6 +784,7 @@ FrameSynthResult Synthesizer::SynthesizeFrame(int t, const cv::Mat& background) 
     const bool full = o.mode == SynthMode::kFull;
     const SourceRef match = full ? pf.match : pf.best_frame;
     const std::vector<SourceRef>& others = full ? pf.others : pf.best_frame_others;
+    const SourceView match_view = impl.LoadSource(match);
     // Head first, from its own source (full mode).
     if (full && o.head_source && pf.head) {
       const cv::Mat head_want = tv.ext_label == static_cast<uint8_t>(BodyPart::kHead);
@@ -788,7 +793,7 @@ FrameSynthResult Synthesizer::SynthesizeFrame(int t, const cv::Mat& background) 
         WarpOut head = impl.Warp(tv, hs, head_want);
         // Keep the head consistent with the body: fit it to the match's warp of the same region.
         if (o.color_adjust && !(*pf.head == match)) {
-          const WarpOut body_head = impl.Warp(tv, impl.LoadSource(match), head_want);
+          const WarpOut body_head = impl.Warp(tv, match_view, head_want);
           const ColorFitSummary fit = FitColorTransform(o.color_fit, head.bgr, body_head.bgr, head.valid & body_head.valid);
           if (fit.fitted) fit.transform.ApplyInPlace(head.valid, &head.bgr);
         }
@@ -801,7 +806,7 @@ FrameSynthResult Synthesizer::SynthesizeFrame(int t, const cv::Mat& background) 
       stage("head");
     }
     impl.SynthesizeBody(tv, match, others, want, &acc, &valid, &alpha_warp, &stats,
-                        o.debug_layers ? &debug_sources : nullptr, &ghosts, "body", &ghost_mask);
+                        o.debug_layers ? &debug_sources : nullptr, &ghosts, "body", &ghost_mask, &match_view);
     stats.ghost_pixels = ghosts;
     stage("body");
 
@@ -896,7 +901,7 @@ FrameSynthResult Synthesizer::SynthesizeFrame(int t, const cv::Mat& background) 
     alpha_warp.copyTo(alpha, band);
     alpha.setTo(0, ~outer);
   }
-  alpha.setTo(0, ~valid & ~tv.silhouette);
+  alpha.setTo(0, ~valid);
   // Pixels the actor should cover but nothing filled: background shows (counted as holes).
 
   // Shadows and compositing.

@@ -89,7 +89,7 @@ Json RunSynth(const SynthCommandOptions& options) {
 
   SynthOptions synth = options.synth;
   Background background(options.background, cv::Size(query.width, query.height), &synth);
-  const Synthesizer synthesizer(synth, database, actor, plan, evaluation, query_file);
+  const Synthesizer synthesizer(synth, database, actor, plan, evaluation, query_file, options.plan.string());
   const int n = synthesizer.num_frames();
   std::vector<int> frames;
   if (options.frames.empty()) {
