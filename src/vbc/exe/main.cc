@@ -273,6 +273,7 @@ int main(int argc, char** argv) {
     c->add_flag("!--no-color-adjust", so.color_adjust, "Do not colour-adjust filling cameras");
     c->add_flag("!--no-temporal-blend", so.temporal_blending, "Do not blend transition windows");
     c->add_flag("!--no-color-match", so.color_match_sequences, "Do not colour-match new sequences to the previous frame");
+    c->add_flag("!--no-head", so.head_source, "Warp the head with the body instead of from its own source");
     c->add_option("--shadow-lights", so.shadow_lights, "Lights of the ground shadows (0 = none)")->capture_default_str();
     c->add_flag("--debug", so.debug_layers, "Also write debug/ layers (sources, holes, ignored source pixels)");
     c->add_flag("!--no-video", synth_options.write_video, "Skip video.mp4");

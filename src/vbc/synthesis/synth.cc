@@ -832,30 +832,36 @@ FrameSynthResult Synthesizer::SynthesizeFrame(int t, const cv::Mat& background) 
       for (int c : order) {
         if (c != pf.partner->camera) partner_others.push_back({pf.partner->sequence_id, pf.partner->frame, c});
       }
+      // The partner needs only its main pixels: where it has none the frame keeps its own.
+      if (partner_others.size() > 2) partner_others.resize(2);
       FrameSynthStats scratch;
       impl.SynthesizeBody(tv, *pf.partner, partner_others, want, &acc2, &valid2, &alpha2, &scratch, nullptr, nullptr, "partner");
-      cv::Mat g1, g2, flow;
-      cv::cvtColor(acc, g1, cv::COLOR_BGR2GRAY);
-      cv::cvtColor(acc2, g2, cv::COLOR_BGR2GRAY);
-      cv::Ptr<cv::DISOpticalFlow> dis = cv::DISOpticalFlow::create(cv::DISOpticalFlow::PRESET_FAST);
-      dis->calc(g1, g2, flow);
-      cv::Mat map(h, w, CV_32FC2);
-      for (int y = 0; y < h; ++y) {
-        for (int x = 0; x < w; ++x) {
-          const cv::Vec2f f = flow.at<cv::Vec2f>(y, x);
-          map.at<cv::Vec2f>(y, x) = cv::Vec2f(x + f[0], y + f[1]);
+      // Optical flow over the actor's box only.
+      const cv::Rect box = (cv::boundingRect(want) + cv::Size(32, 32) - cv::Point(16, 16)) & cv::Rect(0, 0, w, h);
+      if (box.width >= 16 && box.height >= 16) {
+        cv::Mat g1, g2, flow;
+        cv::cvtColor(acc(box), g1, cv::COLOR_BGR2GRAY);
+        cv::cvtColor(acc2(box), g2, cv::COLOR_BGR2GRAY);
+        cv::Ptr<cv::DISOpticalFlow> dis = cv::DISOpticalFlow::create(cv::DISOpticalFlow::PRESET_FAST);
+        dis->calc(g1, g2, flow);
+        cv::Mat map(box.size(), CV_32FC2);
+        for (int y = 0; y < box.height; ++y) {
+          for (int x = 0; x < box.width; ++x) {
+            const cv::Vec2f f = flow.at<cv::Vec2f>(y, x);
+            map.at<cv::Vec2f>(y, x) = cv::Vec2f(x + f[0], y + f[1]);
+          }
         }
-      }
-      cv::Mat aligned, aligned_valid;
-      cv::remap(acc2, aligned, map, cv::noArray(), cv::INTER_LINEAR, cv::BORDER_REPLICATE);
-      cv::remap(valid2, aligned_valid, map, cv::noArray(), cv::INTER_NEAREST, cv::BORDER_CONSTANT);
-      const float wp = static_cast<float>(pf.partner_weight);
-      for (int y = 0; y < h; ++y) {
-        for (int x = 0; x < w; ++x) {
-          if (!valid.at<uint8_t>(y, x) || !aligned_valid.at<uint8_t>(y, x)) continue;
-          cv::Vec3b& a = acc.at<cv::Vec3b>(y, x);
-          const cv::Vec3b& b = aligned.at<cv::Vec3b>(y, x);
-          for (int k = 0; k < 3; ++k) a[k] = cv::saturate_cast<uint8_t>((1 - wp) * a[k] + wp * b[k]);
+        cv::Mat aligned, aligned_valid;
+        cv::remap(acc2(box), aligned, map, cv::noArray(), cv::INTER_LINEAR, cv::BORDER_REPLICATE);
+        cv::remap(valid2(box), aligned_valid, map, cv::noArray(), cv::INTER_NEAREST, cv::BORDER_CONSTANT);
+        const float wp = static_cast<float>(pf.partner_weight);
+        for (int y = 0; y < box.height; ++y) {
+          for (int x = 0; x < box.width; ++x) {
+            if (!valid.at<uint8_t>(box.y + y, box.x + x) || !aligned_valid.at<uint8_t>(y, x)) continue;
+            cv::Vec3b& a = acc.at<cv::Vec3b>(box.y + y, box.x + x);
+            const cv::Vec3b& b = aligned.at<cv::Vec3b>(y, x);
+            for (int k = 0; k < 3; ++k) a[k] = cv::saturate_cast<uint8_t>((1 - wp) * a[k] + wp * b[k]);
+          }
         }
       }
       stats.blended = true;
