@@ -239,6 +239,7 @@ int main(int argc, char** argv) {
   retrieve_cmd->add_option("--theta-vis", ro.theta_vis_factor, "Factor of the frame-to-sequence visibility threshold")->capture_default_str();
   retrieve_cmd->add_option("--transition-window", ro.transition_window, "Frames blended where two sequences meet")->capture_default_str();
   retrieve_cmd->add_option("--facing-weight", ro.facing_weight, "Weight of the world-facing difference in D (lighting; 0 = the paper's D)")->capture_default_str();
+  retrieve_cmd->add_option("--head-match", ro.head_match_factor, "Head from the body's match where its face visibility is at least this share of the best head source's (0 = always §5.4's source)")->capture_default_str();
   retrieve_cmd->add_flag("!--no-blend-holds", ro.blend_holds, "Blend only where sequences meet (the paper), not at frame-to-sequence holds");
   retrieve_cmd->add_option("--timeline", retrieve_options.timeline, "Also draw the timeline (.png)");
   retrieve_cmd->add_option("-o,--output", retrieve_options.output, "Output plan (.json)")->required();

@@ -73,6 +73,8 @@ void RetrievalOptions::Check() const {
     VBC_THROW_INPUT("best_frame_cameras {} must be >= 0", best_frame_cameras);
   if (!(facing_weight >= 0) || !std::isfinite(facing_weight))
     VBC_THROW_INPUT("--facing-weight {} must be >= 0", facing_weight);
+  if (!(head_match_factor >= 0 && head_match_factor <= 1))
+    VBC_THROW_INPUT("--head-match {} must be in [0, 1]", head_match_factor);
   if (normalization_pairs < 1)
     VBC_THROW_INPUT("normalization_pairs {} must be >= 1", normalization_pairs);
 }
@@ -86,6 +88,7 @@ Json RetrievalOptions::ToJson() const {
           {"theta_vis_factor", theta_vis_factor},
           {"transition_window", transition_window},
           {"blend_holds", blend_holds},
+          {"head_match_factor", head_match_factor},
           {"best_frame_cameras", best_frame_cameras},
           {"normalization_pairs", normalization_pairs},
           {"facing_weight", facing_weight},
@@ -794,6 +797,16 @@ RetrievalPlan MatchSequences(const RetrievalOptions& options, const RetrievalDat
         [&](int frame, int view, int start) {
           plan.heads[frame] = {view, face_score(frame, view), query_face[frame], start};
         });
+    // Where the body's own match shows nearly as much of the face, the head comes from it too:
+    // no seam between two sources, and no head flicker where the face is barely visible.
+    if (options.head_match_factor > 0) {
+      for (int t = 0; t < n; ++t) {
+        const int match_v = face_score(t, plan.matches[t].view);
+        if (match_v >= options.head_match_factor * plan.heads[t].visibility) {
+          plan.heads[t] = {plan.matches[t].view, match_v, query_face[t], t};
+        }
+      }
+    }
   }
 
   // ---- Transition windows where two runs meet: chosen sequences (the paper), and with

@@ -58,6 +58,9 @@ struct RetrievalOptions {
   int transition_window = 8;         // frames blended where two sequences meet (paper: 6-10), >= 0
   bool blend_holds = true;           // also blend where frame-to-sequence holds meet sequences or
                                      // each other (an extension; the paper blends sequences only)
+  // The head comes from the body's match where its face V is at least this share of the best head
+  // source's (0 = always the separate head source of §5.4).
+  double head_match_factor = 0.8;
   int best_frame_cameras = 6;        // best-frame baseline: other cameras of the frame (DESIGN §5)
   int normalization_pairs = 20000;   // random database pairs that estimate n_skel and n_cam
   uint64_t seed = 1;                 // of those pairs

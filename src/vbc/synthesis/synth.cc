@@ -786,7 +786,7 @@ FrameSynthResult Synthesizer::SynthesizeFrame(int t, const cv::Mat& background) 
     const std::vector<SourceRef>& others = full ? pf.others : pf.best_frame_others;
     const SourceView match_view = impl.LoadSource(match);
     // Head first, from its own source (full mode).
-    if (full && o.head_source && pf.head) {
+    if (full && o.head_source && pf.head && !(*pf.head == match)) {
       const cv::Mat head_want = tv.ext_label == static_cast<uint8_t>(BodyPart::kHead);
       if (cv::countNonZero(head_want) > 0) {
         const SourceView hs = impl.LoadSource(*pf.head);
