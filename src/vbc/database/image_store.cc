@@ -11,6 +11,7 @@
 #include <opencv2/videoio.hpp>
 #include <system_error>
 
+#include "vbc/util/atomic_file.h"
 #include "vbc/util/exception.h"
 #include "vbc/util/logging.h"
 
@@ -410,6 +411,19 @@ int ImageStore::RemoveTemporaryFiles() const {
   }
   if (removed > 0) VBC_LOG_INFO("{}: removed {} temporary files", root_.string(), removed);
   return removed;
+}
+
+void WriteMp4Atomically(const std::filesystem::path& path, const std::vector<cv::Mat>& frames,
+                        double fps) {
+  if (frames.empty()) return;
+  const int w = frames.front().cols & ~1, h = frames.front().rows & ~1;
+  WriteFileAtomically(path, [&](const std::filesystem::path& tmp) {
+    cv::VideoWriter writer(tmp.string(), cv::CAP_FFMPEG, cv::VideoWriter::fourcc('a', 'v', 'c', '1'), fps,
+                           cv::Size(w, h), true);
+    if (!writer.isOpened()) throw InputError(path.string(), "", "cannot open an H.264 (avc1) video writer");
+    for (const cv::Mat& m : frames) writer.write(m(cv::Rect(0, 0, w, h)));
+    writer.release();
+  });
 }
 
 }  // namespace vbc

@@ -39,6 +39,11 @@ const char* ImageFormatName(ImageFormat format);  // "png", "jpeg", "mp4"
 // Throws InputError listing the accepted names.
 ImageFormat ImageFormatFromName(const std::string& name);
 
+// Writes BGR frames (CV_8UC3, one size) as an H.264 mp4 atomically; odd sizes are cropped to even
+// (H.264 needs them). InputError naming `path` when the encoder cannot be opened.
+void WriteMp4Atomically(const std::filesystem::path& path, const std::vector<cv::Mat>& frames,
+                        double fps);
+
 struct ImageStoreOptions {
   // How colour images are stored; masks are always PNG.
   ImageFormat format = ImageFormat::kPng;

@@ -4,6 +4,7 @@
 #include <opencv2/imgproc.hpp>
 #include <opencv2/videoio.hpp>
 
+#include "vbc/database/image_store.h"
 #include "vbc/motion/resample.h"
 #include "vbc/util/atomic_file.h"
 #include "vbc/util/exception.h"
@@ -78,17 +79,7 @@ GroundTruthSummary RenderGroundTruth(const GroundTruthOptions& options, const Ac
   });
   progress.Finish();
 
-  if (options.write_video) {
-    // H.264 needs even sizes: crop the last row/column when odd.
-    const int w = query.width & ~1, h = query.height & ~1;
-    const fs::path video = out_dir / "video.mp4";
-    WriteFileAtomically(video, [&](const fs::path& tmp) {
-      cv::VideoWriter writer(tmp.string(), cv::VideoWriter::fourcc('a', 'v', 'c', '1'), query.fps, cv::Size(w, h));
-      if (!writer.isOpened()) throw InputError(video.string(), "", "cannot open an H.264 (avc1) video writer");
-      for (const cv::Mat& m : video_frames) writer.write(m(cv::Rect(0, 0, w, h)));
-      writer.release();
-    });
-  }
+  if (options.write_video) WriteMp4Atomically(out_dir / "video.mp4", video_frames, query.fps);
 
   GroundTruthSummary summary;
   summary.frames = static_cast<int>(frames.size());

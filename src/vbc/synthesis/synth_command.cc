@@ -5,6 +5,7 @@
 #include <opencv2/videoio.hpp>
 
 #include "vbc/actor/actor_gltf.h"
+#include "vbc/database/image_store.h"
 #include "vbc/motion/resample.h"
 #include "vbc/retrieval/plan_io.h"
 #include "vbc/retrieval/retrieve.h"
@@ -136,16 +137,7 @@ Json RunSynth(const SynthCommandOptions& options) {
     VBC_LOG_WARN("{} target frame(s) show nothing of the actor (the camera does not see it): background only",
                  empty_frames.load());
 
-  if (options.write_video && !video.empty()) {
-    const int w = query.width & ~1, h = query.height & ~1;
-    const fs::path file = options.output / "video.mp4";
-    WriteFileAtomically(file, [&](const fs::path& tmp) {
-      cv::VideoWriter writer(tmp.string(), cv::VideoWriter::fourcc('a', 'v', 'c', '1'), query.fps, cv::Size(w, h));
-      if (!writer.isOpened()) throw InputError(file.string(), "", "cannot open an H.264 (avc1) video writer");
-      for (const cv::Mat& m : video) writer.write(m(cv::Rect(0, 0, w, h)));
-      writer.release();
-    });
-  }
+  if (options.write_video) WriteMp4Atomically(options.output / "video.mp4", video, query.fps);
 
   Json summary;
   summary["frames"] = frames.size();
