@@ -96,6 +96,12 @@ cv::Mat DiscontinuityMask(const MeshView& view, const std::array<std::array<bool
   return dilated;
 }
 
+// The paper's deghosting radius is in pixels of its 1296-pixel-wide cameras.
+int DeghostRadius(int paper_px, int source_width) {
+  if (paper_px <= 0) return 0;
+  return std::max(1, static_cast<int>(std::lround(paper_px * source_width / 1296.0)));
+}
+
 cv::Vec3b SampleBilinear(const cv::Mat& image, float x, float y) {
   const int x0 = static_cast<int>(std::floor(x)), y0 = static_cast<int>(std::floor(y));
   const float fx = x - x0, fy = y - y0;
@@ -339,7 +345,7 @@ struct Synthesizer::Impl {
     s.view = RenderMesh(*actor, pose->pose, cameras[r.camera], 1, false);
     s.image = database->ReadImage(r.sequence_id, r.frame, r.camera);
     s.mask = database->ReadMask(r.sequence_id, r.frame, r.camera);
-    s.ghost = DiscontinuityMask(s.view, connected, options.depth_edge_m, options.deghost_px);
+    s.ghost = DiscontinuityMask(s.view, connected, options.depth_edge_m, DeghostRadius(options.deghost_px, s.view.width));
     return s;
   }
 

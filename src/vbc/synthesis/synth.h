@@ -6,7 +6,7 @@
 //     labels, barycentrics, coverage. Labels are extended a few pixels outside the silhouette so
 //     the warps also cover the soft boundary (alpha).
 //  2. Each source view (database frame + camera) is rendered the same way from its tracked pose.
-//     Deghosting: source pixels within `deghost_px` of a depth discontinuity, or of a label
+//     Deghosting: source pixels within `deghost_px` (scaled to the source's resolution) of a depth discontinuity, or of a label
 //     discontinuity between parts that are not connected, are not used.
 //  3. Warp of a source into the target, per body part: constraint pairs p_i (projection of a
 //     well-spread constraint vertex of the part into the target) -> q_i (its projection into the
@@ -69,7 +69,9 @@ struct SynthOptions {
   SynthMode mode = SynthMode::kFull;
   MlsOptions mls = DefaultSynthMls(); // rigid, alpha 2 (more local than the paper's 1), grid 8
   int constraints_per_part = 96;     // well-spread constraint vertices per body part, >= 3
-  int deghost_px = 5;                // paper: 4 to 8; 0 = off
+  // Deghosting radius in pixels of a 1296-pixel-wide image (the paper's cameras; paper: 4 to 8),
+  // scaled to each source's width: 5 -> 2 px at 640x480, 5 px at 1296x972. 0 = off.
+  int deghost_px = 5;
   double depth_edge_m = 0.04;        // depth jump that counts as a discontinuity
   int boundary_blend_px = 6;         // band where two connected parts' warps are blended
   int max_fill_cameras = 3;          // other cameras used to fill holes, nearest first (3: as good as 7

@@ -404,7 +404,9 @@ TEST_F(SynthTest, DeghostingRemovesAPlantedGhost) {
   int ghosts_off = 0, ghosts_on = 0;
   const int clean = green_on_torso(db, 0, nullptr);
   const int without = green_on_torso(ghost, 0, &ghosts_off);
-  const int with = green_on_torso(ghost, 5, &ghosts_on);
+  // deghost_px is in pixels of a 1296-wide image: 20 is 5 px in these 320-wide sources, wider than
+  // the planted 3 px band.
+  const int with = green_on_torso(ghost, 20, &ghosts_on);
   std::cout << "green pixels on the target torso: clean " << clean << ", planted ghost " << without
             << ", deghosted " << with << " (" << ghosts_on << " source pixels ignored)\n";
   EXPECT_EQ(clean, 0);
