@@ -1,7 +1,7 @@
 // `vbc synth`: plan.json -> the target video.
 //
 // Output folder: frame_XXXXXX.png (RGBA: the composite over the background, alpha = the actor),
-// video.mp4 (the composite, even size; written when all frames are rendered), summary.json
+// video.mp4 (the composite of the rendered frames, even size), summary.json
 // (frames, mode, ms_per_frame, stage_ms per stage, hole statistics per source, blended_frames,
 // options), and with --debug debug/sources_XXXXXX.png (which source each pixel came from),
 // debug/holes_XXXXXX.png, debug/ignored_XXXXXX.png (target pixels whose source pixel deghosting
