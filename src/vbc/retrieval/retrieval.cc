@@ -237,8 +237,7 @@ RetrievalDatabase PrepareRetrievalDatabase(const RetrievalOptions& options, Fram
   db.face_visibility.resize(n * db.face_words_per_view);
   ParallelForRange(static_cast<int64_t>(n), 1024, [&](int64_t begin, int64_t end) {
     for (int64_t i = begin; i < end; ++i) {
-      const std::vector<uint64_t> face = CompactFaceVisibility(db, db.views.Visibility(i));
-      std::copy(face.begin(), face.end(), db.face_visibility.begin() + i * db.face_words_per_view);
+      CompactFaceVisibility(db, db.views.Visibility(i), db.face_visibility.data() + i * db.face_words_per_view);
     }
   });
   db.sequences = std::move(sequences);
@@ -345,13 +344,12 @@ int ViewVisibility(const RetrievalDatabase& db, const FacetBitset& target, int v
   return CountCommonWords(target.words.data(), db.views.Visibility(view), db.views.words_per_view);
 }
 
-std::vector<uint64_t> CompactFaceVisibility(const RetrievalDatabase& db, const uint64_t* words) {
-  std::vector<uint64_t> out(db.face_words_per_view, 0);
+void CompactFaceVisibility(const RetrievalDatabase& db, const uint64_t* words, uint64_t* out) {
+  std::fill(out, out + db.face_words_per_view, uint64_t{0});
   for (size_t i = 0; i < db.face_facets.size(); ++i) {
     const int f = db.face_facets[i];
     if ((words[f >> 6] >> (f & 63)) & 1) out[i >> 6] |= uint64_t{1} << (i & 63);
   }
-  return out;
 }
 
 void BruteForceDistances(const RetrievalOptions& options, const RetrievalDatabase& db,
@@ -765,7 +763,10 @@ RetrievalPlan MatchSequences(const RetrievalOptions& options, const RetrievalDat
   std::vector<int> best_head(n);
   std::vector<int> query_face(n);
   std::vector<std::vector<uint64_t>> query_face_words(n);
-  for (int t = 0; t < n; ++t) query_face_words[t] = CompactFaceVisibility(db, query.visible[t].words.data());
+  for (int t = 0; t < n; ++t) {
+    query_face_words[t].resize(db.face_words_per_view);
+    CompactFaceVisibility(db, query.visible[t].words.data(), query_face_words[t].data());
+  }
   auto face_score = [&](int t, int view) {
     return CountCommonWords(query_face_words[t].data(), db.FaceVisibility(view), db.face_words_per_view);
   };

@@ -226,7 +226,8 @@ double ViewDistance(const RetrievalOptions& options, const RetrievalDatabase& db
 // The world facings of the database's pose groups (radians) and their normalizer.
 void SetGroupFacing(const RetrievalOptions& options, std::vector<float> facing, RetrievalDatabase* db);
 int ViewVisibility(const RetrievalDatabase& db, const FacetBitset& target, int view);
-// The face facets of a full visibility bitset, compacted as RetrievalDatabase::face_visibility.
-std::vector<uint64_t> CompactFaceVisibility(const RetrievalDatabase& db, const uint64_t* words);
+// The face facets of a full visibility bitset, compacted as RetrievalDatabase::face_visibility
+// into `out` (face_words_per_view words).
+void CompactFaceVisibility(const RetrievalDatabase& db, const uint64_t* words, uint64_t* out);
 
 }  // namespace vbc

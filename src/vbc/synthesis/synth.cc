@@ -628,11 +628,11 @@ struct Synthesizer::Impl {
   void SynthesizeBody(const TargetView& tv, const SourceRef& match, const std::vector<SourceRef>& others,
                       const cv::Mat& want, cv::Mat* acc, cv::Mat* valid, cv::Mat* alpha, FrameSynthStats* stats,
                       cv::Mat* debug_sources, int* ghosts, const std::string& label,
-                      cv::Mat* ghost_mask = nullptr, const SourceView* preloaded = nullptr) const {
-    std::optional<SourceView> loaded;
-    if (preloaded == nullptr) loaded.emplace(LoadSource(match));
-    const SourceView& sv = preloaded ? *preloaded : *loaded;
-    WarpOut m = Warp(tv, sv, want);
+                      cv::Mat* ghost_mask = nullptr, const WarpOut* match_warp = nullptr) const {
+    // The match's warp over `want`, unless the caller has it already.
+    std::optional<WarpOut> warped;
+    if (match_warp == nullptr) warped.emplace(Warp(tv, LoadSource(match), want));
+    const WarpOut& m = match_warp ? *match_warp : *warped;
     if (ghosts) *ghosts += m.ghost_pixels;
     if (ghost_mask) *ghost_mask = m.ghost;
     const cv::Mat take = m.valid & want & ~(*valid);
@@ -790,7 +790,8 @@ FrameSynthResult Synthesizer::SynthesizeFrame(int t, const cv::Mat& background) 
     const bool full = o.mode == SynthMode::kFull;
     const SourceRef match = full ? pf.match : pf.best_frame;
     const std::vector<SourceRef>& others = full ? pf.others : pf.best_frame_others;
-    const SourceView match_view = impl.LoadSource(match);
+    // The match warped over everything it may fill: the head's colour fit and the body share it.
+    const WarpOut match_warp = impl.Warp(tv, impl.LoadSource(match), want);
     // Head first, from its own source (full mode).
     if (full && o.head_source && pf.head && !(*pf.head == match)) {
       const cv::Mat head_want = tv.ext_label == static_cast<uint8_t>(BodyPart::kHead);
@@ -798,9 +799,9 @@ FrameSynthResult Synthesizer::SynthesizeFrame(int t, const cv::Mat& background) 
         const SourceView hs = impl.LoadSource(*pf.head);
         WarpOut head = impl.Warp(tv, hs, head_want);
         // Keep the head consistent with the body: fit it to the match's warp of the same region.
-        if (o.color_adjust && !(*pf.head == match)) {
-          const WarpOut body_head = impl.Warp(tv, match_view, head_want);
-          const ColorFitSummary fit = FitColorTransform(o.color_fit, head.bgr, body_head.bgr, head.valid & body_head.valid);
+        if (o.color_adjust) {
+          const ColorFitSummary fit =
+              FitColorTransform(o.color_fit, head.bgr, match_warp.bgr, head.valid & match_warp.valid);
           if (fit.fitted) fit.transform.ApplyInPlace(head.valid, &head.bgr);
         }
         head.bgr.copyTo(acc, head.valid);
@@ -812,7 +813,7 @@ FrameSynthResult Synthesizer::SynthesizeFrame(int t, const cv::Mat& background) 
       stage("head");
     }
     impl.SynthesizeBody(tv, match, others, want, &acc, &valid, &alpha_warp, &stats,
-                        o.debug_layers ? &debug_sources : nullptr, &ghosts, "body", &ghost_mask, &match_view);
+                        o.debug_layers ? &debug_sources : nullptr, &ghosts, "body", &ghost_mask, &match_warp);
     stats.ghost_pixels = ghosts;
     stage("body");
 
@@ -876,10 +877,13 @@ FrameSynthResult Synthesizer::SynthesizeFrame(int t, const cv::Mat& background) 
   }
 
   // F_static: the whole actor in static mode, the last holes (Poisson) otherwise.
-  cv::Mat static_valid;
-  const cv::Mat fstatic = impl.RenderStatic(tv, &static_valid);
-  cv::Mat holes = tv.silhouette & ~valid;
-  stats.static_pixels = cv::countNonZero(holes & static_valid);
+  // Rendered only when something is left to fill.
+  const cv::Mat holes = tv.silhouette & ~valid;
+  cv::Mat static_valid, fstatic;
+  if (o.mode == SynthMode::kStatic || cv::countNonZero(holes) > 0) {
+    fstatic = impl.RenderStatic(tv, &static_valid);
+    stats.static_pixels = cv::countNonZero(holes & static_valid);
+  }
   if (o.mode == SynthMode::kStatic) {
     fstatic.copyTo(acc, static_valid);
     valid = static_valid.clone();
