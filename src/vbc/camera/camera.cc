@@ -110,6 +110,18 @@ Camera LookAtCamera(const std::string& name, const Vec3d& eye, const Vec3d& targ
   return cam;
 }
 
+void ScaleCameraImage(int width, int height, Camera* camera) {
+  VBC_CHECK(width > 0 && height > 0);
+  const double sx = static_cast<double>(width) / camera->width;
+  const double sy = static_cast<double>(height) / camera->height;
+  camera->fx *= sx;
+  camera->fy *= sy;
+  camera->cx = (camera->cx + 0.5) * sx - 0.5;
+  camera->cy = (camera->cy + 0.5) * sy - 0.5;
+  camera->width = width;
+  camera->height = height;
+}
+
 double VerticalFovDeg(const Camera& camera) {
   return 2.0 * std::atan(0.5 * camera.height / camera.fy) * 180.0 / M_PI;
 }

@@ -52,6 +52,10 @@ struct Camera {
 Camera LookAtCamera(const std::string& name, const Vec3d& eye, const Vec3d& target,
                     const Vec3d& up, double vertical_fov_deg, int width, int height);
 
+// Resizes the image to width x height (both > 0) keeping the field of view: focal lengths and the
+// principal point scale with the image (pixel-centre convention, so (cx + 0.5) scales).
+void ScaleCameraImage(int width, int height, Camera* camera);
+
 // Vertical field of view in degrees from fy and height.
 double VerticalFovDeg(const Camera& camera);
 

@@ -106,6 +106,22 @@ TEST(CameraTest, LookAtPutsTargetAtPrincipalPointAndUpIsUp) {
   EXPECT_GT(right.x(), front.cx + 1.0);
 }
 
+TEST(CameraTest, ScaleCameraImageKeepsTheFieldOfViewAndTheImageCentre) {
+  Camera cam = LookAtCamera("c", Vec3d(0, 1, 4), Vec3d(0, 1, 0), Vec3d(0, 1, 0), 40, 1296, 972);
+  const Vec3d point(0.3, 1.4, 0.2);
+  Vec2d before, after;
+  ASSERT_TRUE(cam.Project(point, &before));
+  ScaleCameraImage(648, 486, &cam);
+  EXPECT_EQ(cam.width, 648);
+  EXPECT_EQ(cam.height, 486);
+  EXPECT_NEAR(VerticalFovDeg(cam), 40, 1e-9);
+  EXPECT_NEAR(cam.cx, 0.5 * (648 - 1), 1e-12);
+  ASSERT_TRUE(cam.Project(point, &after));
+  // Same point of the image plane: pixel edges scale, so (x + 0.5) halves.
+  EXPECT_NEAR(after.x() + 0.5, 0.5 * (before.x() + 0.5), 1e-9);
+  EXPECT_NEAR(after.y() + 0.5, 0.5 * (before.y() + 0.5), 1e-9);
+}
+
 TEST(CameraTest, LookAtStraightDownIsStillARotation) {
   const Camera camera =
       LookAtCamera("down", Vec3d(0, 5, 0), Vec3d::Zero(), Vec3d::UnitY(), 40, 64, 48);

@@ -57,6 +57,18 @@ void WriteImage(const fs::path& path, const cv::Mat& image) {
   });
 }
 
+// "WxH" -> width and height (both > 0); InputError naming the option otherwise.
+void ParseImageSize(const std::string& text, const std::string& option, int* width, int* height) {
+  int w = 0, h = 0;
+  char x = 0;
+  std::istringstream stream(text);
+  if (!(stream >> w >> x >> h) || x != 'x' || w <= 0 || h <= 0 || !stream.eof()) {
+    throw InputError(option + " '" + text + "': expected WxH, e.g. 640x480");
+  }
+  *width = w;
+  *height = h;
+}
+
 // Motion file -> motion on the actor's skeleton, optionally resampled and cut to a range.
 Motion LoadMotionForActor(const Actor& actor, const fs::path& motion_file, const std::string& joint_map,
                           double fps, const std::string& frames, RetargetSummary* summary) {
@@ -180,6 +192,8 @@ int main(int argc, char** argv) {
   capture->add_option("--directions", capture_options.directions, "Perform each motion facing N directions (0, 360/N, ...)")->capture_default_str();
   capture->add_option("--frames", capture_options.frames, "Frames per sequence: N (the first N) or a:b:step; default all");
   capture->add_option("--fps", capture_options.fps, "Capture frame rate (0 = the rig's)")->capture_default_str();
+  std::string capture_size;
+  capture->add_option("--size", capture_size, "Image size WxH of a preset rig's cameras, same field of view (default: the preset's, paper12 1296x972, small8 640x480)");
   capture->add_flag("!--travel", capture_options.in_place, "Keep the motions' travel over the floor (default: in place)");
   capture->add_option("--tracking-noise", capture_options.noise.mean_joint_error_m, "Mean joint error of the stored (tracked) poses, metres")->capture_default_str();
   capture->add_option("--noise-seed", capture_options.noise.seed, "Seed of the tracking errors")->capture_default_str();
@@ -394,11 +408,7 @@ int main(int argc, char** argv) {
     } else if (*query_create) {
       const Actor actor = LoadActor(actor_file);
       int w = 0, h = 0;
-      char x = 0;
-      std::istringstream size_stream(size);
-      if (!(size_stream >> w >> x >> h) || x != 'x' || w <= 0 || h <= 0) {
-        throw InputError("--size '" + size + "': expected WxH, e.g. 640x480");
-      }
+      ParseImageSize(size, "--size", &w, &h);
       query_options.width = w;
       query_options.height = h;
       query_options.joint_map_file = joint_map;
@@ -410,6 +420,7 @@ int main(int argc, char** argv) {
     } else if (*capture) {
       const Actor actor = LoadActor(actor_file);
       capture_options.motions = capture_motions;
+      if (!capture_size.empty()) ParseImageSize(capture_size, "--size", &capture_options.width, &capture_options.height);
       capture_options.images.format = ImageFormatFromName(image_format);
       const CaptureSummary summary = CaptureDatabase(capture_options, actor, out_file);
       std::cout << "capture: " << summary.ToText() << "\n";

@@ -29,6 +29,10 @@ void CaptureOptions::Check() const {
   if (motions.empty()) VBC_THROW_INPUT("--motion: at least one motion is needed");
   if (directions < 1 || directions > 36) VBC_THROW_INPUT("--directions {} must be in 1..36", directions);
   if (!(fps >= 0) || !std::isfinite(fps)) VBC_THROW_INPUT("--fps {} must be >= 0", fps);
+  if (width < 0 || height < 0 || (width == 0) != (height == 0) || width > 16384 || height > 16384)
+    VBC_THROW_INPUT("--size {}x{}: both must be in 1..16384 (or both 0 = the rig's)", width, height);
+  if (width > 0 && !IsRigPresetName(rig))
+    VBC_THROW_INPUT("--size {}x{} applies to preset rigs only; the calibration '{}' keeps its image sizes", width, height, rig);
   noise.Check();
   studio.Check();
   images.Check();
@@ -189,6 +193,9 @@ CaptureSummary CaptureDatabase(const CaptureOptions& options, const Actor& actor
     // Never wider than a 1.5 m radius: beyond that the actor gets too small in the images.
     rig_options.fit_radius_m = std::clamp(reach + 0.15, rig_options.fit_radius_m, 1.5);
     cameras = MakeRig(RigPresetFromString(options.rig), rig_options);
+    if (options.width > 0) {
+      for (Camera& c : cameras) ScaleCameraImage(options.width, options.height, &c);
+    }
   } else {
     cameras = LoadRig(options.rig);
   }
@@ -202,7 +209,10 @@ CaptureSummary CaptureDatabase(const CaptureOptions& options, const Actor& actor
     db.emplace(Database::Open(folder, /*read_only=*/false));
     const std::vector<Camera>& stored = db->Cameras();
     bool same = stored.size() == cameras.size();
-    for (size_t i = 0; same && i < cameras.size(); ++i) same = stored[i].name == cameras[i].name;
+    for (size_t i = 0; same && i < cameras.size(); ++i) {
+      same = stored[i].name == cameras[i].name && stored[i].width == cameras[i].width &&
+             stored[i].height == cameras[i].height;
+    }
     if (!same) throw InputError(folder.string(), "", "exists with a different camera rig; choose another folder");
     VBC_LOG_INFO("resuming the capture in {}", folder.string());
   } else {
@@ -216,6 +226,8 @@ CaptureSummary CaptureDatabase(const CaptureOptions& options, const Actor& actor
     create.provenance = {{"created_by", "vbc studio capture"},
                          {"rig", options.rig},
                          {"fps", fps},
+                         {"width", cameras.front().width},
+                         {"height", cameras.front().height},
                          {"directions", options.directions},
                          {"frames", options.frames},
                          {"in_place", options.in_place},

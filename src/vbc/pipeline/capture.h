@@ -33,6 +33,10 @@ struct CaptureOptions {
   std::string frames;
   // Capture frame rate; 0 = the rig's (paper12: 45 fps).
   double fps = 0;
+  // Image size of a preset rig's cameras, pixels; 0 x 0 = the preset's (paper12: 1296 x 972). The
+  // field of view stays: the intrinsics are scaled (e.g. paper12 at 648 x 486 to save time and
+  // disk). Both > 0 or both 0; only for presets (a calibration file keeps its sizes).
+  int width = 0, height = 0;
   // Perform locomotion in place (a treadmill): the root's average horizontal velocity is removed,
   // so walks and runs stay in the middle of the studio at full resolution. Registered poses (what
   // retrieval uses) do not change; only the root's drift over the floor does.

@@ -145,6 +145,36 @@ TEST_F(CaptureTest, BadInputs) {
   } catch (const InputError& e) {
     EXPECT_NE(std::string(e.what()).find("away"), std::string::npos) << e.what();
   }
+  // An image size is for preset rigs; a calibration keeps its own.
+  o = TinyOptions(dir);
+  o.width = 320;
+  o.height = 240;
+  EXPECT_THROW(CaptureDatabase(o, *actor_, dir / "db3"), InputError);
+  o.rig = "small8";
+  o.height = 0;
+  EXPECT_THROW(CaptureDatabase(o, *actor_, dir / "db4"), InputError);
+}
+
+TEST_F(CaptureTest, PresetRigAtAnotherImageSize) {
+  const fs::path dir = testing::TempDir("capture_size");
+  fs::remove_all(dir / "db");
+  CaptureOptions o = TinyOptions(dir);
+  o.rig = "paper12";
+  o.motions = {"builtin:wave"};
+  o.directions = 1;
+  o.frames = "1";
+  o.width = 324;
+  o.height = 243;
+  CaptureDatabase(o, *actor_, dir / "db");
+  const Database db = Database::Open(dir / "db", true);
+  ASSERT_EQ(db.Cameras().size(), 12u);
+  for (const Camera& c : db.Cameras()) {
+    EXPECT_EQ(c.width, 324);
+    EXPECT_EQ(c.height, 243);
+  }
+  // Resuming the same folder at the preset's own size is another rig.
+  o.width = o.height = 0;
+  EXPECT_THROW(CaptureDatabase(o, *actor_, dir / "db"), InputError);
 }
 
 }  // namespace
