@@ -27,6 +27,7 @@
 #include "vbc/pipeline/ground_truth.h"
 #include "vbc/pipeline/preview.h"
 #include "vbc/query/query.h"
+#include "vbc/report/report.h"
 #include "vbc/retrieval/plan_io.h"
 #include "vbc/retrieval/plan_view.h"
 #include "vbc/retrieval/retrieve.h"
@@ -314,6 +315,45 @@ int main(int argc, char** argv) {
   eval_cmd->add_option("--psnr-cap", eval_options.metrics.psnr_cap_db, "PSNR reported for identical frames, dB")->capture_default_str();
   eval_cmd->add_option("-o,--output", out_file, "Output folder: per-frame CSV, summary.json, metrics.png")->required();
 
+  // ---- vbc report
+  CLI::App* report_cmd = app.add_subcommand(
+      "report", "One self-contained HTML page (images embedded, no network): metrics table, per-frame plots, "
+                "retrieval timeline and share of sequence-to-sequence frames, frame strips with error heat maps, "
+                "timings, effective options");
+  ReportOptions report_options;
+  ReportInputs report_inputs;
+  std::vector<std::string> report_result_specs;
+  std::string report_eval, report_truth, report_plan, report_frames, report_out;
+  report_cmd->add_option("--eval", report_eval, "Eval folder (vbc eval -o DIR): summary.json, per_frame_<mode>.csv")->required();
+  report_cmd->add_option("--truth", report_truth, "Ground-truth folder (vbc studio render); its backdrop/ is used for display")->required();
+  report_cmd->add_option("--result", report_result_specs, "name=FOLDER (or FOLDER) of a vbc synth output, in display order; repeat per mode (default: the eval summary's modes and result paths)");
+  report_cmd->add_option("--plan", report_plan, "plan.json (vbc retrieve) for the timeline, the share of frames and the retrieval options (optional)");
+  report_cmd->add_option("--frames", report_frames, "Frames shown as image strips, e.g. 0,30,60 (default: --auto-frames evenly spaced plus the lowest full PSNR)");
+  report_cmd->add_option("--auto-frames", report_options.auto_frames, "Evenly spaced frames shown when --frames is not given")->capture_default_str();
+  report_cmd->add_option("--title", report_options.title, "Page title (default: \"vbc report\")");
+  report_cmd->add_option("--tile-height", report_options.tile_height, "Height of each image in the frame strips, pixels")->capture_default_str();
+  report_cmd->add_option("--heat-max", report_options.heat_max_error, "Error at the top of the heat maps' colour scale, 8-bit units")->capture_default_str();
+  report_cmd->add_option("-o,--output", report_out, "Output file, e.g. report.html (written atomically)")->required();
+
+  // ---- vbc compare
+  CLI::App* compare_cmd = app.add_subcommand("compare", "Side-by-side mp4 of frame folders (truth | full | ...), each tile labelled");
+  CompareVideoOptions compare_options;
+  std::vector<std::string> compare_specs;
+  compare_cmd->add_option("--input", compare_specs, "label=FOLDER (or FOLDER: label = folder name) of frames, left to right; repeatable")->required();
+  compare_cmd->add_option("--fps", compare_options.fps, "Frame rate of the video")->capture_default_str();
+  compare_cmd->add_option("--scale", compare_options.tile_scale, "Size of each tile relative to the frames, (0, 1]")->capture_default_str();
+  compare_cmd->add_option("-o,--output", out_file, "Output video (.mp4, H.264, written atomically)")->required();
+
+  // ---- vbc demo
+  CLI::App* demo_cmd = app.add_subcommand(
+      "demo", "The whole method on the sample actor from Debian's assimp-testmodels: studio database, Boxing_Toes "
+              "from an orbiting camera, full/static/best-frame vs ground truth, video.mp4, compare.mp4, report.html");
+  DemoOptions demo_options;
+  demo_cmd->add_option("-o,--output", demo_options.output, "Output folder (a rerun reuses its actor and finishes its database)")->capture_default_str();
+  demo_cmd->add_option("--db-frames", demo_options.database_frames, "Frames per basic motion in the database (30 fps)")->capture_default_str();
+  demo_cmd->add_option("--directions", demo_options.directions, "Directions each basic motion is performed in")->capture_default_str();
+  demo_cmd->add_option("--frames", demo_options.query_frames, "Target frames of the Boxing_Toes query (30 fps)")->capture_default_str();
+
   // ---- vbc camera ...
   CLI::App* camera_cmd = app.add_subcommand("camera", "Camera calibrations and camera paths");
   camera_cmd->require_subcommand(1);
@@ -487,6 +527,26 @@ int main(int argc, char** argv) {
     } else if (*eval_cmd) {
       const EvalSummary summary = RunEvalCommand(eval_options, result_specs, truth_dir, out_file);
       std::cout << EvalSummaryText(summary);
+    } else if (*report_cmd) {
+      report_inputs.eval_dir = report_eval;
+      report_inputs.truth = report_truth;
+      report_inputs.plan = report_plan;
+      for (const std::string& spec : report_result_specs) report_inputs.results.push_back(ParseResultSpec(spec));
+      if (!report_frames.empty()) report_options.frames = ParseFrameList(report_frames, "--frames");
+      const ReportSummary summary = WriteReport(report_options, report_inputs, report_out);
+      for (const std::string& note : summary.notes) VBC_LOG_WARN("report: {}", note);
+      std::string frames_text;
+      for (const int f : summary.frames) frames_text += (frames_text.empty() ? "" : ",") + std::to_string(f);
+      VBC_LOG_INFO("wrote {} ({:.1f} MB, {} images, frames {}) in {:.1f} s", summary.file.string(), summary.bytes / 1e6,
+                   summary.images, frames_text, summary.seconds);
+    } else if (*compare_cmd) {
+      std::vector<std::pair<std::string, fs::path>> inputs;
+      for (const std::string& spec : compare_specs) inputs.push_back(ParseResultSpec(spec));
+      const int frames = WriteCompareVideo(compare_options, inputs, out_file);
+      VBC_LOG_INFO("wrote {}: {} frames, {} tiles", out_file, frames, inputs.size());
+    } else if (*demo_cmd) {
+      demo_options.threads = threads;
+      RunDemo(demo_options);
     } else if (*path_cmd) {
       const Vec3d c(center[0], center[1], center[2]);
       CameraPath path = CameraPath::Fixed(fixed);
