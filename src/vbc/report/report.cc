@@ -151,7 +151,7 @@ tr.diff td { background: #fff6df; }
 .muted { color: var(--muted); }
 img.wide { max-width: 100%; height: auto; border: 1px solid var(--line); }
 .strip { margin: 10px 0 22px; }
-.tiles { display: flex; flex-wrap: wrap; gap: 8px; align-items: flex-end; margin-bottom: 8px; }
+.tiles { display: flex; flex-wrap: wrap; gap: 8px; align-items: flex-start; margin-bottom: 8px; }
 figure { margin: 0; text-align: center; }
 figure img { display: block; max-width: 100%; border: 1px solid var(--line); background: #fff; }
 figcaption { font-size: 12.5px; color: var(--muted); margin-top: 2px; }
@@ -363,11 +363,11 @@ std::string StripsSection(const ReportOptions& options, const FrameSequence& tru
   auto tile = [&](const cv::Mat& image, const cv::Rect& crop, DataUriFormat format,
                   const std::string& alt, const std::string& caption) {
     ++*images;
-    return "<figure>" +
-           Img(ImageDataUri(ResizeToHeight(image(crop), options.tile_height), format,
-                            options.jpeg_quality),
-               alt) +
-           "<figcaption>" + caption + "</figcaption></figure>";
+    // The figure is as wide as its image, so heat maps line up under their results.
+    const cv::Mat scaled = ResizeToHeight(image(crop), options.tile_height);
+    return fmt::format("<figure style=\"width:{}px\">", scaled.cols + 2) +
+           Img(ImageDataUri(scaled, format, options.jpeg_quality), alt) + "<figcaption>" +
+           caption + "</figcaption></figure>";
   };
   for (const int t : frames) {
     const EvalFrame truth_frame = LoadFrame(truth, t);
@@ -395,8 +395,7 @@ std::string StripsSection(const ReportOptions& options, const FrameSequence& tru
     }
     h += "</div>\n<div class=\"tiles\">";
     // Heat maps under their results; an empty slot under the truth keeps the columns aligned.
-    const int slot_width = static_cast<int>(
-        std::lround(crop.width * double(options.tile_height) / crop.height));
+    const int slot_width = ResizeToHeight(cv::Mat(crop.size(), CV_8UC1), options.tile_height).cols;
     h += fmt::format("<figure style=\"width:{}px\"><figcaption>error →</figcaption></figure>",
                      slot_width + 2);
     for (size_t i = 0; i < modes.size(); ++i) {
