@@ -22,6 +22,8 @@
 #include "vbc/database/capture_import.h"
 #include "vbc/database/catalog.h"
 #include "vbc/database/db_info.h"
+#include "vbc/demo/compare_video.h"
+#include "vbc/demo/demo.h"
 #include "vbc/eval/evaluate.h"
 #include "vbc/pipeline/capture.h"
 #include "vbc/pipeline/ground_truth.h"
@@ -489,7 +491,6 @@ int main(int argc, char** argv) {
     } else if (*retrieve_cmd) {
       retrieve_options.threads = threads;
       const Json plan = RunRetrieve(retrieve_options);
-      if (!retrieve_options.timeline.empty()) WritePlanTimeline(PlanTimelineOptions{}, plan, retrieve_options.timeline);
       const Json& s = plan["summary"];
       std::cout << PlanText(plan, false);
       VBC_LOG_INFO("wrote {}: {} frames, {} sequence-to-sequence, {} frame-to-sequence, {} sequences, {:.3f} ms/frame",

@@ -4,6 +4,7 @@
 #include "vbc/database/catalog.h"
 #include "vbc/query/query.h"
 #include "vbc/retrieval/plan_io.h"
+#include "vbc/retrieval/plan_view.h"
 #include "vbc/util/exception.h"
 #include "vbc/util/logging.h"
 #include "vbc/util/parallel.h"
@@ -84,6 +85,7 @@ Json RunRetrieve(const RetrieveCommandOptions& options) {
   context.stage_ms = stage_ms;
   Json json = PlanToJson(options.retrieval, db, features, candidates, plan, context);
   WriteJsonFile(options.output, json);
+  if (!options.timeline.empty()) WritePlanTimeline(PlanTimelineOptions{}, json, options.timeline);
   return json;
 }
 

@@ -25,7 +25,7 @@ struct RetrieveCommandOptions {
 // that its skeleton and facet count are the database's (InputError naming both otherwise).
 Actor LoadDatabaseActor(const Database& database, const std::filesystem::path& override_file);
 
-// Runs retrieval and writes the plan atomically. Returns the plan JSON.
+// Runs retrieval and writes the plan (and the timeline when asked) atomically. Returns the plan JSON.
 Json RunRetrieve(const RetrieveCommandOptions& options);
 
 }  // namespace vbc

@@ -1,0 +1,74 @@
+#include "vbc/demo/compare_video.h"
+
+#include <opencv2/imgproc.hpp>
+
+#include <cmath>
+
+#include "vbc/database/image_store.h"
+#include "vbc/eval/frame_sequence.h"
+#include "vbc/util/exception.h"
+#include "vbc/util/progress.h"
+
+namespace vbc {
+
+namespace fs = std::filesystem;
+
+void CompareVideoOptions::Check() const {
+  if (!(tile_scale > 0 && tile_scale <= 1)) VBC_THROW_INPUT("compare video: tile_scale {} must be in (0, 1]", tile_scale);
+  if (label_height < 12) VBC_THROW_INPUT("compare video: label_height {} must be >= 12", label_height);
+  if (!(fps > 0) || !std::isfinite(fps)) VBC_THROW_INPUT("compare video: fps {} must be > 0", fps);
+}
+
+cv::Mat CompareFrame(const CompareVideoOptions& options, const std::vector<std::string>& labels,
+                     const std::vector<cv::Mat>& frames_bgr) {
+  VBC_CHECK_EQ(labels.size(), frames_bgr.size());
+  VBC_CHECK(!frames_bgr.empty());
+  const cv::Size frame = frames_bgr.front().size();
+  const int tw = std::max(2, static_cast<int>(std::lround(frame.width * options.tile_scale)));
+  const int th = std::max(2, static_cast<int>(std::lround(frame.height * options.tile_scale)));
+  const int n = static_cast<int>(frames_bgr.size());
+  cv::Mat out(options.label_height + th, n * tw, CV_8UC3, cv::Scalar(32, 32, 32));
+  const double font_scale = options.label_height / 40.0;
+  for (int i = 0; i < n; ++i) {
+    VBC_CHECK(frames_bgr[i].size() == frame);
+    cv::Mat tile;
+    cv::resize(frames_bgr[i], tile, cv::Size(tw, th), 0, 0, cv::INTER_AREA);
+    tile.copyTo(out(cv::Rect(i * tw, options.label_height, tw, th)));
+    int baseline = 0;
+    const cv::Size text = cv::getTextSize(labels[i], cv::FONT_HERSHEY_SIMPLEX, font_scale, 1, &baseline);
+    const cv::Point origin(i * tw + (tw - text.width) / 2, (options.label_height + text.height) / 2);
+    cv::putText(out, labels[i], origin, cv::FONT_HERSHEY_SIMPLEX, font_scale, cv::Scalar(240, 240, 240), 1, cv::LINE_AA);
+    if (i > 0) cv::line(out, cv::Point(i * tw, 0), cv::Point(i * tw, out.rows - 1), cv::Scalar(0, 0, 0), 1);
+  }
+  return out;
+}
+
+int WriteCompareVideo(const CompareVideoOptions& options,
+                      const std::vector<std::pair<std::string, fs::path>>& sequences, const fs::path& output) {
+  options.Check();
+  if (sequences.empty()) VBC_THROW_INPUT("compare video {}: no sequence to show", output.string());
+  std::vector<FrameSequence> opened;
+  std::vector<std::string> labels;
+  for (const auto& [label, folder] : sequences) {
+    if (label.empty()) VBC_THROW_INPUT("compare video: empty label for {}", folder.string());
+    labels.push_back(label);
+    opened.push_back(OpenFrameSequence(folder));
+    if (opened.size() > 1) CheckSequencesMatch(opened.back(), opened.front());
+  }
+  const int frames = opened.front().num_frames();
+  std::vector<cv::Mat> video(frames);
+  ProgressOptions progress_options;
+  progress_options.quiet = options.quiet;
+  ProgressBar progress("compare video", frames, progress_options);
+  for (int t = 0; t < frames; ++t) {
+    std::vector<cv::Mat> tiles;
+    for (const FrameSequence& s : opened) tiles.push_back(LoadFrame(s, t).bgr);
+    video[t] = CompareFrame(options, labels, tiles);
+    progress.Advance();
+  }
+  progress.Finish();
+  WriteMp4Atomically(output, video, options.fps);
+  return frames;
+}
+
+}  // namespace vbc
