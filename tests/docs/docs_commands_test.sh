@@ -19,12 +19,13 @@ while IFS= read -r cmd; do
 done < <(scripts/cli-reference --vbc "$vbc" --list)
 
 # Code of a markdown file, one piece a line as "LINE<TAB>code": fenced blocks line by line (a line
-# ending in a backslash joined with the next), inline `code` spans elsewhere.
+# ending in a backslash joined with the next, shell comments cut off), inline `code` spans elsewhere.
 code_of() {
   awk '
     /^ *```/ { fenced = !fenced; joined = ""; next }
     fenced {
       line = $0
+      sub(/(^| )#.*$/, "", line)   # shell comments are prose
       if (joined == "") start = NR
       if (line ~ /\\$/) { joined = joined substr(line, 1, length(line) - 1) " "; next }
       print start "\t" joined line; joined = ""; next
