@@ -32,7 +32,8 @@ awk '
 echo "readme_test: $(grep -c '^echo "== tutorial block' "$script") tutorial blocks, WORK=$work"
 
 export WORK="$work/tutorial"
-export PATH="$(dirname "$vbc"):$PATH"
+PATH="$(dirname "$vbc"):$PATH"
+export PATH
 start=$(date +%s)
 (cd "$repo" && bash "$script")
 echo "readme_test: the tutorial took $(($(date +%s) - start)) s"
