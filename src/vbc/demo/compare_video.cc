@@ -1,11 +1,13 @@
 #include "vbc/demo/compare_video.h"
 
+#include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
 #include <cmath>
 
 #include "vbc/database/image_store.h"
 #include "vbc/eval/frame_sequence.h"
+#include "vbc/util/atomic_file.h"
 #include "vbc/util/exception.h"
 #include "vbc/util/progress.h"
 
@@ -43,18 +45,45 @@ cv::Mat CompareFrame(const CompareVideoOptions& options, const std::vector<std::
   return out;
 }
 
-int WriteCompareVideo(const CompareVideoOptions& options,
-                      const std::vector<std::pair<std::string, fs::path>>& sequences, const fs::path& output) {
-  options.Check();
-  if (sequences.empty()) VBC_THROW_INPUT("compare video {}: no sequence to show", output.string());
+namespace {
+
+// Opens every folder and checks that they match; the labels in order.
+std::vector<FrameSequence> OpenAll(const std::vector<std::pair<std::string, fs::path>>& sequences,
+                                   const fs::path& output, std::vector<std::string>* labels) {
+  if (sequences.empty()) VBC_THROW_INPUT("compare {}: no sequence to show", output.string());
   std::vector<FrameSequence> opened;
-  std::vector<std::string> labels;
   for (const auto& [label, folder] : sequences) {
-    if (label.empty()) VBC_THROW_INPUT("compare video: empty label for {}", folder.string());
-    labels.push_back(label);
+    if (label.empty()) VBC_THROW_INPUT("compare: empty label for {}", folder.string());
+    labels->push_back(label);
     opened.push_back(OpenFrameSequence(folder));
     if (opened.size() > 1) CheckSequencesMatch(opened.back(), opened.front());
   }
+  return opened;
+}
+
+}  // namespace
+
+void WriteCompareImage(const CompareVideoOptions& options, const std::vector<std::pair<std::string, fs::path>>& sequences,
+                       int frame, const fs::path& output) {
+  options.Check();
+  std::vector<std::string> labels;
+  const std::vector<FrameSequence> opened = OpenAll(sequences, output, &labels);
+  if (frame < 0 || frame >= opened.front().num_frames())
+    VBC_THROW_INPUT("compare: frame {} is outside the {} frames of {}", frame, opened.front().num_frames(),
+                    opened.front().folder.string());
+  std::vector<cv::Mat> tiles;
+  for (const FrameSequence& s : opened) tiles.push_back(LoadFrame(s, frame).bgr);
+  const cv::Mat image = CompareFrame(options, labels, tiles);
+  WriteFileAtomically(output, [&](const fs::path& tmp) {
+    if (!cv::imwrite(tmp.string(), image)) throw InputError(output.string(), "", "cannot write the image (extension?)");
+  });
+}
+
+int WriteCompareVideo(const CompareVideoOptions& options,
+                      const std::vector<std::pair<std::string, fs::path>>& sequences, const fs::path& output) {
+  options.Check();
+  std::vector<std::string> labels;
+  const std::vector<FrameSequence> opened = OpenAll(sequences, output, &labels);
   const int frames = opened.front().num_frames();
   std::vector<cv::Mat> video(frames);
   ProgressOptions progress_options;

@@ -35,4 +35,10 @@ int WriteCompareVideo(const CompareVideoOptions& options,
                       const std::vector<std::pair<std::string, std::filesystem::path>>& sequences,
                       const std::filesystem::path& output);
 
+// One frame of the comparison as an image (PNG/JPEG by extension), written atomically: the image
+// strips of docs/results.md. InputError as above, or when `frame` is outside the sequences.
+void WriteCompareImage(const CompareVideoOptions& options,
+                       const std::vector<std::pair<std::string, std::filesystem::path>>& sequences, int frame,
+                       const std::filesystem::path& output);
+
 }  // namespace vbc

@@ -65,6 +65,22 @@ TEST(CompareVideoTest, WritesOneVideoFramePerFrame) {
   }
 }
 
+TEST(CompareVideoTest, OneFrameAsAnImage) {
+  const fs::path dir = testing::TempDir("compare_image");
+  fs::remove_all(dir);
+  WriteFlatFrames(dir / "a", 3, {64, 48}, {0, 0, 200});
+  WriteFlatFrames(dir / "b", 3, {64, 48}, {0, 200, 0});
+  CompareVideoOptions o;
+  o.tile_scale = 1;
+  WriteCompareImage(o, {{"truth", dir / "a"}, {"full", dir / "b"}}, 2, dir / "strip.png");
+  const cv::Mat strip = cv::imread((dir / "strip.png").string());
+  ASSERT_EQ(strip.size(), cv::Size(128, 28 + 48));
+  EXPECT_EQ(strip.at<cv::Vec3b>(50, 10), cv::Vec3b(0, 0, 200));
+  EXPECT_EQ(strip.at<cv::Vec3b>(50, 100), cv::Vec3b(0, 200, 0));
+  EXPECT_THROW(WriteCompareImage(o, {{"truth", dir / "a"}}, 3, dir / "x.png"), InputError);
+  EXPECT_FALSE(fs::exists(dir / "x.png"));
+}
+
 TEST(CompareVideoTest, BadInputsNameTheProblem) {
   const fs::path dir = testing::TempDir("compare_video_bad");
   fs::remove_all(dir);

@@ -344,7 +344,9 @@ int main(int argc, char** argv) {
   compare_cmd->add_option("--input", compare_specs, "label=FOLDER (or FOLDER: label = folder name) of frames, left to right; repeatable")->required();
   compare_cmd->add_option("--fps", compare_options.fps, "Frame rate of the video")->capture_default_str();
   compare_cmd->add_option("--scale", compare_options.tile_scale, "Size of each tile relative to the frames, (0, 1]")->capture_default_str();
-  compare_cmd->add_option("-o,--output", out_file, "Output video (.mp4, H.264, written atomically)")->required();
+  int compare_frame = -1;
+  compare_cmd->add_option("--frame", compare_frame, "Write only this frame as an image (.png/.jpg) instead of the video");
+  compare_cmd->add_option("-o,--output", out_file, "Output video (.mp4, H.264) or, with --frame, image; written atomically")->required();
 
   // ---- vbc demo
   CLI::App* demo_cmd = app.add_subcommand(
@@ -543,8 +545,13 @@ int main(int argc, char** argv) {
     } else if (*compare_cmd) {
       std::vector<std::pair<std::string, fs::path>> inputs;
       for (const std::string& spec : compare_specs) inputs.push_back(ParseResultSpec(spec));
-      const int frames = WriteCompareVideo(compare_options, inputs, out_file);
-      VBC_LOG_INFO("wrote {}: {} frames, {} tiles", out_file, frames, inputs.size());
+      if (compare_frame >= 0) {
+        WriteCompareImage(compare_options, inputs, compare_frame, out_file);
+        VBC_LOG_INFO("wrote {}: frame {}, {} tiles", out_file, compare_frame, inputs.size());
+      } else {
+        const int frames = WriteCompareVideo(compare_options, inputs, out_file);
+        VBC_LOG_INFO("wrote {}: {} frames, {} tiles", out_file, frames, inputs.size());
+      }
     } else if (*demo_cmd) {
       demo_options.threads = threads;
       RunDemo(demo_options);
