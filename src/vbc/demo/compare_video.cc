@@ -25,16 +25,19 @@ cv::Mat CompareFrame(const CompareVideoOptions& options, const std::vector<std::
                      const std::vector<cv::Mat>& frames_bgr) {
   VBC_CHECK_EQ(labels.size(), frames_bgr.size());
   VBC_CHECK(!frames_bgr.empty());
-  const cv::Size frame = frames_bgr.front().size();
+  const cv::Rect whole(cv::Point(0, 0), frames_bgr.front().size());
+  const cv::Rect region = options.crop.empty() ? whole : options.crop;
+  VBC_CHECK((region & whole) == region);
+  const cv::Size frame = region.size();
   const int tw = std::max(2, static_cast<int>(std::lround(frame.width * options.tile_scale)));
   const int th = std::max(2, static_cast<int>(std::lround(frame.height * options.tile_scale)));
   const int n = static_cast<int>(frames_bgr.size());
   cv::Mat out(options.label_height + th, n * tw, CV_8UC3, cv::Scalar(32, 32, 32));
   const double font_scale = options.label_height / 40.0;
   for (int i = 0; i < n; ++i) {
-    VBC_CHECK(frames_bgr[i].size() == frame);
+    VBC_CHECK(frames_bgr[i].size() == whole.size());
     cv::Mat tile;
-    cv::resize(frames_bgr[i], tile, cv::Size(tw, th), 0, 0, cv::INTER_AREA);
+    cv::resize(frames_bgr[i](region), tile, cv::Size(tw, th), 0, 0, cv::INTER_AREA);
     tile.copyTo(out(cv::Rect(i * tw, options.label_height, tw, th)));
     int baseline = 0;
     const cv::Size text = cv::getTextSize(labels[i], cv::FONT_HERSHEY_SIMPLEX, font_scale, 1, &baseline);
@@ -61,6 +64,14 @@ std::vector<FrameSequence> OpenAll(const std::vector<std::pair<std::string, fs::
   return opened;
 }
 
+void CheckCrop(const CompareVideoOptions& options, const FrameSequence& sequence) {
+  const cv::Rect whole(cv::Point(0, 0), sequence.size);
+  if (!options.crop.empty() && (options.crop & whole) != options.crop)
+    VBC_THROW_INPUT("compare: the crop {}x{}+{}+{} is not inside the {}x{} frames of {}", options.crop.width,
+                    options.crop.height, options.crop.x, options.crop.y, sequence.size.width, sequence.size.height,
+                    sequence.folder.string());
+}
+
 }  // namespace
 
 void WriteCompareImage(const CompareVideoOptions& options, const std::vector<std::pair<std::string, fs::path>>& sequences,
@@ -68,6 +79,7 @@ void WriteCompareImage(const CompareVideoOptions& options, const std::vector<std
   options.Check();
   std::vector<std::string> labels;
   const std::vector<FrameSequence> opened = OpenAll(sequences, output, &labels);
+  CheckCrop(options, opened.front());
   if (frame < 0 || frame >= opened.front().num_frames())
     VBC_THROW_INPUT("compare: frame {} is outside the {} frames of {}", frame, opened.front().num_frames(),
                     opened.front().folder.string());
@@ -84,6 +96,7 @@ int WriteCompareVideo(const CompareVideoOptions& options,
   options.Check();
   std::vector<std::string> labels;
   const std::vector<FrameSequence> opened = OpenAll(sequences, output, &labels);
+  CheckCrop(options, opened.front());
   const int frames = opened.front().num_frames();
   std::vector<cv::Mat> video(frames);
   ProgressOptions progress_options;

@@ -18,6 +18,9 @@ struct CompareVideoOptions {
   // Height of the label bar above the tiles, pixels; >= 12.
   int label_height = 28;
   double fps = 30;  // > 0.
+  // Region of the frames shown in every tile (before scaling); empty = the whole frame. Must lie
+  // inside the frames.
+  cv::Rect crop;
   bool quiet = false;
 
   // Throws InputError naming the field, its value and the rule it breaks.

@@ -78,6 +78,12 @@ TEST(CompareVideoTest, OneFrameAsAnImage) {
   EXPECT_EQ(strip.at<cv::Vec3b>(50, 10), cv::Vec3b(0, 0, 200));
   EXPECT_EQ(strip.at<cv::Vec3b>(50, 100), cv::Vec3b(0, 200, 0));
   EXPECT_THROW(WriteCompareImage(o, {{"truth", dir / "a"}}, 3, dir / "x.png"), InputError);
+  // A crop shows that region of every frame; one outside the frames is an error.
+  o.crop = cv::Rect(8, 4, 20, 30);
+  WriteCompareImage(o, {{"truth", dir / "a"}, {"full", dir / "b"}}, 0, dir / "crop.png");
+  EXPECT_EQ(cv::imread((dir / "crop.png").string()).size(), cv::Size(40, 28 + 30));
+  o.crop = cv::Rect(50, 0, 20, 30);
+  EXPECT_THROW(WriteCompareImage(o, {{"truth", dir / "a"}}, 0, dir / "x.png"), InputError);
   EXPECT_FALSE(fs::exists(dir / "x.png"));
 }
 

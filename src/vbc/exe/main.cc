@@ -345,6 +345,8 @@ int main(int argc, char** argv) {
   compare_cmd->add_option("--fps", compare_options.fps, "Frame rate of the video")->capture_default_str();
   compare_cmd->add_option("--scale", compare_options.tile_scale, "Size of each tile relative to the frames, (0, 1]")->capture_default_str();
   int compare_frame = -1;
+  std::string compare_crop;
+  compare_cmd->add_option("--crop", compare_crop, "Show only this region of the frames: WxH+X+Y (pixels)");
   compare_cmd->add_option("--frame", compare_frame, "Write only this frame as an image (.png/.jpg) instead of the video");
   compare_cmd->add_option("-o,--output", out_file, "Output video (.mp4, H.264) or, with --frame, image; written atomically")->required();
 
@@ -545,6 +547,14 @@ int main(int argc, char** argv) {
     } else if (*compare_cmd) {
       std::vector<std::pair<std::string, fs::path>> inputs;
       for (const std::string& spec : compare_specs) inputs.push_back(ParseResultSpec(spec));
+      if (!compare_crop.empty()) {
+        int w = 0, h = 0, x = 0, y = 0;
+        char c1 = 0, c2 = 0, c3 = 0;
+        std::istringstream crop(compare_crop);
+        if (!(crop >> w >> c1 >> h >> c2 >> x >> c3 >> y) || c1 != 'x' || c2 != '+' || c3 != '+' || w <= 0 || h <= 0 || x < 0 || y < 0)
+          throw InputError("--crop '" + compare_crop + "': expected WxH+X+Y, e.g. 320x400+160+40");
+        compare_options.crop = cv::Rect(x, y, w, h);
+      }
       if (compare_frame >= 0) {
         WriteCompareImage(compare_options, inputs, compare_frame, out_file);
         VBC_LOG_INFO("wrote {}: frame {}, {} tiles", out_file, compare_frame, inputs.size());
