@@ -195,6 +195,8 @@ void SynthOptions::Check() const {
   if (constraints_per_part < 3) VBC_THROW_INPUT("constraints_per_part {} must be >= 3", constraints_per_part);
   if (deghost_px < 0 || deghost_px > 64) VBC_THROW_INPUT("--deghost {} must be in 0..64", deghost_px);
   if (!(depth_edge_m > 0)) VBC_THROW_INPUT("depth_edge_m {} must be > 0", depth_edge_m);
+  if (surface_px < 0 || surface_px > 256) VBC_THROW_INPUT("--surface-check {} must be in 0..256", surface_px);
+  if (!(surface_depth_m > 0)) VBC_THROW_INPUT("surface_depth_m {} must be > 0", surface_depth_m);
   if (boundary_blend_px < 0 || boundary_blend_px > 64) VBC_THROW_INPUT("boundary_blend_px {} must be in 0..64", boundary_blend_px);
   if (max_fill_cameras < 0) VBC_THROW_INPUT("max_fill_cameras {} must be >= 0", max_fill_cameras);
   if (color_match_frames < 1) VBC_THROW_INPUT("color_match_frames {} must be >= 1", color_match_frames);
@@ -209,6 +211,8 @@ Json SynthOptions::ToJson() const {
           {"constraints_per_part", constraints_per_part},
           {"deghost_px", deghost_px},
           {"depth_edge_m", depth_edge_m},
+          {"surface_px", surface_px},
+          {"surface_depth_m", surface_depth_m},
           {"boundary_blend_px", boundary_blend_px},
           {"max_fill_cameras", max_fill_cameras},
           {"color_adjust", color_adjust},
@@ -306,6 +310,7 @@ struct WarpOut {
   cv::Mat alpha;  // CV_8UC1, the warped source mask
   cv::Mat ghost;  // CV_8UC1, target pixels whose source pixel was ignored (deghosting)
   int ghost_pixels = 0;
+  int hidden_pixels = 0;  // target pixels rejected by the surface check
 };
 
 struct TargetView {
@@ -514,6 +519,7 @@ struct Synthesizer::Impl {
       return maps[k].at<cv::Vec2f>(y - boxes[k].y, x - boxes[k].x);
     };
     const float B = static_cast<float>(std::max(1, options.boundary_blend_px));
+    const double surface_tol = options.surface_px == 0 ? 0 : std::max(1.0, options.surface_px * sv.view.width / 1296.0);
     for (int y = 0; y < h; ++y) {
       const uint8_t* wa = want.ptr<uint8_t>(y);
       const uint8_t* el = tv.ext_label.ptr<uint8_t>(y);
@@ -541,12 +547,36 @@ struct Synthesizer::Impl {
           continue;
         }
         if (sv.mask.at<uint8_t>(sy, sx) == 0) continue;
+        if (surface_tol > 0 && !SurfaceSeen(tv, sv, x, y, src, surface_tol)) {
+          ++out.hidden_pixels;
+          continue;
+        }
         out.bgr.at<cv::Vec3b>(y, x) = SampleBilinear(sv.image, src[0], src[1]);
         out.alpha.at<uint8_t>(y, x) = cv::saturate_cast<uint8_t>(SampleBilinear1(sv.mask, src[0], src[1]));
         out.valid.at<uint8_t>(y, x) = 255;
       }
     }
     return out;
+  }
+
+  // Whether the target's surface point at pixel (x, y) is visible in the source and projects within
+  // `tolerance` pixels of `src`, where the warp samples. Pixels outside the query mesh pass.
+  bool SurfaceSeen(const TargetView& tv, const SourceView& sv, int x, int y, const cv::Vec2f& src,
+                   double tolerance) const {
+    const int i = y * tv.view.width + x;
+    const int f = tv.view.buffers.face_id[i];
+    if (f < 0) return true;
+    const Vec2f& b = tv.view.buffers.barycentrics[i];
+    const Vec3i& face = actor->mesh.faces[f];
+    const Vec3f p = (1 - b.x() - b.y()) * sv.view.positions[face[0]] + b.x() * sv.view.positions[face[1]] +
+                    b.y() * sv.view.positions[face[2]];
+    Vec2d e;
+    double z = 0;
+    if (!sv.view.camera.Project(p.cast<double>(), &e, &z)) return false;
+    if (std::abs(e.x() - src[0]) > tolerance || std::abs(e.y() - src[1]) > tolerance) return false;
+    const int ex = static_cast<int>(std::lround(e.x())), ey = static_cast<int>(std::lround(e.y()));
+    if (ex < 0 || ey < 0 || ex >= sv.view.width || ey >= sv.view.height) return false;
+    return z <= sv.view.Depth(ex, ey) + options.surface_depth_m;
   }
 
   // F_static for the target: every silhouette pixel's surface point on the first database frame,
@@ -634,7 +664,10 @@ struct Synthesizer::Impl {
     if (match_warp == nullptr) warped.emplace(Warp(tv, LoadSource(match), want));
     const WarpOut& m = match_warp ? *match_warp : *warped;
     if (ghosts) *ghosts += m.ghost_pixels;
-    if (ghost_mask) *ghost_mask = m.ghost;
+    if (ghost_mask) {
+      *ghost_mask = m.ghost;
+      stats->hidden_pixels += m.hidden_pixels;
+    }
     const cv::Mat take = m.valid & want & ~(*valid);
     m.bgr.copyTo(*acc, take);
     m.alpha.copyTo(*alpha, take);

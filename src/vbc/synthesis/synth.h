@@ -73,6 +73,14 @@ struct SynthOptions {
   // scaled to each source's width: 5 -> 2 px at 640x480, 5 px at 1296x972. 0 = off.
   int deghost_px = 5;
   double depth_edge_m = 0.04;        // depth jump that counts as a discontinuity
+  // Surface check (an addition to the paper): a warped pixel is used only when the target's
+  // surface point there (query mesh facet and barycentrics) is visible in the source (not hidden
+  // behind nearer surface by more than `surface_depth_m`) and projects within `surface_px` (in
+  // pixels of a 1296-wide image, scaled like deghost_px) of where the warp looks. Stops MLS
+  // extrapolation from copying another side of a part (a face onto the back of a head).
+  // surface_px 0 = off. Sample actor, Boxing_Toes test: +0.13 dB full, +0.15 dB best-frame.
+  int surface_px = 10;
+  double surface_depth_m = 0.03;
   int boundary_blend_px = 6;         // band where two connected parts' warps are blended
   int max_fill_cameras = 3;          // other cameras used to fill holes, nearest first (3: as good as 7
                                      // on the studio tests, the rest goes to F_static; 30% faster)
@@ -125,6 +133,7 @@ struct FrameSynthStats {
   int static_pixels = 0;     // from F_static (Poisson)
   int hole_pixels = 0;       // still empty after everything (left to the background)
   int ghost_pixels = 0;      // source pixels ignored by deghosting (match)
+  int hidden_pixels = 0;     // match pixels rejected by the surface check
   bool blended = false;      // transition blending ran
   std::map<std::string, double> stage_ms;
   Json color_fits = Json::array();

@@ -147,7 +147,7 @@ Json RunSynth(const SynthCommandOptions& options) {
   summary["threads"] = options.threads;
   std::map<std::string, double> stage_ms;
   std::map<std::string, int64_t> filled;
-  int64_t silhouette = 0, static_pixels = 0, holes = 0, ghosts = 0;
+  int64_t silhouette = 0, static_pixels = 0, holes = 0, ghosts = 0, hidden = 0;
   int blended = 0;
   for (const FrameSynthStats& s : stats) {
     for (const auto& [k, v] : s.stage_ms) stage_ms[k] += v;
@@ -156,6 +156,7 @@ Json RunSynth(const SynthCommandOptions& options) {
     static_pixels += s.static_pixels;
     holes += s.hole_pixels;
     ghosts += s.ghost_pixels;
+    hidden += s.hidden_pixels;
     blended += s.blended;
   }
   for (auto& [k, v] : stage_ms) v /= std::max<size_t>(1, frames.size());
@@ -164,7 +165,8 @@ Json RunSynth(const SynthCommandOptions& options) {
                       {"filled_by_source", filled},
                       {"static_pixels", static_pixels},
                       {"unfilled_pixels", holes},
-                      {"deghosted_source_pixels", ghosts}};
+                      {"deghosted_source_pixels", ghosts},
+                      {"surface_rejected_pixels", hidden}};
   summary["blended_frames"] = blended;
   summary["empty_frames"] = empty_frames.load();
   summary["plan"] = fs::absolute(options.plan).string();

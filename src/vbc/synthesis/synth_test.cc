@@ -416,6 +416,61 @@ TEST_F(SynthTest, DeghostingRemovesAPlantedGhost) {
   EXPECT_LT(with, 0.2 * without);
 }
 
+// The surface check: a source that sees the actor from behind cannot give the target's front.
+// Without the check MLS extrapolates the few constraints both views share (the flanks) over the
+// whole torso and copies the back onto the front; with it only surface the source sees is used.
+TEST_F(SynthTest, SurfaceCheckKeepsTheBackOffTheFront) {
+  const Database db = Database::Open(*dir_ / "db", true);
+  const std::vector<Camera> cameras = db.Cameras();
+  const SequenceInfo seq = db.Sequences().front();
+  const int camera = 0;
+  const Pose pose = db.LoadFramePose(seq.id, 0, PoseKind::kTracked)->pose;
+  const Vec3d centre(0, 0.9, 0);
+  const Vec3d eye = cameras[camera].CenterInWorld();
+  const Vec3d opposite = centre + Eigen::AngleAxisd(M_PI, Vec3d::UnitY()) * (eye - centre);
+  QueryEvaluation query;
+  QueryFrame qf;
+  qf.pose = pose;
+  qf.camera = LookAtCamera("target", opposite, centre, Vec3d::UnitY(), 45, kWidth, kHeight);
+  query.frames = {qf};
+  const Json match = {{"db_sequence", seq.name}, {"db_sequence_id", seq.id}, {"frame", 0},
+                      {"camera", cameras[camera].name}, {"camera_index", camera}};
+  const Json plan = {{"frames", Json::array({Json{{"target", 0}, {"how", "frame_to_sequence"}, {"match", match},
+                                                  {"other_cameras", Json::array()}}})}};
+  // Target torso pixels (query mesh labels), and how many of them each run takes from the match.
+  const RasterBuffers target = RenderPose(*actor_, qf.pose, qf.camera, 1);
+  cv::Mat torso = cv::Mat::zeros(kHeight, kWidth, CV_8UC1);
+  for (int y = 0; y < kHeight; ++y) {
+    for (int x = 0; x < kWidth; ++x) torso.at<uint8_t>(y, x) = IsTorso(target.labels[target.Index(x, y)]) ? 255 : 0;
+  }
+  const int torso_pixels = cv::countNonZero(torso);
+  ASSERT_GT(torso_pixels, 500);
+  // Pixels each run takes from the match: on the torso, and in all.
+  struct Taken { int torso = 0, all = 0, rejected = 0; };
+  auto from_match = [&](int surface_px) {
+    SynthOptions o;
+    o.surface_px = surface_px;
+    o.shadow_lights = 0;
+    o.debug_layers = true;
+    const Synthesizer synth(o, db, *actor_, plan, query, "surface_query");
+    const FrameSynthResult r = synth.SynthesizeFrame(0, cv::Mat());
+    cv::Mat match_pixels;
+    cv::inRange(r.debug_sources, cv::Scalar(60, 180, 60), cv::Scalar(60, 180, 60), match_pixels);
+    return Taken{cv::countNonZero(match_pixels & torso), cv::countNonZero(match_pixels), r.stats.hidden_pixels};
+  };
+  const Taken off = from_match(0), on = from_match(10);
+  std::cout << "taken from the opposite camera: " << off.all << " pixels (" << off.torso << " of " << torso_pixels
+            << " torso pixels) without the surface check, " << on.all << " (" << on.torso << ") with it, "
+            << on.rejected << " rejected\n";
+  EXPECT_EQ(off.rejected, 0);
+  EXPECT_GT(off.torso, 50) << "no back copied onto the front torso: the test has no teeth";
+  // The torso is 20 cm deep: nothing of its back may stand in for its front. What stays elsewhere
+  // is surface both cameras see at grazing angles (flanks of thin limbs).
+  EXPECT_EQ(on.torso, 0);
+  EXPECT_GT(on.rejected, off.all / 3);
+  EXPECT_LT(on.all, 0.6 * off.all);
+}
+
 TEST_F(SynthTest, PlanOfAnotherDatabaseIsAnInputError) {
   Json plan = Plan();
   plan["frames"][0]["match"]["db_sequence_id"] = 999;
