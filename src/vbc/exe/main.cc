@@ -277,6 +277,7 @@ int main(int argc, char** argv) {
   CLI::App* run_cmd = app.add_subcommand("run", "retrieve + synth in one go: OUT/plan.json, OUT/plan.png and the video");
   SynthCommandOptions synth_options;
   std::string synth_mode = "full", mls_kind = "rigid";
+  std::vector<double> shadow_light;
   for (CLI::App* c : {synth_cmd, run_cmd}) {
     SynthOptions& so = synth_options.synth;
     c->add_option("--mode", synth_mode, "full, static or best-frame")->capture_default_str();
@@ -294,6 +295,8 @@ int main(int argc, char** argv) {
     c->add_flag("!--no-color-match", so.color_match_sequences, "Do not colour-match new sequences to the previous frame");
     c->add_flag("!--no-head", so.head_source, "Warp the head with the body instead of from its own source");
     c->add_option("--shadow-lights", so.shadow_lights, "Lights of the ground shadows (0 = none)")->capture_default_str();
+    c->add_option("--shadow-light", shadow_light, "World direction x y z toward the main light of the shadows (default: the virtual studio's key light)")->expected(3);
+    c->add_option("--shadow-spread", so.shadow_spread_deg, "Half-angle of the cone of shadow lights around it, degrees")->capture_default_str();
     c->add_flag("--debug", so.debug_layers, "Also write debug/ layers (sources, holes, ignored source pixels)");
     c->add_flag("!--no-video", synth_options.write_video, "Skip video.mp4");
   }
@@ -512,6 +515,7 @@ int main(int argc, char** argv) {
       synth_options.threads = threads;
       synth_options.synth.mode = SynthModeFromString(synth_mode);
       synth_options.synth.mls.kind = MlsKindFromString(mls_kind);
+      if (shadow_light.size() == 3) synth_options.synth.shadow_light_dir = Vec3d(shadow_light[0], shadow_light[1], shadow_light[2]);
       if (*run_cmd) {
         RetrieveCommandOptions r;
         r.database = run_db;

@@ -203,6 +203,10 @@ void SynthOptions::Check() const {
   if (alpha_band_px < 0 || alpha_band_px > 32) VBC_THROW_INPUT("alpha_band_px {} must be in 0..32", alpha_band_px);
   if (shadow_lights < 0 || shadow_lights > 64) VBC_THROW_INPUT("--shadow-lights {} must be in 0..64", shadow_lights);
   if (!(shadow_strength >= 0 && shadow_strength <= 1)) VBC_THROW_INPUT("shadow_strength {} must be in [0, 1]", shadow_strength);
+  if (!shadow_light_dir.allFinite() || !(shadow_light_dir.y() > 0.1 * shadow_light_dir.norm()))
+    VBC_THROW_INPUT("--shadow-light ({}, {}, {}) must point up (y > 0.1 of its length)", shadow_light_dir.x(),
+                    shadow_light_dir.y(), shadow_light_dir.z());
+  if (!(shadow_spread_deg >= 0 && shadow_spread_deg <= 60)) VBC_THROW_INPUT("--shadow-spread {} must be in [0, 60]", shadow_spread_deg);
 }
 
 Json SynthOptions::ToJson() const {
@@ -223,6 +227,8 @@ Json SynthOptions::ToJson() const {
           {"poisson", poisson},
           {"alpha_band_px", alpha_band_px},
           {"shadow_lights", shadow_lights},
+          {"shadow_light_dir", {shadow_light_dir.x(), shadow_light_dir.y(), shadow_light_dir.z()}},
+          {"shadow_spread_deg", shadow_spread_deg},
           {"shadow_strength", shadow_strength},
           {"background_color", {background_color[0], background_color[1], background_color[2]}},
           {"color_fit", color_fit.ToJson()}};
@@ -616,7 +622,7 @@ struct Synthesizer::Impl {
     return out;
   }
 
-  // Soft ground shadows of the query mesh from several lights above the actor.
+  // Soft ground shadows of the query mesh from several lights around the main light direction.
   cv::Mat ShadowMap(const TargetView& tv) const {
     const int w = tv.view.width, h = tv.view.height;
     cv::Mat shadow = cv::Mat::zeros(h / 2, w / 2, CV_32FC1);
@@ -630,12 +636,16 @@ struct Synthesizer::Impl {
     RasterOptions raster;
     raster.compute_labels = false;
     raster.compute_coverage = false;
+    // Lights spread over a disk of directions around the main light (golden-angle spiral).
+    const Vec3d d = options.shadow_light_dir.normalized();
+    const Vec3d u = d.cross(Vec3d::UnitY()).norm() > 1e-6 ? d.cross(Vec3d::UnitY()).normalized() : Vec3d::UnitX();
+    const Vec3d v = d.cross(u);
+    const double spread = std::tan(options.shadow_spread_deg * M_PI / 180);
     for (int l = 0; l < lights; ++l) {
-      // Lights on a cone 55 degrees above the horizon, spread in azimuth, brightest from the front.
-      const double azimuth = 2 * M_PI * (l + 0.5) / lights + 0.6;
-      const double elevation = 55.0 * M_PI / 180;
-      const Vec3f toward_floor = -Vec3d(std::cos(elevation) * std::sin(azimuth), std::sin(elevation),
-                                        std::cos(elevation) * std::cos(azimuth)).cast<float>();
+      const double r = spread * std::sqrt((l + 0.5) / lights), theta = 2.399963229728653 * l;
+      Vec3d toward_light = (d + r * (std::cos(theta) * u + std::sin(theta) * v)).normalized();
+      if (toward_light.y() < 0.05) toward_light = d;  // never a light at or below the horizon
+      const Vec3f toward_floor = (-toward_light).cast<float>();
       for (size_t i = 0; i < flat.size(); ++i) {
         const Vec3f& p = tv.view.positions[i];
         const float s = std::max(0.0f, p.y()) / -toward_floor.y();

@@ -27,7 +27,7 @@
 //     frame, the correction fading out over `color_match_frames`.
 //  6. Compositing: alpha from the warped source masks within `alpha_band_px` of the target
 //     silhouette (coverage of the query mesh elsewhere), soft ground shadows of the query mesh from
-//     `shadow_lights` lights, over a background plate.
+//     `shadow_lights` lights spread around `shadow_light_dir`, over a background plate.
 // Modes: `full` (all of the above), `static` (F_static only), `best-frame` (per frame the plan's
 // best-visibility frame and its nearest cameras, no head source, no temporal blending or colour
 // matching of sequences).
@@ -93,6 +93,11 @@ struct SynthOptions {
   int alpha_band_px = 3;             // alpha from warped masks this close to the silhouette
   int shadow_lights = 8;             // ground shadows: lights (0 = no shadows)
   double shadow_strength = 0.35;     // darkening of the background under a full shadow, [0, 1]
+  // World direction toward the main light, y > 0 (default: the virtual studio's key light, so the
+  // shadow agrees with how the database lit the actor), and the half-angle of the cone around it
+  // over which the shadow lights spread (degrees, [0, 60]; a soft area light).
+  Vec3d shadow_light_dir = Vec3d(0.55, 0.75, 0.60);
+  double shadow_spread_deg = 2;   // wider spreads show the 8 lights as separate shadows
   cv::Vec3b background_color = {118, 120, 122};  // BGR, when there is no background plate
   bool debug_layers = false;         // per-pixel source ids, holes, ignored source pixels
   ColorFitOptions color_fit;
