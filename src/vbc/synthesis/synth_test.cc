@@ -471,6 +471,51 @@ TEST_F(SynthTest, SurfaceCheckKeepsTheBackOffTheFront) {
   EXPECT_LT(on.all, 0.6 * off.all);
 }
 
+// Ground shadows fall away from the main light: the darkened background pixels lie on the side of
+// the actor's feet opposite the light, and move over when the light does.
+TEST_F(SynthTest, GroundShadowFallsAwayFromTheLight) {
+  const Database db = Database::Open(*dir_ / "db", true);
+  const QueryEvaluation eval = EvaluateQuery(ReadQuery(*dir_ / "query.json"), *actor_);
+  const Camera& camera = eval.frames[0].camera;
+  const Vec3d root = eval.frames[0].pose.root_translation;
+  const Vec3d feet(root.x(), 0, root.z());
+  const cv::Mat grey(kHeight, kWidth, CV_8UC3, cv::Scalar(128, 128, 128));
+  // Image direction of the shadow: centroid of darkened pixels off the actor minus the feet.
+  auto shadow_offset = [&](const Vec3d& light) -> Vec2d {
+    SynthOptions o;
+    o.shadow_light_dir = light;
+    o.shadow_strength = 0.5;
+    const Synthesizer synth(o, db, *actor_, Plan(), eval, *dir_ / "query.json");
+    const FrameSynthResult r = synth.SynthesizeFrame(0, grey);
+    double sx = 0, sy = 0;
+    int n = 0;
+    for (int y = 0; y < kHeight; ++y) {
+      for (int x = 0; x < kWidth; ++x) {
+        // The actor is opaque; the shadow is in the alpha too, half transparent at this strength.
+        if (r.alpha.at<uint8_t>(y, x) > 200 || r.bgr.at<cv::Vec3b>(y, x)[1] > 118) continue;
+        sx += x, sy += y, ++n;
+      }
+    }
+    EXPECT_GT(n, 30) << "no shadow";
+    Vec2d f;
+    EXPECT_TRUE(camera.Project(feet, &f));
+    return Vec2d(sx / std::max(1, n), sy / std::max(1, n)) - f;
+  };
+  // Where the shadow of a light from `light` should go: from the feet along the floor, away.
+  auto expected = [&](const Vec3d& light) -> Vec2d {
+    Vec2d f, g;
+    EXPECT_TRUE(camera.Project(feet, &f));
+    EXPECT_TRUE(camera.Project(feet - 0.5 * Vec3d(light.x(), 0, light.z()).normalized(), &g));
+    return (g - f).normalized();
+  };
+  const Vec3d key(0.55, 0.75, 0.60), mirrored(-0.55, 0.75, -0.60);
+  const Vec2d a = shadow_offset(key), b = shadow_offset(mirrored);
+  std::cout << "shadow offset from the feet: " << a.transpose() << " px (key light), " << b.transpose()
+            << " px (mirrored light)\n";
+  EXPECT_GT(a.normalized().dot(expected(key)), 0.7);
+  EXPECT_GT(b.normalized().dot(expected(mirrored)), 0.7);
+}
+
 TEST_F(SynthTest, PlanOfAnotherDatabaseIsAnInputError) {
   Json plan = Plan();
   plan["frames"][0]["match"]["db_sequence_id"] = 999;
