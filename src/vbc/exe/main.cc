@@ -14,6 +14,7 @@
 #include "vbc/actor/sample_actor.h"
 #include "vbc/camera/calibration_io.h"
 #include "vbc/camera/camera_path.h"
+#include "vbc/motion/basic_motions.h"
 #include "vbc/motion/bvh_export.h"
 #include "vbc/motion/joint_map.h"
 #include "vbc/motion/motion_import.h"
@@ -190,14 +191,17 @@ int main(int argc, char** argv) {
   std::vector<std::string> capture_motions;
   capture->add_option("--actor", actor_file, "Actor (.glb or rigged asset)")->required()->check(CLI::ExistingFile);
   capture->add_option("--rig", capture_options.rig, "Rig preset (small8, paper12) or a calibration file/folder")->capture_default_str();
-  capture->add_option("--motion", capture_motions, "builtin:all, builtin:<name> or motion files; repeatable")->required();
+  std::string builtin_names;
+  for (const std::string& n : BasicMotionNames()) builtin_names += (builtin_names.empty() ? "" : ", ") + n;
+  capture->add_option("--motion", capture_motions, "builtin:all, builtin:<name> (" + builtin_names + ") or motion files (BVH, FBX, glTF); repeatable")->required();
   capture->add_option("--joint-map", capture_options.joint_map_file, "JSON joint map for motion files")->check(CLI::ExistingFile);
   capture->add_option("--directions", capture_options.directions, "Perform each motion facing N directions (0, 360/N, ...)")->capture_default_str();
   capture->add_option("--frames", capture_options.frames, "Frames per sequence: N (the first N) or a:b:step; default all");
   capture->add_option("--fps", capture_options.fps, "Capture frame rate (0 = the rig's)")->capture_default_str();
   std::string capture_size;
   capture->add_option("--size", capture_size, "Image size WxH of a preset rig's cameras, same field of view (default: the preset's, paper12 1296x972, small8 640x480)");
-  capture->add_flag("!--travel", capture_options.in_place, "Keep the motions' travel over the floor (default: in place)");
+  bool travel = false;
+  capture->add_flag("--travel", travel, "Keep the motions' travel over the floor (default: in place, like a treadmill)");
   capture->add_option("--tracking-noise", capture_options.noise.mean_joint_error_m, "Mean joint error of the stored (tracked) poses, metres")->capture_default_str();
   capture->add_option("--noise-seed", capture_options.noise.seed, "Seed of the tracking errors")->capture_default_str();
   capture->add_option("--seed", capture_options.studio.seed, "Seed of the studio (sensor noise, colour responses)")->capture_default_str();
@@ -211,7 +215,8 @@ int main(int argc, char** argv) {
   render->add_option("--query", query_file, "query.json (vbc query create)")->required()->check(CLI::ExistingFile);
   render->add_option("--frames", gt_options.frames, "Target frames a:b:step (default all)");
   render->add_flag("--noise", gt_options.sensor_noise, "Add the studio's sensor noise to the truth");
-  render->add_flag("!--no-video", gt_options.write_video, "Skip video.mp4");
+  bool no_video = false;
+  render->add_flag("--no-video", no_video, "Skip video.mp4");
   render->add_option("-o,--output", out_file, "Output folder")->required();
 
   // ---- vbc db ...
@@ -249,16 +254,21 @@ int main(int argc, char** argv) {
   retrieve_cmd->add_option("--db", retrieve_options.database, "Database folder (vbc studio capture)")->required()->check(CLI::ExistingDirectory);
   retrieve_cmd->add_option("--query", retrieve_options.query, "query.json (vbc query create)")->required()->check(CLI::ExistingFile);
   retrieve_cmd->add_option("--actor", retrieve_options.actor, "Actor the database was captured with (default: DB/actor.glb)")->check(CLI::ExistingFile);
-  retrieve_cmd->add_option("--candidates", ro.num_candidates, "Candidates per target frame, K")->capture_default_str();
-  retrieve_cmd->add_option("--lambda", ro.lambda, "Weight of the camera distance in D")->capture_default_str();
-  retrieve_cmd->add_option("--min-length", ro.min_sequence_length, "Shortest sequence-to-sequence match, l")->capture_default_str();
-  retrieve_cmd->add_option("--alpha-rank", ro.alpha_rank, "Weight of the mean rank in the sequence score")->capture_default_str();
-  retrieve_cmd->add_option("--theta-vis", ro.theta_vis_factor, "Factor of the frame-to-sequence visibility threshold")->capture_default_str();
-  retrieve_cmd->add_option("--transition-window", ro.transition_window, "Frames blended where two sequences meet")->capture_default_str();
-  retrieve_cmd->add_option("--facing-weight", ro.facing_weight, "Weight of the world-facing difference in D (lighting; 0 = the paper's D)")->capture_default_str();
-  retrieve_cmd->add_option("--head-match", ro.head_match_factor, "Head from the body's match where its face visibility is at least this share of the best head source's (0 = always §5.4's source)")->capture_default_str();
-  retrieve_cmd->add_flag("!--no-blend-holds", ro.blend_holds, "Blend only where sequences meet (the paper), not at frame-to-sequence holds");
-  retrieve_cmd->add_option("--timeline", retrieve_options.timeline, "Also draw the timeline (.png)");
+  bool no_blend_holds = false;
+  // The retrieval options, shared by `retrieve` and `run`.
+  auto add_retrieval_options = [&](CLI::App* c) {
+    c->add_option("--candidates", ro.num_candidates, "Candidates per target frame, K")->capture_default_str();
+    c->add_option("--lambda", ro.lambda, "Weight of the camera distance in D")->capture_default_str();
+    c->add_option("--min-length", ro.min_sequence_length, "Shortest sequence-to-sequence match, l")->capture_default_str();
+    c->add_option("--alpha-rank", ro.alpha_rank, "Weight of the mean rank in the sequence score")->capture_default_str();
+    c->add_option("--theta-vis", ro.theta_vis_factor, "Factor of the frame-to-sequence visibility threshold")->capture_default_str();
+    c->add_option("--transition-window", ro.transition_window, "Frames blended where two sequences meet")->capture_default_str();
+    c->add_option("--facing-weight", ro.facing_weight, "Weight of the world-facing difference in D (lighting; 0 = the paper's D)")->capture_default_str();
+    c->add_option("--head-match", ro.head_match_factor, "Head from the body's match where its face visibility is at least this share of the best head source's (0 = always §5.4's source)")->capture_default_str();
+    c->add_flag("--no-blend-holds", no_blend_holds, "Blend only where sequences meet (the paper), not at frame-to-sequence holds");
+  };
+  add_retrieval_options(retrieve_cmd);
+  retrieve_cmd->add_option("--timeline", retrieve_options.timeline, "Also draw the timeline (.png/.jpg)");
   retrieve_cmd->add_option("-o,--output", retrieve_options.output, "Output plan (.json)")->required();
 
   // ---- vbc plan ...
@@ -278,6 +288,7 @@ int main(int argc, char** argv) {
   SynthCommandOptions synth_options;
   std::string synth_mode = "full", mls_kind = "rigid";
   std::vector<double> shadow_light;
+  bool no_color_adjust = false, no_temporal_blend = false, no_color_match = false, no_head = false;
   for (CLI::App* c : {synth_cmd, run_cmd}) {
     SynthOptions& so = synth_options.synth;
     c->add_option("--mode", synth_mode, "full, static or best-frame")->capture_default_str();
@@ -290,15 +301,15 @@ int main(int argc, char** argv) {
     c->add_option("--deghost", so.deghost_px, "Ignore source pixels this close to depth/label discontinuities, pixels at 1296 px width (scaled to the source; 0 = off)")->capture_default_str();
     c->add_option("--surface-check", so.surface_px, "Use a warped pixel only if its surface point is visible in the source within N px (at 1296 px width, scaled; 0 = off)")->capture_default_str();
     c->add_option("--fill-cameras", so.max_fill_cameras, "Other cameras used to fill holes")->capture_default_str();
-    c->add_flag("!--no-color-adjust", so.color_adjust, "Do not colour-adjust filling cameras");
-    c->add_flag("!--no-temporal-blend", so.temporal_blending, "Do not blend transition windows");
-    c->add_flag("!--no-color-match", so.color_match_sequences, "Do not colour-match new sequences to the previous frame");
-    c->add_flag("!--no-head", so.head_source, "Warp the head with the body instead of from its own source");
+    c->add_flag("--no-color-adjust", no_color_adjust, "Do not colour-adjust filling cameras");
+    c->add_flag("--no-temporal-blend", no_temporal_blend, "Do not blend transition windows");
+    c->add_flag("--no-color-match", no_color_match, "Do not colour-match new sequences to the previous frame");
+    c->add_flag("--no-head", no_head, "Warp the head with the body instead of from its own source");
     c->add_option("--shadow-lights", so.shadow_lights, "Lights of the ground shadows (0 = none)")->capture_default_str();
     c->add_option("--shadow-light", shadow_light, "World direction x y z toward the main light of the shadows (default: the virtual studio's key light)")->expected(3);
     c->add_option("--shadow-spread", so.shadow_spread_deg, "Half-angle of the cone of shadow lights around it, degrees")->capture_default_str();
     c->add_flag("--debug", so.debug_layers, "Also write debug/ layers (sources, holes, ignored source pixels)");
-    c->add_flag("!--no-video", synth_options.write_video, "Skip video.mp4");
+    c->add_flag("--no-video", no_video, "Skip video.mp4");
   }
   synth_cmd->add_option("--plan", synth_options.plan, "plan.json (vbc retrieve)")->required()->check(CLI::ExistingFile);
   synth_cmd->add_option("--db", synth_options.database, "Database folder (default: the plan's)")->check(CLI::ExistingDirectory);
@@ -308,6 +319,7 @@ int main(int argc, char** argv) {
   run_cmd->add_option("--db", run_db, "Database folder (vbc studio capture)")->required()->check(CLI::ExistingDirectory);
   run_cmd->add_option("--query", run_query, "query.json (vbc query create)")->required()->check(CLI::ExistingFile);
   run_cmd->add_option("--actor", run_actor, "Actor the database was captured with (default: DB/actor.glb)")->check(CLI::ExistingFile);
+  add_retrieval_options(run_cmd);
   run_cmd->add_option("-o,--output", synth_options.output, "Output folder")->required();
 
   // ---- vbc eval
@@ -330,8 +342,8 @@ int main(int argc, char** argv) {
   ReportInputs report_inputs;
   std::vector<std::string> report_result_specs;
   std::string report_eval, report_truth, report_plan, report_frames, report_out;
-  report_cmd->add_option("--eval", report_eval, "Eval folder (vbc eval -o DIR): summary.json, per_frame_<mode>.csv")->required();
-  report_cmd->add_option("--truth", report_truth, "Ground-truth folder (vbc studio render); its backdrop/ is used for display")->required();
+  report_cmd->add_option("--eval", report_eval, "Eval folder (vbc eval -o DIR): summary.json, per_frame_<mode>.csv")->required()->check(CLI::ExistingDirectory);
+  report_cmd->add_option("--truth", report_truth, "Ground-truth folder (vbc studio render); its backdrop/ is used for display")->required()->check(CLI::ExistingDirectory);
   report_cmd->add_option("--result", report_result_specs, "name=FOLDER (or FOLDER) of a vbc synth output, in display order; repeat per mode (default: the eval summary's modes and result paths)");
   report_cmd->add_option("--plan", report_plan, "plan.json (vbc retrieve) for the timeline, the share of frames and the retrieval options (optional)");
   report_cmd->add_option("--frames", report_frames, "Frames shown as image strips, e.g. 0,30,60 (default: --auto-frames evenly spaced plus the lowest full PSNR)");
@@ -362,7 +374,7 @@ int main(int argc, char** argv) {
   demo_cmd->add_option("-o,--output", demo_options.output, "Output folder (a rerun reuses its actor and finishes its database)")->capture_default_str();
   demo_cmd->add_option("--db-frames", demo_options.database_frames, "Frames per basic motion in the database (30 fps)")->capture_default_str();
   demo_cmd->add_option("--directions", demo_options.directions, "Directions each basic motion is performed in")->capture_default_str();
-  demo_cmd->add_option("--frames", demo_options.query_frames, "Target frames of the Boxing_Toes query (30 fps)")->capture_default_str();
+  demo_cmd->add_option("--query-frames", demo_options.query_frames, "Target frames of the Boxing_Toes query (30 fps)")->capture_default_str();
 
   // ---- vbc camera ...
   CLI::App* camera_cmd = app.add_subcommand("camera", "Camera calibrations and camera paths");
@@ -390,6 +402,15 @@ int main(int argc, char** argv) {
   CLI::App* calib_info = camera_cmd->add_subcommand("info", "List the cameras of a calibration");
   calib_info->add_option("input", calib_in, "cameras.json, intri.yml or a folder")->required()->check(CLI::ExistingPath);
   calib_info->add_flag("--json", json, "Print JSON");
+
+  // Every subcommand's help names the global options, which go before the subcommand.
+  std::function<void(CLI::App*)> add_footer = [&](CLI::App* parent) {
+    for (CLI::App* c : parent->get_subcommands({})) {
+      c->footer("Global options (before the command): --threads N (0 = all cores), --log-level LEVEL; see vbc --help.");
+      add_footer(c);
+    }
+  };
+  add_footer(&app);
 
   try {
     app.parse(argc, argv);
@@ -470,6 +491,7 @@ int main(int argc, char** argv) {
     } else if (*capture) {
       const Actor actor = LoadActor(actor_file);
       capture_options.motions = capture_motions;
+      capture_options.in_place = !travel;
       if (!capture_size.empty()) ParseImageSize(capture_size, "--size", &capture_options.width, &capture_options.height);
       capture_options.images.format = ImageFormatFromName(image_format);
       const CaptureSummary summary = CaptureDatabase(capture_options, actor, out_file);
@@ -477,6 +499,7 @@ int main(int argc, char** argv) {
       const Database db = Database::Open(out_file, /*read_only=*/true);
       std::cout << DatabaseInfoText(db);
     } else if (*render) {
+      gt_options.write_video = !no_video;
       const Actor actor = LoadActor(actor_file);
       const GroundTruthSummary summary = RenderGroundTruth(gt_options, actor, ReadQuery(query_file), out_file);
       VBC_LOG_INFO("wrote {} ground-truth frames ({}x{}) to {} ({:.1f} ms/frame){}", summary.frames, summary.width,
@@ -498,6 +521,7 @@ int main(int argc, char** argv) {
       std::cout << summary.ToJson().dump(2) << "\n";
     } else if (*retrieve_cmd) {
       retrieve_options.threads = threads;
+      ro.blend_holds = !no_blend_holds;
       const Json plan = RunRetrieve(retrieve_options);
       const Json& s = plan["summary"];
       std::cout << PlanText(plan, false);
@@ -515,6 +539,11 @@ int main(int argc, char** argv) {
       synth_options.threads = threads;
       synth_options.synth.mode = SynthModeFromString(synth_mode);
       synth_options.synth.mls.kind = MlsKindFromString(mls_kind);
+      synth_options.write_video = !no_video;
+      synth_options.synth.color_adjust = !no_color_adjust;
+      synth_options.synth.temporal_blending = !no_temporal_blend;
+      synth_options.synth.color_match_sequences = !no_color_match;
+      synth_options.synth.head_source = !no_head;
       if (shadow_light.size() == 3) synth_options.synth.shadow_light_dir = Vec3d(shadow_light[0], shadow_light[1], shadow_light[2]);
       if (*run_cmd) {
         RetrieveCommandOptions r;
@@ -523,8 +552,10 @@ int main(int argc, char** argv) {
         r.actor = run_actor;
         r.output = fs::path(synth_options.output) / "plan.json";
         r.threads = threads;
+        r.retrieval = ro;
+        r.retrieval.blend_holds = !no_blend_holds;
+        r.timeline = fs::path(synth_options.output) / "plan.png";
         const Json plan = RunRetrieve(r);
-        WritePlanTimeline(PlanTimelineOptions{}, plan, fs::path(synth_options.output) / "plan.png");
         std::cout << PlanText(plan, false);
         synth_options.plan = r.output;
         synth_options.database = run_db;
