@@ -327,6 +327,28 @@ TEST_F(CliWithCapture, RetrieveOnFolderWithoutCatalog) {
   EXPECT_TRUE(fs::is_empty(empty)) << "retrieval must not create a database";
 }
 
+// A hand-written query with a motion file relative to the query's folder renders from anywhere,
+// as retrieval reads it.
+TEST_F(CliWithCapture, StudioRenderResolvesTheQuerysRelativePaths) {
+  const fs::path hand = dir_ / "hand_query";
+  fs::remove_all(hand);
+  fs::create_directories(hand);
+  fs::copy_file(kBoxing, hand / "motion.bvh");
+  json q = json::parse(ReadText(QueryPath()));
+  q["motion"]["file"] = "motion.bvh";
+  WriteText(hand / "query.json", q.dump(1));
+  ASSERT_NE(fs::current_path(), hand);
+  const CommandResult render = Vbc("studio render --actor " + Quote(ActorPath().string()) + " --query " +
+                                   Quote((hand / "query.json").string()) + " --frames 0:2 --no-video -o " +
+                                   Quote((hand / "gt").string()));
+  ASSERT_EQ(render.exit_code, 0) << render.err;
+  EXPECT_TRUE(fs::exists(hand / "gt" / "frame_000001.png"));
+  EXPECT_FALSE(fs::exists(hand / "gt" / "video.mp4"));
+  const CommandResult retrieve = Vbc("retrieve --db " + Quote(DbPath().string()) + " --query " +
+                                     Quote((hand / "query.json").string()) + " -o " + Quote((hand / "plan.json").string()));
+  EXPECT_EQ(retrieve.exit_code, 0) << retrieve.err;
+}
+
 // ---- Bad inputs.
 
 TEST(Cli, TruncatedBvh) {

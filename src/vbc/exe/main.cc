@@ -501,6 +501,7 @@ int main(int argc, char** argv) {
     } else if (*render) {
       gt_options.write_video = !no_video;
       const Actor actor = LoadActor(actor_file);
+      gt_options.query_dir = fs::absolute(query_file).parent_path();
       const GroundTruthSummary summary = RenderGroundTruth(gt_options, actor, ReadQuery(query_file), out_file);
       VBC_LOG_INFO("wrote {} ground-truth frames ({}x{}) to {} ({:.1f} ms/frame){}", summary.frames, summary.width,
                    summary.height, out_file, summary.ms_per_frame,

@@ -34,7 +34,7 @@ void WritePng(const fs::path& path, const cv::Mat& image) {
 GroundTruthSummary RenderGroundTruth(const GroundTruthOptions& options, const Actor& actor,
                                      const Query& query, const fs::path& out_dir) {
   Timer timer;
-  const QueryEvaluation eval = EvaluateQuery(query, actor);
+  const QueryEvaluation eval = EvaluateQuery(query, actor, options.query_dir);
   if (eval.frames.empty()) throw InputError("query", "", "selects no frame");
   std::vector<int> frames;
   if (options.frames.empty()) {

@@ -27,6 +27,9 @@ struct GroundTruthOptions {
   bool write_backdrop = true;
   // Target frames to render, "a:b:step"; empty = all.
   std::string frames;
+  // Folder relative paths in the query (its motion and joint map files) resolve against: the
+  // query file's folder, as retrieval and synthesis do; empty = the current folder.
+  std::filesystem::path query_dir;
   bool quiet = false;
 };
 
