@@ -301,6 +301,7 @@ int main(int argc, char** argv) {
     c->add_option("--deghost", so.deghost_px, "Ignore source pixels this close to depth/label discontinuities, pixels at 1296 px width (scaled to the source; 0 = off)")->capture_default_str();
     c->add_option("--surface-check", so.surface_px, "Use a warped pixel only if its surface point is visible in the source within N px (at 1296 px width, scaled; 0 = off)")->capture_default_str();
     c->add_option("--fill-cameras", so.max_fill_cameras, "Other cameras used to fill holes")->capture_default_str();
+    c->add_option("--head-face-share", so.head_face_share, "Use the head source only when at least this share of the target's head shows the face (0 = always)")->capture_default_str();
     c->add_flag("--no-color-adjust", no_color_adjust, "Do not colour-adjust filling cameras");
     c->add_flag("--no-temporal-blend", no_temporal_blend, "Do not blend transition windows");
     c->add_flag("--no-color-match", no_color_match, "Do not colour-match new sequences to the previous frame");

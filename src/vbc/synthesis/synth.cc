@@ -195,6 +195,7 @@ void SynthOptions::Check() const {
   if (constraints_per_part < 3) VBC_THROW_INPUT("constraints_per_part {} must be >= 3", constraints_per_part);
   if (deghost_px < 0 || deghost_px > 64) VBC_THROW_INPUT("--deghost {} must be in 0..64", deghost_px);
   if (!(depth_edge_m > 0)) VBC_THROW_INPUT("depth_edge_m {} must be > 0", depth_edge_m);
+  if (!(head_face_share >= 0 && head_face_share <= 1)) VBC_THROW_INPUT("--head-face-share {} must be in [0, 1]", head_face_share);
   if (surface_px < 0 || surface_px > 256) VBC_THROW_INPUT("--surface-check {} must be in 0..256", surface_px);
   if (!(surface_depth_m > 0)) VBC_THROW_INPUT("surface_depth_m {} must be > 0", surface_depth_m);
   if (boundary_blend_px < 0 || boundary_blend_px > 64) VBC_THROW_INPUT("boundary_blend_px {} must be in 0..64", boundary_blend_px);
@@ -224,6 +225,7 @@ Json SynthOptions::ToJson() const {
           {"color_match_sequences", color_match_sequences},
           {"color_match_frames", color_match_frames},
           {"head_source", head_source},
+          {"head_face_share", head_face_share},
           {"poisson", poisson},
           {"alpha_band_px", alpha_band_px},
           {"shadow_lights", shadow_lights},
@@ -336,6 +338,7 @@ struct Synthesizer::Impl {
   SynthOptions options;
   std::vector<QueryFrame> query_frames;
   std::vector<std::vector<int>> constraints;  // per part
+  std::vector<uint8_t> is_face_facet;          // per facet: in actor->face_faces
   std::array<std::array<bool, kNumBodyParts>, kNumBodyParts> connected{};
   // F_static: the first database frame, posed; per facet the camera that sees it best.
   std::vector<Vec3f> static_positions;
@@ -565,6 +568,19 @@ struct Synthesizer::Impl {
     return out;
   }
 
+  // Share of the target's head pixels that show face facets.
+  double FaceShare(const TargetView& tv) const {
+    if (options.head_face_share <= 0) return 1;
+    int head = 0, face = 0;
+    for (size_t i = 0; i < tv.view.buffers.face_id.size(); ++i) {
+      const int f = tv.view.buffers.face_id[i];
+      if (f < 0 || actor->face_parts[f] != static_cast<uint8_t>(BodyPart::kHead)) continue;
+      ++head;
+      face += is_face_facet[f];
+    }
+    return head == 0 ? 0 : static_cast<double>(face) / head;
+  }
+
   // Whether the target's surface point at pixel (x, y) is visible in the source and projects within
   // `tolerance` pixels of `src`, where the warp samples. Pixels outside the query mesh pass.
   bool SurfaceSeen(const TargetView& tv, const SourceView& sv, int x, int y, const cv::Vec2f& src,
@@ -761,6 +777,8 @@ Synthesizer::Synthesizer(const SynthOptions& options, const Database& database, 
   impl.frames = &frames_;
   impl.cameras = database.Cameras();
   impl.constraints = ConstraintVertices(actor, options.constraints_per_part);
+  impl.is_face_facet.assign(actor.mesh.num_faces(), 0);
+  for (int f : actor.face_faces) impl.is_face_facet[f] = 1;
   for (const auto& [a, b] : ConnectedBodyParts()) {
     impl.connected[static_cast<int>(a)][static_cast<int>(b)] = true;
     impl.connected[static_cast<int>(b)][static_cast<int>(a)] = true;
@@ -838,7 +856,7 @@ FrameSynthResult Synthesizer::SynthesizeFrame(int t, const cv::Mat& background) 
     // Head first, from its own source (full mode).
     if (full && o.head_source && pf.head && !(*pf.head == match)) {
       const cv::Mat head_want = tv.ext_label == static_cast<uint8_t>(BodyPart::kHead);
-      if (cv::countNonZero(head_want) > 0) {
+      if (cv::countNonZero(head_want) > 0 && impl.FaceShare(tv) >= o.head_face_share) {
         const SourceView hs = impl.LoadSource(*pf.head);
         WarpOut head = impl.Warp(tv, hs, head_want);
         // Keep the head consistent with the body: fit it to the match's warp of the same region.

@@ -471,6 +471,41 @@ TEST_F(SynthTest, SurfaceCheckKeepsTheBackOffTheFront) {
   EXPECT_LT(on.all, 0.6 * off.all);
 }
 
+// The head source is used when the target sees the face, not when it sees the back of the head.
+TEST_F(SynthTest, HeadSourceOnlyWhereTheFaceIsSeen) {
+  const Database db = Database::Open(*dir_ / "db", true);
+  const std::vector<Camera> cameras = db.Cameras();
+  const SequenceInfo seq = db.Sequences().front();
+  const Pose pose = db.LoadFramePose(seq.id, 0, PoseKind::kTracked)->pose;
+  auto ref = [&](int camera) {
+    return Json{{"db_sequence", seq.name}, {"db_sequence_id", seq.id}, {"frame", 0},
+                {"camera", cameras[camera].name}, {"camera_index", camera}};
+  };
+  const Json plan = {{"frames", Json::array({Json{{"target", 0}, {"how", "frame_to_sequence"}, {"match", ref(0)},
+                                                  {"head", ref(1)}, {"other_cameras", Json::array()}}})}};
+  // The actor faces +Z at rest; the sequence's first frame is close to that.
+  auto head_pixels = [&](const Vec3d& eye, double face_share) {
+    QueryEvaluation query;
+    QueryFrame qf;
+    qf.pose = pose;
+    qf.camera = LookAtCamera("target", eye, Vec3d(0, 1.5, 0), Vec3d::UnitY(), 30, kWidth, kHeight);
+    query.frames = {qf};
+    SynthOptions o;
+    o.head_face_share = face_share;
+    o.shadow_lights = 0;
+    const Synthesizer synth(o, db, *actor_, plan, query, "head_query");
+    const FrameSynthResult r = synth.SynthesizeFrame(0, cv::Mat());
+    for (const auto& [label, n] : r.stats.filled_by) {
+      if (label == "head") return n;
+    }
+    return 0;
+  };
+  const Vec3d front(0, 1.6, 3), back(0, 1.6, -3);
+  EXPECT_GT(head_pixels(front, 0.2), 50);
+  EXPECT_EQ(head_pixels(back, 0.2), 0);
+  EXPECT_GT(head_pixels(back, 0), 0) << "the paper's rule (0) takes the head source regardless";
+}
+
 // Ground shadows fall away from the main light: the darkened background pixels lie on the side of
 // the actor's feet opposite the light, and move over when the light does.
 TEST_F(SynthTest, GroundShadowFallsAwayFromTheLight) {
