@@ -690,10 +690,7 @@ struct Synthesizer::Impl {
     if (match_warp == nullptr) warped.emplace(Warp(tv, LoadSource(match), want));
     const WarpOut& m = match_warp ? *match_warp : *warped;
     if (ghosts) *ghosts += m.ghost_pixels;
-    if (ghost_mask) {
-      *ghost_mask = m.ghost;
-      stats->hidden_pixels += m.hidden_pixels;
-    }
+    if (ghost_mask) *ghost_mask = m.ghost;
     const cv::Mat take = m.valid & want & ~(*valid);
     m.bgr.copyTo(*acc, take);
     m.alpha.copyTo(*alpha, take);
@@ -876,6 +873,7 @@ FrameSynthResult Synthesizer::SynthesizeFrame(int t, const cv::Mat& background) 
     impl.SynthesizeBody(tv, match, others, want, &acc, &valid, &alpha_warp, &stats,
                         o.debug_layers ? &debug_sources : nullptr, &ghosts, "body", &ghost_mask, &match_warp);
     stats.ghost_pixels = ghosts;
+    stats.hidden_pixels = match_warp.hidden_pixels;
     stage("body");
 
     // Colour matching of a new run to the previous target frame's source, fading out.
