@@ -1,5 +1,5 @@
 vbc_add_library(NAME vbc_synthesis
-  SRCS mls.cc color_transfer.cc poisson.cc synth.cc synth_command.cc
+  SRCS mls.cc color_transfer.cc poisson.cc temporal_filter.cc synth.cc synth_command.cc
   DEPS vbc_retrieval vbc_query vbc_database vbc_actor vbc_raster vbc_body vbc_camera vbc_util Eigen3::Eigen ${OpenCV_LIBS})
 
 vbc_add_test(NAME mls_test
@@ -14,3 +14,7 @@ vbc_add_test(NAME blending_test
 vbc_add_test(NAME synth_test
   SRCS synth_test.cc
   DEPS vbc_synthesis vbc_pipeline)
+
+vbc_add_test(NAME temporal_filter_test
+  SRCS temporal_filter_test.cc
+  DEPS vbc_synthesis)

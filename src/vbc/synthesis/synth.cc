@@ -4,6 +4,7 @@
 #include <cmath>
 #include <deque>
 #include <limits>
+#include <numeric>
 
 #include <opencv2/imgproc.hpp>
 #include <opencv2/photo.hpp>
@@ -14,6 +15,7 @@
 #include "vbc/synthesis/poisson.h"
 #include "vbc/util/exception.h"
 #include "vbc/util/logging.h"
+#include "vbc/util/parallel.h"
 #include "vbc/util/timer.h"
 
 namespace vbc {
@@ -192,6 +194,7 @@ SynthMode SynthModeFromString(const std::string& name) {
 void SynthOptions::Check() const {
   mls.Check();
   color_fit.Check();
+  temporal_filter.Check();
   if (constraints_per_part < 3) VBC_THROW_INPUT("constraints_per_part {} must be >= 3", constraints_per_part);
   if (deghost_px < 0 || deghost_px > 64) VBC_THROW_INPUT("--deghost {} must be in 0..64", deghost_px);
   if (!(depth_edge_m > 0)) VBC_THROW_INPUT("depth_edge_m {} must be > 0", depth_edge_m);
@@ -233,7 +236,8 @@ Json SynthOptions::ToJson() const {
           {"shadow_spread_deg", shadow_spread_deg},
           {"shadow_strength", shadow_strength},
           {"background_color", {background_color[0], background_color[1], background_color[2]}},
-          {"color_fit", color_fit.ToJson()}};
+          {"color_fit", color_fit.ToJson()},
+          {"temporal_filter", temporal_filter.ToJson()}};
 }
 
 // ---- Plan ----------------------------------------------------------------------------------
@@ -819,7 +823,7 @@ FrameSynthResult Synthesizer::SynthesizeFrame(int t, const cv::Mat& background) 
     timer.Restart();
   };
 
-  const TargetView tv = impl.PrepareTarget(t);
+  TargetView tv = impl.PrepareTarget(t);
   const int w = tv.view.width, h = tv.view.height;
   stats.silhouette_pixels = cv::countNonZero(tv.silhouette);
   stage("target");
@@ -1001,8 +1005,81 @@ FrameSynthResult Synthesizer::SynthesizeFrame(int t, const cv::Mat& background) 
     result.debug_holes = tv.silhouette & ~valid;
     result.debug_ignored = ghost_mask;
   }
+  if (temporal_filter_radius() > 0) {
+    auto surface = std::make_shared<TargetSurface>();
+    surface->camera = tv.view.camera;
+    surface->positions = std::move(tv.view.positions);
+    surface->width = w;
+    surface->height = h;
+    surface->depth = std::move(tv.view.buffers.depth);
+    surface->face_id = std::move(tv.view.buffers.face_id);
+    surface->barycentrics = std::move(tv.view.buffers.barycentrics);
+    result.surface = std::move(surface);
+  }
   stage("composite");
   return result;
+}
+
+int Synthesizer::temporal_filter_radius() const {
+  return options_.mode == SynthMode::kFull ? options_.temporal_filter.radius : 0;
+}
+
+void Synthesizer::SynthesizeFrames(const std::vector<int>& frames, const std::function<cv::Mat(int)>& background,
+                                   const std::function<void(int64_t, FrameSynthResult&&)>& emit) const {
+  for (int t : frames) VBC_CHECK(t >= 0 && t < num_frames());
+  const int radius = temporal_filter_radius();
+  if (radius == 0) {
+    ParallelFor(static_cast<int64_t>(frames.size()),
+                [&](int64_t k) { emit(k, SynthesizeFrame(frames[k], background(frames[k]))); });
+    return;
+  }
+  // In order of time, in blocks: the unfiltered frames a block's windows need, then the block.
+  std::vector<int64_t> order(frames.size());
+  std::iota(order.begin(), order.end(), 0);
+  std::sort(order.begin(), order.end(), [&](int64_t a, int64_t b) { return frames[a] < frames[b]; });
+  const size_t block = 16;
+  std::map<int, FrameSynthResult> raw;
+  const std::vector<Vec3i>& faces = impl_->actor->mesh.faces;
+  for (size_t begin = 0; begin < order.size(); begin += block) {
+    const size_t end = std::min(order.size(), begin + block);
+    std::vector<int> needed;
+    for (size_t i = begin; i < end; ++i) {
+      const int t = frames[order[i]];
+      for (int s = std::max(0, t - radius); s <= std::min(num_frames() - 1, t + radius); ++s) {
+        if (!raw.count(s)) needed.push_back(s);
+      }
+    }
+    std::sort(needed.begin(), needed.end());
+    needed.erase(std::unique(needed.begin(), needed.end()), needed.end());
+    std::vector<FrameSynthResult> fresh(needed.size());
+    ParallelFor(static_cast<int64_t>(needed.size()),
+                [&](int64_t j) { fresh[j] = SynthesizeFrame(needed[j], background(needed[j])); });
+    for (size_t j = 0; j < needed.size(); ++j) raw.emplace(needed[j], std::move(fresh[j]));
+
+    ParallelFor(static_cast<int64_t>(end - begin), [&](int64_t i) {
+      const int64_t k = order[begin + i];
+      const int t = frames[k];
+      Timer timer;
+      auto input = [&](int s) {
+        const FrameSynthResult& r = raw.at(s);
+        return FilterInput{s, &r.bgr, &r.alpha, r.surface.get()};
+      };
+      std::vector<FilterInput> window;
+      for (int s = std::max(0, t - radius); s <= std::min(num_frames() - 1, t + radius); ++s) {
+        if (s != t) window.push_back(input(s));
+      }
+      FrameSynthResult result = raw.at(t);  // shares the unfiltered images, which are not changed
+      result.bgr = FilterAlongSurface(options_.temporal_filter, faces, input(t), window, &result.stats.filtered_pixels);
+      result.surface.reset();
+      result.stats.stage_ms["temporal_filter"] += timer.ElapsedMs();
+      emit(k, std::move(result));
+    });
+    // Drop what no later frame's window reaches.
+    if (end < order.size()) {
+      const int keep_from = frames[order[end]] - radius;
+      raw.erase(raw.begin(), raw.lower_bound(keep_from));
+    }
+  }
 }
 
 }  // namespace vbc

@@ -28,14 +28,18 @@
 //  6. Compositing: alpha from the warped source masks within `alpha_band_px` of the target
 //     silhouette (coverage of the query mesh elsewhere), soft ground shadows of the query mesh from
 //     `shadow_lights` lights spread around `shadow_light_dir`, over a background plate.
+//  7. Temporal filter (full mode, an addition to the paper): each frame's actor pixels averaged
+//     with the same surface points in the neighbouring frames (temporal_filter.h).
 // Modes: `full` (all of the above), `static` (F_static only), `best-frame` (per frame the plan's
 // best-visibility frame and its nearest cameras, no head source, no temporal blending or colour
 // matching of sequences).
-// Every frame depends only on the plan, the database and the query: frames can be rendered in any
+// Every frame depends only on the plan, the database and the query (and, filtered, on the frames
+// of its window, which are synthesized with it): frames can be rendered in any
 // order and range with identical results.
 #pragma once
 
 #include <filesystem>
+#include <functional>
 #include <map>
 #include <memory>
 #include <mutex>
@@ -50,6 +54,7 @@
 #include "vbc/query/query.h"
 #include "vbc/synthesis/color_transfer.h"
 #include "vbc/synthesis/mls.h"
+#include "vbc/synthesis/temporal_filter.h"
 #include "vbc/util/json_io.h"
 
 namespace vbc {
@@ -105,6 +110,9 @@ struct SynthOptions {
   cv::Vec3b background_color = {118, 120, 122};  // BGR, when there is no background plate
   bool debug_layers = false;         // per-pixel source ids, holes, ignored source pixels
   ColorFitOptions color_fit;
+  // Full mode: each frame averaged along the query surface with its neighbours (an addition to the
+  // paper; temporal_filter.h). radius 0 = off.
+  TemporalFilterOptions temporal_filter;
 
   void Check() const;
   Json ToJson() const;
@@ -144,6 +152,7 @@ struct FrameSynthStats {
   int ghost_pixels = 0;      // source pixels ignored by deghosting (match)
   int hidden_pixels = 0;     // match pixels rejected by the surface check
   bool blended = false;      // transition blending ran
+  int filtered_pixels = 0;   // pixels the temporal filter averaged with neighbours
   std::map<std::string, double> stage_ms;
   Json color_fits = Json::array();
 };
@@ -154,6 +163,8 @@ struct FrameSynthResult {
   FrameSynthStats stats;
   // Debug layers (options.debug_layers): CV_8UC3 source colours, CV_8UC1 holes, CV_8UC1 ignored.
   cv::Mat debug_sources, debug_holes, debug_ignored;
+  // The query mesh's surface in this frame, kept when the temporal filter will need it.
+  std::shared_ptr<const TargetSurface> surface;
 };
 
 class Synthesizer {
@@ -173,7 +184,20 @@ class Synthesizer {
 
   // Synthesizes target frame t over `background` (CV_8UC3 of the target size, or empty for the
   // options' colour). Thread-safe; deterministic.
+  // Unfiltered: the temporal filter needs the neighbours (SynthesizeFrames).
   FrameSynthResult SynthesizeFrame(int t, const cv::Mat& background) const;
+
+  // Whether frames are filtered along the surface (full mode, radius > 0), and over how many
+  // frames on each side.
+  int temporal_filter_radius() const;
+
+  // The target frames `frames` (distinct, any order), finished: synthesized on all threads and, in
+  // full mode, temporally filtered (the frames of each window are synthesized as well and dropped
+  // once no later frame needs them). `emit(k, result)` receives frames[k]'s result, from any
+  // thread, in no fixed order; `background(t)` gives frame t's plate (empty = the options' colour).
+  // Identical pixels for any subset and order of frames.
+  void SynthesizeFrames(const std::vector<int>& frames, const std::function<cv::Mat(int)>& background,
+                        const std::function<void(int64_t, FrameSynthResult&&)>& emit) const;
 
   struct Impl;
 

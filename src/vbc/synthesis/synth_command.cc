@@ -110,9 +110,8 @@ Json RunSynth(const SynthCommandOptions& options) {
   std::vector<cv::Mat> video(options.write_video ? frames.size() : 0);
   std::atomic<int> empty_frames{0};
   Timer frames_timer;
-  ParallelFor(static_cast<int64_t>(frames.size()), [&](int64_t k) {
+  synthesizer.SynthesizeFrames(frames, [&](int t) { return background.At(t); }, [&](int64_t k, FrameSynthResult&& r) {
     const int t = frames[k];
-    FrameSynthResult r = synthesizer.SynthesizeFrame(t, background.At(t));
     if (r.stats.silhouette_pixels == 0) ++empty_frames;
     cv::Mat rgba;
     cv::cvtColor(r.bgr, rgba, cv::COLOR_BGR2BGRA);
@@ -148,8 +147,9 @@ Json RunSynth(const SynthCommandOptions& options) {
   std::map<std::string, double> stage_ms;
   std::map<std::string, int64_t> filled;
   int64_t silhouette = 0, static_pixels = 0, holes = 0, ghosts = 0, hidden = 0;
-  int blended = 0;
+  int blended = 0, filtered = 0;
   for (const FrameSynthStats& s : stats) {
+    filtered += s.filtered_pixels > 0;
     for (const auto& [k, v] : s.stage_ms) stage_ms[k] += v;
     for (const auto& [k, v] : s.filled_by) filled[k] += v;
     silhouette += s.silhouette_pixels;
@@ -168,6 +168,7 @@ Json RunSynth(const SynthCommandOptions& options) {
                       {"deghosted_source_pixels", ghosts},
                       {"surface_rejected_pixels", hidden}};
   summary["blended_frames"] = blended;
+  summary["filtered_frames"] = filtered;  // temporal filter along the surface (full mode)
   summary["empty_frames"] = empty_frames.load();
   summary["plan"] = fs::absolute(options.plan).string();
   summary["database"] = fs::absolute(db_folder).string();

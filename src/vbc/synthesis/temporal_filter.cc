@@ -1,0 +1,123 @@
+#include "vbc/synthesis/temporal_filter.h"
+
+#include <cmath>
+
+#include "vbc/util/exception.h"
+
+namespace vbc {
+
+void TemporalFilterOptions::Check() const {
+  if (radius < 0 || radius > 15) VBC_THROW_INPUT("temporal filter radius {} must be in [0, 15] frames", radius);
+  if (!(sigma_frames > 0)) VBC_THROW_INPUT("temporal filter sigma_frames {} must be > 0", sigma_frames);
+  if (!(sigma_color > 0)) VBC_THROW_INPUT("temporal filter sigma_color {} must be > 0", sigma_color);
+  if (!(depth_tolerance_m > 0)) VBC_THROW_INPUT("temporal filter depth_tolerance_m {} must be > 0", depth_tolerance_m);
+}
+
+Json TemporalFilterOptions::ToJson() const {
+  return {{"radius", radius},
+          {"sigma_frames", sigma_frames},
+          {"sigma_color", sigma_color},
+          {"depth_tolerance_m", depth_tolerance_m}};
+}
+
+namespace {
+
+void CheckInput(const FilterInput& in, const cv::Mat& like) {
+  VBC_CHECK(in.bgr != nullptr && in.alpha != nullptr && in.surface != nullptr);
+  VBC_CHECK(in.bgr->type() == CV_8UC3 && in.alpha->type() == CV_8UC1);
+  VBC_CHECK(in.bgr->size() == like.size() && in.alpha->size() == like.size());
+  const TargetSurface& s = *in.surface;
+  VBC_CHECK(s.width == like.cols && s.height == like.rows);
+  const size_t n = static_cast<size_t>(s.width) * s.height;
+  VBC_CHECK(s.depth.size() == n && s.face_id.size() == n && s.barycentrics.size() == n);
+}
+
+}  // namespace
+
+cv::Mat FilterAlongSurface(const TemporalFilterOptions& options, const std::vector<Vec3i>& faces,
+                           const FilterInput& center, const std::vector<FilterInput>& window,
+                           int* filtered_pixels) {
+  VBC_CHECK(center.bgr != nullptr);
+  const cv::Mat& image = *center.bgr;
+  CheckInput(center, image);
+  cv::Mat out = image.clone();
+  if (filtered_pixels) *filtered_pixels = 0;
+  const int w = image.cols, h = image.rows;
+
+  // The neighbours within the radius, with their temporal weights.
+  struct Neighbour {
+    const FilterInput* in;
+    float weight;
+    Eigen::Matrix3f rotation;
+    Eigen::Vector3f translation;
+    float fx, fy, cx, cy;
+  };
+  std::vector<Neighbour> neighbours;
+  for (const FilterInput& in : window) {
+    const int k = in.t - center.t;
+    if (k == 0 || std::abs(k) > options.radius) continue;
+    CheckInput(in, image);
+    VBC_CHECK(in.surface->positions.size() == center.surface->positions.size());
+    const Camera& cam = in.surface->camera;
+    neighbours.push_back({&in, static_cast<float>(std::exp(-0.5 * k * k / (options.sigma_frames * options.sigma_frames))),
+                          cam.cam_from_world.linear().cast<float>(), cam.cam_from_world.translation().cast<float>(),
+                          static_cast<float>(cam.fx), static_cast<float>(cam.fy), static_cast<float>(cam.cx),
+                          static_cast<float>(cam.cy)});
+  }
+  if (neighbours.empty()) return out;
+
+  const TargetSurface& surface = *center.surface;
+  const float inv_two_sigma2 = static_cast<float>(1.0 / (2.0 * options.sigma_color * options.sigma_color));
+  const float tolerance = static_cast<float>(options.depth_tolerance_m);
+  int filtered = 0;
+  for (int y = 0; y < h; ++y) {
+    const uint8_t* alpha = center.alpha->ptr<uint8_t>(y);
+    const cv::Vec3b* own = image.ptr<cv::Vec3b>(y);
+    cv::Vec3b* dst = out.ptr<cv::Vec3b>(y);
+    for (int x = 0; x < w; ++x) {
+      const int idx = y * w + x;
+      const int face = surface.face_id[idx];
+      if (alpha[x] == 0 || face < 0) continue;
+      const Vec2f bc = surface.barycentrics[idx];
+      const float b0 = 1.0f - bc.x() - bc.y();
+      const Vec3i& f = faces[face];
+      const cv::Vec3f c0(own[x][0], own[x][1], own[x][2]);
+      cv::Vec3f sum = c0;
+      float weight_sum = 1.0f;
+      bool any = false;
+      for (const Neighbour& n : neighbours) {
+        const std::vector<Vec3f>& p = n.in->surface->positions;
+        const Eigen::Vector3f world = b0 * p[f[0]] + bc.x() * p[f[1]] + bc.y() * p[f[2]];
+        const Eigen::Vector3f pc = n.rotation * world + n.translation;
+        if (!(pc.z() > 1e-3f)) continue;
+        const float u = n.fx * pc.x() / pc.z() + n.cx, v = n.fy * pc.y() / pc.z() + n.cy;
+        if (!(u >= 0 && v >= 0 && u <= w - 1 && v <= h - 1)) continue;
+        const int xi = static_cast<int>(std::lround(u)), yi = static_cast<int>(std::lround(v));
+        if (std::abs(n.in->surface->depth[yi * w + xi] - pc.z()) > tolerance) continue;  // hidden there
+        if (n.in->alpha->at<uint8_t>(yi, xi) == 0) continue;
+        // Bilinear sample of the neighbour's composite.
+        const int x0 = std::min(static_cast<int>(u), w - 2), y0 = std::min(static_cast<int>(v), h - 2);
+        const float ax = u - x0, ay = v - y0;
+        const cv::Vec3b* r0 = n.in->bgr->ptr<cv::Vec3b>(y0);
+        const cv::Vec3b* r1 = n.in->bgr->ptr<cv::Vec3b>(y0 + 1);
+        cv::Vec3f c;
+        for (int k = 0; k < 3; ++k) {
+          c[k] = (1 - ay) * ((1 - ax) * r0[x0][k] + ax * r0[x0 + 1][k]) + ay * ((1 - ax) * r1[x0][k] + ax * r1[x0 + 1][k]);
+        }
+        const cv::Vec3f d = c - c0;
+        const float gate = std::exp(-d.dot(d) / 3.0f * inv_two_sigma2);
+        const float wgt = n.weight * gate;
+        sum += wgt * c;
+        weight_sum += wgt;
+        any = true;
+      }
+      if (!any) continue;
+      ++filtered;
+      for (int k = 0; k < 3; ++k) dst[x][k] = cv::saturate_cast<uint8_t>(sum[k] / weight_sum);
+    }
+  }
+  if (filtered_pixels) *filtered_pixels = filtered;
+  return out;
+}
+
+}  // namespace vbc

@@ -1,0 +1,63 @@
+// Temporal filtering along the query surface (an addition to Xu et al. 2011, full mode only).
+//
+// Each synthesized frame is assembled independently: its warps, hole fills, colour fits and
+// deghosting masks change a little from one frame to the next even within a sequence, so the
+// actor's texture trembles. The query mesh says exactly where every visible surface point of
+// frame t is in frame t + k: the pixel's facet and barycentrics, placed on the posed query mesh of
+// frame t + k and projected by that frame's camera. The filter averages each actor pixel of frame
+// t with its surface point's colour in the frames t - radius ... t + radius, where the point is
+// visible there (its depth agrees with the z-buffer) and the colour is close (a bilateral gate, so
+// a lighting change or a source switch is not smeared). The weights fall off with |k|.
+//
+// Texture that sticks to the surface is kept; what trembles is averaged away. Frame t depends on
+// the unfiltered frames of its window only, so frames still render in any order and range with
+// identical results.
+#pragma once
+
+#include <vector>
+
+#include <opencv2/core.hpp>
+
+#include "vbc/camera/camera.h"
+#include "vbc/geometry/types.h"
+#include "vbc/util/json_io.h"
+
+namespace vbc {
+
+struct TemporalFilterOptions {
+  int radius = 3;                 // frames on each side; 0 = off
+  double sigma_frames = 2.0;      // temporal weight exp(-k^2 / (2 sigma^2))
+  double sigma_color = 80.0;      // colour gate on the RMS channel difference, 8-bit levels
+  double depth_tolerance_m = 0.02;  // a surface point is visible where it is this close to the z-buffer
+
+  void Check() const;  // InputError naming the field
+  Json ToJson() const;
+};
+
+// The query mesh as one target frame sees it: what the filter needs to follow its surface.
+struct TargetSurface {
+  Camera camera;
+  std::vector<Vec3f> positions;        // posed query mesh, world
+  int width = 0, height = 0;
+  std::vector<float> depth;            // camera z of the visible surface, +inf where empty
+  std::vector<int32_t> face_id;        // -1 where empty
+  std::vector<Vec2f> barycentrics;     // (b1, b2) of face_id
+};
+
+// One unfiltered frame: the composite, its alpha and its surface.
+struct FilterInput {
+  int t = 0;
+  const cv::Mat* bgr = nullptr;          // CV_8UC3
+  const cv::Mat* alpha = nullptr;        // CV_8UC1
+  const TargetSurface* surface = nullptr;
+};
+
+// Filtered composite of `center` (CV_8UC3): pixels where the centre's alpha is > 0 and the query
+// mesh is visible are averaged with `window`'s frames (any order; the centre itself and frames
+// beyond the radius are ignored); other pixels are copied. `faces` are the query mesh's faces.
+// `filtered_pixels` (optional) receives the number of pixels that had at least one neighbour.
+cv::Mat FilterAlongSurface(const TemporalFilterOptions& options, const std::vector<Vec3i>& faces,
+                           const FilterInput& center, const std::vector<FilterInput>& window,
+                           int* filtered_pixels = nullptr);
+
+}  // namespace vbc

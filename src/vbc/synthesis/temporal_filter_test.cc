@@ -1,0 +1,194 @@
+#include "vbc/synthesis/temporal_filter.h"
+
+#include <gtest/gtest.h>
+#include <opencv2/imgproc.hpp>
+
+#include <cmath>
+#include <random>
+
+#include "vbc/raster/rasterizer.h"
+#include "vbc/util/exception.h"
+
+namespace vbc {
+namespace {
+
+constexpr int kWidth = 96, kHeight = 72;
+
+Camera TestCamera() {
+  Camera c;
+  c.width = kWidth;
+  c.height = kHeight;
+  c.fx = c.fy = 100;
+  c.cx = (kWidth - 1) / 2.0;
+  c.cy = (kHeight - 1) / 2.0;
+  return c;
+}
+
+// A square card 0.6 m wide at depth `z`, centred at (x, 0); two triangles.
+std::vector<Vec3f> Card(float x, float z) {
+  return {Vec3f(x - 0.3f, -0.3f, z), Vec3f(x + 0.3f, -0.3f, z), Vec3f(x + 0.3f, 0.3f, z), Vec3f(x - 0.3f, 0.3f, z)};
+}
+const std::vector<Vec3i> kFaces = {Vec3i(0, 1, 2), Vec3i(0, 2, 3)};
+
+TargetSurface Surface(const std::vector<Vec3f>& positions) {
+  TargetSurface s;
+  s.camera = TestCamera();
+  s.positions = positions;
+  s.width = kWidth;
+  s.height = kHeight;
+  RasterOptions o;
+  o.compute_barycentrics = true;
+  o.compute_labels = false;
+  RasterBuffers b;
+  Rasterize(o, s.camera, positions, kFaces, {}, &b);
+  s.depth = b.depth;
+  s.face_id = b.face_id;
+  s.barycentrics = b.barycentrics;
+  return s;
+}
+
+// The card's texture: a colour that depends on the surface point (card-local u), the same in
+// every frame wherever the card is.
+cv::Vec3b Texture(double u) {
+  return cv::Vec3b(static_cast<uint8_t>(60 + 120 * (0.5 + 0.5 * std::sin(9 * u))), 90,
+                   static_cast<uint8_t>(200 - 100 * u));
+}
+
+// Frame of the card at `x` (world): the texture where the card is, grey elsewhere, plus noise.
+struct Frame {
+  TargetSurface surface;
+  cv::Mat bgr, alpha;
+};
+Frame Render(float x, double noise_sigma, unsigned seed) {
+  Frame f;
+  f.surface = Surface(Card(x, 2.0f));
+  f.bgr = cv::Mat(kHeight, kWidth, CV_8UC3, cv::Scalar(120, 120, 120));
+  f.alpha = cv::Mat::zeros(kHeight, kWidth, CV_8UC1);
+  std::mt19937 rng(seed);
+  std::normal_distribution<double> noise(0, noise_sigma);
+  const Camera cam = TestCamera();
+  for (int y = 0; y < kHeight; ++y) {
+    for (int px = 0; px < kWidth; ++px) {
+      if (f.surface.face_id[y * kWidth + px] < 0) continue;
+      const Vec3d p = cam.Unproject(Vec2d(px, y), 2.0);
+      const double u = (p.x() - x + 0.3) / 0.6;
+      cv::Vec3b c = Texture(u);
+      for (int k = 0; k < 3; ++k) c[k] = cv::saturate_cast<uint8_t>(c[k] + (noise_sigma > 0 ? noise(rng) : 0));
+      f.bgr.at<cv::Vec3b>(y, px) = c;
+      f.alpha.at<uint8_t>(y, px) = 255;
+    }
+  }
+  return f;
+}
+
+FilterInput Input(int t, const Frame& f) { return FilterInput{t, &f.bgr, &f.alpha, &f.surface}; }
+
+// Mean absolute difference to the noise-free frame over the centre frame's card.
+double ErrorToClean(const cv::Mat& image, const Frame& clean) {
+  double sum = 0;
+  int n = 0;
+  for (int y = 0; y < kHeight; ++y) {
+    for (int x = 0; x < kWidth; ++x) {
+      if (!clean.alpha.at<uint8_t>(y, x)) continue;
+      for (int k = 0; k < 3; ++k) sum += std::abs(image.at<cv::Vec3b>(y, x)[k] - clean.bgr.at<cv::Vec3b>(y, x)[k]);
+      n += 3;
+    }
+  }
+  return sum / n;
+}
+
+TEST(TemporalFilterTest, IdenticalStillFramesAreLeftAsTheyAre) {
+  const Frame a = Render(0, 0, 1), b = Render(0, 0, 1), c = Render(0, 0, 1);
+  int filtered = 0;
+  const cv::Mat out = FilterAlongSurface(TemporalFilterOptions{}, kFaces, Input(5, b), {Input(4, a), Input(6, c)}, &filtered);
+  EXPECT_EQ(cv::norm(out, b.bgr, cv::NORM_INF), 0);
+  EXPECT_EQ(filtered, cv::countNonZero(b.alpha));
+}
+
+TEST(TemporalFilterTest, FollowsTheSurfaceOfAMovingCard) {
+  // The card moves 0.05 m (2.5 px) per frame; its texture moves with it. Each neighbour's sample
+  // of a surface point is that point's colour (up to bilinear interpolation), so filtering keeps
+  // the texture where it is instead of smearing it.
+  std::vector<Frame> frames;
+  for (int t = 0; t < 7; ++t) frames.push_back(Render(-0.15f + 0.05f * t, 0, 1));
+  std::vector<FilterInput> window;
+  for (int t = 0; t < 7; ++t) window.push_back(Input(t, frames[t]));
+  TemporalFilterOptions options;
+  options.sigma_color = 1e6;  // no gate: any misplacement would show
+  const cv::Mat out = FilterAlongSurface(options, kFaces, window[3], window);
+  EXPECT_LT(ErrorToClean(out, frames[3]), 1.5);
+  // Averaging the same pixels without following the card smears the texture.
+  cv::Mat naive;
+  cv::Mat sum = cv::Mat::zeros(kHeight, kWidth, CV_32FC3);
+  for (const Frame& f : frames) cv::accumulate(f.bgr, sum);
+  sum.convertTo(naive, CV_8UC3, 1.0 / frames.size());
+  EXPECT_GT(ErrorToClean(naive, frames[3]), 5 * ErrorToClean(out, frames[3]));
+}
+
+TEST(TemporalFilterTest, AveragesNoiseAway) {
+  std::vector<Frame> noisy, clean;
+  for (int t = 0; t < 7; ++t) {
+    noisy.push_back(Render(-0.15f + 0.05f * t, 6.0, 100 + t));
+    clean.push_back(Render(-0.15f + 0.05f * t, 0, 1));
+  }
+  std::vector<FilterInput> window;
+  for (int t = 0; t < 7; ++t) window.push_back(Input(t, noisy[t]));
+  const double before = ErrorToClean(noisy[3].bgr, clean[3]);
+  const cv::Mat out = FilterAlongSurface(TemporalFilterOptions{}, kFaces, window[3], window);
+  const double after = ErrorToClean(out, clean[3]);
+  EXPECT_GT(before, 4.0);
+  // 7 frames with weights exp(-k^2 / 8): the noise falls to sqrt(sum w^2) / sum w = 0.43 of
+  // itself; bilinear sampling of the neighbours averages a little more.
+  EXPECT_LT(after, 0.5 * before);
+  // Frames beyond the radius are ignored.
+  TemporalFilterOptions off;
+  off.radius = 0;
+  EXPECT_EQ(cv::norm(FilterAlongSurface(off, kFaces, window[3], window), noisy[3].bgr, cv::NORM_INF), 0);
+}
+
+TEST(TemporalFilterTest, HiddenPointsAndOtherColoursAreNotMixedIn) {
+  const Frame centre = Render(0, 0, 1);
+  // In the neighbour a second card in front hides the first one: its colour must not come in.
+  Frame hidden = Render(0, 0, 1);
+  std::vector<Vec3f> both = Card(0, 2.0f);
+  for (const Vec3f& p : Card(0, 1.0f)) both.push_back(p);
+  {
+    TargetSurface s;
+    s.camera = TestCamera();
+    s.width = kWidth;
+    s.height = kHeight;
+    RasterOptions o;
+    o.compute_barycentrics = true;
+    o.compute_labels = false;
+    RasterBuffers b;
+    const std::vector<Vec3i> faces = {Vec3i(0, 1, 2), Vec3i(0, 2, 3), Vec3i(4, 5, 6), Vec3i(4, 6, 7)};
+    Rasterize(o, s.camera, both, faces, {}, &b);
+    hidden.surface.depth = b.depth;  // the z-buffer sees the front card
+    hidden.bgr.setTo(cv::Scalar(0, 255, 0), hidden.alpha);
+  }
+  const cv::Mat out = FilterAlongSurface(TemporalFilterOptions{}, kFaces, Input(0, centre), {Input(1, hidden)});
+  EXPECT_EQ(cv::norm(out, centre.bgr, cv::NORM_INF), 0);
+
+  // A neighbour of a very different colour (a source switch) is gated out.
+  Frame green = Render(0, 0, 1);
+  green.bgr.setTo(cv::Scalar(0, 255, 0), green.alpha);
+  TemporalFilterOptions gate;
+  gate.sigma_color = 10;
+  const cv::Mat gated = FilterAlongSurface(gate, kFaces, Input(0, centre), {Input(1, green)});
+  EXPECT_LE(cv::norm(gated, centre.bgr, cv::NORM_INF), 1);
+}
+
+TEST(TemporalFilterTest, BadOptionsAreInputErrors) {
+  TemporalFilterOptions o;
+  o.radius = -1;
+  EXPECT_THROW(o.Check(), InputError);
+  o = {};
+  o.sigma_color = 0;
+  EXPECT_THROW(o.Check(), InputError);
+  o = {};
+  o.sigma_frames = std::nan("");
+  EXPECT_THROW(o.Check(), InputError);
+}
+
+}  // namespace
+}  // namespace vbc
