@@ -1,5 +1,6 @@
 // Synthesis (paper §6) per target frame at 640x480 on 2 threads, frames in parallel as `vbc synth`
-// runs them.
+// runs them (Synthesizer::SynthesizeFrames: full mode includes the temporal filter, whose window
+// frames are synthesized once each).
 //
 // Setup (once, about a minute): the sample actor filmed by the small8 rig (8 cameras, 640x480,
 // 30 fps) performing walk, wave and punch, 30 frames each; a 40-frame kick query seen by a fixed
@@ -14,6 +15,7 @@
 #include <benchmark/benchmark.h>
 
 #include <filesystem>
+#include <numeric>
 #include <memory>
 
 #include <opencv2/imgproc.hpp>
@@ -191,8 +193,12 @@ void BM_SynthFull(benchmark::State& state) {
     // A fresh synthesizer each iteration (its cache of run colour transforms starts empty).
     const Synthesizer synth(SynthOptions{}, *s->database, *s->actor, s->plan, s->query, s->query_file);
     std::vector<FrameSynthStats> stats(n);
+    std::vector<int> all(n);
+    std::iota(all.begin(), all.end(), 0);
     Timer timer;
-    ParallelFor(n, [&](int64_t t) { stats[t] = synth.SynthesizeFrame(static_cast<int>(t), cv::Mat()).stats; });
+    // Finished frames, as vbc synth makes them: synthesized, then filtered along the surface.
+    synth.SynthesizeFrames(all, [](int) { return cv::Mat(); },
+                           [&](int64_t k, FrameSynthResult&& r) { stats[k] = std::move(r.stats); });
     const double full = timer.ElapsedMs();
     state.SetIterationTime(full / 1000);
     full_ms += full;

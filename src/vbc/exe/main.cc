@@ -307,6 +307,7 @@ int main(int argc, char** argv) {
     c->add_flag("--no-color-match", no_color_match, "Do not colour-match new sequences to the previous frame");
     c->add_flag("--no-head", no_head, "Warp the head with the body instead of from its own source");
     c->add_option("--temporal-filter", so.temporal_filter.radius, "Full mode: average each frame with the same surface points in N frames on each side (0 = off)")->capture_default_str();
+    c->add_option("--temporal-filter-sigma", so.temporal_filter.sigma_frames, "Temporal weight of the filter: exp(-k^2 / (2 sigma^2)) for the frame k away")->capture_default_str();
     c->add_option("--temporal-filter-color", so.temporal_filter.sigma_color, "Colour gate of the temporal filter, 8-bit levels (smaller keeps more of each frame)")->capture_default_str();
     c->add_option("--alpha-band", so.alpha_band_px, "Alpha from the warped source masks within N px of the target silhouette, the query mesh's coverage elsewhere (0 = coverage only)")->capture_default_str();
     c->add_option("--shadow-lights", so.shadow_lights, "Lights of the ground shadows (0 = none)")->capture_default_str();

@@ -1037,7 +1037,7 @@ void Synthesizer::SynthesizeFrames(const std::vector<int>& frames, const std::fu
   std::vector<int64_t> order(frames.size());
   std::iota(order.begin(), order.end(), 0);
   std::sort(order.begin(), order.end(), [&](int64_t a, int64_t b) { return frames[a] < frames[b]; });
-  const size_t block = 16;
+  const size_t block = 24;
   std::map<int, FrameSynthResult> raw;
   const std::vector<Vec3i>& faces = impl_->actor->mesh.faces;
   for (size_t begin = 0; begin < order.size(); begin += block) {
@@ -1046,7 +1046,7 @@ void Synthesizer::SynthesizeFrames(const std::vector<int>& frames, const std::fu
     for (size_t i = begin; i < end; ++i) {
       const int t = frames[order[i]];
       for (int s = std::max(0, t - radius); s <= std::min(num_frames() - 1, t + radius); ++s) {
-        if (!raw.count(s)) needed.push_back(s);
+        if (options_.temporal_filter.TapWeight(t, s) > 0 && !raw.count(s)) needed.push_back(s);
       }
     }
     std::sort(needed.begin(), needed.end());
@@ -1066,7 +1066,7 @@ void Synthesizer::SynthesizeFrames(const std::vector<int>& frames, const std::fu
       };
       std::vector<FilterInput> window;
       for (int s = std::max(0, t - radius); s <= std::min(num_frames() - 1, t + radius); ++s) {
-        if (s != t) window.push_back(input(s));
+        if (s != t && options_.temporal_filter.TapWeight(t, s) > 0) window.push_back(input(s));
       }
       FrameSynthResult result = raw.at(t);  // shares the unfiltered images, which are not changed
       result.bgr = FilterAlongSurface(options_.temporal_filter, faces, input(t), window, &result.stats.filtered_pixels);

@@ -7,14 +7,25 @@
 namespace vbc {
 
 void TemporalFilterOptions::Check() const {
-  if (radius < 0 || radius > 15) VBC_THROW_INPUT("temporal filter radius {} must be in [0, 15] frames", radius);
+  if (radius < 0 || radius > 60) VBC_THROW_INPUT("temporal filter radius {} must be in [0, 60] frames", radius);
   if (!(sigma_frames > 0)) VBC_THROW_INPUT("temporal filter sigma_frames {} must be > 0", sigma_frames);
   if (!(sigma_color > 0)) VBC_THROW_INPUT("temporal filter sigma_color {} must be > 0", sigma_color);
+  if (dense_radius < 0) VBC_THROW_INPUT("temporal filter dense_radius {} must be >= 0", dense_radius);
   if (!(depth_tolerance_m > 0)) VBC_THROW_INPUT("temporal filter depth_tolerance_m {} must be > 0", depth_tolerance_m);
+}
+
+double TemporalFilterOptions::TapWeight(int t, int s) const {
+  const int k = std::abs(s - t);
+  if (k == 0) return 1;
+  if (k > radius) return 0;
+  const double w = std::exp(-0.5 * k * k / (sigma_frames * sigma_frames));
+  if (k <= dense_radius) return w;
+  return s % 2 == 0 ? 2 * w : 0;
 }
 
 Json TemporalFilterOptions::ToJson() const {
   return {{"radius", radius},
+          {"dense_radius", dense_radius},
           {"sigma_frames", sigma_frames},
           {"sigma_color", sigma_color},
           {"depth_tolerance_m", depth_tolerance_m}};
@@ -44,30 +55,42 @@ cv::Mat FilterAlongSurface(const TemporalFilterOptions& options, const std::vect
   if (filtered_pixels) *filtered_pixels = 0;
   const int w = image.cols, h = image.rows;
 
-  // The neighbours within the radius, with their temporal weights.
+  // The neighbours within the radius, with their temporal weights and their mesh in their own
+  // camera's frame (a pixel's surface point there is the barycentric blend of those vertices).
   struct Neighbour {
     const FilterInput* in;
     float weight;
-    Eigen::Matrix3f rotation;
-    Eigen::Vector3f translation;
+    std::vector<Eigen::Vector3f> cam_positions;
     float fx, fy, cx, cy;
   };
   std::vector<Neighbour> neighbours;
   for (const FilterInput& in : window) {
     const int k = in.t - center.t;
-    if (k == 0 || std::abs(k) > options.radius) continue;
+    const double weight = options.TapWeight(center.t, in.t);
+    if (k == 0 || weight == 0) continue;
     CheckInput(in, image);
     VBC_CHECK(in.surface->positions.size() == center.surface->positions.size());
     const Camera& cam = in.surface->camera;
-    neighbours.push_back({&in, static_cast<float>(std::exp(-0.5 * k * k / (options.sigma_frames * options.sigma_frames))),
-                          cam.cam_from_world.linear().cast<float>(), cam.cam_from_world.translation().cast<float>(),
-                          static_cast<float>(cam.fx), static_cast<float>(cam.fy), static_cast<float>(cam.cx),
-                          static_cast<float>(cam.cy)});
+    Neighbour n{&in, static_cast<float>(weight), {},
+                static_cast<float>(cam.fx), static_cast<float>(cam.fy), static_cast<float>(cam.cx),
+                static_cast<float>(cam.cy)};
+    const Eigen::Matrix3f rotation = cam.cam_from_world.linear().cast<float>();
+    const Eigen::Vector3f translation = cam.cam_from_world.translation().cast<float>();
+    n.cam_positions.reserve(in.surface->positions.size());
+    for (const Vec3f& p : in.surface->positions) n.cam_positions.push_back(rotation * p + translation);
+    neighbours.push_back(std::move(n));
   }
   if (neighbours.empty()) return out;
 
+  // The colour gate exp(-d^2 / (2 sigma^2)) tabulated over the mean squared channel difference
+  // d^2 in [0, 255^2], in steps of 16 (at most 0.1% off for the default sigma).
+  constexpr int kGateStep = 16, kGateSize = 255 * 255 / kGateStep + 2;
+  std::vector<float> gate_table(kGateSize);
+  for (int i = 0; i < kGateSize; ++i) {
+    gate_table[i] = static_cast<float>(std::exp(-(i * kGateStep) / (2.0 * options.sigma_color * options.sigma_color)));
+  }
+
   const TargetSurface& surface = *center.surface;
-  const float inv_two_sigma2 = static_cast<float>(1.0 / (2.0 * options.sigma_color * options.sigma_color));
   const float tolerance = static_cast<float>(options.depth_tolerance_m);
   int filtered = 0;
   for (int y = 0; y < h; ++y) {
@@ -86,13 +109,12 @@ cv::Mat FilterAlongSurface(const TemporalFilterOptions& options, const std::vect
       float weight_sum = 1.0f;
       bool any = false;
       for (const Neighbour& n : neighbours) {
-        const std::vector<Vec3f>& p = n.in->surface->positions;
-        const Eigen::Vector3f world = b0 * p[f[0]] + bc.x() * p[f[1]] + bc.y() * p[f[2]];
-        const Eigen::Vector3f pc = n.rotation * world + n.translation;
+        const std::vector<Eigen::Vector3f>& p = n.cam_positions;
+        const Eigen::Vector3f pc = b0 * p[f[0]] + bc.x() * p[f[1]] + bc.y() * p[f[2]];
         if (!(pc.z() > 1e-3f)) continue;
         const float u = n.fx * pc.x() / pc.z() + n.cx, v = n.fy * pc.y() / pc.z() + n.cy;
         if (!(u >= 0 && v >= 0 && u <= w - 1 && v <= h - 1)) continue;
-        const int xi = static_cast<int>(std::lround(u)), yi = static_cast<int>(std::lround(v));
+        const int xi = static_cast<int>(u + 0.5f), yi = static_cast<int>(v + 0.5f);
         if (std::abs(n.in->surface->depth[yi * w + xi] - pc.z()) > tolerance) continue;  // hidden there
         if (n.in->alpha->at<uint8_t>(yi, xi) == 0) continue;
         // Bilinear sample of the neighbour's composite.
@@ -105,8 +127,7 @@ cv::Mat FilterAlongSurface(const TemporalFilterOptions& options, const std::vect
           c[k] = (1 - ay) * ((1 - ax) * r0[x0][k] + ax * r0[x0 + 1][k]) + ay * ((1 - ax) * r1[x0][k] + ax * r1[x0 + 1][k]);
         }
         const cv::Vec3f d = c - c0;
-        const float gate = std::exp(-d.dot(d) / 3.0f * inv_two_sigma2);
-        const float wgt = n.weight * gate;
+        const float wgt = n.weight * gate_table[static_cast<int>(d.dot(d) / 3.0f) / kGateStep];
         sum += wgt * c;
         weight_sum += wgt;
         any = true;

@@ -25,10 +25,21 @@
 namespace vbc {
 
 struct TemporalFilterOptions {
-  int radius = 3;                 // frames on each side; 0 = off
-  double sigma_frames = 2.0;      // temporal weight exp(-k^2 / (2 sigma^2))
+  // Frames on each side; 0 = off. Sample actor, Boxing orbit (full mode): radius 3 gives 22.54 dB
+  // and tDE 9.30, radius 15 23.03 dB and 8.76 (without: 21.77 and 11.25); 30 is no better than 15:
+  // the averaged texture goes stale as the shading changes.
+  int radius = 15;
+  double sigma_frames = 15.0;     // temporal weight exp(-k^2 / (2 sigma^2))
   double sigma_color = 80.0;      // colour gate on the RMS channel difference, 8-bit levels
   double depth_tolerance_m = 0.02;  // a surface point is visible where it is this close to the z-buffer
+  // Frames within `dense_radius` are all taps; farther ones only the even-numbered frames, each
+  // weighing for two (40% less work with the defaults). Even frames, not every second offset, so
+  // that neighbouring frames average the same far frames (alternating offsets flicker).
+  int dense_radius = 4;
+
+  // Weight of frame s in the average for frame t (0 = not a tap): exp(-k^2 / (2 sigma^2)) with
+  // k = s - t, doubled for the sparse taps beyond dense_radius; 1 for s = t.
+  double TapWeight(int t, int s) const;
 
   void Check() const;  // InputError naming the field
   Json ToJson() const;
@@ -54,7 +65,7 @@ struct FilterInput {
 
 // Filtered composite of `center` (CV_8UC3): pixels where the centre's alpha is > 0 and the query
 // mesh is visible are averaged with `window`'s frames (any order; the centre itself and frames
-// beyond the radius are ignored); other pixels are copied. `faces` are the query mesh's faces.
+// that are not taps are ignored); other pixels are copied. `faces` are the query mesh's faces.
 // `filtered_pixels` (optional) receives the number of pixels that had at least one neighbour.
 cv::Mat FilterAlongSurface(const TemporalFilterOptions& options, const std::vector<Vec3i>& faces,
                            const FilterInput& center, const std::vector<FilterInput>& window,

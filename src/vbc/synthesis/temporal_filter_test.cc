@@ -137,8 +137,8 @@ TEST(TemporalFilterTest, AveragesNoiseAway) {
   const cv::Mat out = FilterAlongSurface(TemporalFilterOptions{}, kFaces, window[3], window);
   const double after = ErrorToClean(out, clean[3]);
   EXPECT_GT(before, 4.0);
-  // 7 frames with weights exp(-k^2 / 8): the noise falls to sqrt(sum w^2) / sum w = 0.43 of
-  // itself; bilinear sampling of the neighbours averages a little more.
+  // 7 frames with nearly equal weights (sigma 15 frames): the noise falls to about 1/sqrt(7) = 0.38
+  // of itself; bilinear sampling of the neighbours averages a little more.
   EXPECT_LT(after, 0.5 * before);
   // Frames beyond the radius are ignored.
   TemporalFilterOptions off;
@@ -176,6 +176,24 @@ TEST(TemporalFilterTest, HiddenPointsAndOtherColoursAreNotMixedIn) {
   gate.sigma_color = 10;
   const cv::Mat gated = FilterAlongSurface(gate, kFaces, Input(0, centre), {Input(1, green)});
   EXPECT_LE(cv::norm(gated, centre.bgr, cv::NORM_INF), 1);
+}
+
+TEST(TemporalFilterTest, FarTapsAreTheEvenFramesWeighingForTwo) {
+  TemporalFilterOptions o;  // radius 15, dense 4
+  EXPECT_EQ(o.TapWeight(20, 20), 1);
+  EXPECT_DOUBLE_EQ(o.TapWeight(20, 17), std::exp(-0.5 * 9 / (15.0 * 15.0)));
+  EXPECT_DOUBLE_EQ(o.TapWeight(20, 26), 2 * std::exp(-0.5 * 36 / (15.0 * 15.0)));
+  EXPECT_EQ(o.TapWeight(20, 27), 0);
+  EXPECT_EQ(o.TapWeight(20, 36), 0);  // beyond the radius
+  // Frames t and t + 1 share their far taps, so the average does not alternate.
+  for (int s = 30; s <= 35; ++s) EXPECT_EQ(o.TapWeight(20, s) > 0, o.TapWeight(21, s) > 0) << s;
+  // The window's weight is about that of the dense window it stands for.
+  double sparse = 0, dense = 0;
+  for (int s = 5; s <= 35; ++s) {
+    sparse += o.TapWeight(20, s);
+    dense += std::exp(-0.5 * (s - 20) * (s - 20) / (15.0 * 15.0));
+  }
+  EXPECT_NEAR(sparse / dense, 1.0, 0.06);
 }
 
 TEST(TemporalFilterTest, BadOptionsAreInputErrors) {
