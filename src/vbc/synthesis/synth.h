@@ -31,8 +31,8 @@
 //  7. Temporal filter (full mode, an addition to the paper): each frame's actor pixels averaged
 //     with the same surface points in the neighbouring frames (temporal_filter.h).
 // Modes: `full` (all of the above), `static` (F_static only), `best-frame` (per frame the plan's
-// best-visibility frame and its nearest cameras, no head source, no temporal blending or colour
-// matching of sequences).
+// best-visibility frame and its nearest cameras, no head source, no temporal blending, colour
+// matching of sequences or temporal filter).
 // Every frame depends only on the plan, the database and the query (and, filtered, on the frames
 // of its window, which are synthesized with it): frames can be rendered in any
 // order and range with identical results.
