@@ -2,6 +2,8 @@
 
 #include <cmath>
 
+#include <opencv2/imgproc.hpp>
+
 #include "vbc/util/exception.h"
 
 namespace vbc {
@@ -92,15 +94,48 @@ cv::Mat FilterAlongSurface(const TemporalFilterOptions& options, const std::vect
 
   const TargetSurface& surface = *center.surface;
   const float tolerance = static_cast<float>(options.depth_tolerance_m);
+  // Actor pixels just outside the query mesh's silhouette (the alpha band of the warped source
+  // masks) follow the surface point of the nearest silhouette pixel, offset as they are from it
+  // (sample actor, Boxing orbit: tDE 8.81 -> 8.63, +0.19 dB).
+  constexpr float kMaxOutsidePx = 8;
+  cv::Mat nearest;  // CV_32SC2: (x, y) of the nearest covered pixel, for alpha > 0 outside it
+  {
+    cv::Mat uncovered(h, w, CV_8UC1);
+    for (int i = 0; i < w * h; ++i) uncovered.data[i] = surface.face_id[i] < 0 ? 255 : 0;
+    cv::Mat dist, labels;
+    cv::distanceTransform(uncovered, dist, labels, cv::DIST_L2, cv::DIST_MASK_5, cv::DIST_LABEL_PIXEL);
+    std::vector<cv::Point> label_pixel(static_cast<size_t>(w) * h + 1, cv::Point(-1, -1));
+    for (int y = 0; y < h; ++y) {
+      for (int x = 0; x < w; ++x) {
+        if (!uncovered.at<uint8_t>(y, x)) label_pixel[labels.at<int>(y, x)] = cv::Point(x, y);
+      }
+    }
+    nearest = cv::Mat(h, w, CV_32SC2, cv::Scalar(-1, -1));
+    for (int y = 0; y < h; ++y) {
+      for (int x = 0; x < w; ++x) {
+        if (!uncovered.at<uint8_t>(y, x) || center.alpha->at<uint8_t>(y, x) == 0) continue;
+        if (dist.at<float>(y, x) > kMaxOutsidePx) continue;
+        const cv::Point p = label_pixel[labels.at<int>(y, x)];
+        if (p.x >= 0) nearest.at<cv::Vec2i>(y, x) = cv::Vec2i(p.x, p.y);
+      }
+    }
+  }
   int filtered = 0;
   for (int y = 0; y < h; ++y) {
     const uint8_t* alpha = center.alpha->ptr<uint8_t>(y);
     const cv::Vec3b* own = image.ptr<cv::Vec3b>(y);
     cv::Vec3b* dst = out.ptr<cv::Vec3b>(y);
     for (int x = 0; x < w; ++x) {
-      const int idx = y * w + x;
+      if (alpha[x] == 0) continue;
+      int sx = x, sy = y;  // the pixel whose surface point this one follows
+      if (surface.face_id[y * w + x] < 0) {
+        const cv::Vec2i p = nearest.at<cv::Vec2i>(y, x);
+        if (p[0] < 0) continue;
+        sx = p[0], sy = p[1];
+      }
+      const bool inside = sx == x && sy == y;
+      const int idx = sy * w + sx;
       const int face = surface.face_id[idx];
-      if (alpha[x] == 0 || face < 0) continue;
       const Vec2f bc = surface.barycentrics[idx];
       const float b0 = 1.0f - bc.x() - bc.y();
       const Vec3i& f = faces[face];
@@ -112,11 +147,16 @@ cv::Mat FilterAlongSurface(const TemporalFilterOptions& options, const std::vect
         const std::vector<Eigen::Vector3f>& p = n.cam_positions;
         const Eigen::Vector3f pc = b0 * p[f[0]] + bc.x() * p[f[1]] + bc.y() * p[f[2]];
         if (!(pc.z() > 1e-3f)) continue;
-        const float u = n.fx * pc.x() / pc.z() + n.cx, v = n.fy * pc.y() / pc.z() + n.cy;
-        if (!(u >= 0 && v >= 0 && u <= w - 1 && v <= h - 1)) continue;
-        const int xi = static_cast<int>(u + 0.5f), yi = static_cast<int>(v + 0.5f);
+        const float su = n.fx * pc.x() / pc.z() + n.cx, sv = n.fy * pc.y() / pc.z() + n.cy;
+        if (!(su >= 0 && sv >= 0 && su <= w - 1 && sv <= h - 1)) continue;
+        const int xi = static_cast<int>(su + 0.5f), yi = static_cast<int>(sv + 0.5f);
         if (std::abs(n.in->surface->depth[yi * w + xi] - pc.z()) > tolerance) continue;  // hidden there
-        if (n.in->alpha->at<uint8_t>(yi, xi) == 0) continue;
+        const float u = su + (x - sx), v = sv + (y - sy);
+        if (!(u >= 0 && v >= 0 && u <= w - 1 && v <= h - 1)) continue;
+        // Inside the silhouette the neighbour must show the actor there at least as opaque as
+        // this pixel (a partly covered sample would dilute it with background); outside, its
+        // background is what it shows (no spill is a sample too).
+        if (inside && n.in->alpha->at<uint8_t>(yi, xi) < alpha[x]) continue;
         // Bilinear sample of the neighbour's composite.
         const int x0 = std::min(static_cast<int>(u), w - 2), y0 = std::min(static_cast<int>(v), h - 2);
         const float ax = u - x0, ay = v - y0;

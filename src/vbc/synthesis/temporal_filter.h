@@ -63,9 +63,10 @@ struct FilterInput {
   const TargetSurface* surface = nullptr;
 };
 
-// Filtered composite of `center` (CV_8UC3): pixels where the centre's alpha is > 0 and the query
-// mesh is visible are averaged with `window`'s frames (any order; the centre itself and frames
-// that are not taps are ignored); other pixels are copied. `faces` are the query mesh's faces.
+// Filtered composite of `center` (CV_8UC3): pixels where the centre's alpha is > 0 are averaged
+// with `window`'s frames (any order; the centre itself and frames that are not taps are ignored);
+// those outside the query mesh's silhouette (within 8 px) follow the nearest silhouette pixel's
+// surface point; other pixels are copied. `faces` are the query mesh's faces.
 // `filtered_pixels` (optional) receives the number of pixels that had at least one neighbour.
 cv::Mat FilterAlongSurface(const TemporalFilterOptions& options, const std::vector<Vec3i>& faces,
                            const FilterInput& center, const std::vector<FilterInput>& window,

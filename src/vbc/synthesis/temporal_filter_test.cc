@@ -178,6 +178,43 @@ TEST(TemporalFilterTest, HiddenPointsAndOtherColoursAreNotMixedIn) {
   EXPECT_LE(cv::norm(gated, centre.bgr, cv::NORM_INF), 1);
 }
 
+TEST(TemporalFilterTest, SpillOutsideTheSilhouetteFollowsTheNearestSurfacePoint) {
+  // The moving card of frame 3 has a one-pixel ring of red spill just outside its silhouette (as
+  // the alpha band of warped masks gives); the other frames have none there.
+  std::vector<Frame> frames;
+  for (int t = 0; t < 7; ++t) frames.push_back(Render(-0.15f + 0.05f * t, 0, 1));
+  Frame& centre = frames[3];
+  cv::Mat covered = centre.alpha > 0, ring;
+  cv::dilate(covered, ring, cv::Mat());
+  ring &= ~covered;
+  ASSERT_GT(cv::countNonZero(ring), 40);
+  centre.bgr.setTo(cv::Scalar(0, 0, 255), ring);
+  centre.alpha.setTo(128, ring);
+  std::vector<FilterInput> window;
+  for (int t = 0; t < 7; ++t) window.push_back(Input(t, frames[t]));
+  TemporalFilterOptions options;
+  options.sigma_color = 1e6;
+  const cv::Mat out = FilterAlongSurface(options, kFaces, window[3], window);
+  // The neighbours show the grey background there: the spill is averaged toward it.
+  const cv::Vec3d grey(120, 120, 120), red(0, 0, 255);
+  double before = 0, after = 0;
+  for (int y = 0; y < kHeight; ++y) {
+    for (int x = 0; x < kWidth; ++x) {
+      if (!ring.at<uint8_t>(y, x)) continue;
+      const cv::Vec3b o = out.at<cv::Vec3b>(y, x);
+      after += cv::norm(cv::Vec3d(o[0], o[1], o[2]) - grey);
+      before += cv::norm(red - grey);
+    }
+  }
+  EXPECT_LT(after, 0.3 * before);
+  // Pixels of no actor stay as they are.
+  const cv::Mat elsewhere = centre.alpha == 0;
+  cv::Mat diff;
+  cv::absdiff(out, centre.bgr, diff);
+  cv::cvtColor(diff, diff, cv::COLOR_BGR2GRAY);
+  EXPECT_EQ(cv::countNonZero(diff & elsewhere), 0);
+}
+
 TEST(TemporalFilterTest, FarTapsAreTheEvenFramesWeighingForTwo) {
   TemporalFilterOptions o;  // radius 15, dense 4
   EXPECT_EQ(o.TapWeight(20, 20), 1);
