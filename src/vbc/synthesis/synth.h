@@ -70,6 +70,16 @@ inline MlsOptions DefaultSynthMls() {
   return o;
 }
 
+// Colour fits of synthesis: the overlaps are rings around holes and the body under the head, whose
+// colours span too little of colour space to pin down a full 3x3, so the ridge keeps A near the
+// identity and the fit is mostly the offset (sample actor, Boxing orbit: ridge 1 gives +0.28 dB
+// and lower tDE than 1e-4, which did worse than no adjustment at all).
+inline ColorFitOptions DefaultSynthColorFit() {
+  ColorFitOptions o;
+  o.ridge_lambda = 1.0;
+  return o;
+}
+
 struct SynthOptions {
   SynthMode mode = SynthMode::kFull;
   MlsOptions mls = DefaultSynthMls(); // rigid, alpha 2 (more local than the paper's 1), grid 8
@@ -109,7 +119,7 @@ struct SynthOptions {
   double shadow_spread_deg = 2;   // wider spreads show the 8 lights as separate shadows
   cv::Vec3b background_color = {118, 120, 122};  // BGR, when there is no background plate
   bool debug_layers = false;         // per-pixel source ids, holes, ignored source pixels
-  ColorFitOptions color_fit;
+  ColorFitOptions color_fit = DefaultSynthColorFit();
   // Full mode: each frame averaged along the query surface with its neighbours (an addition to the
   // paper; temporal_filter.h). radius 0 = off.
   TemporalFilterOptions temporal_filter;
