@@ -30,7 +30,7 @@ std::vector<Vec3f> Card(float x, float z) {
 }
 const std::vector<Vec3i> kFaces = {Vec3i(0, 1, 2), Vec3i(0, 2, 3)};
 
-TargetSurface Surface(const std::vector<Vec3f>& positions) {
+TargetSurface Surface(const std::vector<Vec3f>& positions, const std::vector<Vec3i>& faces = kFaces) {
   TargetSurface s;
   s.camera = TestCamera();
   s.positions = positions;
@@ -40,7 +40,7 @@ TargetSurface Surface(const std::vector<Vec3f>& positions) {
   o.compute_barycentrics = true;
   o.compute_labels = false;
   RasterBuffers b;
-  Rasterize(o, s.camera, positions, kFaces, {}, &b);
+  Rasterize(o, s.camera, positions, faces, {}, &b);
   s.depth = b.depth;
   s.face_id = b.face_id;
   s.barycentrics = b.barycentrics;
@@ -152,20 +152,9 @@ TEST(TemporalFilterTest, HiddenPointsAndOtherColoursAreNotMixedIn) {
   Frame hidden = Render(0, 0, 1);
   std::vector<Vec3f> both = Card(0, 2.0f);
   for (const Vec3f& p : Card(0, 1.0f)) both.push_back(p);
-  {
-    TargetSurface s;
-    s.camera = TestCamera();
-    s.width = kWidth;
-    s.height = kHeight;
-    RasterOptions o;
-    o.compute_barycentrics = true;
-    o.compute_labels = false;
-    RasterBuffers b;
-    const std::vector<Vec3i> faces = {Vec3i(0, 1, 2), Vec3i(0, 2, 3), Vec3i(4, 5, 6), Vec3i(4, 6, 7)};
-    Rasterize(o, s.camera, both, faces, {}, &b);
-    hidden.surface.depth = b.depth;  // the z-buffer sees the front card
-    hidden.bgr.setTo(cv::Scalar(0, 255, 0), hidden.alpha);
-  }
+  const std::vector<Vec3i> faces = {Vec3i(0, 1, 2), Vec3i(0, 2, 3), Vec3i(4, 5, 6), Vec3i(4, 6, 7)};
+  hidden.surface.depth = Surface(both, faces).depth;  // the z-buffer sees the front card
+  hidden.bgr.setTo(cv::Scalar(0, 255, 0), hidden.alpha);
   const cv::Mat out = FilterAlongSurface(TemporalFilterOptions{}, kFaces, Input(0, centre), {Input(1, hidden)});
   EXPECT_EQ(cv::norm(out, centre.bgr, cv::NORM_INF), 0);
 
