@@ -299,6 +299,7 @@ int main(int argc, char** argv) {
     c->add_option("--mls-alpha", so.mls.alpha, "MLS weight falloff: w = 1/|p - v|^(2 alpha)")->capture_default_str();
     c->add_option("--constraints", so.constraints_per_part, "Constraint vertices per body part")->capture_default_str();
     c->add_option("--deghost", so.deghost_px, "Ignore source pixels this close to depth/label discontinuities, pixels at 1296 px width (scaled to the source; 0 = off)")->capture_default_str();
+    c->add_option("--mask-erode", so.mask_erode_px, "Erode source masks by N px at 1296 px width (scaled; 1 px at 640): no source rim pixels mixed with the database's background (0 = off)")->capture_default_str();
     c->add_option("--surface-check", so.surface_px, "Use a warped pixel only if its surface point is visible in the source within N px (at 1296 px width, scaled; 0 = off)")->capture_default_str();
     c->add_option("--fill-cameras", so.max_fill_cameras, "Other cameras used to fill holes")->capture_default_str();
     c->add_option("--head-face-share", so.head_face_share, "Use the head source only when at least this share of the target's head shows the face (0 = always)")->capture_default_str();

@@ -197,6 +197,7 @@ void SynthOptions::Check() const {
   temporal_filter.Check();
   if (constraints_per_part < 3) VBC_THROW_INPUT("constraints_per_part {} must be >= 3", constraints_per_part);
   if (deghost_px < 0 || deghost_px > 64) VBC_THROW_INPUT("--deghost {} must be in 0..64", deghost_px);
+  if (mask_erode_px < 0 || mask_erode_px > 64) VBC_THROW_INPUT("--mask-erode {} must be in 0..64", mask_erode_px);
   if (!(depth_edge_m > 0)) VBC_THROW_INPUT("depth_edge_m {} must be > 0", depth_edge_m);
   if (!(head_face_share >= 0 && head_face_share <= 1)) VBC_THROW_INPUT("--head-face-share {} must be in [0, 1]", head_face_share);
   if (surface_px < 0 || surface_px > 256) VBC_THROW_INPUT("--surface-check {} must be in 0..256", surface_px);
@@ -218,6 +219,7 @@ Json SynthOptions::ToJson() const {
           {"mls", {{"kind", ToString(mls.kind)}, {"alpha", mls.alpha}, {"grid_step", mls.grid_step}}},
           {"constraints_per_part", constraints_per_part},
           {"deghost_px", deghost_px},
+          {"mask_erode_px", mask_erode_px},
           {"depth_edge_m", depth_edge_m},
           {"surface_px", surface_px},
           {"surface_depth_m", surface_depth_m},
@@ -363,6 +365,8 @@ struct Synthesizer::Impl {
     s.view = RenderMesh(*actor, pose->pose, cameras[r.camera], 1, false);
     s.image = database->ReadImage(r.sequence_id, r.frame, r.camera);
     s.mask = database->ReadMask(r.sequence_id, r.frame, r.camera);
+    const int rim = DeghostRadius(options.mask_erode_px, s.view.width);
+    if (rim > 0) cv::erode(s.mask, s.mask, cv::getStructuringElement(cv::MORPH_ELLIPSE, cv::Size(2 * rim + 1, 2 * rim + 1)));
     s.ghost = DiscontinuityMask(s.view, connected, options.depth_edge_m, DeghostRadius(options.deghost_px, s.view.width));
     return s;
   }

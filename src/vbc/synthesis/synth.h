@@ -88,6 +88,11 @@ struct SynthOptions {
   // scaled to each source's width: 5 -> 2 px at 640x480, 5 px at 1296x972. 0 = off.
   int deghost_px = 5;
   double depth_edge_m = 0.04;        // depth jump that counts as a discontinuity
+  // Source masks eroded by this many pixels of a 1296-wide image (scaled like deghost_px: 1 px at
+  // 640x480; 0 = off): a source's rim pixels mix the actor with the database's own background,
+  // which warped onto the target's rim shows as a halo. Sample actor, Boxing orbit: full +0.13 dB
+  // and tDE 8.52 -> 8.37, best-frame +0.13 dB.
+  int mask_erode_px = 2;
   // Surface check (an addition to the paper): a warped pixel is used only when the target's
   // surface point there (query mesh facet and barycentrics) is visible in the source (not hidden
   // behind nearer surface by more than `surface_depth_m`) and projects within `surface_px` (in
