@@ -600,9 +600,11 @@ struct Synthesizer::Impl {
     const Vec3i& face = actor->mesh.faces[f];
     const Vec3f p = (1 - b.x() - b.y()) * sv.view.positions[face[0]] + b.x() * sv.view.positions[face[1]] +
                     b.y() * sv.view.positions[face[2]];
-    Vec2d e;
-    double z = 0;
-    if (!sv.view.camera.Project(p.cast<double>(), &e, &z)) return false;
+    // Undistorted, as the rasterizer and the warp's constraints (VisibleVertex) project.
+    const Vec3d pc = sv.view.camera.cam_from_world * p.cast<double>();
+    const double z = pc.z();
+    if (!(z > 1e-9)) return false;
+    const Vec2d e = sv.view.camera.ProjectUndistortedCam(pc);
     if (std::abs(e.x() - src[0]) > tolerance || std::abs(e.y() - src[1]) > tolerance) return false;
     const int ex = static_cast<int>(std::lround(e.x())), ey = static_cast<int>(std::lround(e.y()));
     if (ex < 0 || ey < 0 || ex >= sv.view.width || ey >= sv.view.height) return false;
@@ -1010,15 +1012,8 @@ FrameSynthResult Synthesizer::SynthesizeFrame(int t, const cv::Mat& background) 
     result.debug_ignored = ghost_mask;
   }
   if (temporal_filter_radius() > 0) {
-    auto surface = std::make_shared<TargetSurface>();
-    surface->camera = tv.view.camera;
-    surface->positions = std::move(tv.view.positions);
-    surface->width = w;
-    surface->height = h;
-    surface->depth = std::move(tv.view.buffers.depth);
-    surface->face_id = std::move(tv.view.buffers.face_id);
-    surface->barycentrics = std::move(tv.view.buffers.barycentrics);
-    result.surface = std::move(surface);
+    result.surface =
+        std::make_shared<const TargetSurface>(MakeTargetSurface(tv.view.camera, tv.view.positions, &tv.view.buffers));
   }
   stage("composite");
   return result;
@@ -1044,13 +1039,19 @@ void Synthesizer::SynthesizeFrames(const std::vector<int>& frames, const std::fu
   const size_t block = 24;
   std::map<int, FrameSynthResult> raw;
   const std::vector<Vec3i>& faces = impl_->actor->mesh.faces;
+  auto taps_of = [&](int t) {  // the frames frame t is averaged over, itself included
+    std::vector<int> taps;
+    for (int s = std::max(0, t - radius); s <= std::min(num_frames() - 1, t + radius); ++s) {
+      if (options_.temporal_filter.TapWeight(t, s) > 0) taps.push_back(s);
+    }
+    return taps;
+  };
   for (size_t begin = 0; begin < order.size(); begin += block) {
     const size_t end = std::min(order.size(), begin + block);
     std::vector<int> needed;
     for (size_t i = begin; i < end; ++i) {
-      const int t = frames[order[i]];
-      for (int s = std::max(0, t - radius); s <= std::min(num_frames() - 1, t + radius); ++s) {
-        if (options_.temporal_filter.TapWeight(t, s) > 0 && !raw.count(s)) needed.push_back(s);
+      for (int s : taps_of(frames[order[i]])) {
+        if (!raw.count(s)) needed.push_back(s);
       }
     }
     std::sort(needed.begin(), needed.end());
@@ -1069,8 +1070,8 @@ void Synthesizer::SynthesizeFrames(const std::vector<int>& frames, const std::fu
         return FilterInput{s, &r.bgr, &r.alpha, r.surface.get()};
       };
       std::vector<FilterInput> window;
-      for (int s = std::max(0, t - radius); s <= std::min(num_frames() - 1, t + radius); ++s) {
-        if (s != t && options_.temporal_filter.TapWeight(t, s) > 0) window.push_back(input(s));
+      for (int s : taps_of(t)) {
+        if (s != t) window.push_back(input(s));
       }
       FrameSynthResult result = raw.at(t);  // shares the unfiltered images, which are not changed
       result.bgr = FilterAlongSurface(options_.temporal_filter, faces, input(t), window, &result.stats.filtered_pixels);

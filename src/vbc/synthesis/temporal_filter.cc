@@ -33,6 +33,22 @@ Json TemporalFilterOptions::ToJson() const {
           {"depth_tolerance_m", depth_tolerance_m}};
 }
 
+TargetSurface MakeTargetSurface(const Camera& camera, const std::vector<Vec3f>& world_positions,
+                                RasterBuffers* buffers) {
+  TargetSurface s;
+  s.camera = camera;
+  s.width = buffers->width;
+  s.height = buffers->height;
+  const Eigen::Matrix3f rotation = camera.cam_from_world.linear().cast<float>();
+  const Eigen::Vector3f translation = camera.cam_from_world.translation().cast<float>();
+  s.cam_positions.reserve(world_positions.size());
+  for (const Vec3f& p : world_positions) s.cam_positions.push_back(rotation * p + translation);
+  s.depth = std::move(buffers->depth);
+  s.face_id = std::move(buffers->face_id);
+  s.barycentrics = std::move(buffers->barycentrics);
+  return s;
+}
+
 namespace {
 
 void CheckInput(const FilterInput& in, const cv::Mat& like) {
@@ -57,30 +73,21 @@ cv::Mat FilterAlongSurface(const TemporalFilterOptions& options, const std::vect
   if (filtered_pixels) *filtered_pixels = 0;
   const int w = image.cols, h = image.rows;
 
-  // The neighbours within the radius, with their temporal weights and their mesh in their own
-  // camera's frame (a pixel's surface point there is the barycentric blend of those vertices).
+  // The neighbours that are taps, with their temporal weights.
   struct Neighbour {
     const FilterInput* in;
     float weight;
-    std::vector<Eigen::Vector3f> cam_positions;
     float fx, fy, cx, cy;
   };
   std::vector<Neighbour> neighbours;
   for (const FilterInput& in : window) {
-    const int k = in.t - center.t;
     const double weight = options.TapWeight(center.t, in.t);
-    if (k == 0 || weight == 0) continue;
+    if (in.t == center.t || weight == 0) continue;
     CheckInput(in, image);
-    VBC_CHECK(in.surface->positions.size() == center.surface->positions.size());
+    VBC_CHECK(in.surface->cam_positions.size() == center.surface->cam_positions.size());
     const Camera& cam = in.surface->camera;
-    Neighbour n{&in, static_cast<float>(weight), {},
-                static_cast<float>(cam.fx), static_cast<float>(cam.fy), static_cast<float>(cam.cx),
-                static_cast<float>(cam.cy)};
-    const Eigen::Matrix3f rotation = cam.cam_from_world.linear().cast<float>();
-    const Eigen::Vector3f translation = cam.cam_from_world.translation().cast<float>();
-    n.cam_positions.reserve(in.surface->positions.size());
-    for (const Vec3f& p : in.surface->positions) n.cam_positions.push_back(rotation * p + translation);
-    neighbours.push_back(std::move(n));
+    neighbours.push_back({&in, static_cast<float>(weight), static_cast<float>(cam.fx), static_cast<float>(cam.fy),
+                          static_cast<float>(cam.cx), static_cast<float>(cam.cy)});
   }
   if (neighbours.empty()) return out;
 
@@ -144,7 +151,8 @@ cv::Mat FilterAlongSurface(const TemporalFilterOptions& options, const std::vect
       float weight_sum = 1.0f;
       bool any = false;
       for (const Neighbour& n : neighbours) {
-        const std::vector<Eigen::Vector3f>& p = n.cam_positions;
+        // The pixel's surface point on the neighbour's mesh, in the neighbour's camera.
+        const std::vector<Vec3f>& p = n.in->surface->cam_positions;
         const Eigen::Vector3f pc = b0 * p[f[0]] + bc.x() * p[f[1]] + bc.y() * p[f[2]];
         if (!(pc.z() > 1e-3f)) continue;
         const float su = n.fx * pc.x() / pc.z() + n.cx, sv = n.fy * pc.y() / pc.z() + n.cy;

@@ -20,6 +20,7 @@
 
 #include "vbc/camera/camera.h"
 #include "vbc/geometry/types.h"
+#include "vbc/raster/rasterizer.h"
 #include "vbc/util/json_io.h"
 
 namespace vbc {
@@ -48,12 +49,18 @@ struct TemporalFilterOptions {
 // The query mesh as one target frame sees it: what the filter needs to follow its surface.
 struct TargetSurface {
   Camera camera;
-  std::vector<Vec3f> positions;        // posed query mesh, world
+  std::vector<Vec3f> cam_positions;    // posed query mesh in this camera's coordinates
   int width = 0, height = 0;
   std::vector<float> depth;            // camera z of the visible surface, +inf where empty
   std::vector<int32_t> face_id;        // -1 where empty
   std::vector<Vec2f> barycentrics;     // (b1, b2) of face_id
 };
+
+// The surface of a mesh posed at `world_positions` and rasterized by `camera` into `buffers`
+// (with barycentrics): the vertices are transformed into the camera's coordinates once, and the
+// depth, face ids and barycentrics are moved out of `buffers`.
+TargetSurface MakeTargetSurface(const Camera& camera, const std::vector<Vec3f>& world_positions,
+                                RasterBuffers* buffers);
 
 // One unfiltered frame: the composite, its alpha and its surface.
 struct FilterInput {

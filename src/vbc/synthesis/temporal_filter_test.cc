@@ -31,20 +31,12 @@ std::vector<Vec3f> Card(float x, float z) {
 const std::vector<Vec3i> kFaces = {Vec3i(0, 1, 2), Vec3i(0, 2, 3)};
 
 TargetSurface Surface(const std::vector<Vec3f>& positions, const std::vector<Vec3i>& faces = kFaces) {
-  TargetSurface s;
-  s.camera = TestCamera();
-  s.positions = positions;
-  s.width = kWidth;
-  s.height = kHeight;
   RasterOptions o;
   o.compute_barycentrics = true;
   o.compute_labels = false;
   RasterBuffers b;
-  Rasterize(o, s.camera, positions, faces, {}, &b);
-  s.depth = b.depth;
-  s.face_id = b.face_id;
-  s.barycentrics = b.barycentrics;
-  return s;
+  Rasterize(o, TestCamera(), positions, faces, {}, &b);
+  return MakeTargetSurface(TestCamera(), positions, &b);
 }
 
 // The card's texture: a colour that depends on the surface point (card-local u), the same in
