@@ -206,6 +206,9 @@ void SynthOptions::Check() const {
   if (max_fill_cameras < 0) VBC_THROW_INPUT("max_fill_cameras {} must be >= 0", max_fill_cameras);
   if (color_match_frames < 1) VBC_THROW_INPUT("color_match_frames {} must be >= 1", color_match_frames);
   if (alpha_band_px < 0 || alpha_band_px > 32) VBC_THROW_INPUT("alpha_band_px {} must be in 0..32", alpha_band_px);
+  if (alpha_band_inside_px < 0 || alpha_band_inside_px > 32) {
+    VBC_THROW_INPUT("alpha_band_inside_px {} must be in 0..32", alpha_band_inside_px);
+  }
   if (shadow_lights < 0 || shadow_lights > 64) VBC_THROW_INPUT("--shadow-lights {} must be in 0..64", shadow_lights);
   if (!(shadow_strength >= 0 && shadow_strength <= 1)) VBC_THROW_INPUT("shadow_strength {} must be in [0, 1]", shadow_strength);
   if (!shadow_light_dir.allFinite() || !(shadow_light_dir.y() > 0.1 * shadow_light_dir.norm()))
@@ -233,6 +236,7 @@ Json SynthOptions::ToJson() const {
           {"head_face_share", head_face_share},
           {"poisson", poisson},
           {"alpha_band_px", alpha_band_px},
+          {"alpha_band_inside_px", alpha_band_inside_px},
           {"shadow_lights", shadow_lights},
           {"shadow_light_dir", {shadow_light_dir.x(), shadow_light_dir.y(), shadow_light_dir.z()}},
           {"shadow_spread_deg", shadow_spread_deg},
@@ -975,13 +979,14 @@ FrameSynthResult Synthesizer::SynthesizeFrame(int t, const cv::Mat& background) 
   stats.hole_pixels = cv::countNonZero(tv.silhouette & ~valid);
   stage("static");
 
-  // Alpha: warped source masks near the silhouette, the query mesh's coverage elsewhere.
+  // Alpha: warped source masks in a band around the silhouette (alpha_band_px outside it,
+  // alpha_band_inside_px inside), the query mesh's coverage elsewhere.
   cv::Mat alpha = tv.coverage.clone();
-  if (o.mode != SynthMode::kStatic && o.alpha_band_px > 0) {
-    cv::Mat inner, outer;
-    const cv::Mat k = cv::getStructuringElement(cv::MORPH_ELLIPSE, cv::Size(2 * o.alpha_band_px + 1, 2 * o.alpha_band_px + 1));
-    cv::erode(tv.silhouette, inner, k);
-    cv::dilate(tv.silhouette, outer, k);
+  if (o.mode != SynthMode::kStatic && (o.alpha_band_px > 0 || o.alpha_band_inside_px > 0)) {
+    auto disc = [](int r) { return cv::getStructuringElement(cv::MORPH_ELLIPSE, cv::Size(2 * r + 1, 2 * r + 1)); };
+    cv::Mat inner = tv.silhouette.clone(), outer = tv.silhouette.clone();
+    if (o.alpha_band_inside_px > 0) cv::erode(tv.silhouette, inner, disc(o.alpha_band_inside_px));
+    if (o.alpha_band_px > 0) cv::dilate(tv.silhouette, outer, disc(o.alpha_band_px));
     const cv::Mat band = outer & ~inner & valid;
     alpha_warp.copyTo(alpha, band);
     alpha.setTo(0, ~outer);
@@ -992,6 +997,7 @@ FrameSynthResult Synthesizer::SynthesizeFrame(int t, const cv::Mat& background) 
   // Shadows and compositing.
   const cv::Mat shadow = impl.ShadowMap(tv);
   result.bgr.create(h, w, CV_8UC3);
+  if (temporal_filter_radius() > 0) result.backdrop.create(h, w, CV_8UC3);  // the filter needs it
   for (int y = 0; y < h; ++y) {
     const cv::Vec3b* b = bg.ptr<cv::Vec3b>(y);
     const cv::Vec3b* a = acc.ptr<cv::Vec3b>(y);
@@ -999,10 +1005,14 @@ FrameSynthResult Synthesizer::SynthesizeFrame(int t, const cv::Mat& background) 
     const uint8_t* va = valid.ptr<uint8_t>(y);
     const float* sh = shadow.ptr<float>(y);
     cv::Vec3b* out = result.bgr.ptr<cv::Vec3b>(y);
+    cv::Vec3b* back = result.backdrop.empty() ? nullptr : result.backdrop.ptr<cv::Vec3b>(y);
     for (int x = 0; x < w; ++x) {
       const float dark = 1.0f - static_cast<float>(o.shadow_strength) * sh[x];
       const float av = va[x] ? al[x] / 255.0f : 0.0f;
       for (int c = 0; c < 3; ++c) out[x][c] = cv::saturate_cast<uint8_t>(av * a[x][c] + (1 - av) * dark * b[x][c]);
+      if (back) {
+        for (int c = 0; c < 3; ++c) back[x][c] = cv::saturate_cast<uint8_t>(dark * b[x][c]);
+      }
     }
   }
   result.alpha = alpha;
@@ -1067,7 +1077,7 @@ void Synthesizer::SynthesizeFrames(const std::vector<int>& frames, const std::fu
       Timer timer;
       auto input = [&](int s) {
         const FrameSynthResult& r = raw.at(s);
-        return FilterInput{s, &r.bgr, &r.alpha, r.surface.get()};
+        return FilterInput{s, &r.bgr, &r.alpha, r.surface.get(), r.backdrop.empty() ? nullptr : &r.backdrop};
       };
       std::vector<FilterInput> window;
       for (int s : taps_of(t)) {
@@ -1076,6 +1086,7 @@ void Synthesizer::SynthesizeFrames(const std::vector<int>& frames, const std::fu
       FrameSynthResult result = raw.at(t);  // shares the unfiltered images, which are not changed
       result.bgr = FilterAlongSurface(options_.temporal_filter, faces, input(t), window, &result.stats.filtered_pixels);
       result.surface.reset();
+      result.backdrop.release();
       result.stats.stage_ms["temporal_filter"] += timer.ElapsedMs();
       emit(k, std::move(result));
     });

@@ -25,7 +25,7 @@
 //     second aligned to the first with DIS optical flow and blended with the plan's weight. A new
 //     sequence (or frame-to-sequence hold) is colour-matched to the source of the previous target
 //     frame, the correction fading out over `color_match_frames`.
-//  6. Compositing: alpha from the warped source masks within `alpha_band_px` of the target
+//  6. Compositing: alpha from the warped source masks within `alpha_band_px` outside the target
 //     silhouette (coverage of the query mesh elsewhere), soft ground shadows of the query mesh from
 //     `shadow_lights` lights spread around `shadow_light_dir`, over a background plate.
 //  7. Temporal filter (full mode, an addition to the paper): each frame's actor pixels averaged
@@ -114,7 +114,15 @@ struct SynthOptions {
   // separate head source brings no face, only a seam (Boxing orbit: +0.07 dB, SSIM +0.004).
   double head_face_share = 0.2;
   bool poisson = true;               // F_static into the last holes with Poisson blending
-  int alpha_band_px = 3;             // alpha from warped masks this close to the silhouette
+  // Alpha from the warped source masks within alpha_band_px outside the query mesh's silhouette
+  // (what the mesh lacks: hair, loose cloth) and alpha_band_inside_px inside it (0 = the mesh's
+  // coverage inside, opaque but for the silhouette's partly covered pixels; the paper's band
+  // straddles the silhouette, 3 and 3). Inside, the warped masks only fray the rim: a source mask
+  // pixel mixes actor and the database's background, and holes in it let the backdrop through
+  // (sample actor, Boxing orbit, with the filter's coverage-aware rim: full +0.45 dB and tDE
+  // 8.37 -> 7.50, best-frame +0.36 dB; shared actor, 131_01: +0.37 dB, 9.86 -> 9.10).
+  int alpha_band_px = 3;
+  int alpha_band_inside_px = 0;
   int shadow_lights = 8;             // ground shadows: lights (0 = no shadows)
   double shadow_strength = 0.35;     // darkening of the background under a full shadow, [0, 1]
   // World direction toward the main light, y > 0 (default: the virtual studio's key light, so the
@@ -180,6 +188,7 @@ struct FrameSynthResult {
   cv::Mat debug_sources, debug_holes, debug_ignored;
   // The query mesh's surface in this frame, kept when the temporal filter will need it.
   std::shared_ptr<const TargetSurface> surface;
+  cv::Mat backdrop;  // CV_8UC3 background with the shadows, kept when the temporal filter will need it
 };
 
 class Synthesizer {

@@ -506,6 +506,43 @@ TEST_F(SynthTest, HeadSourceOnlyWhereTheFaceIsSeen) {
   EXPECT_GT(head_pixels(back, 0), 0) << "the paper's rule (0) takes the head source regardless";
 }
 
+// Alpha: the query mesh's coverage inside its silhouette (opaque but for the rim's partly covered
+// pixels), the warped source masks only in the band around it that the options give.
+TEST_F(SynthTest, AlphaIsTheMeshCoverageInsideAndTheWarpedMasksInTheBand) {
+  const Database db = Database::Open(*dir_ / "db", true);
+  const QueryEvaluation eval = EvaluateQuery(ReadQuery(*dir_ / "query.json"), *actor_);
+  const RasterBuffers b = RenderPose(*actor_, eval.frames[0].pose, eval.frames[0].camera, 2);
+  cv::Mat opaque = cv::Mat::zeros(kHeight, kWidth, CV_8UC1), covered = opaque.clone();
+  for (int y = 0; y < kHeight; ++y) {
+    for (int x = 0; x < kWidth; ++x) {
+      if (b.labels[b.Index(x, y)] == kNoBodyPart) continue;
+      covered.at<uint8_t>(y, x) = b.coverage[b.Index(x, y)] > 0 ? 255 : 0;
+      opaque.at<uint8_t>(y, x) = b.coverage[b.Index(x, y)] == 255 ? 255 : 0;
+    }
+  }
+  ASSERT_GT(cv::countNonZero(opaque), 500);
+  auto alpha_of = [&](int band, int band_inside) {
+    SynthOptions o;
+    o.alpha_band_px = band;
+    o.alpha_band_inside_px = band_inside;
+    o.shadow_lights = 0;
+    const Synthesizer synth(o, db, *actor_, Plan(), eval, *dir_ / "query.json");
+    return synth.SynthesizeFrame(0, cv::Mat()).alpha;
+  };
+  cv::Mat band3;
+  cv::dilate(covered, band3, cv::getStructuringElement(cv::MORPH_ELLIPSE, cv::Size(7, 7)));
+  const cv::Mat by_default = alpha_of(3, 0), coverage_only = alpha_of(0, 0), straddling = alpha_of(3, 3);
+  const int frayed = cv::countNonZero((by_default != 255) & opaque);
+  EXPECT_LE(frayed, 0.01 * cv::countNonZero(opaque)) << "only holes are not opaque inside";
+  EXPECT_EQ(cv::countNonZero((by_default > 0) & ~band3), 0);
+  EXPECT_EQ(cv::countNonZero((coverage_only > 0) & ~covered), 0);
+  // The paper's band straddling the silhouette lets the warped masks fray its inner rim.
+  EXPECT_GT(cv::countNonZero((straddling != 255) & opaque), frayed + 20);
+  SynthOptions bad;
+  bad.alpha_band_inside_px = -1;
+  EXPECT_THROW(bad.Check(), InputError);
+}
+
 // Ground shadows fall away from the main light: the darkened background pixels lie on the side of
 // the actor's feet opposite the light, and move over when the light does.
 TEST_F(SynthTest, GroundShadowFallsAwayFromTheLight) {

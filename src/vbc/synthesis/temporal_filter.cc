@@ -55,6 +55,7 @@ void CheckInput(const FilterInput& in, const cv::Mat& like) {
   VBC_CHECK(in.bgr != nullptr && in.alpha != nullptr && in.surface != nullptr);
   VBC_CHECK(in.bgr->type() == CV_8UC3 && in.alpha->type() == CV_8UC1);
   VBC_CHECK(in.bgr->size() == like.size() && in.alpha->size() == like.size());
+  if (in.backdrop) VBC_CHECK(in.backdrop->type() == CV_8UC3 && in.backdrop->size() == like.size());
   const TargetSurface& s = *in.surface;
   VBC_CHECK(s.width == like.cols && s.height == like.rows);
   const size_t n = static_cast<size_t>(s.width) * s.height;
@@ -127,6 +128,8 @@ cv::Mat FilterAlongSurface(const TemporalFilterOptions& options, const std::vect
       }
     }
   }
+  // Rim pixels covered less than this are copied: their actor colour is too uncertain to recover.
+  constexpr int kMinRimAlpha = 32;
   int filtered = 0;
   for (int y = 0; y < h; ++y) {
     const uint8_t* alpha = center.alpha->ptr<uint8_t>(y);
@@ -146,7 +149,20 @@ cv::Mat FilterAlongSurface(const TemporalFilterOptions& options, const std::vect
       const Vec2f bc = surface.barycentrics[idx];
       const float b0 = 1.0f - bc.x() - bc.y();
       const Vec3i& f = faces[face];
-      const cv::Vec3f c0(own[x][0], own[x][1], own[x][2]);
+      cv::Vec3f c0(own[x][0], own[x][1], own[x][2]);
+      // A partly covered pixel of the silhouette's rim: its actor colour (the composite without
+      // the backdrop's share) is averaged with the neighbours' opaque colour there and composited
+      // again with this pixel's coverage, which averaging composites would lose (the rim would
+      // darken or lighten toward the actor's colour).
+      const float a = alpha[x] / 255.0f;
+      const bool partial = inside && alpha[x] < 255 && center.backdrop != nullptr;
+      cv::Vec3f back(0, 0, 0);
+      if (partial) {
+        if (alpha[x] < kMinRimAlpha) continue;
+        const cv::Vec3b b = center.backdrop->at<cv::Vec3b>(y, x);
+        back = cv::Vec3f(b[0], b[1], b[2]);
+        for (int k = 0; k < 3; ++k) c0[k] = std::clamp((c0[k] - (1 - a) * back[k]) / a, 0.0f, 255.0f);
+      }
       cv::Vec3f sum = c0;
       float weight_sum = 1.0f;
       bool any = false;
@@ -162,9 +178,10 @@ cv::Mat FilterAlongSurface(const TemporalFilterOptions& options, const std::vect
         const float u = su + (x - sx), v = sv + (y - sy);
         if (!(u >= 0 && v >= 0 && u <= w - 1 && v <= h - 1)) continue;
         // Inside the silhouette the neighbour must show the actor there at least as opaque as
-        // this pixel (a partly covered sample would dilute it with background); outside, its
-        // background is what it shows (no spill is a sample too).
-        if (inside && n.in->alpha->at<uint8_t>(yi, xi) < alpha[x]) continue;
+        // this pixel (a partly covered sample would dilute it with background; fully opaque for
+        // a rim pixel, whose actor colour is averaged); outside, its background is what it shows
+        // (no spill is a sample too).
+        if (inside && n.in->alpha->at<uint8_t>(yi, xi) < (partial ? 255 : alpha[x])) continue;
         // Bilinear sample of the neighbour's composite.
         const int x0 = std::min(static_cast<int>(u), w - 2), y0 = std::min(static_cast<int>(v), h - 2);
         const float ax = u - x0, ay = v - y0;
@@ -182,7 +199,10 @@ cv::Mat FilterAlongSurface(const TemporalFilterOptions& options, const std::vect
       }
       if (!any) continue;
       ++filtered;
-      for (int k = 0; k < 3; ++k) dst[x][k] = cv::saturate_cast<uint8_t>(sum[k] / weight_sum);
+      for (int k = 0; k < 3; ++k) {
+        const float v = sum[k] / weight_sum;
+        dst[x][k] = cv::saturate_cast<uint8_t>(partial ? a * v + (1 - a) * back[k] : v);
+      }
     }
   }
   if (filtered_pixels) *filtered_pixels = filtered;

@@ -68,6 +68,11 @@ struct FilterInput {
   const cv::Mat* bgr = nullptr;          // CV_8UC3
   const cv::Mat* alpha = nullptr;        // CV_8UC1
   const TargetSurface* surface = nullptr;
+  // Optional, CV_8UC3: the background (with shadows) the actor was composited over. With it, the
+  // centre's partly covered rim pixels keep their coverage: their actor colour is averaged and
+  // composited again (sample actor, Boxing orbit, with an opaque silhouette inside: tDE 8.11 ->
+  // 7.50, +0.26 dB). Without it, rim pixels are averaged as composites.
+  const cv::Mat* backdrop = nullptr;
 };
 
 // Filtered composite of `center` (CV_8UC3): pixels where the centre's alpha is > 0 are averaged

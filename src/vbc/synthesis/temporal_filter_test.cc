@@ -196,6 +196,45 @@ TEST(TemporalFilterTest, SpillOutsideTheSilhouetteFollowsTheNearestSurfacePoint)
   EXPECT_EQ(cv::countNonZero(diff & elsewhere), 0);
 }
 
+TEST(TemporalFilterTest, PartlyCoveredRimPixelsKeepTheirCoverage) {
+  // The card's outermost pixels in frame 1 are covered half (alpha 128): their composite is half
+  // texture, half grey backdrop. The neighbours see those surface points fully covered.
+  std::vector<Frame> frames = {Render(0, 0, 1), Render(0, 0, 1), Render(0, 0, 1)};
+  Frame& centre = frames[1];
+  const cv::Mat backdrop(kHeight, kWidth, CV_8UC3, cv::Scalar(120, 120, 120));
+  cv::Mat covered = centre.alpha > 0, inner;
+  cv::erode(covered, inner, cv::Mat());
+  const cv::Mat rim = covered & ~inner;
+  ASSERT_GT(cv::countNonZero(rim), 40);
+  cv::Mat half;
+  cv::addWeighted(centre.bgr, 0.5, backdrop, 0.5, 0, half);
+  half.copyTo(centre.bgr, rim);
+  centre.alpha.setTo(128, rim);
+  std::vector<FilterInput> window;
+  for (int t = 0; t < 3; ++t) window.push_back(Input(t, frames[t]));
+  window[1].backdrop = &backdrop;
+  TemporalFilterOptions options;
+  options.sigma_color = 1e6;
+  auto rim_error = [&](const cv::Mat& out) {  // largest change of a rim pixel
+    cv::Mat diff;
+    cv::absdiff(out, centre.bgr, diff);
+    double worst = 0;
+    for (int y = 0; y < kHeight; ++y) {
+      for (int x = 0; x < kWidth; ++x) {
+        if (!rim.at<uint8_t>(y, x)) continue;
+        for (int k = 0; k < 3; ++k) worst = std::max(worst, static_cast<double>(diff.at<cv::Vec3b>(y, x)[k]));
+      }
+    }
+    return worst;
+  };
+  // The actor colour of a rim pixel is what the neighbours show: filtering changes nothing but
+  // rounding.
+  EXPECT_LE(rim_error(FilterAlongSurface(options, kFaces, window[1], window)), 2);
+  // Averaged as composites (no backdrop), the rim is pulled toward the opaque texture.
+  window[1].backdrop = nullptr;
+  EXPECT_GT(rim_error(FilterAlongSurface(options, kFaces, window[1], window)), 15);
+}
+
 TEST(TemporalFilterTest, FarTapsAreTheEvenFramesWeighingForTwo) {
   TemporalFilterOptions o;  // radius 15, dense 4
   EXPECT_EQ(o.TapWeight(20, 20), 1);
