@@ -141,7 +141,7 @@ float SampleBilinear1(const cv::Mat& image, float x, float y) {
 }
 
 // The shadow caster: the rest mesh's vertices clustered on a grid of `cell` metres within each
-// body part (a cluster never joins two parts, which part in other poses), and the faces whose
+// body part (a cluster never joins two parts, which separate in other poses), and the faces whose
 // corners fall into three different clusters. Posed, a cluster sits at its vertices' mean.
 struct ShadowCaster {
   std::vector<int> cluster_of;          // per mesh vertex
@@ -714,9 +714,10 @@ struct Synthesizer::Impl {
     RasterOptions raster;
     raster.compute_labels = false;
     raster.compute_coverage = false;
-    // A floor point is in shadow where the flattened mesh covers it; for a closed surface either
+    // A floor point is in shadow where the flattened caster covers it; for a closed surface either
     // half of the flattened faces (seen from above, those facing toward or away from the light)
-    // covers the same floor, so the other half is culled (sample actor: identical pixels).
+    // covers the same floor, so the other half is culled (with the full mesh as the caster, the
+    // sample actor's frames were identical with and without culling).
     raster.cull_back_faces = true;
     // Lights spread over a disk of directions around the main light (golden-angle spiral).
     const Vec3d d = options.shadow_light_dir.normalized();
@@ -1062,9 +1063,10 @@ FrameSynthResult Synthesizer::SynthesizeFrame(int t, const cv::Mat& background) 
     for (int x = 0; x < w; ++x) {
       const float dark = 1.0f - static_cast<float>(o.shadow_strength) * sh[x];
       const float av = va[x] ? al[x] / 255.0f : 0.0f;
-      for (int c = 0; c < 3; ++c) out[x][c] = cv::saturate_cast<uint8_t>(av * a[x][c] + (1 - av) * dark * b[x][c]);
-      if (back) {
-        for (int c = 0; c < 3; ++c) back[x][c] = cv::saturate_cast<uint8_t>(dark * b[x][c]);
+      for (int c = 0; c < 3; ++c) {
+        const float backdrop = dark * b[x][c];  // the background under the shadows
+        out[x][c] = cv::saturate_cast<uint8_t>(av * a[x][c] + (1 - av) * backdrop);
+        if (back) back[x][c] = cv::saturate_cast<uint8_t>(backdrop);
       }
     }
   }
