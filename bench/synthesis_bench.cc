@@ -186,7 +186,7 @@ void BM_SynthFull(benchmark::State& state) {
   const int n = static_cast<int>(s->query.frames.size());
   const Camera& cam0 = s->database->Cameras()[0];
   const cv::Mat map = FloorMap(cv::Size(kWidth, kHeight), cv::Size(cam0.width, cam0.height));
-  double full_ms = 0, floor_ms = 0, floor_decode_ms = 0, views = 0;
+  double full_ms = 0, floor_ms = 0, floor_decode_ms = 0, views = 0, loads = 0, reused = 0;
   std::map<std::string, double> stage_ms;
   int iterations = 0;
   for (auto _ : state) {
@@ -202,6 +202,8 @@ void BM_SynthFull(benchmark::State& state) {
     const double full = timer.ElapsedMs();
     state.SetIterationTime(full / 1000);
     full_ms += full;
+    loads += synth.source_cache_stats().loads;
+    reused += synth.source_cache_stats().hits;
 
     // The floor: the same views, decoded outside the timing, remapped into the target.
     std::vector<std::vector<std::pair<cv::Mat, cv::Mat>>> loaded(n);
@@ -237,6 +239,8 @@ void BM_SynthFull(benchmark::State& state) {
   state.counters["floor_decode_ms_per_frame"] = floor_decode_ms / frames;
   state.counters["full_over_floor_decode"] = full_ms / floor_decode_ms;
   state.counters["views_per_frame"] = views / frames;
+  state.counters["source_loads_per_frame"] = loads / frames;  // decoded and rendered
+  state.counters["source_reuses_per_frame"] = reused / frames;  // answered by the source cache
   for (const auto& [k, v] : stage_ms) state.counters["stage_" + k + "_ms"] = v / frames;
   AddSetupCounters(state, *s);
 }

@@ -315,6 +315,7 @@ int main(int argc, char** argv) {
     c->add_option("--shadow-lights", so.shadow_lights, "Lights of the ground shadows (0 = none)")->capture_default_str();
     c->add_option("--shadow-light", shadow_light, "World direction x y z toward the main light of the shadows (default: the virtual studio's key light)")->expected(3);
     c->add_option("--shadow-spread", so.shadow_spread_deg, "Half-angle of the cone of shadow lights around it, degrees")->capture_default_str();
+    c->add_option("--source-cache-mb", so.source_cache_mb, "Decoded source views kept for reuse, MiB (0 = none; 4.4 MiB per 640x480 view; pixels do not depend on it)")->capture_default_str();
     c->add_flag("--debug", so.debug_layers, "Also write debug/ layers (sources, holes, ignored source pixels)");
     c->add_flag("--no-video", no_video, "Skip video.mp4");
   }

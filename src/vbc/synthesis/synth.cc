@@ -17,6 +17,7 @@
 #include "vbc/synthesis/poisson.h"
 #include "vbc/util/exception.h"
 #include "vbc/util/logging.h"
+#include "vbc/util/lru_cache.h"
 #include "vbc/util/parallel.h"
 #include "vbc/util/timer.h"
 
@@ -86,7 +87,7 @@ cv::Mat DiscontinuityMask(const MeshView& view, const std::array<std::array<bool
       const uint8_t l = view.Label(x, y);
       if (l == kNone) continue;
       const float d = view.Depth(x, y);
-      for (const auto [dx, dy] : {std::pair{1, 0}, std::pair{0, 1}}) {
+      for (const auto& [dx, dy] : {std::pair{1, 0}, std::pair{0, 1}}) {
         const int nx = x + dx, ny = y + dy;
         if (nx >= view.width || ny >= view.height) continue;
         const uint8_t m = view.Label(nx, ny);
@@ -246,6 +247,7 @@ void SynthOptions::Check() const {
   if (!(surface_depth_m > 0)) VBC_THROW_INPUT("surface_depth_m {} must be > 0", surface_depth_m);
   if (boundary_blend_px < 0 || boundary_blend_px > 64) VBC_THROW_INPUT("boundary_blend_px {} must be in 0..64", boundary_blend_px);
   if (max_fill_cameras < 0) VBC_THROW_INPUT("max_fill_cameras {} must be >= 0", max_fill_cameras);
+  if (source_cache_mb < 0 || source_cache_mb > (1 << 20)) VBC_THROW_INPUT("--source-cache-mb {} must be in 0..1048576", source_cache_mb);
   if (color_match_frames < 1) VBC_THROW_INPUT("color_match_frames {} must be >= 1", color_match_frames);
   if (alpha_band_px < 0 || alpha_band_px > 32) VBC_THROW_INPUT("alpha_band_px {} must be in 0..32", alpha_band_px);
   if (alpha_band_inside_px < 0 || alpha_band_inside_px > 32) {
@@ -284,6 +286,7 @@ Json SynthOptions::ToJson() const {
           {"shadow_spread_deg", shadow_spread_deg},
           {"shadow_strength", shadow_strength},
           {"background_color", {background_color[0], background_color[1], background_color[2]}},
+          {"source_cache_mb", source_cache_mb},
           {"color_fit", color_fit.ToJson()},
           {"temporal_filter", temporal_filter.ToJson()}};
 }
@@ -380,6 +383,7 @@ struct TargetView {
   cv::Mat ext_label;   // CV_8UC1, labels extended alpha_band_px outside the silhouette
   cv::Mat band_other;  // CV_8UC1, the connected part across the nearest part boundary, or 255
   cv::Mat band_dist;   // CV_32F, distance to that boundary (pixels)
+  cv::Rect box;        // bounding box of the labelled pixels (ext_label != kNone)
   std::vector<Vec2d> vertex_pixel;
   std::vector<uint8_t> vertex_visible;
 };
@@ -401,9 +405,21 @@ struct Synthesizer::Impl {
   // Colour matching of runs, cached by run start (deterministic: depends on the plan only).
   mutable std::mutex cache_mutex;
   mutable std::map<int, ColorTransform> run_color;
+  std::unique_ptr<LruCache<SourceRef, SourceView>> source_cache;
   const std::vector<PlanFrame>* frames = nullptr;
 
-  SourceView LoadSource(const SourceRef& r) const {
+  // The source view of `r`, from the cache when it holds it.
+  std::shared_ptr<const SourceView> LoadSource(const SourceRef& r) const {
+    return source_cache->GetOrMake(r, [&] { return MakeSource(r); }, [](const SourceView& s) {
+      const RasterBuffers& b = s.view.buffers;
+      return s.image.total() * s.image.elemSize() + s.mask.total() + s.ghost.total() +
+             s.view.positions.size() * sizeof(Vec3f) + b.depth.size() * sizeof(float) +
+             b.face_id.size() * sizeof(int32_t) + b.labels.size() + b.coverage.size() +
+             b.barycentrics.size() * sizeof(Vec2f);
+    });
+  }
+
+  SourceView MakeSource(const SourceRef& r) const {
     SourceView s;
     const std::optional<FramePose> pose = database->LoadFramePose(r.sequence_id, r.frame, PoseKind::kTracked);
     if (!pose)
@@ -415,6 +431,7 @@ struct Synthesizer::Impl {
     const int rim = DeghostRadius(options.mask_erode_px, s.view.width);
     if (rim > 0) cv::erode(s.mask, s.mask, cv::getStructuringElement(cv::MORPH_ELLIPSE, cv::Size(2 * rim + 1, 2 * rim + 1)));
     s.ghost = DiscontinuityMask(s.view, connected, options.depth_edge_m, DeghostRadius(options.deghost_px, s.view.width));
+    s.view.buffers.scratch = RasterScratch();  // the rasterizer's working memory, not needed again
     return s;
   }
 
@@ -450,7 +467,7 @@ struct Synthesizer::Impl {
       queue.pop_front();
       const int d = dist.at<int>(y, x);
       if (d >= band) continue;
-      for (const auto [dx, dy] : {std::pair{1, 0}, std::pair{-1, 0}, std::pair{0, 1}, std::pair{0, -1}}) {
+      for (const auto& [dx, dy] : {std::pair{1, 0}, std::pair{-1, 0}, std::pair{0, 1}, std::pair{0, -1}}) {
         const int nx = x + dx, ny = y + dy;
         if (nx < 0 || ny < 0 || nx >= w || ny >= h || dist.at<int>(ny, nx) <= d + 1) continue;
         dist.at<int>(ny, nx) = d + 1;
@@ -458,6 +475,7 @@ struct Synthesizer::Impl {
         queue.push_back({nx, ny});
       }
     }
+    tv.box = cv::boundingRect(tv.ext_label != kNone);
     // Boundary band between connected parts (not across occlusion edges): for each pixel the part
     // on the other side of the nearest such boundary and the distance to it.
     tv.band_other = cv::Mat(h, w, CV_8UC1, cv::Scalar(kNone));
@@ -470,7 +488,7 @@ struct Synthesizer::Impl {
         for (int x = 0; x < w; ++x) {
           const uint8_t a = tv.view.Label(x, y);
           if (a == kNone) continue;
-          for (const auto [dx, dy] : {std::pair{1, 0}, std::pair{0, 1}}) {
+          for (const auto& [dx, dy] : {std::pair{1, 0}, std::pair{0, 1}}) {
             const int nx = x + dx, ny = y + dy;
             if (nx >= w || ny >= h) continue;
             const uint8_t b = tv.view.Label(nx, ny);
@@ -529,11 +547,11 @@ struct Synthesizer::Impl {
         x0[k] = std::min(x0[k], x), x1[k] = std::max(x1[k], x);
         y0[k] = std::min(y0[k], y), y1[k] = std::max(y1[k], y);
       };
-      for (int y = 0; y < h; ++y) {
+      for (int y = tv.box.y; y < tv.box.y + tv.box.height; ++y) {
         const uint8_t* wa = want.ptr<uint8_t>(y);
         const uint8_t* el = tv.ext_label.ptr<uint8_t>(y);
         const uint8_t* bo = tv.band_other.ptr<uint8_t>(y);
-        for (int x = 0; x < w; ++x) {
+        for (int x = tv.box.x; x < tv.box.x + tv.box.width; ++x) {
           if (!wa[x] || el[x] == kNone) continue;
           grow(el[x], x, y);
           if (bo[x] != kNone) grow(bo[x], x, y);
@@ -584,12 +602,12 @@ struct Synthesizer::Impl {
     };
     const float B = static_cast<float>(std::max(1, options.boundary_blend_px));
     const double surface_tol = options.surface_px == 0 ? 0 : std::max(1.0, options.surface_px * sv.view.width / 1296.0);
-    for (int y = 0; y < h; ++y) {
+    for (int y = tv.box.y; y < tv.box.y + tv.box.height; ++y) {
       const uint8_t* wa = want.ptr<uint8_t>(y);
       const uint8_t* el = tv.ext_label.ptr<uint8_t>(y);
       const uint8_t* bo = tv.band_other.ptr<uint8_t>(y);
       const float* bd = tv.band_dist.ptr<float>(y);
-      for (int x = 0; x < w; ++x) {
+      for (int x = tv.box.x; x < tv.box.x + tv.box.width; ++x) {
         if (!wa[x] || el[x] == kNone) continue;
         const int k = el[x];
         if (!deformers[k] || maps[k].empty()) continue;
@@ -754,7 +772,7 @@ struct Synthesizer::Impl {
                       cv::Mat* ghost_mask = nullptr, const WarpOut* match_warp = nullptr) const {
     // The match's warp over `want`, unless the caller has it already.
     std::optional<WarpOut> warped;
-    if (match_warp == nullptr) warped.emplace(Warp(tv, LoadSource(match), want));
+    if (match_warp == nullptr) warped.emplace(Warp(tv, *LoadSource(match), want));
     const WarpOut& m = match_warp ? *match_warp : *warped;
     if (ghosts) *ghosts += m.ghost_pixels;
     if (ghost_mask) *ghost_mask = m.ghost;
@@ -773,8 +791,7 @@ struct Synthesizer::Impl {
       cv::Mat ring_area;
       cv::dilate(holes, ring_area, cv::getStructuringElement(cv::MORPH_ELLIPSE, cv::Size(13, 13)));
       ring_area &= tv.silhouette;
-      const SourceView ov = LoadSource(others[o]);
-      WarpOut warp = Warp(tv, ov, ring_area);
+      WarpOut warp = Warp(tv, *LoadSource(others[o]), ring_area);
       cv::Mat fill = warp.valid & holes;
       if (cv::countNonZero(fill) == 0) continue;
       if (options.color_adjust) {
@@ -809,8 +826,8 @@ struct Synthesizer::Impl {
     const PlanFrame& now = (*frames)[run_start];
     const PlanFrame& before = (*frames)[run_start - 1];
     const TargetView tv = PrepareTarget(run_start);
-    const WarpOut a = Warp(tv, LoadSource(now.match), tv.silhouette);
-    const WarpOut b = Warp(tv, LoadSource(before.match), tv.silhouette);
+    const WarpOut a = Warp(tv, *LoadSource(now.match), tv.silhouette);
+    const WarpOut b = Warp(tv, *LoadSource(before.match), tv.silhouette);
     const cv::Mat overlap = a.valid & b.valid;
     const ColorFitSummary fit = FitColorTransform(options.color_fit, a.bgr, b.bgr, overlap);
     if (fit.fitted) transform = fit.transform;
@@ -840,6 +857,7 @@ Synthesizer::Synthesizer(const SynthOptions& options, const Database& database, 
   impl.query_frames = query.frames;
   impl.frames = &frames_;
   impl.cameras = database.Cameras();
+  impl.source_cache = std::make_unique<LruCache<SourceRef, SourceView>>(static_cast<size_t>(options.source_cache_mb) << 20);
   impl.constraints = ConstraintVertices(actor, options.constraints_per_part);
   impl.shadow_caster = MakeShadowCaster(actor, kShadowCasterCellM);
   impl.is_face_facet.assign(actor.mesh.num_faces(), 0);
@@ -917,13 +935,12 @@ FrameSynthResult Synthesizer::SynthesizeFrame(int t, const cv::Mat& background) 
     const SourceRef match = full ? pf.match : pf.best_frame;
     const std::vector<SourceRef>& others = full ? pf.others : pf.best_frame_others;
     // The match warped over everything it may fill: the head's colour fit and the body share it.
-    const WarpOut match_warp = impl.Warp(tv, impl.LoadSource(match), want);
+    const WarpOut match_warp = impl.Warp(tv, *impl.LoadSource(match), want);
     // Head first, from its own source (full mode).
     if (full && o.head_source && pf.head && !(*pf.head == match)) {
       const cv::Mat head_want = tv.ext_label == static_cast<uint8_t>(BodyPart::kHead);
       if (cv::countNonZero(head_want) > 0 && impl.FaceShare(tv) >= o.head_face_share) {
-        const SourceView hs = impl.LoadSource(*pf.head);
-        WarpOut head = impl.Warp(tv, hs, head_want);
+        WarpOut head = impl.Warp(tv, *impl.LoadSource(*pf.head), head_want);
         // Keep the head consistent with the body: fit it to the match's warp of the same region.
         if (o.color_adjust) {
           const ColorFitSummary fit =
@@ -1082,6 +1099,11 @@ FrameSynthResult Synthesizer::SynthesizeFrame(int t, const cv::Mat& background) 
   }
   stage("composite");
   return result;
+}
+
+Synthesizer::SourceCacheStats Synthesizer::source_cache_stats() const {
+  const auto& cache = *impl_->source_cache;
+  return {static_cast<int64_t>(cache.misses()), static_cast<int64_t>(cache.hits()), cache.used() / 1048576.0};
 }
 
 int Synthesizer::temporal_filter_radius() const {

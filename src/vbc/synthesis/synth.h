@@ -132,6 +132,11 @@ struct SynthOptions {
   double shadow_spread_deg = 2;   // wider spreads show the 8 lights as separate shadows
   cv::Vec3b background_color = {118, 120, 122};  // BGR, when there is no background plate
   bool debug_layers = false;         // per-pixel source ids, holes, ignored source pixels
+  // Decoded and rendered source views kept for reuse, in MiB (0 = none): a plan holds a database
+  // frame over several target frames, fills from the same cameras and colour-matches runs with
+  // views it has used, so about half of all source loads repeat one (sample actor, Boxing orbit:
+  // 564 loads, 288 distinct views). A 640x480 view takes 4.4 MiB. Pixels do not depend on it.
+  int source_cache_mb = 256;
   ColorFitOptions color_fit = DefaultSynthColorFit();
   // Full mode: each frame averaged along the query surface with its neighbours (an addition to the
   // paper; temporal_filter.h). radius 0 = off.
@@ -222,6 +227,14 @@ class Synthesizer {
   // Identical pixels for any subset and order of frames.
   void SynthesizeFrames(const std::vector<int>& frames, const std::function<cv::Mat(int)>& background,
                         const std::function<void(int64_t, FrameSynthResult&&)>& emit) const;
+
+  // Source views loaded so far (decoded, rendered) and loads answered by the cache
+  // (SynthOptions::source_cache_mb).
+  struct SourceCacheStats {
+    int64_t loads = 0, hits = 0;
+    double used_mb = 0;
+  };
+  SourceCacheStats source_cache_stats() const;
 
   struct Impl;
 

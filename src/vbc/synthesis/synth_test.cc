@@ -236,6 +236,25 @@ TEST_F(SynthTest, FramesRenderedAloneEqualTheSameFramesOfAFullRun) {
   EXPECT_FALSE(fs::exists(*dir_ / "part" / FrameName(39)));
 }
 
+TEST_F(SynthTest, SourceViewCacheChangesNoPixel) {
+  // The full run reused source views (held database frames, fills, run colour matching) ...
+  const Json& views = (*full_summary_)["source_views"];
+  EXPECT_GT(views["loaded"].get<int64_t>(), 0);
+  EXPECT_GT(views["reused"].get<int64_t>(), 0) << views.dump();
+  EXPECT_GT(views["cached_mb"].get<double>(), 0);
+  // ... and a run without the cache makes the same pixels, loading every view it uses.
+  SynthCommandOptions o = SynthCommand("uncached", "40:60", 2);
+  o.synth.source_cache_mb = 0;
+  const Json uncached = RunSynth(o);
+  EXPECT_EQ(uncached["source_views"]["cached_mb"].get<double>(), 0);
+  for (int t = 40; t < 60; ++t) {
+    EXPECT_EQ(cv::norm(ReadRgba(*dir_ / "full" / FrameName(t)), ReadRgba(*dir_ / "uncached" / FrameName(t)), cv::NORM_INF), 0)
+        << "frame " << t;
+  }
+  o.synth.source_cache_mb = -1;
+  EXPECT_THROW(RunSynth(o), InputError);
+}
+
 TEST_F(SynthTest, ModesCoverTheQuerySilhouetteAndResembleTheTruth) {
   const std::string frames = "0:60:6";
   const Json static_summary = RunSynth(SynthCommand("static", frames, 2, SynthMode::kStatic));
