@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <map>
 #include <numeric>
 #include <unordered_map>
 
@@ -92,6 +93,37 @@ AlignedBox3 BoundingBox(const std::vector<Vec3f>& positions) {
   AlignedBox3 box;
   for (const Vec3f& p : positions) box.Extend(p.cast<double>());
   return box;
+}
+
+std::vector<uint8_t> ClosedSurfaceFaces(const Mesh& mesh) {
+  auto welded = [&](int v) { return mesh.weld.empty() ? v : mesh.weld[v]; };
+  const int num_points = mesh.weld.empty() ? mesh.num_vertices() : mesh.num_welded();
+  // Connected components over welded vertices (union-find with path halving).
+  std::vector<int> parent(num_points);
+  std::iota(parent.begin(), parent.end(), 0);
+  auto find = [&](int x) {
+    while (parent[x] != x) x = parent[x] = parent[parent[x]];
+    return x;
+  };
+  for (const Vec3i& f : mesh.faces) {
+    for (int k = 1; k < 3; ++k) parent[find(welded(f[k]))] = find(welded(f[0]));
+  }
+  // Directed edge counts; a component is open where an edge is repeated or has no reverse.
+  std::map<std::pair<int, int>, int> edges;
+  for (const Vec3i& f : mesh.faces) {
+    for (int k = 0; k < 3; ++k) {
+      const int a = welded(f[k]), b = welded(f[(k + 1) % 3]);
+      if (a != b) ++edges[{a, b}];
+    }
+  }
+  std::vector<uint8_t> open(num_points, 0);
+  for (const auto& [edge, count] : edges) {
+    const auto reverse = edges.find({edge.second, edge.first});
+    if (count != 1 || reverse == edges.end() || reverse->second != 1) open[find(edge.first)] = 1;
+  }
+  std::vector<uint8_t> closed(mesh.faces.size());
+  for (size_t i = 0; i < mesh.faces.size(); ++i) closed[i] = !open[find(welded(mesh.faces[i][0]))];
+  return closed;
 }
 
 }  // namespace vbc

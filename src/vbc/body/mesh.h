@@ -46,4 +46,12 @@ std::vector<int> WeldByPosition(const std::vector<Vec3f>& positions, float toler
 
 AlignedBox3 BoundingBox(const std::vector<Vec3f>& positions);
 
+// Per face, 1 where the face belongs to a closed, consistently oriented surface: a connected
+// component (over welded vertices) in which every directed edge occurs once and its reverse once.
+// Seen from outside, the nearest hit on such a surface always faces the camera, so its back faces
+// can be culled without changing the image (eyes, loose cloth and other open parts cannot).
+// Faces with a repeated welded vertex (degenerate) count as their component's, which they leave
+// closed or open as its other faces do.
+std::vector<uint8_t> ClosedSurfaceFaces(const Mesh& mesh);
+
 }  // namespace vbc

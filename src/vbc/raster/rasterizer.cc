@@ -291,7 +291,9 @@ void RasterBand(const RasterOptions& options, const SampleProjection& projection
   const int64_t band_min = int64_t{target.y_begin} << kSubBits;
   const int64_t band_max = int64_t{target.y_end - 1} << kSubBits;
   const int32_t num_faces = static_cast<int32_t>(faces.size());
+  const uint8_t* cull_faces = options.cull_faces ? options.cull_faces->data() : nullptr;
   for (int32_t f = 0; f < num_faces; ++f) {
+    const bool cull = cull_faces ? cull_faces[f] != 0 : options.cull_back_faces;
     const RasterScratch::Vertex& a = vertices[faces[f][0]];
     const RasterScratch::Vertex& b = vertices[faces[f][1]];
     const RasterScratch::Vertex& c = vertices[faces[f][2]];
@@ -306,12 +308,10 @@ void RasterBand(const RasterOptions& options, const SampleProjection& projection
       }
       plane.min_inv_z = std::min({a.inv_z, b.inv_z, c.inv_z});
       plane.max_inv_z = std::max({a.inv_z, b.inv_z, c.inv_z});
-      RasterTriangle(target, {a.sx, a.sy}, {b.sx, b.sy}, {c.sx, c.sy}, plane, f,
-                     options.cull_back_faces);
+      RasterTriangle(target, {a.sx, a.sy}, {b.sx, b.sy}, {c.sx, c.sy}, plane, f, cull);
     } else {
       RasterClippedTriangle(target, projection, planes, Vec3d(a.x, a.y, a.z),
-                            Vec3d(b.x, b.y, b.z), Vec3d(c.x, c.y, c.z), f,
-                            options.cull_back_faces);
+                            Vec3d(b.x, b.y, b.z), Vec3d(c.x, c.y, c.z), f, cull);
     }
   }
 }
@@ -362,6 +362,12 @@ void CheckMesh(const std::vector<Vec3f>& positions, const std::vector<Vec3i>& fa
                     face_labels.size(), faces.size());
 }
 
+void CheckCullFaces(const RasterOptions& options, const std::vector<Vec3i>& faces) {
+  if (options.cull_faces && options.cull_faces->size() != faces.size())
+    VBC_THROW_INPUT("Rasterize: {} cull flags for {} faces (expected one per face)",
+                    options.cull_faces->size(), faces.size());
+}
+
 }  // namespace
 
 void Rasterize(const RasterOptions& options, const Camera& camera,
@@ -370,6 +376,7 @@ void Rasterize(const RasterOptions& options, const Camera& camera,
   options.Check();
   camera.Check("Rasterize");
   CheckMesh(positions_in_world, faces, face_labels);
+  CheckCullFaces(options, faces);
   const int s = options.supersample;
   const int width = camera.width, height = camera.height;
   const int64_t num_pixels = static_cast<int64_t>(width) * height;

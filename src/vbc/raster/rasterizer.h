@@ -40,6 +40,10 @@ struct RasterOptions {
   int supersample = 1;
   // Skip back faces (faces whose CCW normal points away from the camera).
   bool cull_back_faces = false;
+  // Per face, nonzero = skip it when it is a back face (e.g. ClosedSurfaceFaces: the faces of
+  // closed surfaces, where culling changes nothing); null = as cull_back_faces says. Not owned: it
+  // must outlive the Rasterize call and hold one entry per face.
+  const std::vector<uint8_t>* cull_faces = nullptr;
   // Near clipping plane, camera z in metres; > 0. Geometry closer than this is clipped away.
   double near_plane = 0.01;
   // Compute RasterBuffers::barycentrics (deferred, only for visible pixels).

@@ -36,7 +36,8 @@ void RasterizeReference(const RasterOptions& options, const Camera& camera,
     }
     const Vec3d e1 = v[1] - v[0], e2 = v[2] - v[0];
     // Front faces have their CCW normal toward the camera centre (the origin).
-    if (options.cull_back_faces && e1.cross(e2).dot(v[0]) >= 0) continue;
+    const bool cull = options.cull_faces ? (*options.cull_faces)[f] != 0 : options.cull_back_faces;
+    if (cull && e1.cross(e2).dot(v[0]) >= 0) continue;
 
     // Samples to test: the projected bounding box, or everything when the face crosses the near
     // plane (its projection is then unbounded).

@@ -424,6 +424,36 @@ TEST(RasterizerTest, BackFaceCullingKeepsClosedMeshImage) {
   EXPECT_EQ(CountCovered(buffers), 0);
 }
 
+TEST(RasterizerTest, PerFaceCullingSkipsOnlyTheFlaggedBackFaces) {
+  // Two triangles facing away from the camera, side by side; only the first is flagged.
+  const Camera front = IdentityCamera(40, 30, 40, 19.5, 14.5);
+  const std::vector<Vec3f> tris = {{-0.4f, -0.4f, 2}, {-0.1f, 0.4f, 2}, {-0.7f, 0.4f, 2},
+                                   {0.4f, -0.4f, 2},  {0.7f, 0.4f, 2},  {0.1f, 0.4f, 2}};
+  const std::vector<Vec3i> faces = {Vec3i(0, 1, 2), Vec3i(3, 4, 5)};
+  RasterOptions options;
+  RasterBuffers drawn;
+  Rasterize(options, front, tris, faces, {}, &drawn);
+  int first = 0, second = 0;
+  for (int32_t id : drawn.face_id) first += id == 0, second += id == 1;
+  ASSERT_GT(first, 20);
+  ASSERT_GT(second, 20);
+  const std::vector<uint8_t> flags = {1, 0};
+  options.cull_faces = &flags;
+  options.cull_back_faces = true;  // the flags decide, not the global switch
+  for (bool reference : {false, true}) {
+    RasterBuffers culled;
+    if (reference) RasterizeReference(options, front, tris, faces, {}, &culled);
+    else Rasterize(options, front, tris, faces, {}, &culled);
+    int kept_first = 0, kept_second = 0;
+    for (int32_t id : culled.face_id) kept_first += id == 0, kept_second += id == 1;
+    EXPECT_EQ(kept_first, 0) << "reference " << reference;
+    EXPECT_EQ(kept_second, second) << "reference " << reference;
+  }
+  const std::vector<uint8_t> too_few = {1};
+  options.cull_faces = &too_few;
+  EXPECT_THROW(Rasterize(options, front, tris, faces, {}, &drawn), InputError);
+}
+
 TEST(RasterizerTest, RejectsBadInput) {
   const Camera camera = IdentityCamera(10, 10, 10, 4.5, 4.5);
   RasterBuffers buffers;

@@ -18,3 +18,4 @@ vbc_add_test(NAME synth_test
 vbc_add_test(NAME temporal_filter_test
   SRCS temporal_filter_test.cc
   DEPS vbc_synthesis)
+set_source_files_properties(mls.cc PROPERTIES COMPILE_OPTIONS "-fopenmp-simd")

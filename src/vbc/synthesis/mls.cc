@@ -287,17 +287,31 @@ Vec2d MlsDeformer::MapImpl(double vx, double vy) const {
   const double* qy = qy_.data();
   const double alpha = options_.alpha;
 
+  // At a constraint the weight is infinite: f is its q (the first one there).
+  bool snap = false;
+#pragma omp simd reduction(|| : snap)
+  for (int i = 0; i < n; ++i) {
+    const double dx = px[i] - vx, dy = py[i] - vy;
+    snap = snap || dx * dx + dy * dy < kSnapSquaredDistance;
+  }
+  if (snap) [[unlikely]] {
+    for (int i = 0; i < n; ++i) {
+      const double dx = px[i] - vx, dy = py[i] - vy;
+      if (dx * dx + dy * dy < kSnapSquaredDistance) return Vec2d(qx[i], qy[i]);
+    }
+  }
+
   double sw = 0, swdx = 0, swdy = 0, swex = 0, swey = 0;
   // Affine: sum w d d^T (sxx, sxy, syy) and sum w d e^T (mxx, mxy, myx, myy).
   // Similarity / rigid: sum w |d|^2 (sxx), sum w |e|^2 (syy), sum w conj(d) e (mxx + i mxy).
   double sxx = 0, sxy = 0, syy = 0, mxx = 0, mxy = 0, myx = 0, myy = 0;
+  // Vectorized (OpenMP simd, two doubles per SSE2 instruction): the sums' order differs from a
+  // plain loop's by rounding only.
+#pragma omp simd reduction(+ : sw, swdx, swdy, swex, swey, sxx, sxy, syy, mxx, mxy, myx, myy)
   for (int i = 0; i < n; ++i) {
     const double dx = px[i] - vx, dy = py[i] - vy;
     const double ex = qx[i] - vx, ey = qy[i] - vy;
     const double d2 = dx * dx + dy * dy;
-    if (d2 < kSnapSquaredDistance) [[unlikely]] {
-      return Vec2d(qx[i], qy[i]);
-    }
     double w;
     if constexpr (kFalloff == Falloff::kInverseSquare) {
       w = 1.0 / d2;

@@ -43,8 +43,10 @@ struct MeshView {
   float Depth(int x, int y) const { return buffers.depth[y * width + x]; }
 };
 
+// The actor posed and rasterized by `camera`; `cull_faces` (one flag per face, or null) says whose
+// back faces are skipped.
 MeshView RenderMesh(const Actor& actor, const Pose& pose, const Camera& camera, int supersample,
-                    bool barycentrics) {
+                    bool barycentrics, const std::vector<uint8_t>* cull_faces) {
   MeshView v;
   v.camera = camera;
   v.width = camera.width;
@@ -56,6 +58,7 @@ MeshView RenderMesh(const Actor& actor, const Pose& pose, const Camera& camera, 
   raster.compute_labels = true;
   raster.compute_coverage = supersample > 1;
   raster.compute_barycentrics = barycentrics;
+  raster.cull_faces = cull_faces;
   Rasterize(raster, camera, v.positions, actor.mesh.faces, actor.face_parts, &v.buffers);
   return v;
 }
@@ -406,6 +409,11 @@ struct Synthesizer::Impl {
   mutable std::mutex cache_mutex;
   mutable std::map<int, ColorTransform> run_color;
   std::unique_ptr<LruCache<SourceRef, SourceView>> source_cache;
+  // Faces of the actor's closed surfaces, whose back faces every view culls (ClosedSurfaceFaces;
+  // about a third less rasterization). Exact in exact arithmetic; in practice a nearly edge-on
+  // face at a silhouette may snap to the other side: the sample actor's Boxing orbit changes in
+  // 0.02% of its pixels, by 1 or 2 levels mostly, and its metrics within 0.001.
+  std::vector<uint8_t> closed_faces;
   const std::vector<PlanFrame>* frames = nullptr;
 
   // The source view of `r`, from the cache when it holds it.
@@ -425,7 +433,7 @@ struct Synthesizer::Impl {
     if (!pose)
       throw InputError(database->folder().string(), "",
                        fmt::format("sequence {} frame {} has no tracked pose", r.sequence_id, r.frame));
-    s.view = RenderMesh(*actor, pose->pose, cameras[r.camera], 1, false);
+    s.view = RenderMesh(*actor, pose->pose, cameras[r.camera], 1, false, &closed_faces);
     s.image = database->ReadImage(r.sequence_id, r.frame, r.camera);
     s.mask = database->ReadMask(r.sequence_id, r.frame, r.camera);
     const int rim = DeghostRadius(options.mask_erode_px, s.view.width);
@@ -438,7 +446,7 @@ struct Synthesizer::Impl {
   TargetView PrepareTarget(int t) const {
     TargetView tv;
     const QueryFrame& q = query_frames[t];
-    tv.view = RenderMesh(*actor, q.pose, q.camera, 2, true);
+    tv.view = RenderMesh(*actor, q.pose, q.camera, 2, true, &closed_faces);
     const int w = tv.view.width, h = tv.view.height;
     tv.silhouette = cv::Mat::zeros(h, w, CV_8UC1);
     tv.coverage = cv::Mat(h, w, CV_8UC1, tv.view.buffers.coverage.data()).clone();
@@ -857,6 +865,7 @@ Synthesizer::Synthesizer(const SynthOptions& options, const Database& database, 
   impl.query_frames = query.frames;
   impl.frames = &frames_;
   impl.cameras = database.Cameras();
+  impl.closed_faces = ClosedSurfaceFaces(actor.mesh);
   impl.source_cache = std::make_unique<LruCache<SourceRef, SourceView>>(static_cast<size_t>(options.source_cache_mb) << 20);
   impl.constraints = ConstraintVertices(actor, options.constraints_per_part);
   impl.shadow_caster = MakeShadowCaster(actor, kShadowCasterCellM);
@@ -875,7 +884,7 @@ Synthesizer::Synthesizer(const SynthOptions& options, const Database& database, 
   std::vector<int> best_count(actor.mesh.num_faces(), 0);
   impl.static_camera.assign(actor.mesh.num_faces(), -1);
   for (int c = 0; c < database.NumCameras(); ++c) {
-    const MeshView view = RenderMesh(actor, pose->pose, impl.cameras[c], 1, false);
+    const MeshView view = RenderMesh(actor, pose->pose, impl.cameras[c], 1, false, &impl.closed_faces);
     if (c == 0) impl.static_positions = view.positions;
     std::vector<int> count(actor.mesh.num_faces(), 0);
     for (int id : view.buffers.face_id) {
