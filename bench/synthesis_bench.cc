@@ -202,8 +202,9 @@ void BM_SynthFull(benchmark::State& state) {
     const double full = timer.ElapsedMs();
     state.SetIterationTime(full / 1000);
     full_ms += full;
-    loads += synth.source_cache_stats().loads;
-    reused += synth.source_cache_stats().hits;
+    const Synthesizer::SourceCacheStats cache = synth.source_cache_stats();
+    loads += cache.loads;
+    reused += cache.hits;
 
     // The floor: the same views, decoded outside the timing, remapped into the target.
     std::vector<std::vector<std::pair<cv::Mat, cv::Mat>>> loaded(n);

@@ -121,6 +121,7 @@ struct ImageStore::VideoIn {
 ImageStore::ImageStore(fs::path root, ImageStoreOptions options)
     : root_(std::move(root)), options_(options) {
   options_.Check();
+  frame_cache_ = std::make_unique<LruCache<std::pair<std::string, int>, cv::Mat>>(options_.decode_cache_frames);
 }
 
 ImageStore::~ImageStore() {
@@ -324,13 +325,13 @@ cv::Mat ImageStore::ReadMask(const std::string& ref, int width, int height) cons
 }
 
 cv::Mat ImageStore::DecodeVideoFrame(const std::string& ref, int frame) const {
+  return frame_cache_->GetOrMake({ref, frame}, [&] { return DecodeVideoFrameNow(ref, frame); },
+                                 [](const cv::Mat&) { return size_t{1}; })->clone();
+}
+
+cv::Mat ImageStore::DecodeVideoFrameNow(const std::string& ref, int frame) const {
   std::lock_guard<std::mutex> lock(read_mutex_);
   const std::string file = (root_ / ref).string();
-  const CacheKey key{ref, frame};
-  if (auto hit = cache_index_.find(key); hit != cache_index_.end()) {
-    cache_.splice(cache_.begin(), cache_, hit->second);
-    return hit->second->second.clone();
-  }
 
   // Open (or reuse) the decoder; close the least recently used one beyond max_open_videos.
   auto& in = readers_[ref];
@@ -379,14 +380,7 @@ cv::Mat ImageStore::DecodeVideoFrame(const std::string& ref, int frame) const {
     ++video.next_frame;
   }
   if (image.empty()) throw InputError(file, fmt::format("frame {}", frame), "empty frame");
-
-  cache_.emplace_front(key, image);
-  cache_index_[key] = cache_.begin();
-  while (static_cast<int>(cache_.size()) > options_.decode_cache_frames) {
-    cache_index_.erase(cache_.back().first);
-    cache_.pop_back();
-  }
-  return image.clone();
+  return image;
 }
 
 int ImageStore::RemoveTemporaryFiles() const {

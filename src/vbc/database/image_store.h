@@ -24,13 +24,14 @@
 #pragma once
 
 #include <filesystem>
-#include <list>
 #include <map>
 #include <memory>
 #include <mutex>
 #include <opencv2/core.hpp>
 #include <string>
 #include <vector>
+
+#include "vbc/util/lru_cache.h"
 
 namespace vbc {
 
@@ -114,7 +115,9 @@ class ImageStore {
  private:
   struct VideoOut;
   struct VideoIn;
+  // A video frame, from the frame cache or decoded (DecodeVideoFrameNow).
   cv::Mat DecodeVideoFrame(const std::string& ref, int frame) const;
+  cv::Mat DecodeVideoFrameNow(const std::string& ref, int frame) const;
   // Temporary file beside `ref`, then rename (fsync first when durable).
   void WriteFileAtomically(const std::string& ref, const std::vector<uchar>& bytes) const;
 
@@ -122,13 +125,12 @@ class ImageStore {
   ImageStoreOptions options_;
   std::map<std::pair<std::string, std::string>, std::unique_ptr<VideoOut>> writers_;
 
-  // Decoders and the LRU frame cache (reading is const and thread-safe).
+  // Decoders (reading is const and thread-safe) and the LRU cache of decoded video frames, one
+  // unit of its budget per frame.
   mutable std::mutex read_mutex_;
   mutable std::map<std::string, std::unique_ptr<VideoIn>> readers_;
   mutable int64_t read_clock_ = 0;
-  using CacheKey = std::pair<std::string, int>;
-  mutable std::list<std::pair<CacheKey, cv::Mat>> cache_;  // most recent first
-  mutable std::map<CacheKey, std::list<std::pair<CacheKey, cv::Mat>>::iterator> cache_index_;
+  std::unique_ptr<LruCache<std::pair<std::string, int>, cv::Mat>> frame_cache_;
 };
 
 }  // namespace vbc
