@@ -63,6 +63,17 @@ MeshView RenderMesh(const Actor& actor, const Pose& pose, const Camera& camera, 
   return v;
 }
 
+// Whether a surface point (world) is on `view`'s z-buffer where it projects (undistorted, as the
+// rasterizer projects).
+bool CentroidVisible(const MeshView& view, const Vec3f& point) {
+  const Vec3d pc = view.camera.cam_from_world * point.cast<double>();
+  if (!(pc.z() > 1e-9)) return false;
+  const Vec2d pixel = view.camera.ProjectUndistortedCam(pc);
+  const int x = static_cast<int>(std::lround(pixel.x())), y = static_cast<int>(std::lround(pixel.y()));
+  if (x < 0 || y < 0 || x >= view.width || y >= view.height) return false;
+  return std::abs(pc.z() - view.Depth(x, y)) < 0.015 + 0.01 * pc.z();
+}
+
 // Projection of vertex `i` and whether it is the visible surface there (its part is the pixel's
 // label and it lies on the z-buffer).
 bool VisibleVertex(const MeshView& view, const Actor& actor, int i, Vec2d* pixel) {
@@ -714,8 +725,26 @@ struct Synthesizer::Impl {
         valid->at<uint8_t>(y, x) = 255;
       }
     }
-    if (cv::countNonZero(missing) > 0) {
-      cv::inpaint(out, missing, out, 3, cv::INPAINT_TELEA);
+    // Facets no camera saw (occluded in every view of the first frame): the colour of the nearest
+    // sampled pixel. (Inpainting would also draw from the black outside the silhouette.)
+    if (cv::countNonZero(missing) > 0 && cv::countNonZero(*valid) > 0) {
+      const cv::Rect box = cv::boundingRect(missing | *valid);
+      cv::Mat unsampled = ~(*valid)(box), dist, labels;
+      cv::distanceTransform(unsampled, dist, labels, cv::DIST_L2, cv::DIST_MASK_5, cv::DIST_LABEL_PIXEL);
+      std::vector<cv::Point> label_pixel(static_cast<size_t>(box.area()) + 1, cv::Point(-1, -1));
+      for (int y = 0; y < box.height; ++y) {
+        for (int x = 0; x < box.width; ++x) {
+          if (!unsampled.at<uint8_t>(y, x)) label_pixel[labels.at<int>(y, x)] = cv::Point(x, y);
+        }
+      }
+      cv::Mat crop = out(box);
+      for (int y = 0; y < box.height; ++y) {
+        for (int x = 0; x < box.width; ++x) {
+          if (!missing.at<uint8_t>(box.y + y, box.x + x)) continue;
+          const cv::Point q = label_pixel[labels.at<int>(y, x)];
+          if (q.x >= 0) crop.at<cv::Vec3b>(y, x) = crop.at<cv::Vec3b>(q);
+        }
+      }
       cv::bitwise_or(*valid, missing, *valid);
     }
     return out;
@@ -881,19 +910,39 @@ Synthesizer::Synthesizer(const SynthOptions& options, const Database& database, 
   const SequenceInfo& first = sequences.front();
   const std::optional<FramePose> pose = database.LoadFramePose(first.id, 0, PoseKind::kTracked);
   if (!pose) throw InputError(database.folder().string(), "", "the first frame has no tracked pose");
-  std::vector<int> best_count(actor.mesh.num_faces(), 0);
-  impl.static_camera.assign(actor.mesh.num_faces(), -1);
+  const int num_faces = actor.mesh.num_faces();
+  std::vector<int> best_count(num_faces, 0);
+  // Facets smaller than a pixel (fingertips, at 648x486) own no pixel centre in any camera. They
+  // take the camera that sees their centroid (on its z-buffer) most frontally; before, their
+  // pixels were inpainted from the surroundings, which drew in the black outside the silhouette.
+  std::vector<float> best_cosine(num_faces, 0.0f);
+  std::vector<int> frontal_camera(num_faces, -1);
+  impl.static_camera.assign(num_faces, -1);
   for (int c = 0; c < database.NumCameras(); ++c) {
     const MeshView view = RenderMesh(actor, pose->pose, impl.cameras[c], 1, false, &impl.closed_faces);
     if (c == 0) impl.static_positions = view.positions;
-    std::vector<int> count(actor.mesh.num_faces(), 0);
+    std::vector<int> count(num_faces, 0);
     for (int id : view.buffers.face_id) {
       if (id >= 0) ++count[id];
     }
-    for (int f = 0; f < actor.mesh.num_faces(); ++f) {
+    const Vec3f eye = view.camera.CenterInWorld().cast<float>();
+    for (int f = 0; f < num_faces; ++f) {
       if (count[f] > best_count[f]) best_count[f] = count[f], impl.static_camera[f] = c;
+      if (best_count[f] > 0) continue;
+      const Vec3i& face = actor.mesh.faces[f];
+      const Vec3f& a = view.positions[face[0]];
+      const Vec3f& b = view.positions[face[1]];
+      const Vec3f& d = view.positions[face[2]];
+      const Vec3f centroid = (a + b + d) / 3.0f;
+      const float cosine = (b - a).cross(d - a).normalized().dot((eye - centroid).normalized());
+      if (!(cosine > best_cosine[f]) || !CentroidVisible(view, centroid)) continue;
+      best_cosine[f] = cosine;
+      frontal_camera[f] = c;
     }
     impl.static_images.push_back(database.ReadImage(first.id, 0, c));
+  }
+  for (int f = 0; f < num_faces; ++f) {
+    if (impl.static_camera[f] < 0) impl.static_camera[f] = frontal_camera[f];
   }
 }
 

@@ -128,6 +128,19 @@ double RegionPsnr(const cv::Mat& result, const cv::Mat& result_mask, const cv::M
   return 10 * std::log10(255.0 * 255.0 / (sum / std::max<int64_t>(n, 1)));
 }
 
+// Actor pixels (alpha > 0) that are nearly black where the truth is bright.
+int BlackWhereTruthIsNot(const cv::Mat& bgr, const cv::Mat& alpha, const cv::Mat& truth) {
+  int n = 0;
+  for (int y = 0; y < bgr.rows; ++y) {
+    for (int x = 0; x < bgr.cols; ++x) {
+      if (!alpha.at<uint8_t>(y, x)) continue;
+      const cv::Vec3b p = bgr.at<cv::Vec3b>(y, x), q = truth.at<cv::Vec3b>(y, x);
+      n += p[0] + p[1] + p[2] < 40 && q[0] + q[1] + q[2] > 200;
+    }
+  }
+  return n;
+}
+
 void CopyFolder(const fs::path& from, const fs::path& to) {
   fs::remove_all(to);
   fs::copy(from, to, fs::copy_options::recursive);
@@ -280,6 +293,7 @@ TEST_F(SynthTest, ModesCoverTheQuerySilhouetteAndResembleTheTruth) {
   const Query query = ReadQuery(*dir_ / "query.json");
   const QueryEvaluation eval = EvaluateQuery(query, *actor_, dir_->parent_path());
   std::map<std::string, double> psnr_sum;
+  int static_black_where_truth_is_not = 0;
   int frames_checked = 0;
   double static_full_diff = 0;
   for (int t = 0; t < kQueryFrames; t += 6) {
@@ -312,6 +326,9 @@ TEST_F(SynthTest, ModesCoverTheQuerySilhouetteAndResembleTheTruth) {
       EXPECT_EQ(cv::countNonZero((alpha != 0) & ~outer), 0) << mode << " frame " << t;
       cv::Mat bgr;
       cv::cvtColor(rgba, bgr, cv::COLOR_BGRA2BGR);
+      // No black blots in F_static: facets too small to own a pixel in any camera (fingertips)
+      // are sampled, not inpainted from the black outside the silhouette (before: 36 pixels).
+      if (mode == "static") static_black_where_truth_is_not += BlackWhereTruthIsNot(bgr, alpha, truth);
       const double psnr = RegionPsnr(bgr, alpha > 127, truth, truth_mask);
       EXPECT_TRUE(std::isfinite(psnr)) << mode << " frame " << t;
       EXPECT_GT(psnr, 12) << mode << " frame " << t;
@@ -322,6 +339,7 @@ TEST_F(SynthTest, ModesCoverTheQuerySilhouetteAndResembleTheTruth) {
     ++frames_checked;
   }
   ASSERT_EQ(frames_checked, 10);
+  EXPECT_EQ(static_black_where_truth_is_not, 0);
   // The warps use the matched frames, F_static one posed frame: they must differ inside the actor
   // (mean absolute difference over 3 channels, 8-bit units per pixel).
   EXPECT_GT(static_full_diff / frames_checked, 3.0);
