@@ -130,6 +130,8 @@ cv::Mat FilterAlongSurface(const TemporalFilterOptions& options, const std::vect
   }
   // Rim pixels covered less than this are copied: their actor colour is too uncertain to recover.
   constexpr int kMinRimAlpha = 32;
+  // A neighbour's partly covered sample is a tap where the actor covers at least this share of it.
+  constexpr float kMinTapCoverage = 0.5f;
   int filtered = 0;
   for (int y = 0; y < h; ++y) {
     const uint8_t* alpha = center.alpha->ptr<uint8_t>(y);
@@ -177,19 +179,37 @@ cv::Mat FilterAlongSurface(const TemporalFilterOptions& options, const std::vect
         if (std::abs(n.in->surface->depth[yi * w + xi] - pc.z()) > tolerance) continue;  // hidden there
         const float u = su + (x - sx), v = sv + (y - sy);
         if (!(u >= 0 && v >= 0 && u <= w - 1 && v <= h - 1)) continue;
-        // Inside the silhouette the neighbour must show the actor there at least as opaque as
-        // this pixel (a partly covered sample would dilute it with background; fully opaque for
-        // a rim pixel, whose actor colour is averaged); outside, its background is what it shows
-        // (no spill is a sample too).
-        if (inside && n.in->alpha->at<uint8_t>(yi, xi) < (partial ? 255 : alpha[x])) continue;
+        // Inside the silhouette the neighbour must show the actor there. With both backdrops its
+        // actor colour is recovered from a partly covered sample below; without, the neighbour
+        // must be at least as opaque as this pixel (a partly covered sample would dilute it with
+        // background; fully opaque for a rim pixel, whose actor colour is averaged). Outside, its
+        // background is what it shows (no spill is a sample too).
+        const bool unmix = inside && center.backdrop != nullptr && n.in->backdrop != nullptr;
+        if (inside && !unmix && n.in->alpha->at<uint8_t>(yi, xi) < (partial ? 255 : alpha[x])) continue;
         // Bilinear sample of the neighbour's composite.
         const int x0 = std::min(static_cast<int>(u), w - 2), y0 = std::min(static_cast<int>(v), h - 2);
         const float ax = u - x0, ay = v - y0;
+        const float w00 = (1 - ax) * (1 - ay), w01 = ax * (1 - ay), w10 = (1 - ax) * ay, w11 = ax * ay;
         const cv::Vec3b* r0 = n.in->bgr->ptr<cv::Vec3b>(y0);
         const cv::Vec3b* r1 = n.in->bgr->ptr<cv::Vec3b>(y0 + 1);
         cv::Vec3f c;
-        for (int k = 0; k < 3; ++k) {
-          c[k] = (1 - ay) * ((1 - ax) * r0[x0][k] + ax * r0[x0 + 1][k]) + ay * ((1 - ax) * r1[x0][k] + ax * r1[x0 + 1][k]);
+        for (int k = 0; k < 3; ++k) c[k] = w00 * r0[x0][k] + w01 * r0[x0 + 1][k] + w10 * r1[x0][k] + w11 * r1[x0 + 1][k];
+        if (unmix) {
+          // The actor colour of a partly covered sample: the composite without the backdrop's
+          // share, where the actor covers at least half of it. Taps at the neighbour's own rim
+          // then count (all four setups: tDE 0.7-1.5% lower, PSNR +0.01 to +0.06 dB).
+          const uint8_t* a0 = n.in->alpha->ptr<uint8_t>(y0);
+          const uint8_t* a1 = n.in->alpha->ptr<uint8_t>(y0 + 1);
+          const float an = (w00 * a0[x0] + w01 * a0[x0 + 1] + w10 * a1[x0] + w11 * a1[x0 + 1]) / 255.0f;
+          if (an < kMinTapCoverage) continue;
+          if (an < 1) {
+            const cv::Vec3b* b0r = n.in->backdrop->ptr<cv::Vec3b>(y0);
+            const cv::Vec3b* b1r = n.in->backdrop->ptr<cv::Vec3b>(y0 + 1);
+            for (int k = 0; k < 3; ++k) {
+              const float bk = w00 * b0r[x0][k] + w01 * b0r[x0 + 1][k] + w10 * b1r[x0][k] + w11 * b1r[x0 + 1][k];
+              c[k] = std::clamp((c[k] - (1 - an) * bk) / an, 0.0f, 255.0f);
+            }
+          }
         }
         const cv::Vec3f d = c - c0;
         const float wgt = n.weight * gate_table[static_cast<int>(d.dot(d) / 3.0f) / kGateStep];

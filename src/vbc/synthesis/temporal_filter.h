@@ -71,7 +71,9 @@ struct FilterInput {
   // Optional, CV_8UC3: the background (with shadows) the actor was composited over. With it, the
   // centre's partly covered rim pixels keep their coverage: their actor colour is averaged and
   // composited again (sample actor, Boxing orbit, with an opaque silhouette inside: tDE 8.11 ->
-  // 7.50, +0.26 dB). Without it, rim pixels are averaged as composites.
+  // 7.50, +0.26 dB). Without it, rim pixels are averaged as composites. With the centre's and a
+  // neighbour's, the neighbour's partly covered samples (at least half covered) give their
+  // actor colour too; without, only samples at least as opaque as the centre's pixel are taps.
   const cv::Mat* backdrop = nullptr;
 };
 

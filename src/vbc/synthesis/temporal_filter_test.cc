@@ -89,6 +89,19 @@ double ErrorToClean(const cv::Mat& image, const Frame& clean) {
   return sum / n;
 }
 
+// Covers the card's outermost pixels of `f` half (alpha 128, the composite half texture, half
+// `backdrop`); returns those pixels.
+cv::Mat CoverRimHalf(const cv::Mat& backdrop, Frame* f) {
+  cv::Mat covered = f->alpha > 0, inner;
+  cv::erode(covered, inner, cv::Mat());
+  const cv::Mat rim = covered & ~inner;
+  cv::Mat half;
+  cv::addWeighted(f->bgr, 0.5, backdrop, 0.5, 0, half);
+  half.copyTo(f->bgr, rim);
+  f->alpha.setTo(128, rim);
+  return rim;
+}
+
 TEST(TemporalFilterTest, IdenticalStillFramesAreLeftAsTheyAre) {
   const Frame a = Render(0, 0, 1), b = Render(0, 0, 1), c = Render(0, 0, 1);
   int filtered = 0;
@@ -202,14 +215,8 @@ TEST(TemporalFilterTest, PartlyCoveredRimPixelsKeepTheirCoverage) {
   std::vector<Frame> frames = {Render(0, 0, 1), Render(0, 0, 1), Render(0, 0, 1)};
   Frame& centre = frames[1];
   const cv::Mat backdrop(kHeight, kWidth, CV_8UC3, cv::Scalar(120, 120, 120));
-  cv::Mat covered = centre.alpha > 0, inner;
-  cv::erode(covered, inner, cv::Mat());
-  const cv::Mat rim = covered & ~inner;
+  const cv::Mat rim = CoverRimHalf(backdrop, &centre);
   ASSERT_GT(cv::countNonZero(rim), 40);
-  cv::Mat half;
-  cv::addWeighted(centre.bgr, 0.5, backdrop, 0.5, 0, half);
-  half.copyTo(centre.bgr, rim);
-  centre.alpha.setTo(128, rim);
   std::vector<FilterInput> window;
   for (int t = 0; t < 3; ++t) window.push_back(Input(t, frames[t]));
   window[1].backdrop = &backdrop;
@@ -233,6 +240,41 @@ TEST(TemporalFilterTest, PartlyCoveredRimPixelsKeepTheirCoverage) {
   // Averaged as composites (no backdrop), the rim is pulled toward the opaque texture.
   window[1].backdrop = nullptr;
   EXPECT_GT(rim_error(FilterAlongSurface(options, kFaces, window[1], window)), 15);
+}
+
+TEST(TemporalFilterTest, PartlyCoveredTapsGiveTheirActorColour) {
+  // Frame 1 is opaque and 20 levels too bright; its neighbour, frame 2, is exact but its card's
+  // outermost pixels are covered half over a grey backdrop.
+  std::vector<Frame> frames = {Render(0, 0, 1), Render(0, 0, 1)};
+  Frame& centre = frames[0];
+  Frame& neighbour = frames[1];
+  cv::add(centre.bgr, cv::Scalar::all(20), centre.bgr, centre.alpha);
+  const cv::Mat clean = Render(0, 0, 1).bgr;
+  const cv::Mat backdrop(kHeight, kWidth, CV_8UC3, cv::Scalar(120, 120, 120));
+  const cv::Mat rim = CoverRimHalf(backdrop, &neighbour);
+  ASSERT_GT(cv::countNonZero(rim), 40);
+  cv::Mat inner = (neighbour.alpha == 255);
+  TemporalFilterOptions options;
+  options.sigma_color = 1e6;
+  FilterInput c{1, &centre.bgr, &centre.alpha, &centre.surface, &backdrop};
+  FilterInput n{2, &neighbour.bgr, &neighbour.alpha, &neighbour.surface, &backdrop};
+  const double w = options.TapWeight(1, 2);
+  // Mean error of the centre's rim pixels against the clean texture, and its value if the
+  // neighbour's tap is its actor colour: the 20 levels shrink to 20 / (1 + w).
+  auto rim_error = [&](const cv::Mat& out) {
+    cv::Mat diff;
+    cv::absdiff(out, clean, diff);
+    return cv::mean(diff, rim)[1];
+  };
+  const double unmixed = 20 / (1 + w);
+  EXPECT_NEAR(rim_error(FilterAlongSurface(options, kFaces, c, {c, n})), unmixed, 1.5);
+  // Without the neighbour's backdrop its partly covered samples are no taps: the rim stays.
+  n.backdrop = nullptr;
+  EXPECT_NEAR(rim_error(FilterAlongSurface(options, kFaces, c, {c, n})), 20, 0.5);
+  // The inside, covered fully in both, is averaged either way.
+  cv::Mat diff;
+  cv::absdiff(FilterAlongSurface(options, kFaces, c, {c, n}), clean, diff);
+  EXPECT_NEAR(cv::mean(diff, inner)[1], unmixed, 1.0);
 }
 
 TEST(TemporalFilterTest, FarTapsAreTheEvenFramesWeighingForTwo) {
