@@ -6,6 +6,7 @@
 #include <unistd.h>
 
 #include <chrono>
+#include <random>
 #include <thread>
 
 #include <fmt/ranges.h>
@@ -248,12 +249,17 @@ TEST(CatalogTest, SigkillMidWriteLeavesNothingPartial) {
   const DatabaseCreateOptions options = TestOptions();
   const int num_frames = 120;
   const fs::path reference_dir = FreshDatabaseDir("catalog_kill_reference");
+  const auto start = std::chrono::steady_clock::now();
   {
     Database db = Database::Create(reference_dir, options);
     const int seq = db.FindOrAddSequence(TestSequence("walk", num_frames));
     for (int f = 0; f < num_frames; ++f) db.WriteFrame(seq, TestFrame(options, 5, f));
     db.MarkSequenceComplete(seq);
   }
+  // The kills come after 5-30% of the uninterrupted write's time, so that the first two always
+  // interrupt the writer however fast the machine (a fixed 20-80 ms let a fast one finish).
+  const double write_us =
+      std::chrono::duration<double, std::micro>(std::chrono::steady_clock::now() - start).count();
   const fs::path dir = FreshDatabaseDir("catalog_kill");
   Database::Create(dir, options);  // created and closed
   std::mt19937 rng(11);
@@ -274,7 +280,8 @@ TEST(CatalogTest, SigkillMidWriteLeavesNothingPartial) {
       }
       _exit(0);
     }
-    std::this_thread::sleep_for(std::chrono::milliseconds(20 + rng() % 60));
+    const double fraction = std::uniform_real_distribution<double>(0.05, 0.30)(rng);
+    std::this_thread::sleep_for(std::chrono::microseconds(static_cast<int64_t>(fraction * write_us)));
     kill(child, SIGKILL);
     int status = 0;
     waitpid(child, &status, 0);
@@ -285,7 +292,7 @@ TEST(CatalogTest, SigkillMidWriteLeavesNothingPartial) {
     const VerifyReport report = VerifyDatabase(dir);
     EXPECT_TRUE(report.ok()) << report.ToText();
   }
-  // The kills did interrupt the writer (the timing is random, the writer fast).
+  // The kills did interrupt the writer.
   EXPECT_GE(killed, 2) << fmt::format("frames after each kill: {}", fmt::join(stored_after_kill, " "));
   {
     Database db = Database::OpenOrCreate(dir, options);  // also removes temporary files
