@@ -9,7 +9,6 @@
 #include <set>
 
 #include <opencv2/imgproc.hpp>
-#include <opencv2/photo.hpp>
 #include <opencv2/video/tracking.hpp>
 
 #include "vbc/body/skinning.h"
