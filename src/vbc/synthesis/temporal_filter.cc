@@ -197,7 +197,7 @@ cv::Mat FilterAlongSurface(const TemporalFilterOptions& options, const std::vect
         if (unmix) {
           // The actor colour of a partly covered sample: the composite without the backdrop's
           // share, where the actor covers at least half of it. Taps at the neighbour's own rim
-          // then count (all four setups: tDE 0.7-1.5% lower, PSNR +0.01 to +0.06 dB).
+          // then count (all four results setups: tDE 0.8-2% lower, PSNR +0.01 to +0.06 dB).
           const uint8_t* a0 = n.in->alpha->ptr<uint8_t>(y0);
           const uint8_t* a1 = n.in->alpha->ptr<uint8_t>(y0 + 1);
           const float an = (w00 * a0[x0] + w01 * a0[x0 + 1] + w10 * a1[x0] + w11 * a1[x0 + 1]) / 255.0f;
