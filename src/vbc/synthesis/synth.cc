@@ -1167,6 +1167,25 @@ int Synthesizer::temporal_filter_radius() const {
   return options_.mode == SynthMode::kFull ? options_.temporal_filter.radius : 0;
 }
 
+std::vector<int> Synthesizer::TapsOf(int t) const {
+  const int radius = temporal_filter_radius();
+  std::vector<int> taps;
+  for (int s = std::max(0, t - radius); s <= std::min(num_frames() - 1, t + radius); ++s) {
+    if (options_.temporal_filter.TapWeight(t, s) > 0) taps.push_back(s);
+  }
+  return taps;
+}
+
+std::vector<int> Synthesizer::FramesNeeded(const std::vector<int>& frames) const {
+  std::vector<int> needed;
+  for (int t : frames) {
+    for (int s : TapsOf(t)) needed.push_back(s);
+  }
+  std::sort(needed.begin(), needed.end());
+  needed.erase(std::unique(needed.begin(), needed.end()), needed.end());
+  return needed;
+}
+
 void Synthesizer::SynthesizeFrames(const std::vector<int>& frames, const std::function<cv::Mat(int)>& background,
                                    const std::function<void(int64_t, FrameSynthResult&&)>& emit) const {
   for (int t : frames) VBC_CHECK(t >= 0 && t < num_frames());
@@ -1183,13 +1202,7 @@ void Synthesizer::SynthesizeFrames(const std::vector<int>& frames, const std::fu
   const size_t block = 24;
   std::map<int, FrameSynthResult> raw;
   const std::vector<Vec3i>& faces = impl_->actor->mesh.faces;
-  auto taps_of = [&](int t) {  // the frames frame t is averaged over, itself included
-    std::vector<int> taps;
-    for (int s = std::max(0, t - radius); s <= std::min(num_frames() - 1, t + radius); ++s) {
-      if (options_.temporal_filter.TapWeight(t, s) > 0) taps.push_back(s);
-    }
-    return taps;
-  };
+  auto taps_of = [&](int t) { return TapsOf(t); };  // the frames frame t is averaged over, itself included
   for (size_t begin = 0; begin < order.size(); begin += block) {
     const size_t end = std::min(order.size(), begin + block);
     std::vector<int> needed;

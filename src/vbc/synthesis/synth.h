@@ -220,6 +220,10 @@ class Synthesizer {
   // frames on each side.
   int temporal_filter_radius() const;
 
+  // The frames whose unfiltered synthesis (and background plate) finishing `frames` needs, sorted:
+  // `frames` themselves and, in full mode, the taps of their filter windows.
+  std::vector<int> FramesNeeded(const std::vector<int>& frames) const;
+
   // The target frames `frames` (distinct, any order), finished: synthesized on all threads and, in
   // full mode, temporally filtered (the frames of each window are synthesized as well and dropped
   // once no later frame needs them). `emit(k, result)` receives frames[k]'s result, from any
@@ -239,6 +243,8 @@ class Synthesizer {
   struct Impl;
 
  private:
+  std::vector<int> TapsOf(int t) const;  // frame t's filter window: the frames it averages, itself included
+
   SynthOptions options_;
   std::vector<PlanFrame> frames_;
   std::unique_ptr<Impl> impl_;

@@ -1,5 +1,6 @@
 #include "vbc/synthesis/synth_command.h"
 
+#include <fmt/ranges.h>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 #include <opencv2/videoio.hpp>
@@ -50,6 +51,21 @@ class Background {
       throw InputError(spec, "", fmt::format("background is {}x{}, the target frames {}x{}", image_.cols,
                                              image_.rows, size.width, size.height));
   }
+  // InputError naming the missing plates of a folder among `frames` (before any work is done).
+  void CheckFolder(const std::vector<int>& frames) const {
+    if (folder_.empty()) return;
+    std::vector<std::string> missing;
+    for (int t : frames) {
+      const fs::path file = folder_ / fmt::format("frame_{:06d}.png", t);
+      if (!fs::is_regular_file(file)) missing.push_back(file.filename().string());
+    }
+    if (missing.empty()) return;
+    const size_t shown = std::min<size_t>(missing.size(), 5);
+    throw InputError(folder_.string(), "",
+                     fmt::format("{} background plate(s) missing for the frames to render: {}{}", missing.size(),
+                                 fmt::join(missing.begin(), missing.begin() + shown, ", "),
+                                 missing.size() > shown ? ", ..." : ""));
+  }
   cv::Mat At(int t) const {
     if (!folder_.empty()) {
       const fs::path file = folder_ / fmt::format("frame_{:06d}.png", t);
@@ -98,6 +114,7 @@ Json RunSynth(const SynthCommandOptions& options) {
   } else {
     frames = FrameIndices(ParseFrameRange(options.frames, "--frames"), n, "the plan");
   }
+  background.CheckFolder(synthesizer.FramesNeeded(frames));
   const double setup_ms = total.ElapsedMs();
 
   fs::create_directories(options.output);

@@ -690,6 +690,24 @@ TEST_F(SynthTest, CameraThatSeesNothingGivesBackgroundOnlyFrames) {
   }
 }
 
+TEST_F(SynthTest, MissingBackgroundPlateIsAnInputErrorBeforeAnyFrame) {
+  const fs::path plates = *dir_ / "plates_without_30";
+  CopyFolder(*dir_ / "gt" / "backdrop", plates);
+  fs::remove(plates / FrameName(30));
+  // Frames 0-19 in full mode average frames up to 34: plate 30 is needed.
+  SynthCommandOptions o = SynthCommand("missing_plate", "0:20", 2);
+  o.background = plates.string();
+  const std::string message = testing::InputErrorMessage([&] { RunSynth(o); });
+  EXPECT_NE(message.find(plates.string()), std::string::npos) << message;
+  EXPECT_NE(message.find(FrameName(30)), std::string::npos) << message;
+  EXPECT_NE(message.find("1 background plate(s) missing"), std::string::npos) << message;
+  EXPECT_FALSE(fs::exists(o.output / FrameName(0)));
+  // Frames 0-9 reach frame 24 at most: they do not need it.
+  o = SynthCommand("missing_plate", "0:10", 2);
+  o.background = plates.string();
+  EXPECT_EQ(RunSynth(o)["frames"], 10);
+}
+
 TEST_F(SynthTest, BackgroundOfTheWrongSizeIsAnInputError) {
   const fs::path file = *dir_ / "small_background.png";
   cv::imwrite(file.string(), cv::Mat(kHeight / 2, kWidth / 2, CV_8UC3, cv::Scalar(10, 20, 30)));
