@@ -13,6 +13,7 @@
 #include "vbc/camera/calibration_io.h"
 #include "vbc/database/catalog_impl.h"
 #include "vbc/database/sqlite.h"
+#include "vbc/util/atomic_file.h"
 #include "vbc/util/exception.h"
 #include "vbc/util/logging.h"
 #include "vbc/util/parallel.h"
@@ -95,9 +96,8 @@ Database Database::Create(const fs::path& folder, const DatabaseCreateOptions& o
   const fs::path catalog = folder / kCatalogFileName;
   if (fs::exists(catalog))
     throw InputError(folder.string(), "", "already holds a database (catalog.sqlite exists)");
+  CreateFolder(folder);
   std::error_code ec;
-  fs::create_directories(folder, ec);
-  if (ec) throw InputError(folder.string(), "", "cannot create folder: " + ec.message());
 
   // Build the catalog in a temporary file, then rename: a crash never leaves half a catalog.
   const fs::path tmp = folder / fmt::format(".catalog.sqlite.tmp{}", ::getpid());

@@ -257,9 +257,8 @@ void ImageStore::WriteFileAtomically(const std::string& ref,
                                      const std::vector<uchar>& bytes) const {
   static std::atomic<int> counter{0};
   const fs::path path = root_ / ref;
+  CreateFolder(path.parent_path());
   std::error_code ec;
-  fs::create_directories(path.parent_path(), ec);
-  if (ec) throw InputError(path.parent_path().string(), "", "cannot create folder: " + ec.message());
   // The temporary name starts with '.' and holds ".tmp" (RemoveTemporaryFiles finds it).
   const fs::path tmp = path.parent_path() / fmt::format(".{}.tmp{}-{}{}", path.stem().string(),
                                                         ::getpid(), counter.fetch_add(1),

@@ -58,7 +58,7 @@ Json RunDemo(const DemoOptions& o) {
   o.Check();
   Timer total;
   const fs::path out = o.output;
-  fs::create_directories(out);
+  CreateFolder(out);
   Json summary;
   Json seconds;
 

@@ -48,11 +48,11 @@ GroundTruthSummary RenderGroundTruth(const GroundTruthOptions& options, const Ac
   StudioOptions empty_set = studio;
   empty_set.hide_actor = true;
   const StudioRenderer backdrop_renderer(empty_set, actor);
-  if (options.write_backdrop) fs::create_directories(out_dir / "backdrop");
+  if (options.write_backdrop) CreateFolder(out_dir / "backdrop");
   CameraResponse neutral;
   neutral.gain = Vec3f::Ones();
   neutral.offset = Vec3f::Zero();
-  fs::create_directories(out_dir / "masks");
+  CreateFolder(out_dir / "masks");
 
   ProgressOptions progress_options;
   progress_options.quiet = options.quiet;

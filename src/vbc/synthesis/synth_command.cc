@@ -117,8 +117,8 @@ Json RunSynth(const SynthCommandOptions& options) {
   background.CheckFolder(synthesizer.FramesNeeded(frames));
   const double setup_ms = total.ElapsedMs();
 
-  fs::create_directories(options.output);
-  if (synth.debug_layers) fs::create_directories(options.output / "debug");
+  CreateFolder(options.output);
+  if (synth.debug_layers) CreateFolder(options.output / "debug");
   ProgressOptions progress_options;
   progress_options.quiet = options.quiet;
   ProgressBar progress(fmt::format("synth {}", ToString(synth.mode)), static_cast<int64_t>(frames.size()),

@@ -33,14 +33,16 @@ void SyncFile(const fs::path& path) {
 
 }  // namespace
 
+void CreateFolder(const fs::path& folder) {
+  std::error_code ec;
+  fs::create_directories(folder, ec);
+  if (ec) throw InputError(folder.string(), "", "cannot create folder: " + ec.message());
+}
+
 void WriteFileAtomically(const fs::path& path,
                          const std::function<void(const fs::path& tmp_path)>& write) {
   if (path.empty()) throw InputError("output path is empty");
-  if (path.has_parent_path()) {
-    std::error_code ec;
-    fs::create_directories(path.parent_path(), ec);
-    if (ec) throw InputError(path.string(), "", "cannot create folder: " + ec.message());
-  }
+  if (path.has_parent_path()) CreateFolder(path.parent_path());
   const fs::path tmp = TempPathFor(path);
   try {
     write(tmp);

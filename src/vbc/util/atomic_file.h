@@ -19,6 +19,10 @@ void WriteFileAtomically(const std::filesystem::path& path,
 // Writes bytes (text or binary) atomically.
 void WriteBytesAtomically(const std::filesystem::path& path, std::string_view bytes);
 
+// Creates `folder` and its missing parents; InputError naming it when that fails (a file of that
+// name, no permission).
+void CreateFolder(const std::filesystem::path& folder);
+
 // Reads a whole file; throws InputError naming the file when it cannot be read.
 std::string ReadFileToString(const std::filesystem::path& path);
 

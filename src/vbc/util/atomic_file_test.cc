@@ -49,6 +49,21 @@ TEST(AtomicFile, MissingFileErrorNamesIt) {
   }
 }
 
+TEST(AtomicFile, CreateFolderMakesParentsAndNamesAFileInTheWay) {
+  const fs::path dir = testing::TempDir("create_folder");
+  fs::remove_all(dir);
+  CreateFolder(dir / "a" / "b");
+  EXPECT_TRUE(fs::is_directory(dir / "a" / "b"));
+  CreateFolder(dir / "a" / "b");  // existing: nothing to do
+  WriteBytesAtomically(dir / "file", "x");
+  for (const fs::path& bad : {dir / "file", dir / "file" / "sub"}) {
+    const std::string message = testing::InputErrorMessage([&] { CreateFolder(bad); });
+    EXPECT_NE(message.find(bad.string()), std::string::npos) << message;
+    EXPECT_NE(message.find("cannot create folder"), std::string::npos) << message;
+  }
+  EXPECT_EQ(ReadFileToString(dir / "file"), "x");
+}
+
 TEST(JsonIo, BadJsonNamesFileAndPosition) {
   const fs::path path = testing::TempDir("json") / "bad.json";
   WriteBytesAtomically(path, "{\"a\": 1,, }");
