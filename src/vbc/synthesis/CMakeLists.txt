@@ -1,5 +1,5 @@
 vbc_add_library(NAME vbc_synthesis
-  SRCS mls.cc color_transfer.cc poisson.cc temporal_filter.cc synth.cc synth_command.cc
+  SRCS mls.cc color_transfer.cc poisson.cc nearest_pixel.cc temporal_filter.cc synth.cc synth_command.cc
   DEPS vbc_retrieval vbc_query vbc_database vbc_actor vbc_raster vbc_body vbc_camera vbc_util Eigen3::Eigen ${OpenCV_LIBS})
 
 vbc_add_test(NAME mls_test

@@ -13,6 +13,7 @@
 
 #include "vbc/body/skinning.h"
 #include "vbc/raster/rasterizer.h"
+#include "vbc/synthesis/nearest_pixel.h"
 #include "vbc/synthesis/poisson.h"
 #include "vbc/util/exception.h"
 #include "vbc/util/logging.h"
@@ -728,20 +729,13 @@ struct Synthesizer::Impl {
     // sampled pixel. (Inpainting would also draw from the black outside the silhouette.)
     if (cv::countNonZero(missing) > 0 && cv::countNonZero(*valid) > 0) {
       const cv::Rect box = cv::boundingRect(missing | *valid);
-      cv::Mat unsampled = ~(*valid)(box), dist, labels;
-      cv::distanceTransform(unsampled, dist, labels, cv::DIST_L2, cv::DIST_MASK_5, cv::DIST_LABEL_PIXEL);
-      std::vector<cv::Point> label_pixel(static_cast<size_t>(box.area()) + 1, cv::Point(-1, -1));
-      for (int y = 0; y < box.height; ++y) {
-        for (int x = 0; x < box.width; ++x) {
-          if (!unsampled.at<uint8_t>(y, x)) label_pixel[labels.at<int>(y, x)] = cv::Point(x, y);
-        }
-      }
+      const cv::Mat nearest = NearestSourcePixel((*valid)(box));
       cv::Mat crop = out(box);
       for (int y = 0; y < box.height; ++y) {
         for (int x = 0; x < box.width; ++x) {
           if (!missing.at<uint8_t>(box.y + y, box.x + x)) continue;
-          const cv::Point q = label_pixel[labels.at<int>(y, x)];
-          if (q.x >= 0) crop.at<cv::Vec3b>(y, x) = crop.at<cv::Vec3b>(q);
+          const cv::Vec2i q = nearest.at<cv::Vec2i>(y, x);
+          if (q[0] >= 0) crop.at<cv::Vec3b>(y, x) = crop.at<cv::Vec3b>(q[1], q[0]);
         }
       }
       cv::bitwise_or(*valid, missing, *valid);
@@ -1202,12 +1196,11 @@ void Synthesizer::SynthesizeFrames(const std::vector<int>& frames, const std::fu
   const size_t block = 24;
   std::map<int, FrameSynthResult> raw;
   const std::vector<Vec3i>& faces = impl_->actor->mesh.faces;
-  auto taps_of = [&](int t) { return TapsOf(t); };  // the frames frame t is averaged over, itself included
   for (size_t begin = 0; begin < order.size(); begin += block) {
     const size_t end = std::min(order.size(), begin + block);
     std::vector<int> needed;
     for (size_t i = begin; i < end; ++i) {
-      for (int s : taps_of(frames[order[i]])) {
+      for (int s : TapsOf(frames[order[i]])) {
         if (!raw.count(s)) needed.push_back(s);
       }
     }
@@ -1227,7 +1220,7 @@ void Synthesizer::SynthesizeFrames(const std::vector<int>& frames, const std::fu
         return FilterInput{s, &r.bgr, &r.alpha, r.surface.get(), r.backdrop.empty() ? nullptr : &r.backdrop};
       };
       std::vector<FilterInput> window;
-      for (int s : taps_of(t)) {
+      for (int s : TapsOf(t)) {
         if (s != t) window.push_back(input(s));
       }
       FrameSynthResult result = raw.at(t);  // shares the unfiltered images, which are not changed

@@ -4,6 +4,7 @@
 
 #include <opencv2/imgproc.hpp>
 
+#include "vbc/synthesis/nearest_pixel.h"
 #include "vbc/util/exception.h"
 
 namespace vbc {
@@ -108,23 +109,15 @@ cv::Mat FilterAlongSurface(const TemporalFilterOptions& options, const std::vect
   constexpr float kMaxOutsidePx = 8;
   cv::Mat nearest;  // CV_32SC2: (x, y) of the nearest covered pixel, for alpha > 0 outside it
   {
-    cv::Mat uncovered(h, w, CV_8UC1);
-    for (int i = 0; i < w * h; ++i) uncovered.data[i] = surface.face_id[i] < 0 ? 255 : 0;
-    cv::Mat dist, labels;
-    cv::distanceTransform(uncovered, dist, labels, cv::DIST_L2, cv::DIST_MASK_5, cv::DIST_LABEL_PIXEL);
-    std::vector<cv::Point> label_pixel(static_cast<size_t>(w) * h + 1, cv::Point(-1, -1));
+    cv::Mat covered(h, w, CV_8UC1);
+    for (int i = 0; i < w * h; ++i) covered.data[i] = surface.face_id[i] >= 0 ? 255 : 0;
+    cv::Mat dist;
+    nearest = NearestSourcePixel(covered, &dist);
+    // Only outside the silhouette, where the actor shows, and near enough.
     for (int y = 0; y < h; ++y) {
       for (int x = 0; x < w; ++x) {
-        if (!uncovered.at<uint8_t>(y, x)) label_pixel[labels.at<int>(y, x)] = cv::Point(x, y);
-      }
-    }
-    nearest = cv::Mat(h, w, CV_32SC2, cv::Scalar(-1, -1));
-    for (int y = 0; y < h; ++y) {
-      for (int x = 0; x < w; ++x) {
-        if (!uncovered.at<uint8_t>(y, x) || center.alpha->at<uint8_t>(y, x) == 0) continue;
-        if (dist.at<float>(y, x) > kMaxOutsidePx) continue;
-        const cv::Point p = label_pixel[labels.at<int>(y, x)];
-        if (p.x >= 0) nearest.at<cv::Vec2i>(y, x) = cv::Vec2i(p.x, p.y);
+        if (covered.at<uint8_t>(y, x) || center.alpha->at<uint8_t>(y, x) == 0 || dist.at<float>(y, x) > kMaxOutsidePx)
+          nearest.at<cv::Vec2i>(y, x) = cv::Vec2i(-1, -1);
       }
     }
   }

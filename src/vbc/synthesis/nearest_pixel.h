@@ -1,0 +1,15 @@
+// Nearest pixel of a mask, for every pixel: what fills a hole or continues a surface beyond its
+// silhouette takes from.
+#pragma once
+
+#include <opencv2/core.hpp>
+
+namespace vbc {
+
+// For every pixel of `source` (CV_8UC1), the (x, y) of the nearest non-zero pixel (Euclidean
+// distance transform, 5x5 mask; a source pixel is its own nearest), as CV_32SC2; (-1, -1)
+// everywhere when `source` has no non-zero pixel. `distance` (optional) receives the distances,
+// CV_32FC1. `source` may be a region of a larger image: coordinates are within it.
+cv::Mat NearestSourcePixel(const cv::Mat& source, cv::Mat* distance = nullptr);
+
+}  // namespace vbc
