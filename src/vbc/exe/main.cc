@@ -310,7 +310,7 @@ int main(int argc, char** argv) {
     c->add_option("--temporal-filter", so.temporal_filter.radius, "Full mode: average each frame with the same surface points in N frames on each side (0 = off)")->capture_default_str();
     c->add_option("--temporal-filter-sigma", so.temporal_filter.sigma_frames, "Temporal weight of the filter: exp(-k^2 / (2 sigma^2)) for the frame k away")->capture_default_str();
     c->add_option("--temporal-filter-color", so.temporal_filter.sigma_color, "Colour gate of the temporal filter, 8-bit levels (smaller keeps more of each frame)")->capture_default_str();
-    c->add_option("--alpha-band", so.alpha_band_px, "Alpha from the warped source masks within N px outside the target silhouette (hair, loose cloth the mesh lacks), the query mesh's coverage elsewhere (0 = coverage only)")->capture_default_str();
+    c->add_option("--alpha-band", so.alpha_band_px, "Alpha from the warped source masks within N px outside the target silhouette where they reach beyond the source's mesh (hair, loose cloth the mesh lacks), the query mesh's coverage elsewhere (0 = coverage only)")->capture_default_str();
     c->add_option("--alpha-band-inside", so.alpha_band_inside_px, "Alpha from the warped source masks also within N px inside the silhouette (0 = opaque inside; the paper's band: 3)")->capture_default_str();
     c->add_option("--shadow-lights", so.shadow_lights, "Lights of the ground shadows (0 = none)")->capture_default_str();
     c->add_option("--shadow-light", shadow_light, "World direction x y z toward the main light of the shadows (default: the virtual studio's key light)")->expected(3);

@@ -641,7 +641,14 @@ struct Synthesizer::Impl {
         if (src[0] < 0 || src[1] < 0 || src[0] > sv.view.width - 1 || src[1] > sv.view.height - 1) continue;
         const int sx = static_cast<int>(std::lround(src[0])), sy = static_cast<int>(std::lround(src[1]));
         const uint8_t sl = sv.view.Label(sx, sy);
-        if (sl != k && !(j != kNone && sl == j)) continue;  // another part (or background) there
+        const bool own_part = sl == k || (j != kNone && sl == j);
+        // Outside the query mesh's silhouette (the alpha band) the actor shows only what the mesh
+        // lacks: source pixels of the mask beyond the source mesh (hair, loose cloth). A sample of
+        // the source mesh there is surface the query's coverage already accounts for; it gives
+        // colour to the silhouette's partly covered pixels, not alpha.
+        const bool outside = tv.silhouette.at<uint8_t>(y, x) == 0;
+        const bool beyond = outside && sl == kNone;
+        if (!own_part && !beyond) continue;  // another part (or background) there
         if (sv.ghost.at<uint8_t>(sy, sx)) {
           ++out.ghost_pixels;
           out.ghost.at<uint8_t>(y, x) = 255;
@@ -653,7 +660,8 @@ struct Synthesizer::Impl {
           continue;
         }
         out.bgr.at<cv::Vec3b>(y, x) = SampleBilinear(sv.image, src[0], src[1]);
-        out.alpha.at<uint8_t>(y, x) = cv::saturate_cast<uint8_t>(SampleBilinear1(sv.mask, src[0], src[1]));
+        out.alpha.at<uint8_t>(y, x) =
+            outside && !beyond ? 0 : cv::saturate_cast<uint8_t>(SampleBilinear1(sv.mask, src[0], src[1]));
         out.valid.at<uint8_t>(y, x) = 255;
       }
     }
@@ -1110,7 +1118,11 @@ FrameSynthResult Synthesizer::SynthesizeFrame(int t, const cv::Mat& background) 
     if (o.alpha_band_inside_px > 0) cv::erode(tv.silhouette, inner, disc(o.alpha_band_inside_px));
     if (o.alpha_band_px > 0) cv::dilate(tv.silhouette, outer, disc(o.alpha_band_px));
     const cv::Mat band = outer & ~inner & valid;
-    alpha_warp.copyTo(alpha, band);
+    // Outside the silhouette: the mesh's partial coverage, or more where the sources show what the
+    // mesh lacks; inside (alpha_band_inside_px): the warped masks.
+    cv::Mat band_alpha = cv::max(alpha_warp, tv.coverage);
+    alpha_warp.copyTo(band_alpha, tv.silhouette);
+    band_alpha.copyTo(alpha, band);
     alpha.setTo(0, ~outer);
   }
   alpha.setTo(0, ~valid);

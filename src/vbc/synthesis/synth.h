@@ -25,8 +25,9 @@
 //     second aligned to the first with DIS optical flow and blended with the plan's weight. A new
 //     sequence (or frame-to-sequence hold) is colour-matched to the source of the previous target
 //     frame, the correction fading out over `color_match_frames`.
-//  6. Compositing: alpha from the warped source masks within `alpha_band_px` outside the target
-//     silhouette (coverage of the query mesh elsewhere), soft ground shadows of the query mesh from
+//  6. Compositing: alpha from the query mesh's coverage, and within `alpha_band_px` outside the
+//     target silhouette from the warped source masks where they extend beyond the source's mesh
+//     (what the mesh lacks), soft ground shadows of the query mesh from
 //     `shadow_lights` lights spread around `shadow_light_dir`, over a background plate.
 //  7. Temporal filter (full mode, an addition to the paper): each frame's actor pixels averaged
 //     with the same surface points in the neighbouring frames (temporal_filter.h).
@@ -114,13 +115,18 @@ struct SynthOptions {
   // separate head source brings no face, only a seam (Boxing orbit: +0.07 dB, SSIM +0.004).
   double head_face_share = 0.2;
   bool poisson = true;               // F_static into the last holes with Poisson blending
-  // Alpha from the warped source masks within alpha_band_px outside the query mesh's silhouette
-  // (what the mesh lacks: hair, loose cloth) and alpha_band_inside_px inside it (0 = the mesh's
-  // coverage inside, opaque but for the silhouette's partly covered pixels; the paper's band
-  // straddles the silhouette, 3 and 3). Inside, the warped masks only fray the rim: a source mask
-  // pixel mixes actor and the database's background, and holes in it let the backdrop through
-  // (sample actor, Boxing orbit, with the filter's coverage-aware rim: full +0.45 dB and tDE
-  // 8.37 -> 7.50, best-frame +0.36 dB; shared actor, 131_01: +0.37 dB, 9.86 -> 9.10).
+  // Alpha outside the query mesh's silhouette, within alpha_band_px: the warped source masks
+  // where they extend beyond the source's own mesh (what the mesh lacks: hair, loose cloth), else
+  // the mesh's partial coverage. A warped sample of the source's mesh there is surface the query
+  // mesh places elsewhere; it gives the partly covered pixels colour, not alpha (sample actor,
+  // Boxing orbit: full +0.36 dB and tDE 7.41 -> 7.00, best-frame +0.25 dB; shared actor, 131_01:
+  // full +0.22 dB, best-frame +0.24 dB).
+  // Inside, within alpha_band_inside_px, the warped masks (0 = the mesh's coverage inside, opaque
+  // but for the silhouette's partly covered pixels; the paper's band straddles the silhouette, 3
+  // and 3). Inside, the warped masks only fray the rim: a source mask pixel mixes actor and the
+  // database's background, and holes in it let the backdrop through (sample actor, Boxing orbit,
+  // with the filter's coverage-aware rim: full +0.45 dB and tDE 8.37 -> 7.50, best-frame +0.36 dB;
+  // shared actor, 131_01: +0.37 dB, 9.86 -> 9.10).
   int alpha_band_px = 3;
   int alpha_band_inside_px = 0;
   int shadow_lights = 8;             // ground shadows: lights (0 = no shadows)

@@ -580,6 +580,82 @@ TEST_F(SynthTest, AlphaIsTheMeshCoverageInsideAndTheWarpedMasksInTheBand) {
   EXPECT_THROW(bad.Check(), InputError);
 }
 
+// The band outside the query mesh's silhouette shows what the mesh lacks, and only that. With
+// source masks that are exactly the tracked meshes' silhouettes there is nothing the mesh lacks:
+// alpha outside the silhouette is the mesh's own partial coverage, although the warp maps some of
+// those pixels onto the source's actor (where the tracked and the query mesh disagree). With a
+// 2-pixel fringe of green "hair" planted around every source's head, beyond its mesh, the hair
+// shows in the band around the target's head.
+TEST_F(SynthTest, AlphaBandShowsWhatTheMeshLacks) {
+  const Database db = Database::Open(*dir_ / "db", true);
+  const std::vector<Camera> cameras = db.Cameras();
+  const fs::path exact_db = *dir_ / "db_exact_masks", hair_db = *dir_ / "db_hair";
+  CopyFolder(*dir_ / "db", exact_db);
+  CopyFolder(*dir_ / "db", hair_db);
+  int hair_pixels = 0;
+  for (const SequenceInfo& seq : db.Sequences()) {
+    for (int f = 0; f < seq.num_frames; ++f) {
+      const Pose pose = db.LoadFramePose(seq.id, f, PoseKind::kTracked)->pose;
+      for (int c = 0; c < db.NumCameras(); ++c) {
+        const RasterBuffers b = RenderPose(*actor_, pose, cameras[c], 1);
+        const cv::Mat labels = LabelImage(b);
+        const cv::Mat mesh = labels != kNoBodyPart;
+        cv::Mat fringe;
+        cv::dilate(labels == static_cast<uint8_t>(BodyPart::kHead), fringe,
+                   cv::getStructuringElement(cv::MORPH_ELLIPSE, cv::Size(5, 5)));
+        fringe &= ~mesh;
+        hair_pixels += cv::countNonZero(fringe);
+        const fs::path rel = fs::path(seq.name) / cameras[c].name / fmt::format("{:06d}.png", f);
+        ASSERT_TRUE(fs::exists(exact_db / "masks" / rel)) << rel;
+        ASSERT_TRUE(cv::imwrite((exact_db / "masks" / rel).string(), mesh));
+        ASSERT_TRUE(cv::imwrite((hair_db / "masks" / rel).string(), mesh | fringe));
+        cv::Mat image = cv::imread((hair_db / "images" / rel).string(), cv::IMREAD_COLOR);
+        ASSERT_FALSE(image.empty()) << rel;
+        image.setTo(cv::Scalar(0, 255, 0), fringe);
+        ASSERT_TRUE(cv::imwrite((hair_db / "images" / rel).string(), image));
+      }
+    }
+  }
+  ASSERT_GT(hair_pixels, 1000);
+
+  const QueryEvaluation eval = EvaluateQuery(ReadQuery(*dir_ / "query.json"), *actor_);
+  const Database exact = Database::Open(exact_db, true), hair = Database::Open(hair_db, true);
+  SynthOptions o;
+  o.shadow_lights = 0;
+  int misplaced = 0, covered_outside = 0, hair_shown = 0;
+  for (int t : {0, 20, 40}) {
+    const RasterBuffers b = RenderPose(*actor_, eval.frames[t].pose, eval.frames[t].camera, 2);
+    cv::Mat coverage(kHeight, kWidth, CV_8UC1), outside(kHeight, kWidth, CV_8UC1), head(kHeight, kWidth, CV_8UC1);
+    for (int y = 0; y < kHeight; ++y) {
+      for (int x = 0; x < kWidth; ++x) {
+        const int i = b.Index(x, y);
+        const bool labelled = b.labels[i] != kNoBodyPart;
+        coverage.at<uint8_t>(y, x) = labelled ? b.coverage[i] : 0;
+        outside.at<uint8_t>(y, x) = labelled && b.coverage[i] >= 128 ? 0 : 255;
+        head.at<uint8_t>(y, x) = b.labels[i] == static_cast<uint8_t>(BodyPart::kHead) ? 255 : 0;
+      }
+    }
+    cv::Mat near_head;
+    cv::dilate(head, near_head, cv::getStructuringElement(cv::MORPH_ELLIPSE, cv::Size(7, 7)));
+    {
+      const Synthesizer synth(o, exact, *actor_, Plan(), eval, *dir_ / "query.json");
+      const FrameSynthResult r = synth.SynthesizeFrame(t, cv::Mat());
+      misplaced += cv::countNonZero((r.alpha > coverage) & outside);
+      covered_outside += cv::countNonZero((coverage > 0) & outside);
+    }
+    {
+      const Synthesizer synth(o, hair, *actor_, Plan(), eval, *dir_ / "query.json");
+      const FrameSynthResult r = synth.SynthesizeFrame(t, cv::Mat());
+      hair_shown += CountGreen(r.bgr, outside & near_head & (r.alpha > 128));
+    }
+  }
+  std::cout << "alpha above the mesh's coverage outside the silhouette: " << misplaced << " pixels (exact masks; "
+            << covered_outside << " partly covered there); planted hair shown in the band: " << hair_shown << "\n";
+  EXPECT_GT(covered_outside, 100);
+  EXPECT_EQ(misplaced, 0);
+  EXPECT_GT(hair_shown, 30);
+}
+
 // Ground shadows fall away from the main light: the darkened background pixels lie on the side of
 // the actor's feet opposite the light, and move over when the light does.
 TEST_F(SynthTest, GroundShadowFallsAwayFromTheLight) {
