@@ -922,9 +922,17 @@ Synthesizer::Synthesizer(const SynthOptions& options, const Database& database, 
   for (int c = 0; c < database.NumCameras(); ++c) {
     const MeshView view = RenderMesh(actor, pose->pose, impl.cameras[c], 1, false, &impl.closed_faces);
     if (c == 0) impl.static_positions = view.positions;
+    // Pixel centres near the view's depth and part-label discontinuities (deghosting's band) count
+    // a quarter: with the tracking error the real arm in the image may lie over the torso facets
+    // beside it (131_01: skin-coloured dots on the shirt; static +0.18 dB, full +0.06 dB). Not
+    // counting them at all cost full 0.04-0.05 dB on three of the four results setups.
+    const cv::Mat ghost =
+        DiscontinuityMask(view, impl.connected, options.depth_edge_m, DeghostRadius(options.deghost_px, view.width));
+    constexpr int kClean = 4, kNearEdge = 1;
     std::vector<int> count(num_faces, 0);
-    for (int id : view.buffers.face_id) {
-      if (id >= 0) ++count[id];
+    for (size_t i = 0; i < view.buffers.face_id.size(); ++i) {
+      const int id = view.buffers.face_id[i];
+      if (id >= 0) count[id] += ghost.data[i] ? kNearEdge : kClean;
     }
     const Vec3f eye = view.camera.CenterInWorld().cast<float>();
     for (int f = 0; f < num_faces; ++f) {

@@ -453,6 +453,74 @@ TEST_F(SynthTest, DeghostingRemovesAPlantedGhost) {
   EXPECT_LT(with, 0.2 * without);
 }
 
+// F_static weighs its cameras by the deghosting rule too: a facet's pixel centres near a view's
+// occlusion edges count a quarter. A 3 px band of torso beside the arm's occluding edge is painted
+// green in the view of the first database frame (F_static's frame) that shows the longest such
+// edge, as if the real arm were wider than the tracked one; seen from a camera turned 6 degrees
+// from it, less of the green reaches the static result's torso with deghosting on (the facets no
+// other camera sees well keep the painted view; before, deghost_px did not touch F_static).
+TEST_F(SynthTest, StaticTextureAvoidsAPlantedGhost) {
+  const Database db = Database::Open(*dir_ / "db", true);
+  const std::vector<Camera> cameras = db.Cameras();
+  const SequenceInfo first = db.Sequences().front();
+  const Pose pose = db.LoadFramePose(first.id, 0, PoseKind::kTracked)->pose;
+  int best_camera = -1, best_edge = 0;
+  for (int c = 0; c < db.NumCameras(); ++c) {
+    const int edge = cv::countNonZero(ArmOverTorsoEdge(RenderPose(*actor_, pose, cameras[c], 1), 0.08));
+    if (edge > best_edge) best_edge = edge, best_camera = c;
+  }
+  ASSERT_GE(best_edge, 10) << "no arm in front of the torso in the first database frame";
+  const fs::path ghost_db = *dir_ / "db_static_ghost";
+  CopyFolder(*dir_ / "db", ghost_db);
+  {
+    const RasterBuffers b = RenderPose(*actor_, pose, cameras[best_camera], 1);
+    cv::Mat band;
+    cv::dilate(ArmOverTorsoEdge(b, 0.08), band, cv::getStructuringElement(cv::MORPH_ELLIPSE, cv::Size(7, 7)));
+    const cv::Mat labels = LabelImage(b);
+    const fs::path file = ghost_db / "images" / first.name / cameras[best_camera].name / "000000.png";
+    cv::Mat image = cv::imread(file.string(), cv::IMREAD_COLOR);
+    ASSERT_FALSE(image.empty()) << file;
+    for (int y = 0; y < kHeight; ++y) {
+      for (int x = 0; x < kWidth; ++x) {
+        if (IsTorso(labels.at<uint8_t>(y, x)) && band.at<uint8_t>(y, x)) image.at<cv::Vec3b>(y, x) = cv::Vec3b(0, 255, 0);
+      }
+    }
+    ASSERT_TRUE(cv::imwrite(file.string(), image));
+  }
+
+  const Vec3d centre(0, 0.9, 0);
+  const Vec3d eye = cameras[best_camera].CenterInWorld();
+  const Vec3d turned = centre + Eigen::AngleAxisd(6 * M_PI / 180, Vec3d::UnitY()) * (eye - centre);
+  QueryEvaluation query;
+  QueryFrame qf;
+  qf.pose = pose;
+  qf.camera = LookAtCamera("target", turned, centre, Vec3d::UnitY(), 45, kWidth, kHeight);
+  query.frames = {qf};
+  const RasterBuffers target = RenderPose(*actor_, qf.pose, qf.camera, 1);
+  cv::Mat target_torso = cv::Mat::zeros(kHeight, kWidth, CV_8UC1);
+  for (int y = 0; y < kHeight; ++y) {
+    for (int x = 0; x < kWidth; ++x) target_torso.at<uint8_t>(y, x) = IsTorso(target.labels[target.Index(x, y)]) ? 255 : 0;
+  }
+  // Static mode uses none of the plan's frames: any frame of this database's plan will do.
+  Json plan = Plan();
+  plan["frames"] = Json::array({plan["frames"][0]});
+  plan["frames"][0]["target"] = 0;
+  const Database ghost = Database::Open(ghost_db, true);
+  auto green_on_torso = [&](int deghost_px) {
+    SynthOptions o;
+    o.mode = SynthMode::kStatic;
+    o.deghost_px = deghost_px;
+    o.shadow_lights = 0;
+    const Synthesizer synth(o, ghost, *actor_, plan, query, "static_ghost_query");
+    return CountGreen(synth.SynthesizeFrame(0, cv::Mat()).bgr, target_torso);
+  };
+  // deghost_px 20 is 5 px in these 320-wide sources, wider than the planted band.
+  const int without = green_on_torso(0), with = green_on_torso(20);
+  std::cout << "green pixels on the static result's torso: deghosting off " << without << ", on " << with << "\n";
+  EXPECT_GT(without, 20) << "the planted ghost does not reach the target torso: the test has no teeth";
+  EXPECT_LT(with, 0.8 * without);
+}
+
 // The surface check: a source that sees the actor from behind cannot give the target's front.
 // Without the check MLS extrapolates the few constraints both views share (the flanks) over the
 // whole torso and copies the back onto the front; with it only surface the source sees is used.
