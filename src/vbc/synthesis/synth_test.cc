@@ -84,6 +84,29 @@ cv::Mat ArmOverTorsoEdge(const RasterBuffers& b, double jump_m) {
   return edge;
 }
 
+// One query frame: `pose` seen from `from` turned 6 degrees about the studio centre, so that the
+// torso beside an arm's occluding edge in `from` is in view.
+QueryEvaluation TurnedQuery(const Pose& pose, const Camera& from) {
+  const Vec3d centre(0, 0.9, 0);
+  const Vec3d eye = from.CenterInWorld();
+  const Vec3d turned = centre + Eigen::AngleAxisd(6 * M_PI / 180, Vec3d::UnitY()) * (eye - centre);
+  QueryEvaluation query;
+  QueryFrame qf;
+  qf.pose = pose;
+  qf.camera = LookAtCamera("target", turned, centre, Vec3d::UnitY(), 45, kWidth, kHeight);
+  query.frames = {qf};
+  return query;
+}
+
+// Torso pixels (chest, abdomen) of a rendering.
+cv::Mat TorsoMask(const RasterBuffers& b) {
+  cv::Mat torso = cv::Mat::zeros(b.height, b.width, CV_8UC1);
+  for (int y = 0; y < b.height; ++y) {
+    for (int x = 0; x < b.width; ++x) torso.at<uint8_t>(y, x) = IsTorso(b.labels[b.Index(x, y)]) ? 255 : 0;
+  }
+  return torso;
+}
+
 cv::Mat ReadRgba(const fs::path& file) {
   cv::Mat m = cv::imread(file.string(), cv::IMREAD_UNCHANGED);
   EXPECT_FALSE(m.empty()) << file;
@@ -399,14 +422,8 @@ TEST_F(SynthTest, DeghostingRemovesAPlantedGhost) {
 
   // Target: the same pose from a camera turned 6 degrees about the actor, so the torso beside the
   // arm's edge is in view; the plan's one frame names the planted view and the other cameras.
-  const Vec3d centre(0, 0.9, 0);
+  const QueryEvaluation query = TurnedQuery(source_pose, cameras[best.camera]);
   const Vec3d eye = cameras[best.camera].CenterInWorld();
-  const Vec3d turned = centre + Eigen::AngleAxisd(6 * M_PI / 180, Vec3d::UnitY()) * (eye - centre);
-  QueryEvaluation query;
-  QueryFrame qf;
-  qf.pose = source_pose;
-  qf.camera = LookAtCamera("target", turned, centre, Vec3d::UnitY(), 45, kWidth, kHeight);
-  query.frames = {qf};
   auto ref = [&](int camera) {
     return Json{{"db_sequence", sequence_name}, {"db_sequence_id", best.sequence}, {"frame", best.frame},
                 {"camera", cameras[camera].name}, {"camera_index", camera}};
@@ -423,11 +440,7 @@ TEST_F(SynthTest, DeghostingRemovesAPlantedGhost) {
   const Json plan = {{"frames", Json::array({Json{{"target", 0}, {"how", "frame_to_sequence"}, {"match", ref(best.camera)},
                                                   {"other_cameras", others}}})}};
 
-  const RasterBuffers target = RenderPose(*actor_, qf.pose, qf.camera, 1);
-  cv::Mat target_torso = cv::Mat::zeros(kHeight, kWidth, CV_8UC1);
-  for (int y = 0; y < kHeight; ++y) {
-    for (int x = 0; x < kWidth; ++x) target_torso.at<uint8_t>(y, x) = IsTorso(target.labels[target.Index(x, y)]) ? 255 : 0;
-  }
+  const cv::Mat target_torso = TorsoMask(RenderPose(*actor_, source_pose, query.frames[0].camera, 1));
   const Database ghost = Database::Open(ghost_db, true);
   auto green_on_torso = [&](const Database& database, int deghost_px, int* ghost_pixels) {
     SynthOptions o;
@@ -488,19 +501,8 @@ TEST_F(SynthTest, StaticTextureAvoidsAPlantedGhost) {
     ASSERT_TRUE(cv::imwrite(file.string(), image));
   }
 
-  const Vec3d centre(0, 0.9, 0);
-  const Vec3d eye = cameras[best_camera].CenterInWorld();
-  const Vec3d turned = centre + Eigen::AngleAxisd(6 * M_PI / 180, Vec3d::UnitY()) * (eye - centre);
-  QueryEvaluation query;
-  QueryFrame qf;
-  qf.pose = pose;
-  qf.camera = LookAtCamera("target", turned, centre, Vec3d::UnitY(), 45, kWidth, kHeight);
-  query.frames = {qf};
-  const RasterBuffers target = RenderPose(*actor_, qf.pose, qf.camera, 1);
-  cv::Mat target_torso = cv::Mat::zeros(kHeight, kWidth, CV_8UC1);
-  for (int y = 0; y < kHeight; ++y) {
-    for (int x = 0; x < kWidth; ++x) target_torso.at<uint8_t>(y, x) = IsTorso(target.labels[target.Index(x, y)]) ? 255 : 0;
-  }
+  const QueryEvaluation query = TurnedQuery(pose, cameras[best_camera]);
+  const cv::Mat target_torso = TorsoMask(RenderPose(*actor_, pose, query.frames[0].camera, 1));
   // Static mode uses none of the plan's frames: any frame of this database's plan will do.
   Json plan = Plan();
   plan["frames"] = Json::array({plan["frames"][0]});
