@@ -401,6 +401,45 @@ TEST(Poisson, BadInputsThrow) {
   EXPECT_THROW(PoissonBorderFromString("dirichlet"), InputError);
 }
 
+// A free boundary does not pin the result: a strip between a destination of 100 on the left and
+// 200 on the right, with a flat source, is the linear ramp between them; with the right-hand ring
+// free it is 100 throughout. A component whose every outside neighbour is free keeps them fixed
+// (the ramp again) rather than having no solution.
+TEST(Poisson, FreeBoundaryFollowsTheSourceInsteadOfTheDestination) {
+  constexpr int kW = 10, kH = 3;
+  cv::Mat destination(kH, kW, CV_32FC3, cv::Scalar::all(0));
+  destination.colRange(0, 2).setTo(cv::Scalar::all(100));
+  destination.colRange(8, 10).setTo(cv::Scalar::all(200));
+  const cv::Mat source(kH, kW, CV_32FC3, cv::Scalar::all(7));
+  cv::Mat region = cv::Mat::zeros(kH, kW, CV_8U);
+  region.colRange(2, 8).setTo(255);
+  cv::Mat right = cv::Mat::zeros(kH, kW, CV_8U), both = right.clone();
+  right.col(8).setTo(255);
+  both.col(1).setTo(255);
+  both.col(8).setTo(255);
+  for (const PoissonOptions& options : AllOptions()) {
+    // Under kDestination the strip's pixels on the top and bottom rows would be fixed too.
+    if (options.border != PoissonBorder::kNeumann) continue;
+    SCOPED_TRACE(options.ToJson().dump());
+    cv::Mat pinned, freed, unpinned;
+    PoissonBlendFloat(options, source, destination, region, &pinned);
+    PoissonBlendFloat(options, source, destination, region, &freed, right);
+    PoissonBlendFloat(options, source, destination, region, &unpinned, both);
+    const double tolerance = options.solver == PoissonSolver::kDirect ? 1e-4 : 0.05;  // float results
+    for (int y = 0; y < kH; ++y) {
+      for (int x = 2; x < 8; ++x) {
+        // The ramp from 100 at x = 1 to 200 at x = 8.
+        EXPECT_NEAR(pinned.at<cv::Vec3f>(y, x)[0], 100 + 100.0 * (x - 1) / 7, tolerance) << x;
+        EXPECT_NEAR(freed.at<cv::Vec3f>(y, x)[1], 100, tolerance) << x;
+        EXPECT_NEAR(unpinned.at<cv::Vec3f>(y, x)[2], pinned.at<cv::Vec3f>(y, x)[2], tolerance) << x;
+      }
+    }
+    EXPECT_EQ(MaxAbsDiff(freed.colRange(8, 10), destination.colRange(8, 10)), 0);
+  }
+  cv::Mat out;
+  EXPECT_THROW(PoissonBlend({}, source, destination, region, &out, cv::Mat(kH, kW + 1, CV_8U)), InputError);
+}
+
 TEST(Poisson, MultigridAgreesWithTheDirectReference) {
   const cv::Mat source = RandomImage(160, 120, 0, 255, 19);
   const cv::Mat destination = RandomImage(160, 120, 0, 255, 20);

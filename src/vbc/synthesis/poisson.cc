@@ -285,10 +285,14 @@ Json PoissonSummary::ToJson() const {
 
 PoissonSummary PoissonBlendFloat(const PoissonOptions& options, const cv::Mat& source,
                                  const cv::Mat& destination, const cv::Mat& region_mask,
-                                 cv::Mat* result) {
+                                 cv::Mat* result, const cv::Mat& free_boundary) {
   VBC_CHECK(result != nullptr);
   options.Check();
   CheckInputs(source, destination, region_mask);
+  if (!free_boundary.empty() && (free_boundary.size() != region_mask.size() || free_boundary.depth() != CV_8U ||
+                                 free_boundary.channels() != 1)) {
+    throw InputError("poisson blending", "", "the free boundary mask must be CV_8UC1 of the region mask's size");
+  }
   Timer timer;
   PoissonSummary summary;
   cv::Mat out;  // the result, CV_32FC3
@@ -329,6 +333,33 @@ PoissonSummary PoissonBlendFloat(const PoissonOptions& options, const cv::Mat& s
     return summary;
   }
 
+  constexpr int kDx[4] = {-1, 1, 0, 0};
+  constexpr int kDy[4] = {0, 0, -1, 1};
+  // Free boundary pixels are no neighbours, like the image border, in the components of Ω that
+  // keep at least one fixed (Dirichlet) neighbour; a component without would be singular, and its
+  // free pixels stay fixed.
+  cv::Mat components;  // CV_32S over the box, 0 = not in Ω
+  std::vector<uint8_t> pinned;
+  if (!free_boundary.empty()) {
+    const int count = cv::connectedComponents(region(box) != 0, components, 4, CV_32S);
+    pinned.assign(count, 0);
+    for (int y = box.y; y < box.y + box.height; ++y) {
+      for (int x = box.x; x < box.x + box.width; ++x) {
+        const int c = components.at<int>(y - box.y, x - box.x);
+        if (c == 0 || pinned[c]) continue;
+        for (int k = 0; k < 4; ++k) {
+          const int qx = x + kDx[k], qy = y + kDy[k];
+          if (qx < 0 || qy < 0 || qx >= width || qy >= height || region.at<uchar>(qy, qx)) continue;
+          if (!free_boundary.at<uchar>(qy, qx)) pinned[c] = 1;
+        }
+      }
+    }
+  }
+  auto is_free = [&](int x, int y, int qx, int qy) {
+    return !free_boundary.empty() && free_boundary.at<uchar>(qy, qx) &&
+           pinned[components.at<int>(y - box.y, x - box.x)];
+  };
+
   // Assemble: row p has |N(p)| on the diagonal, -1 per neighbour in Ω; the right-hand side holds
   // the guidance sum_q (g_p - g_q) plus the Dirichlet values of neighbours outside Ω.
   const bool direct = options.solver == PoissonSolver::kDirect;
@@ -336,8 +367,6 @@ PoissonSummary PoissonBlendFloat(const PoissonOptions& options, const cv::Mat& s
   if (direct) triplets.reserve(static_cast<size_t>(n) * 5);
   Eigen::MatrixX3d rhs(n, 3);
   std::vector<int> degree(n);
-  constexpr int kDx[4] = {-1, 1, 0, 0};
-  constexpr int kDy[4] = {0, 0, -1, 1};
   for (int y = box.y; y < box.y + box.height; ++y) {
     for (int x = box.x; x < box.x + box.width; ++x) {
       const int p = index[(y - box.y) * box.width + (x - box.x)];
@@ -347,11 +376,12 @@ PoissonSummary PoissonBlendFloat(const PoissonOptions& options, const cv::Mat& s
       for (int k = 0; k < 4; ++k) {
         const int qx = x + kDx[k], qy = y + kDy[k];
         if (qx < 0 || qy < 0 || qx >= width || qy >= height) continue;  // Neumann: no neighbour
+        const bool inside_box = box.contains(cv::Point(qx, qy));
+        const int q = inside_box ? index[(qy - box.y) * box.width + (qx - box.x)] : -1;
+        if (q < 0 && is_free(x, y, qx, qy)) continue;  // a free boundary pixel: no neighbour either
         ++degree[p];
         const cv::Vec3f& gq = g(qy, qx);
         for (int c = 0; c < 3; ++c) b[c] += double(gp[c]) - double(gq[c]);
-        const bool inside_box = box.contains(cv::Point(qx, qy));
-        const int q = inside_box ? index[(qy - box.y) * box.width + (qx - box.x)] : -1;
         if (q >= 0) {
           if (direct) triplets.emplace_back(p, q, -1.0);
         } else {
@@ -437,12 +467,12 @@ PoissonSummary PoissonBlendFloat(const PoissonOptions& options, const cv::Mat& s
 
 PoissonSummary PoissonBlend(const PoissonOptions& options, const cv::Mat& source,
                             const cv::Mat& destination, const cv::Mat& region_mask,
-                            cv::Mat* result) {
+                            cv::Mat* result, const cv::Mat& free_boundary) {
   VBC_CHECK(result != nullptr);
   const int type = destination.type();
   cv::Mat blended;
   const PoissonSummary summary =
-      PoissonBlendFloat(options, source, destination, region_mask, &blended);
+      PoissonBlendFloat(options, source, destination, region_mask, &blended, free_boundary);
   blended.convertTo(*result, type);  // rounds and saturates for CV_8UC3
   return summary;
 }

@@ -77,14 +77,18 @@ struct PoissonSummary {
 // Blends `source` into `destination` over `region_mask`. `source` and `destination`: same size,
 // same type, CV_8UC3 or CV_32FC3; `region_mask`: CV_8U, same size. `*result` gets CV_32FC3 (not
 // rounded). `result` may be the destination. InputError on a size or type mismatch.
+// `free_boundary` (optional, CV_8UC1, same size): pixels outside Ω that are no neighbours, as the
+// image border under kNeumann: across them the result follows the source's gradient instead of
+// being pinned to the destination (a hole beside another surface). In a connected component of Ω
+// whose every outside neighbour is free they stay fixed, so that the system keeps a solution.
 PoissonSummary PoissonBlendFloat(const PoissonOptions& options, const cv::Mat& source,
                                  const cv::Mat& destination, const cv::Mat& region_mask,
-                                 cv::Mat* result);
+                                 cv::Mat* result, const cv::Mat& free_boundary = cv::Mat());
 
 // As PoissonBlendFloat, the result rounded and clamped to the destination's type (CV_8UC3 or
 // CV_32FC3, the latter unclamped).
 PoissonSummary PoissonBlend(const PoissonOptions& options, const cv::Mat& source,
                             const cv::Mat& destination, const cv::Mat& region_mask,
-                            cv::Mat* result);
+                            cv::Mat* result, const cv::Mat& free_boundary = cv::Mat());
 
 }  // namespace vbc

@@ -1106,8 +1106,30 @@ FrameSynthResult Synthesizer::SynthesizeFrame(int t, const cv::Mat& background) 
       // Destination outside the actor: F_static as well, so the Dirichlet values are surface colours.
       cv::Mat outside = ~valid & static_valid;
       fstatic.copyTo(dest, outside & ~fill);
+      // Across an occlusion edge (another part that is not connected, or a depth jump, as
+      // deghosting defines them) the warped colours belong to another surface: the ring pixels
+      // there are a free boundary, so a hole in the torso beside an arm is not shaded toward the
+      // arm's skin.
+      cv::Mat free_ring = cv::Mat::zeros(h, w, CV_8UC1);
+      for (int y = 0; y < h; ++y) {
+        for (int x = 0; x < w; ++x) {
+          if (!fill.at<uint8_t>(y, x)) continue;
+          const uint8_t l = tv.view.Label(x, y);
+          if (l == kNone) continue;
+          for (const auto& [dx, dy] : {std::pair{1, 0}, std::pair{-1, 0}, std::pair{0, 1}, std::pair{0, -1}}) {
+            const int nx = x + dx, ny = y + dy;
+            if (nx < 0 || ny < 0 || nx >= w || ny >= h || fill.at<uint8_t>(ny, nx)) continue;
+            const uint8_t m = tv.view.Label(nx, ny);
+            if (m == kNone) continue;
+            if ((m != l && !impl.connected[l][m]) ||
+                std::abs(tv.view.Depth(nx, ny) - tv.view.Depth(x, y)) > o.depth_edge_m) {
+              free_ring.at<uint8_t>(ny, nx) = 255;
+            }
+          }
+        }
+      }
       cv::Mat blended;
-      PoissonBlend(PoissonOptions{}, fstatic, dest, fill, &blended);
+      PoissonBlend(PoissonOptions{}, fstatic, dest, fill, &blended, free_ring);
       blended.copyTo(acc, fill);
     } else {
       fstatic.copyTo(acc, fill);
