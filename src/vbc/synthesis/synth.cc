@@ -89,26 +89,29 @@ bool VisibleVertex(const MeshView& view, const Actor& actor, int i, Vec2d* pixel
   return std::abs(pc.z() - depth) < 0.015 + 0.01 * pc.z();
 }
 
-// Depth discontinuities inside the foreground, and label discontinuities between parts that are
-// not connected (an arm over the torso), dilated by `radius`.
-cv::Mat DiscontinuityMask(const MeshView& view, const std::array<std::array<bool, kNumBodyParts>, kNumBodyParts>& connected,
-                          double depth_edge_m, int radius) {
+using ConnectedParts = std::array<std::array<bool, kNumBodyParts>, kNumBodyParts>;
+
+// Whether neighbouring pixels a and b of `view` lie across an occlusion edge: both on the mesh, and
+// a depth jump between them or parts that are not connected (an arm over the torso).
+bool OcclusionEdge(const MeshView& view, const ConnectedParts& connected, double depth_edge_m, int ax, int ay,
+                   int bx, int by) {
+  const uint8_t l = view.Label(ax, ay), m = view.Label(bx, by);
+  if (l == kNone || m == kNone) return false;
+  return std::abs(view.Depth(bx, by) - view.Depth(ax, ay)) > depth_edge_m || (m != l && !connected[l][m]);
+}
+
+// Occlusion edges (OcclusionEdge) inside the foreground, dilated by `radius`.
+cv::Mat DiscontinuityMask(const MeshView& view, const ConnectedParts& connected, double depth_edge_m, int radius) {
   cv::Mat edges = cv::Mat::zeros(view.height, view.width, CV_8UC1);
   if (radius <= 0) return edges;
   for (int y = 0; y < view.height; ++y) {
     uint8_t* e = edges.ptr<uint8_t>(y);
     for (int x = 0; x < view.width; ++x) {
-      const uint8_t l = view.Label(x, y);
-      if (l == kNone) continue;
-      const float d = view.Depth(x, y);
+      if (view.Label(x, y) == kNone) continue;
       for (const auto& [dx, dy] : {std::pair{1, 0}, std::pair{0, 1}}) {
         const int nx = x + dx, ny = y + dy;
         if (nx >= view.width || ny >= view.height) continue;
-        const uint8_t m = view.Label(nx, ny);
-        if (m == kNone) continue;
-        const bool depth_jump = std::abs(view.Depth(nx, ny) - d) > depth_edge_m;
-        const bool label_jump = m != l && !connected[l][m];
-        if (depth_jump || label_jump) {
+        if (OcclusionEdge(view, connected, depth_edge_m, x, y, nx, ny)) {
           e[x] = 255;
           edges.at<uint8_t>(ny, nx) = 255;
         }
@@ -409,7 +412,7 @@ struct Synthesizer::Impl {
   std::vector<QueryFrame> query_frames;
   std::vector<std::vector<int>> constraints;  // per part
   std::vector<uint8_t> is_face_facet;          // per facet: in actor->face_faces
-  std::array<std::array<bool, kNumBodyParts>, kNumBodyParts> connected{};
+  ConnectedParts connected{};
   // F_static: the first database frame, posed; per facet the camera that sees it best.
   std::vector<Vec3f> static_positions;
   std::vector<int> static_camera;  // per facet, -1 = unseen
@@ -1111,20 +1114,14 @@ FrameSynthResult Synthesizer::SynthesizeFrame(int t, const cv::Mat& background) 
       // there are a free boundary, so a hole in the torso beside an arm is not shaded toward the
       // arm's skin.
       cv::Mat free_ring = cv::Mat::zeros(h, w, CV_8UC1);
-      for (int y = 0; y < h; ++y) {
-        for (int x = 0; x < w; ++x) {
+      const cv::Rect holes_box = cv::boundingRect(fill);
+      for (int y = holes_box.y; y < holes_box.y + holes_box.height; ++y) {
+        for (int x = holes_box.x; x < holes_box.x + holes_box.width; ++x) {
           if (!fill.at<uint8_t>(y, x)) continue;
-          const uint8_t l = tv.view.Label(x, y);
-          if (l == kNone) continue;
           for (const auto& [dx, dy] : {std::pair{1, 0}, std::pair{-1, 0}, std::pair{0, 1}, std::pair{0, -1}}) {
             const int nx = x + dx, ny = y + dy;
             if (nx < 0 || ny < 0 || nx >= w || ny >= h || fill.at<uint8_t>(ny, nx)) continue;
-            const uint8_t m = tv.view.Label(nx, ny);
-            if (m == kNone) continue;
-            if ((m != l && !impl.connected[l][m]) ||
-                std::abs(tv.view.Depth(nx, ny) - tv.view.Depth(x, y)) > o.depth_edge_m) {
-              free_ring.at<uint8_t>(ny, nx) = 255;
-            }
+            if (OcclusionEdge(tv.view, impl.connected, o.depth_edge_m, x, y, nx, ny)) free_ring.at<uint8_t>(ny, nx) = 255;
           }
         }
       }
