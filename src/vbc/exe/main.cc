@@ -288,7 +288,7 @@ int main(int argc, char** argv) {
   SynthCommandOptions synth_options;
   std::string synth_mode = "full", mls_kind = "rigid";
   std::vector<double> shadow_light;
-  bool no_color_adjust = false, no_temporal_blend = false, no_color_match = false, no_head = false;
+  bool no_color_adjust = false, no_temporal_blend = false, no_color_match = false, no_head = false, no_relight = false;
   for (CLI::App* c : {synth_cmd, run_cmd}) {
     SynthOptions& so = synth_options.synth;
     c->add_option("--mode", synth_mode, "full, static or best-frame")->capture_default_str();
@@ -307,6 +307,9 @@ int main(int argc, char** argv) {
     c->add_flag("--no-temporal-blend", no_temporal_blend, "Do not blend transition windows");
     c->add_flag("--no-color-match", no_color_match, "Do not colour-match new sequences to the previous frame");
     c->add_flag("--no-head", no_head, "Warp the head with the body instead of from its own source");
+    c->add_flag("--no-relight", no_relight, "Copy source colours as lit in the source's pose (no relighting by the database's fitted studio lighting)");
+    c->add_option("--lighting-frames", so.lighting_frames, "Frames of every database sequence the studio lighting is fitted on (cached in DB/lighting.json)")->capture_default_str();
+    c->add_option("--relight-max-gain", so.relight_max_gain, "Largest relighting gain per channel (and smallest: its inverse)")->capture_default_str();
     c->add_option("--temporal-filter", so.temporal_filter.radius, "Full mode: average each frame with the same surface points in N frames on each side (0 = off)")->capture_default_str();
     c->add_option("--temporal-filter-sigma", so.temporal_filter.sigma_frames, "Temporal weight of the filter: exp(-k^2 / (2 sigma^2)) for the frame k away")->capture_default_str();
     c->add_option("--temporal-filter-color", so.temporal_filter.sigma_color, "Colour gate of the temporal filter, 8-bit levels (smaller keeps more of each frame)")->capture_default_str();
@@ -553,6 +556,7 @@ int main(int argc, char** argv) {
       synth_options.synth.temporal_blending = !no_temporal_blend;
       synth_options.synth.color_match_sequences = !no_color_match;
       synth_options.synth.head_source = !no_head;
+      synth_options.synth.relight = !no_relight;
       if (shadow_light.size() == 3) synth_options.synth.shadow_light_dir = Vec3d(shadow_light[0], shadow_light[1], shadow_light[2]);
       if (*run_cmd) {
         RetrieveCommandOptions r;

@@ -1,6 +1,6 @@
 vbc_add_library(NAME vbc_synthesis
-  SRCS mls.cc color_transfer.cc poisson.cc nearest_pixel.cc temporal_filter.cc synth.cc synth_command.cc
-  DEPS vbc_retrieval vbc_query vbc_database vbc_actor vbc_raster vbc_body vbc_camera vbc_util Eigen3::Eigen ${OpenCV_LIBS})
+  SRCS mls.cc color_transfer.cc poisson.cc nearest_pixel.cc lighting.cc temporal_filter.cc synth.cc synth_command.cc
+  DEPS vbc_retrieval vbc_query vbc_database vbc_actor vbc_studio vbc_raster vbc_body vbc_camera vbc_util Eigen3::Eigen ${OpenCV_LIBS})
 
 vbc_add_test(NAME mls_test
   SRCS mls_test.cc
@@ -19,3 +19,7 @@ vbc_add_test(NAME temporal_filter_test
   SRCS temporal_filter_test.cc
   DEPS vbc_synthesis)
 set_source_files_properties(mls.cc PROPERTIES COMPILE_OPTIONS "-fopenmp-simd")
+
+vbc_add_test(NAME lighting_test
+  SRCS lighting_test.cc
+  DEPS vbc_synthesis)

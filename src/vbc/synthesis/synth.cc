@@ -3,6 +3,8 @@
 #include <algorithm>
 #include <cmath>
 #include <deque>
+#include <filesystem>
+#include <cstdlib>
 #include <limits>
 #include <map>
 #include <numeric>
@@ -13,6 +15,8 @@
 
 #include "vbc/body/skinning.h"
 #include "vbc/raster/rasterizer.h"
+#include "vbc/studio/shadow_map.h"
+#include "vbc/synthesis/lighting.h"
 #include "vbc/synthesis/nearest_pixel.h"
 #include "vbc/synthesis/poisson.h"
 #include "vbc/util/exception.h"
@@ -37,6 +41,8 @@ constexpr float kShadowCasterCellM = 0.02f;
 struct MeshView {
   Camera camera;
   std::vector<Vec3f> positions;  // posed, world
+  std::vector<Vec3f> normals;    // posed, world
+  std::vector<float> light_visibility;  // per vertex, from the main light (relighting; may be empty)
   RasterBuffers buffers;
   int width = 0, height = 0;
   uint8_t Label(int x, int y) const { return buffers.labels[y * width + x]; }
@@ -51,8 +57,8 @@ MeshView RenderMesh(const Actor& actor, const Pose& pose, const Camera& camera, 
   v.camera = camera;
   v.width = camera.width;
   v.height = camera.height;
-  SkinMesh(actor.mesh.positions, {}, actor.weights, SkinningTransforms(actor.skeleton, pose),
-           &v.positions, nullptr);
+  SkinMesh(actor.mesh.positions, actor.mesh.normals, actor.weights, SkinningTransforms(actor.skeleton, pose),
+           &v.positions, &v.normals);
   RasterOptions raster;
   raster.supersample = supersample;
   raster.compute_labels = true;
@@ -61,6 +67,25 @@ MeshView RenderMesh(const Actor& actor, const Pose& pose, const Camera& camera, 
   raster.cull_faces = cull_faces;
   Rasterize(raster, camera, v.positions, actor.mesh.faces, actor.face_parts, &v.buffers);
   return v;
+}
+
+// Per vertex, the visibility of the main light (toward `to_light`, world) on the posed mesh: a
+// 256 x 256 shadow map over the mesh's bounding sphere, 3 x 3 percentage-closer lookups.
+std::vector<float> VertexLightVisibility(const std::vector<Vec3f>& positions, const std::vector<Vec3f>& normals,
+                                         const std::vector<Vec3i>& faces, const Vec3f& to_light) {
+  Vec3f lo = Vec3f::Constant(std::numeric_limits<float>::infinity()), hi = -lo;
+  for (const Vec3f& p : positions) lo = lo.cwiseMin(p), hi = hi.cwiseMax(p);
+  const Vec3f center = 0.5f * (lo + hi);
+  float radius = 0;
+  for (const Vec3f& p : positions) radius = std::max(radius, (p - center).squaredNorm());
+  ShadowMap map;
+  RasterBuffers buffers;
+  map.Build(to_light, positions, faces, center, std::sqrt(radius), 256, &buffers);
+  std::vector<float> visibility(positions.size());
+  for (size_t v = 0; v < positions.size(); ++v) {
+    visibility[v] = map.Visibility(positions[v], normals[v].normalized(), 0.015f, 1.5f, 1);
+  }
+  return visibility;
 }
 
 // Whether a surface point (world) is on `view`'s z-buffer where it projects (undistorted, as the
@@ -235,6 +260,114 @@ std::vector<std::vector<int>> ConstraintVertices(const Actor& actor, int per_par
 
 // ---- Options -------------------------------------------------------------------------------
 
+// ---- Lighting (lighting.h) ------------------------------------------------------------------
+
+constexpr int kLightingVertexStep = 4;  // every 4th vertex is sampled
+constexpr int kLightingCacheVersion = 1;
+
+// Samples for the lighting fit: `frames_per_sequence` frames spread evenly over every sequence,
+// every camera, every kLightingVertexStep-th vertex where it is the visible surface, inside the
+// (eroded) mask, away from occlusion edges (deghosting's band) and seen at most 70 degrees off its
+// normal (grazing views blur the colour with the neighbours').
+std::vector<LightingSample> CollectLightingSamples(const Database& database, const Actor& actor,
+                                                   const ConnectedParts& connected, const SynthOptions& o,
+                                                   const std::vector<uint8_t>& closed_faces, const Vec3f& to_light) {
+  struct Image { int sequence, frame, camera; };
+  std::vector<Image> images;
+  for (const SequenceInfo& seq : database.Sequences()) {
+    const std::vector<int> done = database.CompletedFrames(seq.id);
+    if (done.empty()) continue;
+    const int n = std::min<int>(o.lighting_frames, static_cast<int>(done.size()));
+    for (int k = 0; k < n; ++k) {
+      const int frame = done[(2 * k + 1) * done.size() / (2 * n)];
+      for (int c = 0; c < database.NumCameras(); ++c) images.push_back({seq.id, frame, c});
+    }
+  }
+  const std::vector<Camera>& cameras = database.Cameras();
+  std::vector<std::vector<LightingSample>> per_image(images.size());
+  ParallelFor(static_cast<int64_t>(images.size()), [&](int64_t i) {
+    const Image& im = images[i];
+    const std::optional<FramePose> pose = database.LoadFramePose(im.sequence, im.frame, PoseKind::kTracked);
+    if (!pose) return;
+    const MeshView view = RenderMesh(actor, pose->pose, cameras[im.camera], 1, false, &closed_faces);
+    const cv::Mat image = database.ReadImage(im.sequence, im.frame, im.camera);
+    cv::Mat mask = database.ReadMask(im.sequence, im.frame, im.camera);
+    const int rim = DeghostRadius(o.mask_erode_px, view.width);
+    if (rim > 0) cv::erode(mask, mask, cv::getStructuringElement(cv::MORPH_ELLIPSE, cv::Size(2 * rim + 1, 2 * rim + 1)));
+    const cv::Mat ghost = DiscontinuityMask(view, connected, o.depth_edge_m, std::max(1, DeghostRadius(o.deghost_px, view.width)));
+    const Vec3f eye = view.camera.CenterInWorld().cast<float>();
+    const std::vector<float> visibility = VertexLightVisibility(view.positions, view.normals, actor.mesh.faces, to_light);
+    for (int v = 0; v < actor.mesh.num_vertices(); v += kLightingVertexStep) {
+      Vec2d px;
+      if (!VisibleVertex(view, actor, v, &px)) continue;
+      const int x = static_cast<int>(std::lround(px.x())), y = static_cast<int>(std::lround(px.y()));
+      if (x < 1 || y < 1 || x >= view.width - 1 || y >= view.height - 1) continue;
+      if (!mask.at<uint8_t>(y, x) || ghost.at<uint8_t>(y, x)) continue;
+      const Vec3f n = view.normals[v].normalized();
+      if (n.dot((eye - view.positions[v]).normalized()) < 0.34f) continue;
+      const cv::Vec3b bgr = SampleBilinear(image, static_cast<float>(px.x()), static_cast<float>(px.y()));
+      per_image[i].push_back({v, im.camera, Vec3f(SrgbByteToLinear(bgr[2]), SrgbByteToLinear(bgr[1]), SrgbByteToLinear(bgr[0])), n,
+                              visibility[v]});
+    }
+  });
+  std::vector<LightingSample> samples;
+  for (const std::vector<LightingSample>& s : per_image) samples.insert(samples.end(), s.begin(), s.end());
+  return samples;
+}
+
+// What the fit depends on: a cached model with another key is fitted again.
+Json LightingCacheKey(const Database& database, const Actor& actor, const SynthOptions& o) {
+  return {{"version", kLightingCacheVersion}, {"frames_per_sequence", o.lighting_frames},
+          {"vertex_step", kLightingVertexStep}, {"frame_views", database.TotalFrameViewCount()},
+          {"sequences", database.Sequences().size()}, {"actor_vertices", actor.mesh.num_vertices()},
+          {"mask_erode_px", o.mask_erode_px}, {"deghost_px", o.deghost_px}, {"depth_edge_m", o.depth_edge_m},
+          {"to_light", {o.shadow_light_dir.x(), o.shadow_light_dir.y(), o.shadow_light_dir.z()}}};
+}
+
+// The database's lighting: from `lighting.json` in its folder when that was fitted with the same
+// key, else fitted now and written there (atomically; skipped with a warning when the folder is
+// not writable).
+LightingModel DatabaseLighting(const Database& database, const Actor& actor, const ConnectedParts& connected,
+                               const SynthOptions& o, const std::vector<uint8_t>& closed_faces, Json* summary) {
+  const std::filesystem::path path = database.folder() / "lighting.json";
+  const Json key = LightingCacheKey(database, actor, o);
+  std::error_code ec;
+  if (std::filesystem::exists(path, ec)) {
+    try {
+      Json cached = ReadJsonFile(path);
+      if (cached.value("key", Json()) == key) {
+        const LightingModel model =
+            cached.value("valid", false) ? LightingModel::FromJson(cached.at("model"), path.string()) : LightingModel();
+        *summary = std::move(cached);
+        (*summary)["source"] = "cache";
+        (*summary)["file"] = path.string();
+        return model;
+      }
+    } catch (const std::exception& e) {
+      VBC_LOG_WARN("{}: {}; fitting the lighting again", path.string(), e.what());
+    }
+  }
+  Timer timer;
+  const Vec3f to_light = o.shadow_light_dir.normalized().cast<float>();
+  const std::vector<LightingSample> samples = CollectLightingSamples(database, actor, connected, o, closed_faces, to_light);
+  const LightingFit fit = FitLighting(samples, actor.mesh.num_vertices(), database.NumCameras(), {}, to_light);
+  VBC_LOG_INFO("lighting fitted on {} samples of {} vertices in {:.1f} s: relative residual {:.3f} flat, {:.3f} fitted{}",
+               fit.samples, fit.vertices, timer.ElapsedMs() / 1000, fit.median_flat, fit.median_fitted,
+               fit.model.valid() ? "" : " (too few samples: no relighting)");
+  Json cache = fit.ToJson();
+  cache["key"] = key;
+  *summary = cache;
+  (*summary)["source"] = "fitted";
+  (*summary)["fit_ms"] = timer.ElapsedMs();
+  try {
+    WriteJsonFile(path, cache);
+    (*summary)["file"] = path.string();
+  } catch (const std::exception& e) {
+    VBC_LOG_WARN("could not cache the lighting in {}: {}", path.string(), e.what());
+  }
+  return fit.model;
+}
+
 std::string ToString(SynthMode mode) {
   switch (mode) {
     case SynthMode::kFull: return "full";
@@ -270,6 +403,8 @@ void SynthOptions::Check() const {
   if (alpha_band_inside_px < 0 || alpha_band_inside_px > 32) {
     VBC_THROW_INPUT("alpha_band_inside_px {} must be in 0..32", alpha_band_inside_px);
   }
+  if (lighting_frames < 1 || lighting_frames > 1000) VBC_THROW_INPUT("--lighting-frames {} must be in 1..1000", lighting_frames);
+  if (!(relight_max_gain >= 1 && relight_max_gain <= 16)) VBC_THROW_INPUT("--relight-max-gain {} must be in [1, 16]", relight_max_gain);
   if (shadow_lights < 0 || shadow_lights > 64) VBC_THROW_INPUT("--shadow-lights {} must be in 0..64", shadow_lights);
   if (!(shadow_strength >= 0 && shadow_strength <= 1)) VBC_THROW_INPUT("shadow_strength {} must be in [0, 1]", shadow_strength);
   if (!shadow_light_dir.allFinite() || !(shadow_light_dir.y() > 0.1 * shadow_light_dir.norm()))
@@ -296,6 +431,9 @@ Json SynthOptions::ToJson() const {
           {"head_source", head_source},
           {"head_face_share", head_face_share},
           {"poisson", poisson},
+          {"relight", relight},
+          {"lighting_frames", lighting_frames},
+          {"relight_max_gain", relight_max_gain},
           {"alpha_band_px", alpha_band_px},
           {"alpha_band_inside_px", alpha_band_inside_px},
           {"shadow_lights", shadow_lights},
@@ -380,6 +518,7 @@ std::vector<PlanFrame> ParsePlanFrames(const Json& plan, const Database& databas
 
 struct SourceView {
   MeshView view;
+  int camera = -1;      // database camera index
   cv::Mat image, mask;  // CV_8UC3, CV_8UC1
   cv::Mat ghost;        // CV_8UC1, 255 = not usable (deghosting)
 };
@@ -414,11 +553,14 @@ struct Synthesizer::Impl {
   std::vector<uint8_t> is_face_facet;          // per facet: in actor->face_faces
   ConnectedParts connected{};
   // F_static: the first database frame, posed; per facet the camera that sees it best.
-  std::vector<Vec3f> static_positions;
+  std::vector<Vec3f> static_positions, static_normals;
+  std::vector<float> static_visibility;  // from the main light (relighting with self-shadows)
   std::vector<int> static_camera;  // per facet, -1 = unseen
   std::vector<cv::Mat> static_images;
   std::vector<Camera> cameras;
   ShadowCaster shadow_caster;
+  LightingModel lighting;  // invalid = no relighting
+  Json lighting_summary;
   // Colour matching of runs, cached by run start (deterministic: depends on the plan only).
   mutable std::mutex cache_mutex;
   mutable std::map<int, ColorTransform> run_color;
@@ -435,7 +577,8 @@ struct Synthesizer::Impl {
     return source_cache->GetOrMake(r, [&] { return MakeSource(r); }, [](const SourceView& s) {
       const RasterBuffers& b = s.view.buffers;
       return s.image.total() * s.image.elemSize() + s.mask.total() + s.ghost.total() +
-             s.view.positions.size() * sizeof(Vec3f) + b.depth.size() * sizeof(float) +
+             (s.view.positions.size() + s.view.normals.size()) * sizeof(Vec3f) +
+             (s.view.light_visibility.size() + b.depth.size()) * sizeof(float) +
              b.face_id.size() * sizeof(int32_t) + b.labels.size() + b.coverage.size() +
              b.barycentrics.size() * sizeof(Vec2f);
     });
@@ -448,6 +591,9 @@ struct Synthesizer::Impl {
       throw InputError(database->folder().string(), "",
                        fmt::format("sequence {} frame {} has no tracked pose", r.sequence_id, r.frame));
     s.view = RenderMesh(*actor, pose->pose, cameras[r.camera], 1, false, &closed_faces);
+    s.camera = r.camera;
+    if (lighting.has_shadow_term())
+      s.view.light_visibility = VertexLightVisibility(s.view.positions, s.view.normals, actor->mesh.faces, lighting.to_light());
     s.image = database->ReadImage(r.sequence_id, r.frame, r.camera);
     s.mask = database->ReadMask(r.sequence_id, r.frame, r.camera);
     const int rim = DeghostRadius(options.mask_erode_px, s.view.width);
@@ -461,6 +607,8 @@ struct Synthesizer::Impl {
     TargetView tv;
     const QueryFrame& q = query_frames[t];
     tv.view = RenderMesh(*actor, q.pose, q.camera, 2, true, &closed_faces);
+    if (lighting.has_shadow_term())
+      tv.view.light_visibility = VertexLightVisibility(tv.view.positions, tv.view.normals, actor->mesh.faces, lighting.to_light());
     const int w = tv.view.width, h = tv.view.height;
     tv.silhouette = cv::Mat::zeros(h, w, CV_8UC1);
     tv.coverage = cv::Mat(h, w, CV_8UC1, tv.view.buffers.coverage.data()).clone();
@@ -663,12 +811,32 @@ struct Synthesizer::Impl {
           continue;
         }
         out.bgr.at<cv::Vec3b>(y, x) = SampleBilinear(sv.image, src[0], src[1]);
+        if (lighting.valid()) {
+          const int f = tv.view.buffers.face_id[y * w + x];
+          if (f >= 0) out.bgr.at<cv::Vec3b>(y, x) = ApplyGain(out.bgr.at<cv::Vec3b>(y, x), RelightGain(tv, sv.view.normals, sv.view.light_visibility, sv.camera, x, y));
+        }
         out.alpha.at<uint8_t>(y, x) =
             outside && !beyond ? 0 : cv::saturate_cast<uint8_t>(SampleBilinear1(sv.mask, src[0], src[1]));
         out.valid.at<uint8_t>(y, x) = 255;
       }
     }
     return out;
+  }
+
+  // Relighting gain of target pixel (x, y) (on the query mesh) for a colour copied from `source`:
+  // the irradiance of its surface point's normal in the target pose over that in the source's.
+  Vec3f RelightGain(const TargetView& tv, const std::vector<Vec3f>& source_normals,
+                    const std::vector<float>& source_visibility, int camera, int x, int y) const {
+    const int i = y * tv.view.width + x;
+    const Vec3i& face = actor->mesh.faces[tv.view.buffers.face_id[i]];
+    const Vec2f& b = tv.view.buffers.barycentrics[i];
+    const float b0 = 1 - b.x() - b.y();
+    auto at = [&](const std::vector<Vec3f>& n) { return Vec3f(b0 * n[face[0]] + b.x() * n[face[1]] + b.y() * n[face[2]]); };
+    auto vis = [&](const std::vector<float>& v) {
+      return v.empty() ? 1.0f : b0 * v[face[0]] + b.x() * v[face[1]] + b.y() * v[face[2]];
+    };
+    return lighting.Gain(at(tv.view.normals), vis(tv.view.light_visibility), at(source_normals), vis(source_visibility),
+                         camera, static_cast<float>(options.relight_max_gain));
   }
 
   // Share of the target's head pixels that show face facets.
@@ -733,6 +901,7 @@ struct Synthesizer::Impl {
           continue;
         }
         out.at<cv::Vec3b>(y, x) = SampleBilinear(static_images[c], static_cast<float>(px.x()), static_cast<float>(px.y()));
+        if (lighting.valid()) out.at<cv::Vec3b>(y, x) = ApplyGain(out.at<cv::Vec3b>(y, x), RelightGain(tv, static_normals, static_visibility, c, x, y));
         valid->at<uint8_t>(y, x) = 255;
       }
     }
@@ -911,6 +1080,10 @@ Synthesizer::Synthesizer(const SynthOptions& options, const Database& database, 
   // F_static from the first frame of the first sequence.
   const std::vector<SequenceInfo> sequences = database.Sequences();
   if (sequences.empty()) throw InputError(database.folder().string(), "", "the database has no sequences");
+  if (options.relight) {
+    impl.lighting = DatabaseLighting(database, actor, impl.connected, options, impl.closed_faces, &impl.lighting_summary);
+  }
+  impl.lighting_summary["relight"] = impl.lighting.valid();
   const SequenceInfo& first = sequences.front();
   const std::optional<FramePose> pose = database.LoadFramePose(first.id, 0, PoseKind::kTracked);
   if (!pose) throw InputError(database.folder().string(), "", "the first frame has no tracked pose");
@@ -924,7 +1097,11 @@ Synthesizer::Synthesizer(const SynthOptions& options, const Database& database, 
   impl.static_camera.assign(num_faces, -1);
   for (int c = 0; c < database.NumCameras(); ++c) {
     const MeshView view = RenderMesh(actor, pose->pose, impl.cameras[c], 1, false, &impl.closed_faces);
-    if (c == 0) impl.static_positions = view.positions;
+    if (c == 0) {
+      impl.static_positions = view.positions, impl.static_normals = view.normals;
+      if (impl.lighting.has_shadow_term())
+        impl.static_visibility = VertexLightVisibility(view.positions, view.normals, actor.mesh.faces, impl.lighting.to_light());
+    }
     // Pixel centres near the view's depth and part-label discontinuities (deghosting's band) count
     // a quarter: with the tracking error the real arm in the image may lie over the torso facets
     // beside it (131_01: skin-coloured dots on the shirt; static +0.18 dB, full +0.06 dB). Not
@@ -1185,11 +1362,16 @@ FrameSynthResult Synthesizer::SynthesizeFrame(int t, const cv::Mat& background) 
   }
   if (temporal_filter_radius() > 0) {
     result.surface =
-        std::make_shared<const TargetSurface>(MakeTargetSurface(tv.view.camera, tv.view.positions, &tv.view.buffers));
+        std::make_shared<const TargetSurface>(MakeTargetSurface(tv.view.camera, tv.view.positions, &tv.view.buffers,
+                                                                impl_->lighting.valid() ? &tv.view.normals : nullptr,
+                                                                &tv.view.light_visibility));
   }
   stage("composite");
   return result;
 }
+
+const LightingModel& Synthesizer::lighting() const { return impl_->lighting; }
+Json Synthesizer::LightingSummary() const { return impl_->lighting_summary; }
 
 Synthesizer::SourceCacheStats Synthesizer::source_cache_stats() const {
   const auto& cache = *impl_->source_cache;
@@ -1263,7 +1445,8 @@ void Synthesizer::SynthesizeFrames(const std::vector<int>& frames, const std::fu
         if (s != t) window.push_back(input(s));
       }
       FrameSynthResult result = raw.at(t);  // shares the unfiltered images, which are not changed
-      result.bgr = FilterAlongSurface(options_.temporal_filter, faces, input(t), window, &result.stats.filtered_pixels);
+      result.bgr = FilterAlongSurface(options_.temporal_filter, faces, input(t), window, &result.stats.filtered_pixels,
+                                      &impl_->lighting, static_cast<float>(options_.relight_max_gain));
       result.surface.reset();
       result.backdrop.release();
       result.stats.stage_ms["temporal_filter"] += timer.ElapsedMs();

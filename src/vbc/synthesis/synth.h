@@ -31,6 +31,11 @@
 //     `shadow_lights` lights spread around `shadow_light_dir`, over a background plate.
 //  7. Temporal filter (full mode, an addition to the paper): each frame's actor pixels averaged
 //     with the same surface points in the neighbouring frames (temporal_filter.h).
+// Relighting (all modes, an addition to the paper; lighting.h): every colour a warp or F_static
+// copies is multiplied by the studio lighting's irradiance at its surface point in the target
+// pose over that in the source's pose (normal and self-shadow from the main light), and divided
+// by the source camera's colour response; the lighting is fitted once per database (cached in
+// DB/lighting.json). The filter relights its taps to the centre frame's pose.
 // Modes: `full` (all of the above), `static` (F_static only), `best-frame` (per frame the plan's
 // best-visibility frame and its nearest cameras, no head source, no temporal blending, colour
 // matching of sequences or temporal filter).
@@ -54,6 +59,7 @@
 #include "vbc/database/catalog.h"
 #include "vbc/query/query.h"
 #include "vbc/synthesis/color_transfer.h"
+#include "vbc/synthesis/lighting.h"
 #include "vbc/synthesis/mls.h"
 #include "vbc/synthesis/temporal_filter.h"
 #include "vbc/util/json_io.h"
@@ -115,6 +121,14 @@ struct SynthOptions {
   // separate head source brings no face, only a seam (Boxing orbit: +0.07 dB, SSIM +0.004).
   double head_face_share = 0.2;
   bool poisson = true;               // F_static into the last holes with Poisson blending
+  // Relighting (an addition to the paper; lighting.h): every copied colour multiplied by the
+  // studio lighting's irradiance at its surface point's normal in the target pose over that in the
+  // source's pose, the lighting fitted on `lighting_frames` frames of every sequence of the
+  // database (cached in DB/lighting.json); the filter compares its taps relit to the centre's pose.
+  // Each gain is clamped to [1 / relight_max_gain, relight_max_gain].
+  bool relight = true;
+  int lighting_frames = 4;
+  double relight_max_gain = 2.0;
   // Alpha outside the query mesh's silhouette, within alpha_band_px: the warped source masks
   // where they extend beyond the source's own mesh (what the mesh lacks: hair, loose cloth), else
   // the mesh's partial coverage. A warped sample of the source's mesh there is surface the query
@@ -245,6 +259,12 @@ class Synthesizer {
     double used_mb = 0;
   };
   SourceCacheStats source_cache_stats() const;
+
+  // The relighting's lighting model (lighting.h; invalid when relighting is off or the database
+  // gave too little to fit it) and where it came from: {"relight", "source": "cache" | "fitted",
+  // "file", "model", the fit's statistics}.
+  const LightingModel& lighting() const;
+  Json LightingSummary() const;
 
   struct Impl;
 

@@ -189,6 +189,7 @@ Json RunSynth(const SynthCommandOptions& options) {
   summary["empty_frames"] = empty_frames.load();
   const Synthesizer::SourceCacheStats cache = synthesizer.source_cache_stats();
   summary["source_views"] = {{"loaded", cache.loads}, {"reused", cache.hits}, {"cached_mb", cache.used_mb}};
+  summary["lighting"] = synthesizer.LightingSummary();
   summary["plan"] = fs::absolute(options.plan).string();
   summary["database"] = fs::absolute(db_folder).string();
   summary["options"] = synth.ToJson();

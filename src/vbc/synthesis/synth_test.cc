@@ -6,6 +6,8 @@
 
 #include <gtest/gtest.h>
 
+#include <fstream>
+
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
@@ -369,6 +371,69 @@ TEST_F(SynthTest, ModesCoverTheQuerySilhouetteAndResembleTheTruth) {
   std::cout << "mean PSNR inside the actor: full " << psnr_sum["full"] / frames_checked << " dB, best-frame "
             << psnr_sum["best"] / frames_checked << " dB, static " << psnr_sum["static"] / frames_checked
             << " dB; mean |static - full| " << static_full_diff / frames_checked << "\n";
+}
+
+TEST_F(SynthTest, RelightingBringsTheModesCloserToTheTruth) {
+  // The fixture's full run fitted the studio lighting and cached it in the database.
+  const Json& lighting = (*full_summary_)["lighting"];
+  ASSERT_TRUE(lighting["relight"].get<bool>()) << lighting.dump();
+  EXPECT_EQ(lighting["source"], "fitted");
+  ASSERT_TRUE(fs::exists(*dir_ / "db" / "lighting.json"));
+  // The lighting explains a good part of how the colours vary, and the key light's self-shadows
+  // take light away (a negative coefficient in every channel).
+  EXPECT_LT(lighting["median_relative_residual_fitted"].get<double>(),
+            0.9 * lighting["median_relative_residual_flat"].get<double>());
+  for (int c = 0; c < 3; ++c) EXPECT_LT(lighting["model"]["shadow_rgb"][c].get<double>(), 0) << lighting.dump();
+
+  // Each mode with and without relighting, against the truth: F_static's single posed frame and
+  // best-frame's per-frame sources are lit as the database's poses were, not as the query's.
+  const std::string frames = "0:60:6";
+  std::map<std::string, double> psnr;
+  for (const SynthMode mode : {SynthMode::kStatic, SynthMode::kBestFrame}) {
+    for (const bool relight : {true, false}) {
+      const std::string name = ToString(mode) + (relight ? "_relit" : "_plain");
+      SynthCommandOptions o = SynthCommand(name, frames, 2, mode);
+      o.synth.relight = relight;
+      const Json summary = RunSynth(o);
+      EXPECT_EQ(summary["lighting"]["relight"].get<bool>(), relight);
+      if (relight) EXPECT_EQ(summary["lighting"]["source"], "cache");
+      for (int t = 0; t < kQueryFrames; t += 6) {
+        const cv::Mat rgba = ReadRgba(*dir_ / name / FrameName(t));
+        cv::Mat bgr, truth;
+        cv::cvtColor(rgba, bgr, cv::COLOR_BGRA2BGR);
+        std::vector<cv::Mat> ch;
+        cv::split(rgba, ch);
+        cv::cvtColor(ReadRgba(*dir_ / "gt" / FrameName(t)), truth, cv::COLOR_BGRA2BGR);
+        const cv::Mat truth_mask = cv::imread((*dir_ / "gt" / "masks" / FrameName(t)).string(), cv::IMREAD_GRAYSCALE);
+        psnr[name] += RegionPsnr(bgr, ch[3] > 127, truth, truth_mask) / 10;
+      }
+    }
+  }
+  std::cout << "mean PSNR, relit / plain: static " << psnr["static_relit"] << " / " << psnr["static_plain"]
+            << " dB, best-frame " << psnr["best-frame_relit"] << " / " << psnr["best-frame_plain"] << " dB\n";
+  EXPECT_GT(psnr["static_relit"], psnr["static_plain"] + 0.5);
+  EXPECT_GT(psnr["best-frame_relit"], psnr["best-frame_plain"] + 0.2);
+}
+
+TEST_F(SynthTest, CorruptLightingCacheIsFittedAgain) {
+  // A damaged DB/lighting.json (an interrupted copy, a hand edit) is a warning, not a failure:
+  // the lighting is fitted again and the file rewritten.
+  const fs::path db = *dir_ / "db_lighting";
+  fs::remove_all(db);
+  CopyFolder(*dir_ / "db", db);
+  {
+    std::ofstream f(db / "lighting.json");
+    f << "{\"key\": [1, 2";
+  }
+  SynthCommandOptions o = SynthCommand("lighting_refit", "0:2", 1, SynthMode::kBestFrame);
+  o.database = db;
+  const Json summary = RunSynth(o);
+  EXPECT_EQ(summary["lighting"]["source"], "fitted");
+  EXPECT_TRUE(summary["lighting"]["relight"].get<bool>());
+  const Json cached = ReadJsonFile(db / "lighting.json");
+  EXPECT_TRUE(cached["valid"].get<bool>());
+  // The same model as the original database's (the fit is deterministic).
+  EXPECT_EQ(cached["model"], ReadJsonFile(*dir_ / "db" / "lighting.json")["model"]);
 }
 
 TEST_F(SynthTest, DeghostingRemovesAPlantedGhost) {

@@ -1,9 +1,11 @@
 #include "vbc/synthesis/temporal_filter.h"
 
+#include <algorithm>
 #include <cmath>
 
 #include <opencv2/imgproc.hpp>
 
+#include "vbc/synthesis/lighting.h"
 #include "vbc/synthesis/nearest_pixel.h"
 #include "vbc/util/exception.h"
 
@@ -35,8 +37,11 @@ Json TemporalFilterOptions::ToJson() const {
 }
 
 TargetSurface MakeTargetSurface(const Camera& camera, const std::vector<Vec3f>& world_positions,
-                                RasterBuffers* buffers) {
+                                RasterBuffers* buffers, const std::vector<Vec3f>* world_normals,
+                                const std::vector<float>* light_visibility) {
   TargetSurface s;
+  if (world_normals) s.world_normals = *world_normals;
+  if (light_visibility) s.light_visibility = *light_visibility;
   s.camera = camera;
   s.width = buffers->width;
   s.height = buffers->height;
@@ -51,6 +56,16 @@ TargetSurface MakeTargetSurface(const Camera& camera, const std::vector<Vec3f>& 
 }
 
 namespace {
+// The surface's normal (world) at barycentrics (b0, bc) of facet `f`, and its visibility from
+// the main light (1 without).
+Vec3f NormalAt(const TargetSurface& s, const Vec3i& f, float b0, const Vec2f& bc) {
+  const std::vector<Vec3f>& n = s.world_normals;
+  return b0 * n[f[0]] + bc.x() * n[f[1]] + bc.y() * n[f[2]];
+}
+float VisibilityAt(const TargetSurface& s, const Vec3i& f, float b0, const Vec2f& bc) {
+  const std::vector<float>& v = s.light_visibility;
+  return v.empty() ? 1.0f : b0 * v[f[0]] + bc.x() * v[f[1]] + bc.y() * v[f[2]];
+}
 
 void CheckInput(const FilterInput& in, const cv::Mat& like) {
   VBC_CHECK(in.bgr != nullptr && in.alpha != nullptr && in.surface != nullptr);
@@ -61,13 +76,15 @@ void CheckInput(const FilterInput& in, const cv::Mat& like) {
   VBC_CHECK(s.width == like.cols && s.height == like.rows);
   const size_t n = static_cast<size_t>(s.width) * s.height;
   VBC_CHECK(s.depth.size() == n && s.face_id.size() == n && s.barycentrics.size() == n);
+  VBC_CHECK(s.world_normals.empty() || s.world_normals.size() == s.cam_positions.size());
+  VBC_CHECK(s.light_visibility.empty() || s.light_visibility.size() == s.cam_positions.size());
 }
 
 }  // namespace
 
 cv::Mat FilterAlongSurface(const TemporalFilterOptions& options, const std::vector<Vec3i>& faces,
                            const FilterInput& center, const std::vector<FilterInput>& window,
-                           int* filtered_pixels) {
+                           int* filtered_pixels, const LightingModel* lighting, float max_gain) {
   VBC_CHECK(center.bgr != nullptr);
   const cv::Mat& image = *center.bgr;
   CheckInput(center, image);
@@ -160,6 +177,10 @@ cv::Mat FilterAlongSurface(const TemporalFilterOptions& options, const std::vect
       }
       cv::Vec3f sum = c0;
       float weight_sum = 1.0f;
+      // With a lighting model, taps are relit from their pose to the centre's (inside only).
+      const bool relight = lighting != nullptr && lighting->valid() && inside && !surface.world_normals.empty();
+      const Vec3f normal_c = relight ? NormalAt(surface, f, b0, bc) : Vec3f::Zero();
+      const float visibility_c = relight ? VisibilityAt(surface, f, b0, bc) : 1.0f;
       bool any = false;
       for (const Neighbour& n : neighbours) {
         // The pixel's surface point on the neighbour's mesh, in the neighbour's camera.
@@ -204,6 +225,8 @@ cv::Mat FilterAlongSurface(const TemporalFilterOptions& options, const std::vect
             }
           }
         }
+        if (relight && !n.in->surface->world_normals.empty()) c = ApplyGain(c, lighting->Gain(normal_c, visibility_c, NormalAt(*n.in->surface, f, b0, bc),
+                                        VisibilityAt(*n.in->surface, f, b0, bc), -1, max_gain));
         const cv::Vec3f d = c - c0;
         const float wgt = n.weight * gate_table[static_cast<int>(d.dot(d) / 3.0f) / kGateStep];
         sum += wgt * c;

@@ -309,3 +309,40 @@ TEST(TemporalFilterTest, BadOptionsAreInputErrors) {
 
 }  // namespace
 }  // namespace vbc
+
+namespace vbc {
+namespace {
+
+TEST(TemporalFilterTest, RelitTapsFollowTheCentresShading) {
+  // A still card whose neighbours' surfaces face another way (their world normals turned 90
+  // degrees), lit by a model in which that makes them darker: irradiance 1 - 0.5 z, so 1.5 facing
+  // the camera (normal -z) and 1 facing +x. Their colours are the centre's in that light.
+  const LightingModel lighting({Vec3f(1, 1, 1), Vec3f::Zero(), Vec3f::Zero(), Vec3f(-0.5f, -0.5f, -0.5f), Vec3f::Zero(),
+                                Vec3f::Zero(), Vec3f::Zero(), Vec3f::Zero(), Vec3f::Zero()});
+  ASSERT_TRUE(lighting.valid());
+  Frame centre = Render(0, 0, 1), before = Render(0, 0, 1), after = Render(0, 0, 1);
+  centre.surface.world_normals.assign(4, Vec3f(0, 0, -1));
+  for (Frame* f : {&before, &after}) {
+    f->surface.world_normals.assign(4, Vec3f(1, 0, 0));
+    const Vec3f darker = lighting.Gain(Vec3f(1, 0, 0), 1, Vec3f(0, 0, -1), 1);
+    EXPECT_NEAR(darker.x(), 1 / 1.5f, 1e-5);
+    for (int y = 0; y < kHeight; ++y) {
+      for (int x = 0; x < kWidth; ++x) {
+        if (f->alpha.at<uint8_t>(y, x)) f->bgr.at<cv::Vec3b>(y, x) = ApplyGain(f->bgr.at<cv::Vec3b>(y, x), darker);
+      }
+    }
+  }
+  const std::vector<FilterInput> window = {Input(4, before), Input(6, after)};
+  const cv::Mat relit = FilterAlongSurface(TemporalFilterOptions{}, kFaces, Input(5, centre), window, nullptr, &lighting);
+  const cv::Mat plain = FilterAlongSurface(TemporalFilterOptions{}, kFaces, Input(5, centre), window);
+  // Relit, the taps agree with the centre (up to 8-bit rounding); unrelit, they darken it.
+  EXPECT_LT(ErrorToClean(relit, centre), 1.0);
+  EXPECT_GT(ErrorToClean(plain, centre), 10.0);
+  // Surfaces without normals are not relit.
+  Frame bare = Render(0, 0, 1);
+  const cv::Mat unchanged = FilterAlongSurface(TemporalFilterOptions{}, kFaces, Input(5, bare), window, nullptr, &lighting);
+  EXPECT_EQ(cv::norm(unchanged, plain, cv::NORM_INF), 0);
+}
+
+}  // namespace
+}  // namespace vbc

@@ -1,0 +1,335 @@
+#include "vbc/synthesis/lighting.h"
+
+#include <algorithm>
+#include <cmath>
+
+#include <Eigen/Dense>
+
+#include "vbc/util/exception.h"
+
+namespace vbc {
+
+namespace {
+
+constexpr int kLinearTableSize = 65536;
+
+struct SrgbTables {
+  std::array<float, 256> to_linear;
+  std::array<uint8_t, kLinearTableSize + 1> to_srgb;
+  SrgbTables() {
+    for (int i = 0; i < 256; ++i) {
+      const double c = i / 255.0;
+      to_linear[i] = static_cast<float>(c <= 0.04045 ? c / 12.92 : std::pow((c + 0.055) / 1.055, 2.4));
+    }
+    for (int i = 0; i <= kLinearTableSize; ++i) {
+      const double l = static_cast<double>(i) / kLinearTableSize;
+      const double s = l <= 0.0031308 ? 12.92 * l : 1.055 * std::pow(l, 1 / 2.4) - 0.055;
+      to_srgb[i] = static_cast<uint8_t>(std::clamp(std::lround(255 * s), 0L, 255L));
+    }
+  }
+};
+
+const SrgbTables& Tables() {
+  static const SrgbTables tables;
+  return tables;
+}
+
+// Display value in [0, 255] (not rounded) to linear, interpolating between the bytes' values
+// (within 0.1% of the curve), and back, interpolating a table over linear [0, 1].
+float SrgbFloatToLinear(float value) {
+  const SrgbTables& t = Tables();
+  const float v = std::clamp(value, 0.0f, 255.0f);
+  const int i = std::min(static_cast<int>(v), 254);
+  const float f = v - i;
+  return t.to_linear[i] + f * (t.to_linear[i + 1] - t.to_linear[i]);
+}
+
+float LinearToSrgbFloat(float linear) {
+  static const std::vector<float> table = [] {
+    std::vector<float> v(kLinearTableSize + 2);
+    for (int i = 0; i <= kLinearTableSize + 1; ++i) {
+      const double l = std::min(1.0, static_cast<double>(i) / kLinearTableSize);
+      v[i] = static_cast<float>(255 * (l <= 0.0031308 ? 12.92 * l : 1.055 * std::pow(l, 1 / 2.4) - 0.055));
+    }
+    return v;
+  }();
+  if (!(linear > 0)) return 0;
+  if (linear >= 1) return 255;
+  const float x = linear * kLinearTableSize;
+  const int i = static_cast<int>(x);
+  return table[i] + (x - i) * (table[i + 1] - table[i]);
+}
+
+}  // namespace
+
+float SrgbByteToLinear(uint8_t value) { return Tables().to_linear[value]; }
+
+uint8_t LinearToSrgbByte(float linear) {
+  if (!(linear > 0)) return 0;
+  if (linear >= 1) return 255;
+  return Tables().to_srgb[static_cast<int>(linear * kLinearTableSize + 0.5f)];
+}
+
+cv::Vec3b ApplyGain(const cv::Vec3b& bgr, const Vec3f& gain_rgb) {
+  const SrgbTables& t = Tables();
+  cv::Vec3b out;
+  for (int c = 0; c < 3; ++c) out[c] = LinearToSrgbByte(t.to_linear[bgr[c]] * gain_rgb[2 - c]);
+  return out;
+}
+
+cv::Vec3f ApplyGain(const cv::Vec3f& bgr, const Vec3f& gain_rgb) {
+  cv::Vec3f out;
+  for (int c = 0; c < 3; ++c) out[c] = LinearToSrgbFloat(SrgbFloatToLinear(bgr[c]) * gain_rgb[2 - c]);
+  return out;
+}
+
+// ---- LightingModel ------------------------------------------------------------------------
+
+std::array<float, LightingModel::kNumBasis> LightingModel::Basis(const Vec3f& n) {
+  const float x = n.x(), y = n.y(), z = n.z();
+  return {1.0f, x, y, z, x * y, y * z, x * z, x * x - y * y, 3 * z * z - 1};
+}
+
+LightingModel::LightingModel(const std::array<Vec3f, kNumBasis>& coefficients, const Vec3f& shadow,
+                             const Vec3f& to_light)
+    : coefficients_(coefficients), shadow_(shadow) {
+  // Every basis function but the first averages to 0 over the sphere: the first coefficient is
+  // the mean irradiance.
+  const Vec3f& mean = coefficients_[0];
+  valid_ = mean.allFinite() && mean.minCoeff() > 0 && shadow_.allFinite() && to_light.allFinite();
+  for (const Vec3f& c : coefficients_) valid_ = valid_ && c.allFinite();
+  if (shadow_ != Vec3f::Zero()) {
+    valid_ = valid_ && to_light.norm() > 0;
+    if (valid_) to_light_ = to_light.normalized();
+  }
+  floor_ = valid_ ? 0.05f * mean.minCoeff() : 0;
+}
+
+Vec3f LightingModel::Irradiance(const Vec3f& normal, float visibility) const {
+  const float len = normal.norm();
+  const Vec3f n = len > 0 ? Vec3f(normal / len) : Vec3f::UnitZ();
+  const std::array<float, kNumBasis> b = Basis(n);
+  Vec3f e = Vec3f::Zero();
+  for (int j = 0; j < kNumBasis; ++j) e += b[j] * coefficients_[j];
+  if (shadow_ != Vec3f::Zero()) e += ((1 - std::clamp(visibility, 0.0f, 1.0f)) * std::max(0.0f, n.dot(to_light_))) * shadow_;
+  return e.cwiseMax(Vec3f::Constant(floor_));
+}
+
+Vec3f LightingModel::Gain(const Vec3f& to, float to_visibility, const Vec3f& from, float from_visibility, int camera,
+                          float max_gain) const {
+  if (!valid_) return Vec3f::Ones();
+  Vec3f g = Irradiance(to, to_visibility).cwiseQuotient(Irradiance(from, from_visibility));
+  if (camera >= 0 && camera < static_cast<int>(camera_gains_.size())) g = g.cwiseQuotient(camera_gains_[camera]);
+  return g.cwiseMax(Vec3f::Constant(1 / max_gain)).cwiseMin(Vec3f::Constant(max_gain));
+}
+
+Json LightingModel::ToJson() const {
+  Json c = Json::array(), g = Json::array();
+  for (const Vec3f& v : coefficients_) c.push_back({v.x(), v.y(), v.z()});
+  for (const Vec3f& v : camera_gains_) g.push_back({v.x(), v.y(), v.z()});
+  return {{"basis", "1, x, y, z, xy, yz, xz, x^2-y^2, 3z^2-1 of the unit world normal"},
+          {"coefficients_rgb", c},
+          {"shadow_rgb", {shadow_.x(), shadow_.y(), shadow_.z()}},
+          {"to_light", {to_light_.x(), to_light_.y(), to_light_.z()}},
+          {"camera_gains_rgb", g}};
+}
+
+LightingModel LightingModel::FromJson(const Json& json, const std::string& source) {
+  if (!json.is_object() || !json.contains("coefficients_rgb") || !json["coefficients_rgb"].is_array() ||
+      json["coefficients_rgb"].size() != kNumBasis)
+    throw InputError(source, "coefficients_rgb", fmt::format("must be an array of {} RGB triples", kNumBasis));
+  std::array<Vec3f, kNumBasis> c;
+  for (int j = 0; j < kNumBasis; ++j) {
+    const Json& v = json["coefficients_rgb"][j];
+    if (!v.is_array() || v.size() != 3 || !v[0].is_number() || !v[1].is_number() || !v[2].is_number())
+      throw InputError(source, fmt::format("coefficients_rgb[{}]", j), "must be three numbers");
+    c[j] = Vec3f(v[0].get<float>(), v[1].get<float>(), v[2].get<float>());
+  }
+  auto triple = [&](const char* key, const Vec3f& fallback) {
+    if (!json.contains(key)) return fallback;
+    const Json& v = json[key];
+    if (!v.is_array() || v.size() != 3 || !v[0].is_number() || !v[1].is_number() || !v[2].is_number())
+      throw InputError(source, key, "must be three numbers");
+    return Vec3f(v[0].get<float>(), v[1].get<float>(), v[2].get<float>());
+  };
+  LightingModel model(c, triple("shadow_rgb", Vec3f::Zero()), triple("to_light", Vec3f::UnitY()));
+  if (json.contains("camera_gains_rgb")) {
+    const Json& g = json["camera_gains_rgb"];
+    if (!g.is_array()) throw InputError(source, "camera_gains_rgb", "must be an array of RGB triples");
+    std::vector<Vec3f> gains;
+    for (size_t i = 0; i < g.size(); ++i) {
+      const Json& v = g[i];
+      if (!v.is_array() || v.size() != 3 || !v[0].is_number() || !v[1].is_number() || !v[2].is_number() ||
+          !(v[0].get<float>() > 0 && v[1].get<float>() > 0 && v[2].get<float>() > 0))
+        throw InputError(source, fmt::format("camera_gains_rgb[{}]", i), "must be three positive numbers");
+      gains.emplace_back(v[0].get<float>(), v[1].get<float>(), v[2].get<float>());
+    }
+    model.set_camera_gains(std::move(gains));
+  }
+  if (!model.valid())
+    throw InputError(source, "coefficients_rgb", "not a lighting model (mean irradiance must be positive and finite)");
+  return model;
+}
+
+// ---- Fitting ------------------------------------------------------------------------------
+
+void LightingFitOptions::Check() const {
+  if (iterations < 1 || iterations > 1000) VBC_THROW_INPUT("lighting fit iterations {} must be in [1, 1000]", iterations);
+  if (!(huber > 0)) VBC_THROW_INPUT("lighting fit huber {} must be > 0", huber);
+  if (min_samples_per_vertex < 2) VBC_THROW_INPUT("lighting fit min_samples_per_vertex {} must be >= 2", min_samples_per_vertex);
+  if (min_vertices < 1) VBC_THROW_INPUT("lighting fit min_vertices {} must be >= 1", min_vertices);
+}
+
+Json LightingFit::ToJson() const {
+  Json j = {{"samples", samples}, {"vertices", vertices}, {"median_relative_residual_flat", median_flat},
+            {"median_relative_residual_fitted", median_fitted}, {"valid", model.valid()}};
+  if (model.valid()) j["model"] = model.ToJson();
+  return j;
+}
+
+LightingFit FitLighting(const std::vector<LightingSample>& all_samples, int num_vertices, int num_cameras,
+                        const LightingFitOptions& options, const Vec3f& to_light) {
+  options.Check();
+  // The quadratic's basis, and the self-shadow term when there is a main light.
+  const bool shadow_term = to_light.norm() > 0;
+  const Vec3f l = shadow_term ? Vec3f(to_light.normalized()) : Vec3f::UnitY();
+  constexpr int K = LightingModel::kNumBasis + 1;
+  LightingFit fit;
+  // Samples of vertices seen often enough, with usable colours.
+  std::vector<int> count(num_vertices, 0);
+  for (const LightingSample& s : all_samples) {
+    VBC_CHECK(s.vertex >= 0 && s.vertex < num_vertices && s.camera >= 0 && s.camera < num_cameras);
+    if (s.rgb.allFinite() && s.normal.allFinite() && s.rgb.minCoeff() > 0.002f) ++count[s.vertex];
+  }
+  std::vector<const LightingSample*> samples;
+  for (const LightingSample& s : all_samples) {
+    if (count[s.vertex] >= options.min_samples_per_vertex && s.rgb.allFinite() && s.normal.allFinite() &&
+        s.rgb.minCoeff() > 0.002f)
+      samples.push_back(&s);
+  }
+  for (int v = 0; v < num_vertices; ++v) fit.vertices += count[v] >= options.min_samples_per_vertex;
+  fit.samples = static_cast<int>(samples.size());
+  if (fit.vertices < options.min_vertices) return fit;
+
+  const size_t n = samples.size();
+  std::vector<std::array<float, K>> basis(n);
+  for (size_t i = 0; i < n; ++i) {
+    const Vec3f nn = samples[i]->normal.normalized();
+    const std::array<float, LightingModel::kNumBasis> b = LightingModel::Basis(nn);
+    std::copy(b.begin(), b.end(), basis[i].begin());
+    basis[i][K - 1] = shadow_term ? (1 - std::clamp(samples[i]->visibility, 0.0f, 1.0f)) * std::max(0.0f, nn.dot(l)) : 0;
+  }
+  std::vector<Vec3f> albedo(num_vertices, Vec3f::Zero()), gain(num_cameras, Vec3f::Ones());
+  std::array<Vec3f, K> beta{};
+  beta[0] = Vec3f::Ones();
+  std::vector<float> weight(n, 1.0f);
+  std::vector<Vec3f> irradiance(n, Vec3f::Ones());
+
+  auto update_albedo = [&] {
+    std::vector<Vec3f> num(num_vertices, Vec3f::Zero()), den(num_vertices, Vec3f::Zero());
+    for (size_t i = 0; i < n; ++i) {
+      const Vec3f m = gain[samples[i]->camera].cwiseProduct(irradiance[i]);
+      num[samples[i]->vertex] += weight[i] * samples[i]->rgb.cwiseProduct(m);
+      den[samples[i]->vertex] += weight[i] * m.cwiseProduct(m);
+    }
+    for (int v = 0; v < num_vertices; ++v) {
+      if (den[v].minCoeff() > 0) albedo[v] = num[v].cwiseQuotient(den[v]);
+    }
+  };
+  auto update_gain = [&] {
+    std::vector<Vec3f> num(num_cameras, Vec3f::Zero()), den(num_cameras, Vec3f::Zero());
+    for (size_t i = 0; i < n; ++i) {
+      const Vec3f m = albedo[samples[i]->vertex].cwiseProduct(irradiance[i]);
+      num[samples[i]->camera] += weight[i] * samples[i]->rgb.cwiseProduct(m);
+      den[samples[i]->camera] += weight[i] * m.cwiseProduct(m);
+    }
+    Vec3f mean = Vec3f::Zero();
+    int seen = 0;
+    for (int c = 0; c < num_cameras; ++c) {
+      if (den[c].minCoeff() > 0) {
+        gain[c] = num[c].cwiseQuotient(den[c]);
+        mean += gain[c];
+        ++seen;
+      }
+    }
+    // Gains average to 1: the common scale belongs to the albedos.
+    if (seen > 0) {
+      mean /= seen;
+      for (Vec3f& g : gain) g = g.cwiseQuotient(mean);
+    }
+  };
+  auto update_beta = [&] {
+    for (int k = 0; k < 3; ++k) {
+      Eigen::Matrix<double, K, K> ata = Eigen::Matrix<double, K, K>::Zero();
+      Eigen::Matrix<double, K, 1> atb = Eigen::Matrix<double, K, 1>::Zero();
+      for (size_t i = 0; i < n; ++i) {
+        const double s = gain[samples[i]->camera][k] * albedo[samples[i]->vertex][k];
+        Eigen::Matrix<double, K, 1> row;
+        for (int j = 0; j < K; ++j) row[j] = s * basis[i][j];
+        ata.noalias() += weight[i] * row * row.transpose();
+        atb.noalias() += weight[i] * samples[i]->rgb[k] * row;
+      }
+      ata.diagonal().array() += 1e-9 * std::max(1.0, ata.trace());
+      if (!shadow_term) ata(K - 1, K - 1) += 1;  // the shadow column is 0: its coefficient stays 0
+      const Eigen::Matrix<double, K, 1> b = ata.ldlt().solve(atb);
+      for (int j = 0; j < K; ++j) beta[j][k] = static_cast<float>(b[j]);
+    }
+    // The mean irradiance's average over channels is 1 (the scale again belongs to the albedos).
+    const float scale = beta[0].mean();
+    if (scale > 0)
+      for (Vec3f& b : beta) b /= scale;
+  };
+  auto model_of = [&] {
+    std::array<Vec3f, LightingModel::kNumBasis> c;
+    std::copy(beta.begin(), beta.begin() + LightingModel::kNumBasis, c.begin());
+    return LightingModel(c, beta[K - 1], l);
+  };
+  auto update_irradiance = [&] {
+    const LightingModel model = model_of();
+    for (size_t i = 0; i < n; ++i) {
+      Vec3f e = Vec3f::Zero();
+      for (int j = 0; j < K; ++j) e += basis[i][j] * beta[j];
+      irradiance[i] = model.valid() ? e.cwiseMax(Vec3f::Constant(0.05f * beta[0].minCoeff())) : e;
+    }
+  };
+  // Relative residuals: their median over samples, and the weights of the next least-squares
+  // solves: Huber's on the relative residual, over the model's square, so that every sample
+  // counts by its relative error (dark cloth as much as bright skin).
+  auto residuals = [&](bool reweight) {
+    std::vector<float> errors(n);
+    for (size_t i = 0; i < n; ++i) {
+      const Vec3f m = gain[samples[i]->camera].cwiseProduct(albedo[samples[i]->vertex]).cwiseProduct(irradiance[i]);
+      const float scale = std::max(m.mean(), 1e-4f);
+      const float e = (samples[i]->rgb - m).norm() / (std::sqrt(3.0f) * scale);
+      errors[i] = e;
+      if (reweight) {
+        const float h = e <= options.huber ? 1.0f : static_cast<float>(options.huber / e);
+        weight[i] = h / (scale * scale);
+      }
+    }
+    std::nth_element(errors.begin(), errors.begin() + n / 2, errors.end());
+    return static_cast<double>(errors[n / 2]);
+  };
+
+  // Flat lighting first: albedo and gain alone.
+  for (int it = 0; it < 3; ++it) {
+    update_albedo();
+    update_gain();
+  }
+  update_albedo();
+  fit.median_flat = residuals(true);
+  for (int it = 0; it < options.iterations; ++it) {
+    residuals(true);
+    update_beta();
+    update_irradiance();
+    update_albedo();
+    update_gain();
+    update_albedo();
+  }
+  fit.median_fitted = residuals(false);
+  fit.model = model_of();
+  fit.model.set_camera_gains(gain);
+  return fit;
+}
+
+}  // namespace vbc
