@@ -191,7 +191,9 @@ void BM_SynthFull(benchmark::State& state) {
   int iterations = 0;
   for (auto _ : state) {
     // A fresh synthesizer each iteration (its cache of run colour transforms starts empty).
-    const Synthesizer synth(SynthOptions{}, *s->database, *s->actor, s->plan, s->query, s->query_file);
+    SynthOptions options;
+    options.relight = state.range(0) != 0;
+    const Synthesizer synth(options, *s->database, *s->actor, s->plan, s->query, s->query_file);
     std::vector<FrameSynthStats> stats(n);
     std::vector<int> all(n);
     std::iota(all.begin(), all.end(), 0);
@@ -245,7 +247,8 @@ void BM_SynthFull(benchmark::State& state) {
   for (const auto& [k, v] : stage_ms) state.counters["stage_" + k + "_ms"] = v / frames;
   AddSetupCounters(state, *s);
 }
-BENCHMARK(BM_SynthFull)->Unit(benchmark::kMillisecond)->UseManualTime()->Iterations(2);
+// Argument: relighting on (1, the default) or off (0), to show its cost.
+BENCHMARK(BM_SynthFull)->ArgName("relight")->Arg(1)->Arg(0)->Unit(benchmark::kMillisecond)->UseManualTime()->Iterations(2);
 
 void BM_SynthMode(benchmark::State& state, SynthMode mode) {
   const Setup* s = GetSetup();

@@ -45,17 +45,21 @@ float SrgbFloatToLinear(float value) {
 }
 
 float LinearToSrgbFloat(float linear) {
+  // 4096 intervals (16 KiB, cache-resident): within 0.01 levels of the curve above its linear
+  // segment, which is computed exactly.
+  constexpr int kSize = 4096;
   static const std::vector<float> table = [] {
-    std::vector<float> v(kLinearTableSize + 2);
-    for (int i = 0; i <= kLinearTableSize + 1; ++i) {
-      const double l = std::min(1.0, static_cast<double>(i) / kLinearTableSize);
+    std::vector<float> v(kSize + 2);
+    for (int i = 0; i <= kSize + 1; ++i) {
+      const double l = std::min(1.0, static_cast<double>(i) / kSize);
       v[i] = static_cast<float>(255 * (l <= 0.0031308 ? 12.92 * l : 1.055 * std::pow(l, 1 / 2.4) - 0.055));
     }
     return v;
   }();
   if (!(linear > 0)) return 0;
   if (linear >= 1) return 255;
-  const float x = linear * kLinearTableSize;
+  if (linear < 0.0031308f) return 255 * 12.92f * linear;
+  const float x = linear * kSize;
   const int i = static_cast<int>(x);
   return table[i] + (x - i) * (table[i + 1] - table[i]);
 }
@@ -118,7 +122,13 @@ Vec3f LightingModel::Irradiance(const Vec3f& normal, float visibility) const {
 Vec3f LightingModel::Gain(const Vec3f& to, float to_visibility, const Vec3f& from, float from_visibility, int camera,
                           float max_gain) const {
   if (!valid_) return Vec3f::Ones();
-  Vec3f g = Irradiance(to, to_visibility).cwiseQuotient(Irradiance(from, from_visibility));
+  return GainOf(Irradiance(to, to_visibility), Irradiance(from, from_visibility), camera, max_gain);
+}
+
+Vec3f LightingModel::GainOf(const Vec3f& to_irradiance, const Vec3f& from_irradiance, int camera, float max_gain) const {
+  if (!valid_) return Vec3f::Ones();
+  const Vec3f floor = Vec3f::Constant(floor_);
+  Vec3f g = to_irradiance.cwiseMax(floor).cwiseQuotient(from_irradiance.cwiseMax(floor));
   if (camera >= 0 && camera < static_cast<int>(camera_gains_.size())) g = g.cwiseQuotient(camera_gains_[camera]);
   return g.cwiseMax(Vec3f::Constant(1 / max_gain)).cwiseMin(Vec3f::Constant(max_gain));
 }

@@ -61,6 +61,8 @@ class LightingModel {
   // (1, 1, 1) for an invalid model.
   Vec3f Gain(const Vec3f& to, float to_visibility, const Vec3f& from, float from_visibility, int camera = -1,
              float max_gain = 2.0f) const;
+  // The same from two irradiances (Irradiance's values, or interpolations of them).
+  Vec3f GainOf(const Vec3f& to_irradiance, const Vec3f& from_irradiance, int camera = -1, float max_gain = 2.0f) const;
 
   // Per database camera, the colour response (linear RGB gain) fitted with the lighting; empty =
   // every camera 1.

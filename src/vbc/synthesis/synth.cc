@@ -42,7 +42,7 @@ struct MeshView {
   Camera camera;
   std::vector<Vec3f> positions;  // posed, world
   std::vector<Vec3f> normals;    // posed, world
-  std::vector<float> light_visibility;  // per vertex, from the main light (relighting; may be empty)
+  std::vector<Vec3f> irradiance;  // per vertex, the lighting's (relighting; empty without)
   RasterBuffers buffers;
   int width = 0, height = 0;
   uint8_t Label(int x, int y) const { return buffers.labels[y * width + x]; }
@@ -67,25 +67,6 @@ MeshView RenderMesh(const Actor& actor, const Pose& pose, const Camera& camera, 
   raster.cull_faces = cull_faces;
   Rasterize(raster, camera, v.positions, actor.mesh.faces, actor.face_parts, &v.buffers);
   return v;
-}
-
-// Per vertex, the visibility of the main light (toward `to_light`, world) on the posed mesh: a
-// 256 x 256 shadow map over the mesh's bounding sphere, 3 x 3 percentage-closer lookups.
-std::vector<float> VertexLightVisibility(const std::vector<Vec3f>& positions, const std::vector<Vec3f>& normals,
-                                         const std::vector<Vec3i>& faces, const Vec3f& to_light) {
-  Vec3f lo = Vec3f::Constant(std::numeric_limits<float>::infinity()), hi = -lo;
-  for (const Vec3f& p : positions) lo = lo.cwiseMin(p), hi = hi.cwiseMax(p);
-  const Vec3f center = 0.5f * (lo + hi);
-  float radius = 0;
-  for (const Vec3f& p : positions) radius = std::max(radius, (p - center).squaredNorm());
-  ShadowMap map;
-  RasterBuffers buffers;
-  map.Build(to_light, positions, faces, center, std::sqrt(radius), 256, &buffers);
-  std::vector<float> visibility(positions.size());
-  for (size_t v = 0; v < positions.size(); ++v) {
-    visibility[v] = map.Visibility(positions[v], normals[v].normalized(), 0.015f, 1.5f, 1);
-  }
-  return visibility;
 }
 
 // Whether a surface point (world) is on `view`'s z-buffer where it projects (undistorted, as the
@@ -220,6 +201,29 @@ ShadowCaster MakeShadowCaster(const Actor& actor, float cell) {
 
 // Farthest-point samples of each part's vertices on the rest mesh: constraint vertices spread
 // over the whole part.
+// Per vertex, the visibility of the main light (toward `to_light`, world) on the mesh posed at
+// `positions`: a 256 x 256 shadow map of the shadow caster (vertex clusters, a quarter of the
+// faces) over its bounding sphere, bilinear lookups.
+std::vector<float> VertexLightVisibility(const ShadowCaster& caster, const std::vector<Vec3f>& positions,
+                                         const std::vector<Vec3f>& normals, const Vec3f& to_light) {
+  std::vector<Vec3f> posed(caster.cluster_size.size(), Vec3f::Zero());
+  for (size_t i = 0; i < caster.cluster_of.size(); ++i) posed[caster.cluster_of[i]] += positions[i];
+  for (size_t k = 0; k < posed.size(); ++k) posed[k] /= static_cast<float>(caster.cluster_size[k]);
+  Vec3f lo = Vec3f::Constant(std::numeric_limits<float>::infinity()), hi = -lo;
+  for (const Vec3f& p : posed) lo = lo.cwiseMin(p), hi = hi.cwiseMax(p);
+  const Vec3f center = 0.5f * (lo + hi);
+  float radius = 0;
+  for (const Vec3f& p : posed) radius = std::max(radius, (p - center).squaredNorm());
+  ShadowMap map;
+  RasterBuffers buffers;
+  map.Build(to_light, posed, caster.faces, center, std::sqrt(radius), 256, &buffers);
+  std::vector<float> visibility(positions.size());
+  for (size_t v = 0; v < positions.size(); ++v) {
+    visibility[v] = map.Visibility(positions[v], normals[v].normalized(), 0.015f, 1.5f, 0);
+  }
+  return visibility;
+}
+
 std::vector<std::vector<int>> ConstraintVertices(const Actor& actor, int per_part) {
   std::vector<std::vector<int>> by_part(kNumBodyParts);
   for (int i = 0; i < static_cast<int>(actor.vertex_parts.size()); ++i) {
@@ -263,7 +267,7 @@ std::vector<std::vector<int>> ConstraintVertices(const Actor& actor, int per_par
 // ---- Lighting (lighting.h) ------------------------------------------------------------------
 
 constexpr int kLightingVertexStep = 4;  // every 4th vertex is sampled
-constexpr int kLightingCacheVersion = 1;
+constexpr int kLightingCacheVersion = 2;
 
 // Samples for the lighting fit: `frames_per_sequence` frames spread evenly over every sequence,
 // every camera, every kLightingVertexStep-th vertex where it is the visible surface, inside the
@@ -271,7 +275,8 @@ constexpr int kLightingCacheVersion = 1;
 // normal (grazing views blur the colour with the neighbours').
 std::vector<LightingSample> CollectLightingSamples(const Database& database, const Actor& actor,
                                                    const ConnectedParts& connected, const SynthOptions& o,
-                                                   const std::vector<uint8_t>& closed_faces, const Vec3f& to_light) {
+                                                   const std::vector<uint8_t>& closed_faces, const ShadowCaster& caster,
+                                                   const Vec3f& to_light) {
   struct Image { int sequence, frame, camera; };
   std::vector<Image> images;
   for (const SequenceInfo& seq : database.Sequences()) {
@@ -296,7 +301,7 @@ std::vector<LightingSample> CollectLightingSamples(const Database& database, con
     if (rim > 0) cv::erode(mask, mask, cv::getStructuringElement(cv::MORPH_ELLIPSE, cv::Size(2 * rim + 1, 2 * rim + 1)));
     const cv::Mat ghost = DiscontinuityMask(view, connected, o.depth_edge_m, std::max(1, DeghostRadius(o.deghost_px, view.width)));
     const Vec3f eye = view.camera.CenterInWorld().cast<float>();
-    const std::vector<float> visibility = VertexLightVisibility(view.positions, view.normals, actor.mesh.faces, to_light);
+    const std::vector<float> visibility = VertexLightVisibility(caster, view.positions, view.normals, to_light);
     for (int v = 0; v < actor.mesh.num_vertices(); v += kLightingVertexStep) {
       Vec2d px;
       if (!VisibleVertex(view, actor, v, &px)) continue;
@@ -328,7 +333,8 @@ Json LightingCacheKey(const Database& database, const Actor& actor, const SynthO
 // key, else fitted now and written there (atomically; skipped with a warning when the folder is
 // not writable).
 LightingModel DatabaseLighting(const Database& database, const Actor& actor, const ConnectedParts& connected,
-                               const SynthOptions& o, const std::vector<uint8_t>& closed_faces, Json* summary) {
+                               const SynthOptions& o, const std::vector<uint8_t>& closed_faces,
+                               const ShadowCaster& caster, Json* summary) {
   const std::filesystem::path path = database.folder() / "lighting.json";
   const Json key = LightingCacheKey(database, actor, o);
   std::error_code ec;
@@ -349,7 +355,8 @@ LightingModel DatabaseLighting(const Database& database, const Actor& actor, con
   }
   Timer timer;
   const Vec3f to_light = o.shadow_light_dir.normalized().cast<float>();
-  const std::vector<LightingSample> samples = CollectLightingSamples(database, actor, connected, o, closed_faces, to_light);
+  const std::vector<LightingSample> samples =
+      CollectLightingSamples(database, actor, connected, o, closed_faces, caster, to_light);
   const LightingFit fit = FitLighting(samples, actor.mesh.num_vertices(), database.NumCameras(), {}, to_light);
   VBC_LOG_INFO("lighting fitted on {} samples of {} vertices in {:.1f} s: relative residual {:.3f} flat, {:.3f} fitted{}",
                fit.samples, fit.vertices, timer.ElapsedMs() / 1000, fit.median_flat, fit.median_fitted,
@@ -553,8 +560,8 @@ struct Synthesizer::Impl {
   std::vector<uint8_t> is_face_facet;          // per facet: in actor->face_faces
   ConnectedParts connected{};
   // F_static: the first database frame, posed; per facet the camera that sees it best.
-  std::vector<Vec3f> static_positions, static_normals;
-  std::vector<float> static_visibility;  // from the main light (relighting with self-shadows)
+  std::vector<Vec3f> static_positions;
+  std::vector<Vec3f> static_irradiance;  // per vertex (relighting)
   std::vector<int> static_camera;  // per facet, -1 = unseen
   std::vector<cv::Mat> static_images;
   std::vector<Camera> cameras;
@@ -577,8 +584,8 @@ struct Synthesizer::Impl {
     return source_cache->GetOrMake(r, [&] { return MakeSource(r); }, [](const SourceView& s) {
       const RasterBuffers& b = s.view.buffers;
       return s.image.total() * s.image.elemSize() + s.mask.total() + s.ghost.total() +
-             (s.view.positions.size() + s.view.normals.size()) * sizeof(Vec3f) +
-             (s.view.light_visibility.size() + b.depth.size()) * sizeof(float) +
+             (s.view.positions.size() + s.view.normals.size() + s.view.irradiance.size()) * sizeof(Vec3f) +
+             b.depth.size() * sizeof(float) +
              b.face_id.size() * sizeof(int32_t) + b.labels.size() + b.coverage.size() +
              b.barycentrics.size() * sizeof(Vec2f);
     });
@@ -592,8 +599,7 @@ struct Synthesizer::Impl {
                        fmt::format("sequence {} frame {} has no tracked pose", r.sequence_id, r.frame));
     s.view = RenderMesh(*actor, pose->pose, cameras[r.camera], 1, false, &closed_faces);
     s.camera = r.camera;
-    if (lighting.has_shadow_term())
-      s.view.light_visibility = VertexLightVisibility(s.view.positions, s.view.normals, actor->mesh.faces, lighting.to_light());
+    s.view.irradiance = VertexIrradiance(s.view);
     s.image = database->ReadImage(r.sequence_id, r.frame, r.camera);
     s.mask = database->ReadMask(r.sequence_id, r.frame, r.camera);
     const int rim = DeghostRadius(options.mask_erode_px, s.view.width);
@@ -607,8 +613,7 @@ struct Synthesizer::Impl {
     TargetView tv;
     const QueryFrame& q = query_frames[t];
     tv.view = RenderMesh(*actor, q.pose, q.camera, 2, true, &closed_faces);
-    if (lighting.has_shadow_term())
-      tv.view.light_visibility = VertexLightVisibility(tv.view.positions, tv.view.normals, actor->mesh.faces, lighting.to_light());
+    tv.view.irradiance = VertexIrradiance(tv.view);
     const int w = tv.view.width, h = tv.view.height;
     tv.silhouette = cv::Mat::zeros(h, w, CV_8UC1);
     tv.coverage = cv::Mat(h, w, CV_8UC1, tv.view.buffers.coverage.data()).clone();
@@ -813,7 +818,7 @@ struct Synthesizer::Impl {
         out.bgr.at<cv::Vec3b>(y, x) = SampleBilinear(sv.image, src[0], src[1]);
         if (lighting.valid()) {
           const int f = tv.view.buffers.face_id[y * w + x];
-          if (f >= 0) out.bgr.at<cv::Vec3b>(y, x) = ApplyGain(out.bgr.at<cv::Vec3b>(y, x), RelightGain(tv, sv.view.normals, sv.view.light_visibility, sv.camera, x, y));
+          if (f >= 0) out.bgr.at<cv::Vec3b>(y, x) = ApplyGain(out.bgr.at<cv::Vec3b>(y, x), RelightGain(tv, sv.view.irradiance, sv.camera, x, y));
         }
         out.alpha.at<uint8_t>(y, x) =
             outside && !beyond ? 0 : cv::saturate_cast<uint8_t>(SampleBilinear1(sv.mask, src[0], src[1]));
@@ -823,20 +828,30 @@ struct Synthesizer::Impl {
     return out;
   }
 
-  // Relighting gain of target pixel (x, y) (on the query mesh) for a colour copied from `source`:
-  // the irradiance of its surface point's normal in the target pose over that in the source's.
-  Vec3f RelightGain(const TargetView& tv, const std::vector<Vec3f>& source_normals,
-                    const std::vector<float>& source_visibility, int camera, int x, int y) const {
+  // Per vertex of a posed view, the lighting's irradiance (with the main light's visibility when
+  // the model has a self-shadow term); empty without a lighting model.
+  std::vector<Vec3f> VertexIrradiance(const MeshView& view) const {
+    if (!lighting.valid()) return {};
+    std::vector<float> visibility;
+    if (lighting.has_shadow_term())
+      visibility = VertexLightVisibility(shadow_caster, view.positions, view.normals, lighting.to_light());
+    std::vector<Vec3f> irradiance(view.normals.size());
+    for (size_t v = 0; v < irradiance.size(); ++v)
+      irradiance[v] = lighting.Irradiance(view.normals[v], visibility.empty() ? 1.0f : visibility[v]);
+    return irradiance;
+  }
+
+  // Relighting gain of target pixel (x, y) (on the query mesh) for a colour copied from a source
+  // seen by database camera `camera`: the irradiance of its surface point in the target pose over
+  // that in the source's (per-vertex irradiances, interpolated over the pixel's facet).
+  Vec3f RelightGain(const TargetView& tv, const std::vector<Vec3f>& source_irradiance, int camera, int x, int y) const {
     const int i = y * tv.view.width + x;
     const Vec3i& face = actor->mesh.faces[tv.view.buffers.face_id[i]];
     const Vec2f& b = tv.view.buffers.barycentrics[i];
     const float b0 = 1 - b.x() - b.y();
-    auto at = [&](const std::vector<Vec3f>& n) { return Vec3f(b0 * n[face[0]] + b.x() * n[face[1]] + b.y() * n[face[2]]); };
-    auto vis = [&](const std::vector<float>& v) {
-      return v.empty() ? 1.0f : b0 * v[face[0]] + b.x() * v[face[1]] + b.y() * v[face[2]];
-    };
-    return lighting.Gain(at(tv.view.normals), vis(tv.view.light_visibility), at(source_normals), vis(source_visibility),
-                         camera, static_cast<float>(options.relight_max_gain));
+    auto at = [&](const std::vector<Vec3f>& e) { return Vec3f(b0 * e[face[0]] + b.x() * e[face[1]] + b.y() * e[face[2]]); };
+    return lighting.GainOf(at(tv.view.irradiance), at(source_irradiance), camera,
+                           static_cast<float>(options.relight_max_gain));
   }
 
   // Share of the target's head pixels that show face facets.
@@ -901,7 +916,7 @@ struct Synthesizer::Impl {
           continue;
         }
         out.at<cv::Vec3b>(y, x) = SampleBilinear(static_images[c], static_cast<float>(px.x()), static_cast<float>(px.y()));
-        if (lighting.valid()) out.at<cv::Vec3b>(y, x) = ApplyGain(out.at<cv::Vec3b>(y, x), RelightGain(tv, static_normals, static_visibility, c, x, y));
+        if (lighting.valid()) out.at<cv::Vec3b>(y, x) = ApplyGain(out.at<cv::Vec3b>(y, x), RelightGain(tv, static_irradiance, c, x, y));
         valid->at<uint8_t>(y, x) = 255;
       }
     }
@@ -1081,7 +1096,8 @@ Synthesizer::Synthesizer(const SynthOptions& options, const Database& database, 
   const std::vector<SequenceInfo> sequences = database.Sequences();
   if (sequences.empty()) throw InputError(database.folder().string(), "", "the database has no sequences");
   if (options.relight) {
-    impl.lighting = DatabaseLighting(database, actor, impl.connected, options, impl.closed_faces, &impl.lighting_summary);
+    impl.lighting =
+        DatabaseLighting(database, actor, impl.connected, options, impl.closed_faces, impl.shadow_caster, &impl.lighting_summary);
   }
   impl.lighting_summary["relight"] = impl.lighting.valid();
   const SequenceInfo& first = sequences.front();
@@ -1098,9 +1114,8 @@ Synthesizer::Synthesizer(const SynthOptions& options, const Database& database, 
   for (int c = 0; c < database.NumCameras(); ++c) {
     const MeshView view = RenderMesh(actor, pose->pose, impl.cameras[c], 1, false, &impl.closed_faces);
     if (c == 0) {
-      impl.static_positions = view.positions, impl.static_normals = view.normals;
-      if (impl.lighting.has_shadow_term())
-        impl.static_visibility = VertexLightVisibility(view.positions, view.normals, actor.mesh.faces, impl.lighting.to_light());
+      impl.static_positions = view.positions;
+      impl.static_irradiance = impl.VertexIrradiance(view);
     }
     // Pixel centres near the view's depth and part-label discontinuities (deghosting's band) count
     // a quarter: with the tracking error the real arm in the image may lie over the torso facets
@@ -1363,8 +1378,7 @@ FrameSynthResult Synthesizer::SynthesizeFrame(int t, const cv::Mat& background) 
   if (temporal_filter_radius() > 0) {
     result.surface =
         std::make_shared<const TargetSurface>(MakeTargetSurface(tv.view.camera, tv.view.positions, &tv.view.buffers,
-                                                                impl_->lighting.valid() ? &tv.view.normals : nullptr,
-                                                                &tv.view.light_visibility));
+                                                                &tv.view.irradiance));
   }
   stage("composite");
   return result;
@@ -1446,7 +1460,7 @@ void Synthesizer::SynthesizeFrames(const std::vector<int>& frames, const std::fu
       }
       FrameSynthResult result = raw.at(t);  // shares the unfiltered images, which are not changed
       result.bgr = FilterAlongSurface(options_.temporal_filter, faces, input(t), window, &result.stats.filtered_pixels,
-                                      &impl_->lighting, static_cast<float>(options_.relight_max_gain));
+                                      static_cast<float>(options_.relight_max_gain));
       result.surface.reset();
       result.backdrop.release();
       result.stats.stage_ms["temporal_filter"] += timer.ElapsedMs();

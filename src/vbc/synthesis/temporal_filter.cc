@@ -37,11 +37,9 @@ Json TemporalFilterOptions::ToJson() const {
 }
 
 TargetSurface MakeTargetSurface(const Camera& camera, const std::vector<Vec3f>& world_positions,
-                                RasterBuffers* buffers, const std::vector<Vec3f>* world_normals,
-                                const std::vector<float>* light_visibility) {
+                                RasterBuffers* buffers, const std::vector<Vec3f>* irradiance) {
   TargetSurface s;
-  if (world_normals) s.world_normals = *world_normals;
-  if (light_visibility) s.light_visibility = *light_visibility;
+  if (irradiance) s.irradiance = *irradiance;
   s.camera = camera;
   s.width = buffers->width;
   s.height = buffers->height;
@@ -56,15 +54,10 @@ TargetSurface MakeTargetSurface(const Camera& camera, const std::vector<Vec3f>& 
 }
 
 namespace {
-// The surface's normal (world) at barycentrics (b0, bc) of facet `f`, and its visibility from
-// the main light (1 without).
-Vec3f NormalAt(const TargetSurface& s, const Vec3i& f, float b0, const Vec2f& bc) {
-  const std::vector<Vec3f>& n = s.world_normals;
-  return b0 * n[f[0]] + bc.x() * n[f[1]] + bc.y() * n[f[2]];
-}
-float VisibilityAt(const TargetSurface& s, const Vec3i& f, float b0, const Vec2f& bc) {
-  const std::vector<float>& v = s.light_visibility;
-  return v.empty() ? 1.0f : b0 * v[f[0]] + bc.x() * v[f[1]] + bc.y() * v[f[2]];
+// The surface's irradiance at barycentrics (b0, bc) of facet `f`.
+Vec3f IrradianceAt(const TargetSurface& s, const Vec3i& f, float b0, const Vec2f& bc) {
+  const std::vector<Vec3f>& e = s.irradiance;
+  return b0 * e[f[0]] + bc.x() * e[f[1]] + bc.y() * e[f[2]];
 }
 
 void CheckInput(const FilterInput& in, const cv::Mat& like) {
@@ -76,15 +69,14 @@ void CheckInput(const FilterInput& in, const cv::Mat& like) {
   VBC_CHECK(s.width == like.cols && s.height == like.rows);
   const size_t n = static_cast<size_t>(s.width) * s.height;
   VBC_CHECK(s.depth.size() == n && s.face_id.size() == n && s.barycentrics.size() == n);
-  VBC_CHECK(s.world_normals.empty() || s.world_normals.size() == s.cam_positions.size());
-  VBC_CHECK(s.light_visibility.empty() || s.light_visibility.size() == s.cam_positions.size());
+  VBC_CHECK(s.irradiance.empty() || s.irradiance.size() == s.cam_positions.size());
 }
 
 }  // namespace
 
 cv::Mat FilterAlongSurface(const TemporalFilterOptions& options, const std::vector<Vec3i>& faces,
                            const FilterInput& center, const std::vector<FilterInput>& window,
-                           int* filtered_pixels, const LightingModel* lighting, float max_gain) {
+                           int* filtered_pixels, float max_gain) {
   VBC_CHECK(center.bgr != nullptr);
   const cv::Mat& image = *center.bgr;
   CheckInput(center, image);
@@ -177,10 +169,9 @@ cv::Mat FilterAlongSurface(const TemporalFilterOptions& options, const std::vect
       }
       cv::Vec3f sum = c0;
       float weight_sum = 1.0f;
-      // With a lighting model, taps are relit from their pose to the centre's (inside only).
-      const bool relight = lighting != nullptr && lighting->valid() && inside && !surface.world_normals.empty();
-      const Vec3f normal_c = relight ? NormalAt(surface, f, b0, bc) : Vec3f::Zero();
-      const float visibility_c = relight ? VisibilityAt(surface, f, b0, bc) : 1.0f;
+      // With irradiances, taps are relit from their pose to the centre's (inside only).
+      const bool relight = inside && !surface.irradiance.empty();
+      const Vec3f irradiance_c = relight ? IrradianceAt(surface, f, b0, bc) : Vec3f::Zero();
       bool any = false;
       for (const Neighbour& n : neighbours) {
         // The pixel's surface point on the neighbour's mesh, in the neighbour's camera.
@@ -225,8 +216,12 @@ cv::Mat FilterAlongSurface(const TemporalFilterOptions& options, const std::vect
             }
           }
         }
-        if (relight && !n.in->surface->world_normals.empty()) c = ApplyGain(c, lighting->Gain(normal_c, visibility_c, NormalAt(*n.in->surface, f, b0, bc),
-                                        VisibilityAt(*n.in->surface, f, b0, bc), -1, max_gain));
+        if (relight && !n.in->surface->irradiance.empty()) {
+          const Vec3f g = irradiance_c.cwiseQuotient(IrradianceAt(*n.in->surface, f, b0, bc).cwiseMax(Vec3f::Constant(1e-6f)));
+          // Gains within 0.5% of 1 (the point turned little) change a colour by at most a level.
+          if ((g - Vec3f::Ones()).cwiseAbs().maxCoeff() > 0.005f)
+            c = ApplyGain(c, g.cwiseMax(Vec3f::Constant(1 / max_gain)).cwiseMin(Vec3f::Constant(max_gain)));
+        }
         const cv::Vec3f d = c - c0;
         const float wgt = n.weight * gate_table[static_cast<int>(d.dot(d) / 3.0f) / kGateStep];
         sum += wgt * c;

@@ -21,7 +21,6 @@
 #include "vbc/camera/camera.h"
 #include "vbc/geometry/types.h"
 #include "vbc/raster/rasterizer.h"
-#include "vbc/synthesis/lighting.h"
 #include "vbc/util/json_io.h"
 
 namespace vbc {
@@ -51,8 +50,7 @@ struct TemporalFilterOptions {
 struct TargetSurface {
   Camera camera;
   std::vector<Vec3f> cam_positions;    // posed query mesh in this camera's coordinates
-  std::vector<Vec3f> world_normals;    // posed query mesh's vertex normals (world); relighting only
-  std::vector<float> light_visibility; // per vertex, from the main light; relighting only (may be empty)
+  std::vector<Vec3f> irradiance;       // per vertex, linear RGB (lighting.h); relighting only, may be empty
   int width = 0, height = 0;
   std::vector<float> depth;            // camera z of the visible surface, +inf where empty
   std::vector<int32_t> face_id;        // -1 where empty
@@ -61,11 +59,10 @@ struct TargetSurface {
 
 // The surface of a mesh posed at `world_positions` and rasterized by `camera` into `buffers`
 // (with barycentrics): the vertices are transformed into the camera's coordinates once, and the
-// depth, face ids and barycentrics are moved out of `buffers`. `world_normals` and
-// `light_visibility` (optional) are copied for relighting.
+// depth, face ids and barycentrics are moved out of `buffers`. `irradiance` (optional, per vertex)
+// is copied for relighting.
 TargetSurface MakeTargetSurface(const Camera& camera, const std::vector<Vec3f>& world_positions,
-                                RasterBuffers* buffers, const std::vector<Vec3f>* world_normals = nullptr,
-                                const std::vector<float>* light_visibility = nullptr);
+                                RasterBuffers* buffers, const std::vector<Vec3f>* irradiance = nullptr);
 
 // One unfiltered frame: the composite, its alpha and its surface.
 struct FilterInput {
@@ -87,13 +84,13 @@ struct FilterInput {
 // those outside the query mesh's silhouette (within 8 px) follow the nearest silhouette pixel's
 // surface point; other pixels are copied. `faces` are the query mesh's faces.
 // `filtered_pixels` (optional) receives the number of pixels that had at least one neighbour.
-// With a valid `lighting` (and every surface's world_normals), an actor pixel's taps are relit
-// from their frame's pose to the centre's before they are compared and averaged (gains clamped to
-// [1 / max_gain, max_gain]): as the actor turns, the shading of a surface point changes, and the
-// average would otherwise lag behind it.
+// Where the centre's and a neighbour's surfaces carry irradiances, an actor pixel's tap is relit
+// from its frame's pose to the centre's (in linear light, by the ratio of its surface point's
+// interpolated irradiances, clamped to [1 / max_gain, max_gain]) before it is compared and
+// averaged: as the actor turns, the shading of a surface point changes, and the average would
+// otherwise lag behind it.
 cv::Mat FilterAlongSurface(const TemporalFilterOptions& options, const std::vector<Vec3i>& faces,
                            const FilterInput& center, const std::vector<FilterInput>& window,
-                           int* filtered_pixels = nullptr, const LightingModel* lighting = nullptr,
-                           float max_gain = 2.0f);
+                           int* filtered_pixels = nullptr, float max_gain = 2.0f);
 
 }  // namespace vbc

@@ -7,6 +7,7 @@
 #include <random>
 
 #include "vbc/raster/rasterizer.h"
+#include "vbc/synthesis/lighting.h"
 #include "vbc/util/exception.h"
 
 namespace vbc {
@@ -321,9 +322,9 @@ TEST(TemporalFilterTest, RelitTapsFollowTheCentresShading) {
                                 Vec3f::Zero(), Vec3f::Zero(), Vec3f::Zero(), Vec3f::Zero()});
   ASSERT_TRUE(lighting.valid());
   Frame centre = Render(0, 0, 1), before = Render(0, 0, 1), after = Render(0, 0, 1);
-  centre.surface.world_normals.assign(4, Vec3f(0, 0, -1));
+  centre.surface.irradiance.assign(4, lighting.Irradiance(Vec3f(0, 0, -1)));
   for (Frame* f : {&before, &after}) {
-    f->surface.world_normals.assign(4, Vec3f(1, 0, 0));
+    f->surface.irradiance.assign(4, lighting.Irradiance(Vec3f(1, 0, 0)));
     const Vec3f darker = lighting.Gain(Vec3f(1, 0, 0), 1, Vec3f(0, 0, -1), 1);
     EXPECT_NEAR(darker.x(), 1 / 1.5f, 1e-5);
     for (int y = 0; y < kHeight; ++y) {
@@ -333,15 +334,13 @@ TEST(TemporalFilterTest, RelitTapsFollowTheCentresShading) {
     }
   }
   const std::vector<FilterInput> window = {Input(4, before), Input(6, after)};
-  const cv::Mat relit = FilterAlongSurface(TemporalFilterOptions{}, kFaces, Input(5, centre), window, nullptr, &lighting);
-  const cv::Mat plain = FilterAlongSurface(TemporalFilterOptions{}, kFaces, Input(5, centre), window);
-  // Relit, the taps agree with the centre (up to 8-bit rounding); unrelit, they darken it.
+  const cv::Mat relit = FilterAlongSurface(TemporalFilterOptions{}, kFaces, Input(5, centre), window);
+  Frame unlit = Render(0, 0, 1);  // the centre without irradiances
+  const cv::Mat plain = FilterAlongSurface(TemporalFilterOptions{}, kFaces, Input(5, unlit), window);
+  // Relit, the taps agree with the centre (up to 8-bit rounding); with a centre that carries no
+  // irradiance (not relit), they darken it.
   EXPECT_LT(ErrorToClean(relit, centre), 1.0);
-  EXPECT_GT(ErrorToClean(plain, centre), 10.0);
-  // Surfaces without normals are not relit.
-  Frame bare = Render(0, 0, 1);
-  const cv::Mat unchanged = FilterAlongSurface(TemporalFilterOptions{}, kFaces, Input(5, bare), window, nullptr, &lighting);
-  EXPECT_EQ(cv::norm(unchanged, plain, cv::NORM_INF), 0);
+  EXPECT_GT(ErrorToClean(plain, unlit), 10.0);
 }
 
 }  // namespace
