@@ -13,6 +13,7 @@
 #include <opencv2/imgproc.hpp>
 #include <opencv2/video/tracking.hpp>
 
+#include "vbc/body/mesh.h"
 #include "vbc/body/skinning.h"
 #include "vbc/raster/rasterizer.h"
 #include "vbc/studio/shadow_map.h"
@@ -59,6 +60,8 @@ MeshView RenderMesh(const Actor& actor, const Pose& pose, const Camera& camera, 
   v.height = camera.height;
   SkinMesh(actor.mesh.positions, actor.mesh.normals, actor.weights, SkinningTransforms(actor.skeleton, pose),
            &v.positions, &v.normals);
+  // An actor without rest normals (relighting needs them): the posed mesh's own.
+  if (v.normals.size() != v.positions.size()) v.normals = ComputeVertexNormals(v.positions, actor.mesh.faces, actor.mesh.weld);
   RasterOptions raster;
   raster.supersample = supersample;
   raster.compute_labels = true;

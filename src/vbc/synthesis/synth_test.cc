@@ -436,6 +436,25 @@ TEST_F(SynthTest, CorruptLightingCacheIsFittedAgain) {
   EXPECT_EQ(cached["model"], ReadJsonFile(*dir_ / "db" / "lighting.json")["model"]);
 }
 
+TEST_F(SynthTest, ActorWithoutRestNormalsIsRelitFromThePosedMesh) {
+  // Relighting needs normals; an actor without rest normals gets the posed mesh's own, and the
+  // frame matches the one made with the actor's normals closely (they are the same normals up to
+  // how seams are averaged).
+  const Database db = Database::Open(*dir_ / "db", true);
+  const QueryEvaluation eval = EvaluateQuery(ReadQuery(*dir_ / "query.json"), *actor_);
+  Actor bare = *actor_;
+  bare.mesh.normals.clear();
+  SynthOptions o;
+  o.mode = SynthMode::kBestFrame;
+  const Synthesizer with(o, db, *actor_, Plan(), eval, *dir_ / "query.json");
+  const Synthesizer without(o, db, bare, Plan(), eval, *dir_ / "query.json");
+  ASSERT_TRUE(without.lighting().valid());
+  const FrameSynthResult a = with.SynthesizeFrame(10, cv::Mat()), b = without.SynthesizeFrame(10, cv::Mat());
+  const cv::Mat actor = a.alpha > 0;
+  ASSERT_GT(cv::countNonZero(actor), 500);
+  EXPECT_LT(cv::norm(a.bgr, b.bgr, cv::NORM_L1, actor) / (3.0 * cv::countNonZero(actor)), 2.0);
+}
+
 TEST_F(SynthTest, DeghostingRemovesAPlantedGhost) {
   const Database db = Database::Open(*dir_ / "db", true);
   const std::vector<Camera> cameras = db.Cameras();
