@@ -1071,6 +1071,7 @@ Synthesizer::Synthesizer(const SynthOptions& options, const Database& database, 
     : options_(options), impl_(std::make_unique<Impl>()) {
   options.Check();
   frames_ = ParsePlanFrames(plan, database, plan_source);
+  options_.temporal_filter.num_frames = static_cast<int>(frames_.size());
   if (static_cast<int>(query.frames.size()) != static_cast<int>(frames_.size()))
     throw InputError(query_source.string(), "",
                      fmt::format("the query has {} frames, the plan {}: not the plan's query", query.frames.size(),
@@ -1402,7 +1403,7 @@ int Synthesizer::temporal_filter_radius() const {
 std::vector<int> Synthesizer::TapsOf(int t) const {
   const int radius = temporal_filter_radius();
   std::vector<int> taps;
-  for (int s = std::max(0, t - radius); s <= std::min(num_frames() - 1, t + radius); ++s) {
+  for (int s = std::max(0, t - 2 * radius); s <= std::min(num_frames() - 1, t + 2 * radius); ++s) {
     if (options_.temporal_filter.TapWeight(t, s) > 0) taps.push_back(s);
   }
   return taps;
@@ -1471,7 +1472,7 @@ void Synthesizer::SynthesizeFrames(const std::vector<int>& frames, const std::fu
     });
     // Drop what no later frame's window reaches.
     if (end < order.size()) {
-      const int keep_from = frames[order[end]] - radius;
+      const int keep_from = frames[order[end]] - 2 * radius;
       raw.erase(raw.begin(), raw.lower_bound(keep_from));
     }
   }

@@ -921,18 +921,19 @@ TEST_F(SynthTest, CameraThatSeesNothingGivesBackgroundOnlyFrames) {
 }
 
 TEST_F(SynthTest, MissingBackgroundPlateIsAnInputErrorBeforeAnyFrame) {
-  const fs::path plates = *dir_ / "plates_without_30";
+  const fs::path plates = *dir_ / "plates_without_32";
   CopyFolder(*dir_ / "gt" / "backdrop", plates);
-  fs::remove(plates / FrameName(30));
-  // Frames 0-19 in full mode average frames up to 34: plate 30 is needed.
+  fs::remove(plates / FrameName(32));
+  // Frames 0-19 in full mode average frames up to 34: plate 32 is needed.
   SynthCommandOptions o = SynthCommand("missing_plate", "0:20", 2);
   o.background = plates.string();
   const std::string message = testing::InputErrorMessage([&] { RunSynth(o); });
   EXPECT_NE(message.find(plates.string()), std::string::npos) << message;
-  EXPECT_NE(message.find(FrameName(30)), std::string::npos) << message;
+  EXPECT_NE(message.find(FrameName(32)), std::string::npos) << message;
   EXPECT_NE(message.find("1 background plate(s) missing"), std::string::npos) << message;
   EXPECT_FALSE(fs::exists(o.output / FrameName(0)));
-  // Frames 0-9 reach frame 24 at most: they do not need it.
+  // Frames 0-9 reach frame 30 at most (frame 0's window, shifted at the video's start, is 0-30):
+  // they do not need it.
   o = SynthCommand("missing_plate", "0:10", 2);
   o.background = plates.string();
   EXPECT_EQ(RunSynth(o)["frames"], 10);

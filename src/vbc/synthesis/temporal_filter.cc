@@ -17,12 +17,18 @@ void TemporalFilterOptions::Check() const {
   if (!(sigma_color > 0)) VBC_THROW_INPUT("temporal filter sigma_color {} must be > 0", sigma_color);
   if (dense_radius < 0) VBC_THROW_INPUT("temporal filter dense_radius {} must be >= 0", dense_radius);
   if (!(depth_tolerance_m > 0)) VBC_THROW_INPUT("temporal filter depth_tolerance_m {} must be > 0", depth_tolerance_m);
+  if (num_frames < 0) VBC_THROW_INPUT("temporal filter num_frames {} must be >= 0", num_frames);
 }
 
 double TemporalFilterOptions::TapWeight(int t, int s) const {
   const int k = std::abs(s - t);
   if (k == 0) return 1;
-  if (k > radius) return 0;
+  int lo = t - radius, hi = t + radius;
+  if (num_frames > 0 && shift_at_ends) {
+    if (lo < 0) hi = std::min(num_frames - 1, hi - lo), lo = 0;
+    if (hi > num_frames - 1) lo = std::max(0, lo - (hi - (num_frames - 1))), hi = num_frames - 1;
+  }
+  if (s < lo || s > hi) return 0;
   const double w = std::exp(-0.5 * k * k / (sigma_frames * sigma_frames));
   if (k <= dense_radius) return w;
   return s % 2 == 0 ? 2 * w : 0;
@@ -33,7 +39,8 @@ Json TemporalFilterOptions::ToJson() const {
           {"dense_radius", dense_radius},
           {"sigma_frames", sigma_frames},
           {"sigma_color", sigma_color},
-          {"depth_tolerance_m", depth_tolerance_m}};
+          {"depth_tolerance_m", depth_tolerance_m},
+          {"shift_at_ends", shift_at_ends}};
 }
 
 TargetSurface MakeTargetSurface(const Camera& camera, const std::vector<Vec3f>& world_positions,

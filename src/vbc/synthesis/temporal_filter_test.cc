@@ -296,6 +296,34 @@ TEST(TemporalFilterTest, FarTapsAreTheEvenFramesWeighingForTwo) {
   EXPECT_NEAR(sparse / dense, 1.0, 0.06);
 }
 
+TEST(TemporalFilterTest, WindowsCutByTheVideosEndsAreShifted) {
+  TemporalFilterOptions o;  // radius 15
+  o.num_frames = 90;
+  auto reach = [&](int t, bool last) {
+    int r = last ? -1 : 90;
+    for (int s = 0; s < 90; ++s) {
+      if (o.TapWeight(t, s) > 0) r = last ? std::max(r, s) : std::min(r, s);
+    }
+    return r;
+  };
+  // Frame 0's window is frames 0-30, frame 89's 59-89: as wide as a frame's in the middle.
+  EXPECT_GE(reach(0, true), 29);
+  EXPECT_LE(reach(89, false), 60);
+  EXPECT_EQ(o.TapWeight(0, 32), 0);
+  EXPECT_EQ(o.TapWeight(89, 58), 0);
+  // Windows inside the video are as before; without the frame count (or with the shift off) a
+  // cut window is only cut.
+  for (int s = 0; s < 90; ++s) {
+    TemporalFilterOptions plain;
+    EXPECT_EQ(o.TapWeight(45, s), plain.TapWeight(45, s)) << s;
+    if (plain.TapWeight(0, s) > 0) EXPECT_LE(s, 15);
+  }
+  o.shift_at_ends = false;
+  EXPECT_EQ(o.TapWeight(0, 30), 0);
+  o.num_frames = -1;
+  EXPECT_THROW(o.Check(), InputError);
+}
+
 TEST(TemporalFilterTest, BadOptionsAreInputErrors) {
   TemporalFilterOptions o;
   o.radius = -1;
