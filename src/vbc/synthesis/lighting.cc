@@ -235,36 +235,41 @@ LightingFit FitLighting(const std::vector<LightingSample>& all_samples, int num_
   std::vector<float> weight(n, 1.0f);
   std::vector<Vec3f> irradiance(n, Vec3f::Ones());
 
-  auto update_albedo = [&] {
-    std::vector<Vec3f> num(num_vertices, Vec3f::Zero()), den(num_vertices, Vec3f::Zero());
+  // Per group (vertex or camera), the least-squares factor sum w y m / sum w m^2 per channel,
+  // with m the product of the model's other factors; groups without samples keep theirs.
+  // Returns which groups had samples.
+  auto fit_factor = [&](auto group_of, auto others_of, std::vector<Vec3f>* factor) {
+    const size_t groups = factor->size();
+    std::vector<Vec3f> num(groups, Vec3f::Zero()), den(groups, Vec3f::Zero());
     for (size_t i = 0; i < n; ++i) {
-      const Vec3f m = gain[samples[i]->camera].cwiseProduct(irradiance[i]);
-      num[samples[i]->vertex] += weight[i] * samples[i]->rgb.cwiseProduct(m);
-      den[samples[i]->vertex] += weight[i] * m.cwiseProduct(m);
+      const Vec3f m = others_of(i);
+      num[group_of(i)] += weight[i] * samples[i]->rgb.cwiseProduct(m);
+      den[group_of(i)] += weight[i] * m.cwiseProduct(m);
     }
-    for (int v = 0; v < num_vertices; ++v) {
-      if (den[v].minCoeff() > 0) albedo[v] = num[v].cwiseQuotient(den[v]);
+    std::vector<bool> seen(groups, false);
+    for (size_t g = 0; g < groups; ++g) {
+      if (!(den[g].minCoeff() > 0)) continue;
+      (*factor)[g] = num[g].cwiseQuotient(den[g]);
+      seen[g] = true;
     }
+    return seen;
+  };
+  auto update_albedo = [&] {
+    fit_factor([&](size_t i) { return samples[i]->vertex; },
+               [&](size_t i) { return Vec3f(gain[samples[i]->camera].cwiseProduct(irradiance[i])); }, &albedo);
   };
   auto update_gain = [&] {
-    std::vector<Vec3f> num(num_cameras, Vec3f::Zero()), den(num_cameras, Vec3f::Zero());
-    for (size_t i = 0; i < n; ++i) {
-      const Vec3f m = albedo[samples[i]->vertex].cwiseProduct(irradiance[i]);
-      num[samples[i]->camera] += weight[i] * samples[i]->rgb.cwiseProduct(m);
-      den[samples[i]->camera] += weight[i] * m.cwiseProduct(m);
-    }
-    Vec3f mean = Vec3f::Zero();
-    int seen = 0;
-    for (int c = 0; c < num_cameras; ++c) {
-      if (den[c].minCoeff() > 0) {
-        gain[c] = num[c].cwiseQuotient(den[c]);
-        mean += gain[c];
-        ++seen;
-      }
-    }
+    const std::vector<bool> seen =
+        fit_factor([&](size_t i) { return samples[i]->camera; },
+                   [&](size_t i) { return Vec3f(albedo[samples[i]->vertex].cwiseProduct(irradiance[i])); }, &gain);
     // Gains average to 1: the common scale belongs to the albedos.
-    if (seen > 0) {
-      mean /= seen;
+    Vec3f mean = Vec3f::Zero();
+    int count = 0;
+    for (int c = 0; c < num_cameras; ++c) {
+      if (seen[c]) mean += gain[c], ++count;
+    }
+    if (count > 0) {
+      mean /= count;
       for (Vec3f& g : gain) g = g.cwiseQuotient(mean);
     }
   };

@@ -4,7 +4,6 @@
 #include <cmath>
 #include <deque>
 #include <filesystem>
-#include <cstdlib>
 #include <limits>
 #include <map>
 #include <numeric>
@@ -202,16 +201,20 @@ ShadowCaster MakeShadowCaster(const Actor& actor, float cell) {
   return c;
 }
 
-// Farthest-point samples of each part's vertices on the rest mesh: constraint vertices spread
-// over the whole part.
+// The caster posed with the mesh at `positions`: each cluster at its vertices' mean.
+std::vector<Vec3f> PosedCaster(const ShadowCaster& caster, const std::vector<Vec3f>& positions) {
+  std::vector<Vec3f> posed(caster.cluster_size.size(), Vec3f::Zero());
+  for (size_t i = 0; i < caster.cluster_of.size(); ++i) posed[caster.cluster_of[i]] += positions[i];
+  for (size_t k = 0; k < posed.size(); ++k) posed[k] /= static_cast<float>(caster.cluster_size[k]);
+  return posed;
+}
+
 // Per vertex, the visibility of the main light (toward `to_light`, world) on the mesh posed at
 // `positions`: a 256 x 256 shadow map of the shadow caster (vertex clusters, a quarter of the
 // faces) over its bounding sphere, bilinear lookups.
 std::vector<float> VertexLightVisibility(const ShadowCaster& caster, const std::vector<Vec3f>& positions,
                                          const std::vector<Vec3f>& normals, const Vec3f& to_light) {
-  std::vector<Vec3f> posed(caster.cluster_size.size(), Vec3f::Zero());
-  for (size_t i = 0; i < caster.cluster_of.size(); ++i) posed[caster.cluster_of[i]] += positions[i];
-  for (size_t k = 0; k < posed.size(); ++k) posed[k] /= static_cast<float>(caster.cluster_size[k]);
+  const std::vector<Vec3f> posed = PosedCaster(caster, positions);
   Vec3f lo = Vec3f::Constant(std::numeric_limits<float>::infinity()), hi = -lo;
   for (const Vec3f& p : posed) lo = lo.cwiseMin(p), hi = hi.cwiseMax(p);
   const Vec3f center = 0.5f * (lo + hi);
@@ -227,6 +230,8 @@ std::vector<float> VertexLightVisibility(const ShadowCaster& caster, const std::
   return visibility;
 }
 
+// Farthest-point samples of each part's vertices on the rest mesh: constraint vertices spread
+// over the whole part.
 std::vector<std::vector<int>> ConstraintVertices(const Actor& actor, int per_part) {
   std::vector<std::vector<int>> by_part(kNumBodyParts);
   for (int i = 0; i < static_cast<int>(actor.vertex_parts.size()); ++i) {
@@ -264,8 +269,6 @@ std::vector<std::vector<int>> ConstraintVertices(const Actor& actor, int per_par
 }
 
 }  // namespace
-
-// ---- Options -------------------------------------------------------------------------------
 
 // ---- Lighting (lighting.h) ------------------------------------------------------------------
 
@@ -377,6 +380,8 @@ LightingModel DatabaseLighting(const Database& database, const Actor& actor, con
   }
   return fit.model;
 }
+
+// ---- Options -------------------------------------------------------------------------------
 
 std::string ToString(SynthMode mode) {
   switch (mode) {
@@ -950,11 +955,8 @@ struct Synthesizer::Impl {
     Camera half = tv.view.camera;
     half.width = w / 2, half.height = h / 2;
     half.fx /= 2, half.fy /= 2, half.cx = (half.cx + 0.5) / 2 - 0.5, half.cy = (half.cy + 0.5) / 2 - 0.5;
-    // The caster posed: each cluster at its vertices' mean.
     const ShadowCaster& caster = shadow_caster;
-    std::vector<Vec3f> posed(caster.cluster_size.size(), Vec3f::Zero());
-    for (size_t i = 0; i < caster.cluster_of.size(); ++i) posed[caster.cluster_of[i]] += tv.view.positions[i];
-    for (size_t k = 0; k < posed.size(); ++k) posed[k] /= static_cast<float>(caster.cluster_size[k]);
+    const std::vector<Vec3f> posed = PosedCaster(caster, tv.view.positions);
     std::vector<Vec3f> flat(posed.size());
     RasterBuffers buffers;
     RasterOptions raster;
