@@ -69,6 +69,8 @@ void PairMetricsOf(const MetricsOptions& options, const FrameSet& now, const Fra
     const cv::Mat region = now.regions[m] | next.regions[m];
     if (RegionPixelCount(region) == 0) {
       metrics[m]->tof = metrics[m]->tde = kNaN;
+      metrics[m]->tde_zones.tde.fill(kNaN);
+      metrics[m]->tde_zones.share.fill(kNaN);
       continue;
     }
     if (truth_flow.empty()) truth_flow = ComputeFlow(options, now.truth.bgr, next.truth.bgr);
@@ -76,6 +78,8 @@ void PairMetricsOf(const MetricsOptions& options, const FrameSet& now, const Fra
     metrics[m]->tof = ComputeTofFromFlows(result_flow, truth_flow, region);
     metrics[m]->tde =
         ComputeTde(now.modes[m].bgr, next.modes[m].bgr, now.truth.bgr, next.truth.bgr, region);
+    metrics[m]->tde_zones = ComputeTdeZones(options, now.modes[m].bgr, next.modes[m].bgr, now.truth.bgr,
+                                            next.truth.bgr, now.truth.mask, next.truth.mask, region);
   }
 }
 
@@ -212,7 +216,11 @@ EvalSummary Evaluate(const EvalOptions& options,
         PairMetricsOf(options.metrics, now, next, metrics);
         now = std::move(next);
       } else {
-        for (FrameMetrics* f : metrics) f->tof = f->tde = kNaN;
+        for (FrameMetrics* f : metrics) {
+          f->tof = f->tde = kNaN;
+          f->tde_zones.tde.fill(kNaN);
+          f->tde_zones.share.fill(kNaN);
+        }
       }
       progress.Advance();
     }
@@ -229,6 +237,11 @@ EvalSummary Evaluate(const EvalOptions& options,
     }
     mode.psnr = ComputeStats(psnr), mode.ssim = ComputeStats(ssim);
     mode.tof = ComputeStats(tof), mode.tde = ComputeStats(tde);
+    for (int z = 0; z < kNumTdeZones; ++z) {
+      std::vector<double> part, share;
+      for (const FrameMetrics& f : mode.frames) part.push_back(f.tde_zones.tde[z]), share.push_back(f.tde_zones.share[z]);
+      mode.tde_zone[z] = ComputeStats(part), mode.tde_zone_share[z] = ComputeStats(share);
+    }
     if (mode.empty_region_frames > 0) {
       VBC_LOG_WARN("eval: mode '{}': {} frames with an empty actor region were skipped", mode.name,
                    mode.empty_region_frames);
@@ -264,7 +277,8 @@ Json EvalSummaryJson(const EvalOptions& options, const EvalSummary& summary) {
                   {"ssim_channels", ToString(m.ssim_channels)},
                   {"ssim_window", m.ssim_window},
                   {"ssim_sigma", m.ssim_sigma},
-                  {"flow_preset", ToString(m.flow_preset)}};
+                  {"flow_preset", ToString(m.flow_preset)},
+                  {"zone_rim_px", m.zone_rim_px}};
   j["modes"] = Json::object();
   for (const ModeSummary& mode : summary.modes) {
     Json jm;
@@ -275,6 +289,10 @@ Json EvalSummaryJson(const EvalOptions& options, const EvalSummary& summary) {
       jm[key] = JsonNumber(s->mean);
       jm["min"][key] = JsonNumber(s->min);
       jm["max"][key] = JsonNumber(s->max);
+    }
+    for (int z = 0; z < kNumTdeZones; ++z) {
+      jm["tde_zones"][ToString(static_cast<TdeZone>(z))] = {{"tde", JsonNumber(mode.tde_zone[z].mean)},
+                                                             {"share", JsonNumber(mode.tde_zone_share[z].mean)}};
     }
     jm["psnr_capped_frames"] = mode.psnr_capped_frames;
     jm["empty_region_frames"] = mode.empty_region_frames;
@@ -328,6 +346,14 @@ std::string EvalSummaryText(const EvalSummary& summary) {
     text += fmt::format("  {:<{}}  {:<24} {:<24} {:<24} {}\n", mode.name, width,
                         StatsText(mode.psnr, 2), StatsText(mode.ssim, 4), StatsText(mode.tof, 3),
                         StatsText(mode.tde, 3));
+    if (mode.tde.count > 0) {
+      std::string zones;
+      for (int z = 0; z < kNumTdeZones; ++z) {
+        zones += fmt::format("{}{} {:.2f} ({:.0f}%)", z ? ", " : "", ToString(static_cast<TdeZone>(z)),
+                             mode.tde_zone[z].mean, 100 * mode.tde_zone_share[z].mean);
+      }
+      text += fmt::format("  {:<{}}  tDE by zone (share of pixels): {}\n", "", width, zones);
+    }
     if (mode.psnr_capped_frames > 0) {
       text += fmt::format("  {:<{}}  ({} frames identical to the truth: PSNR capped)\n", "", width,
                           mode.psnr_capped_frames);

@@ -6,11 +6,15 @@
 //    pair (t, t+1), so the last row leaves them empty, as does a frame whose region is empty.
 //  - summary.json: `frames`, `truth`, `options`, and per mode `modes.<name>.{psnr,ssim,tof,tde}`
 //    (means over frames; tof/tde over frame pairs), `.min.{...}`, `.max.{...}`, `.result`,
-//    `.psnr_capped_frames`, `.empty_region_frames`. A metric without any value is null.
+//    `.psnr_capped_frames`, `.empty_region_frames`, and `.tde_zones.<zone>.{tde,share}` for the
+//    zones interior, rim, swept, background (metrics.h: each zone's part of tDE, which add up to
+//    `tde`, and its share of the region's pixels, means over frame pairs). A metric without any
+//    value is null.
 //  - metrics.png: per-frame curves, one panel per metric, one line per mode; capped PSNRs are
 //    drawn on a band at the top of the PSNR panel (labelled ">=cap") instead of stretching it.
 #pragma once
 
+#include <array>
 #include <filesystem>
 #include <string>
 #include <utility>
@@ -40,6 +44,7 @@ struct FrameMetrics {
   double ssim = 0;           // In [-1, 1], 1 = identical.
   double tof = 0;            // Pixels, pair (t, t+1).
   double tde = 0;            // 8-bit units, pair (t, t+1).
+  TdeZones tde_zones;        // tde split by zone, pair (t, t+1); NaN where tde is.
   int64_t region_pixels = 0;
 };
 
@@ -55,6 +60,7 @@ struct ModeSummary {
   std::filesystem::path result_folder;
   std::vector<FrameMetrics> frames;
   MetricStats psnr, ssim, tof, tde;
+  std::array<MetricStats, kNumTdeZones> tde_zone, tde_zone_share;  // over frame pairs
   int psnr_capped_frames = 0;
   int empty_region_frames = 0;
 };

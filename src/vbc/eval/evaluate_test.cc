@@ -178,8 +178,17 @@ TEST(EvaluateTest, TwoModesWriteCsvJsonAndPlotMatchingTheSummary) {
     double tde_sum = 0;
     for (int t = 0; t + 1 < kFrames; ++t) tde_sum += mode.frames[t].tde;
     EXPECT_NEAR(mode.tde.mean, tde_sum / (kFrames - 1), 1e-12);
+    // tde_zones: the four zones' parts add up to tDE, their shares to 1.
+    double part_sum = 0, share_sum = 0;
+    for (const char* zone : {"interior", "rim", "swept", "background"}) {
+      part_sum += m.at("tde_zones").at(zone).at("tde").get<double>();
+      share_sum += m.at("tde_zones").at(zone).at("share").get<double>();
+    }
+    EXPECT_NEAR(part_sum, mode.tde.mean, 1e-9) << mode.name;
+    EXPECT_NEAR(share_sum, 1.0, 1e-9) << mode.name;
   }
   EXPECT_EQ(json.at("options").at("region_dilation_px").get<int>(), 3);
+  EXPECT_EQ(json.at("options").at("zone_rim_px").get<int>(), 2);
 
   // metrics.png: 2 × 2 panels below the legend, not blank.
   const cv::Mat plot = cv::imread((out / "metrics.png").string());
@@ -192,6 +201,7 @@ TEST(EvaluateTest, TwoModesWriteCsvJsonAndPlotMatchingTheSummary) {
 
   const std::string text = EvalSummaryText(summary);
   EXPECT_NE(text.find("full"), std::string::npos);
+  EXPECT_NE(text.find("tDE by zone"), std::string::npos);
   EXPECT_NE(text.find("static"), std::string::npos);
   EXPECT_NE(text.find("PSNR capped"), std::string::npos) << text;
 }

@@ -135,6 +135,7 @@ void MetricsOptions::Check() const {
   if (!(ssim_sigma > 0) || !std::isfinite(ssim_sigma)) {
     VBC_THROW_INPUT("ssim_sigma = {}: must be finite and > 0", ssim_sigma);
   }
+  if (zone_rim_px < 1) VBC_THROW_INPUT("zone_rim_px = {}: must be >= 1", zone_rim_px);
 }
 
 cv::Mat ActorRegion(const MetricsOptions& options, const cv::Mat& result_mask,
@@ -282,6 +283,15 @@ double ComputeTof(const MetricsOptions& options, const cv::Mat& result_t, const 
                              ComputeFlow(options, truth_t, truth_t1), region);
 }
 
+namespace {
+// Sum over the 3 channels of pixel c of |(R_{t+1} - R_t) - (G_{t+1} - G_t)|, rows given.
+int PixelTdeSum(const uint8_t* r0, const uint8_t* r1, const uint8_t* g0, const uint8_t* g1, int c) {
+  int sum = 0;
+  for (int k = 3 * c; k < 3 * c + 3; ++k) sum += std::abs((int{r1[k]} - int{r0[k]}) - (int{g1[k]} - int{g0[k]}));
+  return sum;
+}
+}  // namespace
+
 double ComputeTde(const cv::Mat& result_t, const cv::Mat& result_t1, const cv::Mat& truth_t,
                   const cv::Mat& truth_t1, const cv::Mat& region) {
   CheckSameColourImages(result_t, truth_t, region);
@@ -295,14 +305,70 @@ double ComputeTde(const cv::Mat& result_t, const cv::Mat& result_t1, const cv::M
     const uint8_t* g1 = truth_t1.ptr<uint8_t>(r);
     for (int c = 0; c < region.cols; ++c) {
       if (!in[c]) continue;
-      for (int k = 3 * c; k < 3 * c + 3; ++k) {
-        sum += std::abs((int{r1[k]} - int{r0[k]}) - (int{g1[k]} - int{g0[k]}));
-      }
+      sum += PixelTdeSum(r0, r1, g0, g1, c);
       count += 3;
     }
   }
   VBC_CHECK(count > 0);
   return static_cast<double>(sum) / static_cast<double>(count);
+}
+
+const char* ToString(TdeZone zone) {
+  switch (zone) {
+    case TdeZone::kInterior: return "interior";
+    case TdeZone::kRim: return "rim";
+    case TdeZone::kSwept: return "swept";
+    case TdeZone::kBackground: return "background";
+  }
+  return "?";
+}
+
+TdeZones ComputeTdeZones(const MetricsOptions& options, const cv::Mat& result_t, const cv::Mat& result_t1,
+                         const cv::Mat& truth_t, const cv::Mat& truth_t1, const cv::Mat& truth_mask_t,
+                         const cv::Mat& truth_mask_t1, const cv::Mat& region) {
+  CheckSameColourImages(result_t, truth_t, region);
+  CheckSameColourImages(result_t1, truth_t1, region);
+  VBC_CHECK(truth_mask_t.type() == CV_8UC1 && truth_mask_t.size() == region.size());
+  VBC_CHECK(truth_mask_t1.type() == CV_8UC1 && truth_mask_t1.size() == region.size());
+  // The actor in both frames, eroded by the rim's width in each (pixels beyond the image count
+  // as actor, so the image border is no edge).
+  const cv::Mat both = (truth_mask_t > 0) & (truth_mask_t1 > 0);
+  const int d = 2 * options.zone_rim_px + 1;
+  const cv::Mat disc = cv::getStructuringElement(cv::MORPH_ELLIPSE, cv::Size(d, d));
+  cv::Mat inner_t, inner_t1;
+  cv::erode(truth_mask_t > 0, inner_t, disc, cv::Point(-1, -1), 1, cv::BORDER_CONSTANT, cv::Scalar(255));
+  cv::erode(truth_mask_t1 > 0, inner_t1, disc, cv::Point(-1, -1), 1, cv::BORDER_CONSTANT, cv::Scalar(255));
+  const cv::Mat interior = inner_t & inner_t1;
+  std::array<int64_t, kNumTdeZones> sum{}, count{};
+  int64_t total = 0;
+  for (int r = 0; r < region.rows; ++r) {
+    const uint8_t* in = region.ptr<uint8_t>(r);
+    const uint8_t* i0 = interior.ptr<uint8_t>(r);
+    const uint8_t* b0 = both.ptr<uint8_t>(r);
+    const uint8_t* m0 = truth_mask_t.ptr<uint8_t>(r);
+    const uint8_t* m1 = truth_mask_t1.ptr<uint8_t>(r);
+    const uint8_t* r0 = result_t.ptr<uint8_t>(r);
+    const uint8_t* r1 = result_t1.ptr<uint8_t>(r);
+    const uint8_t* g0 = truth_t.ptr<uint8_t>(r);
+    const uint8_t* g1 = truth_t1.ptr<uint8_t>(r);
+    for (int c = 0; c < region.cols; ++c) {
+      if (!in[c]) continue;
+      const TdeZone zone = i0[c] ? TdeZone::kInterior
+                           : b0[c] ? TdeZone::kRim
+                           : (m0[c] > 0) != (m1[c] > 0) ? TdeZone::kSwept
+                                                        : TdeZone::kBackground;
+      sum[static_cast<int>(zone)] += PixelTdeSum(r0, r1, g0, g1, c);
+      ++count[static_cast<int>(zone)];
+      ++total;
+    }
+  }
+  VBC_CHECK(total > 0);
+  TdeZones zones;
+  for (int z = 0; z < kNumTdeZones; ++z) {
+    zones.tde[z] = static_cast<double>(sum[z]) / (3.0 * static_cast<double>(total));
+    zones.share[z] = static_cast<double>(count[z]) / static_cast<double>(total);
+  }
+  return zones;
 }
 
 }  // namespace vbc

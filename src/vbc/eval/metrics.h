@@ -25,10 +25,20 @@
 //    cv::DISOpticalFlow, preset MEDIUM by default) on the grayscale frames.
 //  - tDE (temporal difference error, flicker): mean over region pixels and channels of
 //    |(R_{t+1} − R_t) − (G_{t+1} − G_t)| in 8-bit units.
+//  - tDE by zone (where the flicker is): the region of the pair split by the truth's masks of t and
+//    t+1 into four zones, and tDE's sum over each zone divided by the region's pixels, so that the
+//    four parts add up to tDE:
+//      interior    the actor in both frames, farther than `zone_rim_px` from the mask's edge in
+//                  both (texture and shading that move with the surface);
+//      rim         the actor in both frames, within `zone_rim_px` of the edge in either;
+//      swept       the actor in one of the two frames only: pixels the silhouette moved over,
+//                  whose tDE is the actor's colour error in the frame that covers them;
+//      background  the actor in neither (shadows, spill, the dilation band).
 #pragma once
 
 #include <opencv2/core.hpp>
 
+#include <array>
 #include <string>
 #include <vector>
 
@@ -63,6 +73,8 @@ struct MetricsOptions {
   double ssim_sigma = 1.5;
   // DIS optical flow preset used for tOF.
   FlowPreset flow_preset = FlowPreset::kMedium;
+  // Width of the rim zone of tDE by zone, pixels inside the truth mask's edge; >= 1.
+  int zone_rim_px = 2;
 
   // Throws InputError naming the field, its value and the rule it breaks.
   void Check() const;
@@ -109,5 +121,23 @@ double ComputeTof(const MetricsOptions& options, const cv::Mat& result_t, const 
 // tDE of the pair (t, t+1) over the region; the region must not be empty.
 double ComputeTde(const cv::Mat& result_t, const cv::Mat& result_t1, const cv::Mat& truth_t,
                   const cv::Mat& truth_t1, const cv::Mat& region);
+
+// The zones of tDE by zone, in this order.
+enum class TdeZone { kInterior, kRim, kSwept, kBackground };
+inline constexpr int kNumTdeZones = 4;
+// "interior", "rim", "swept", "background".
+const char* ToString(TdeZone zone);
+
+// tDE of the pair (t, t+1) split by zone (see the top of this file). `truth_mask_t` and
+// `truth_mask_t1`: the truth's foreground masks (CV_8UC1, > 0 = actor); the region must not be
+// empty. `tde[z]` is zone z's share of tDE (the four add up to ComputeTde's value, up to rounding),
+// `share[z]` the zone's share of the region's pixels (they add up to 1).
+struct TdeZones {
+  std::array<double, kNumTdeZones> tde{};
+  std::array<double, kNumTdeZones> share{};
+};
+TdeZones ComputeTdeZones(const MetricsOptions& options, const cv::Mat& result_t, const cv::Mat& result_t1,
+                         const cv::Mat& truth_t, const cv::Mat& truth_t1, const cv::Mat& truth_mask_t,
+                         const cv::Mat& truth_mask_t1, const cv::Mat& region);
 
 }  // namespace vbc

@@ -129,6 +129,52 @@ TEST(MetricsTest, TdeIsMeanAbsoluteDifferenceOfTemporalDifferences) {
   EXPECT_DOUBLE_EQ(ComputeTde(r0, r1, g0, g1, region), (6.0 + 3.0 + 0.0) / 3.0);
 }
 
+// A 20x10 actor rectangle that moves 4 px right between the frames: every zone has a known set of
+// pixels, and an error planted in one zone shows in that zone's part of tDE only.
+TEST(MetricsTest, TdeZonesPartitionTheRegionAndLocateTheFlicker) {
+  MetricsOptions options;
+  options.zone_rim_px = 2;
+  const cv::Size size(60, 40);
+  cv::Mat m0(size, CV_8UC1, cv::Scalar(0)), m1 = m0.clone();
+  m0(cv::Rect(10, 10, 20, 10)).setTo(255);
+  m1(cv::Rect(14, 10, 20, 10)).setTo(255);
+  const cv::Mat region = ActorRegion(options, m0 | m1, m0 | m1);
+  const double n = RegionPixelCount(region);
+  const cv::Mat g0(size, CV_8UC3, cv::Scalar(50, 60, 70)), g1 = g0.clone();
+  // The result equals the truth but where an error of 30 levels (one channel) appears at t+1.
+  auto zones_with_error_at = [&](const cv::Rect& where) {
+    cv::Mat r1 = g1.clone();
+    r1(where).setTo(cv::Scalar(80, 60, 70));
+    const TdeZones z = ComputeTdeZones(options, g0, r1, g0, g1, m0, m1, region);
+    EXPECT_NEAR(z.tde[0] + z.tde[1] + z.tde[2] + z.tde[3], ComputeTde(g0, r1, g0, g1, region), 1e-12);
+    return z;
+  };
+  // The actor in both frames: x 14..29, y 10..19; farther than 2 px from both edges: x 16..27,
+  // y 12..17 (the disc of radius 2 reaches 2 px along the axes).
+  const TdeZones none = zones_with_error_at(cv::Rect(0, 0, 0, 0));
+  EXPECT_NEAR(none.share[0], 12 * 6 / n, 1e-12);
+  EXPECT_NEAR(none.share[1], (16 * 10 - 12 * 6) / n, 1e-12);
+  EXPECT_NEAR(none.share[2], 2 * 4 * 10 / n, 1e-12);  // x 10..13 and 30..33
+  EXPECT_NEAR(none.share[0] + none.share[1] + none.share[2] + none.share[3], 1.0, 1e-12);
+  for (double t : none.tde) EXPECT_EQ(t, 0.0);
+  const struct {
+    cv::Rect where;
+    TdeZone zone;
+  } cases[] = {{cv::Rect(20, 14, 2, 2), TdeZone::kInterior},
+               {cv::Rect(14, 10, 2, 2), TdeZone::kRim},
+               {cv::Rect(31, 12, 2, 2), TdeZone::kSwept},
+               {cv::Rect(35, 14, 2, 2), TdeZone::kBackground}};  // the dilation band, x 34..36
+  for (const auto& c : cases) {
+    const TdeZones z = zones_with_error_at(c.where);
+    for (int k = 0; k < kNumTdeZones; ++k) {
+      EXPECT_NEAR(z.tde[k], k == static_cast<int>(c.zone) ? 4 * 30 / (3 * n) : 0.0, 1e-12)
+          << ToString(c.zone) << " planted, zone " << ToString(static_cast<TdeZone>(k));
+    }
+  }
+  // Outside the region nothing counts.
+  for (double t : zones_with_error_at(cv::Rect(45, 14, 2, 2)).tde) EXPECT_EQ(t, 0.0);
+}
+
 TEST(MetricsTest, RegionIsDilatedUnionOfMasks) {
   MetricsOptions options;
   options.region_dilation_px = 3;
@@ -171,6 +217,14 @@ TEST(MetricsTest, OptionsCheckNamesFieldAndValue) {
   options = {};
   options.ssim_sigma = -1;
   EXPECT_THROW(options.Check(), InputError);
+  options = {};
+  options.zone_rim_px = 0;
+  try {
+    options.Check();
+    ADD_FAILURE() << "zone_rim_px 0 accepted";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("zone_rim_px"), std::string::npos) << e.what();
+  }
 }
 
 TEST(MetricsTest, EnumNamesRoundTripAndUnknownNamesListAccepted) {

@@ -342,6 +342,9 @@ int main(int argc, char** argv) {
   eval_cmd->add_option("--truth", truth_dir, "Ground-truth folder (vbc studio render)")->required()->check(CLI::ExistingDirectory);
   eval_cmd->add_option("--dilation", eval_options.metrics.region_dilation_px, "Actor region: union of masks dilated by this many pixels")->capture_default_str();
   eval_cmd->add_option("--psnr-cap", eval_options.metrics.psnr_cap_db, "PSNR reported for identical frames, dB")->capture_default_str();
+  eval_cmd->add_option("--zone-rim", eval_options.metrics.zone_rim_px,
+                       "tDE by zone: the rim is this many pixels inside the truth mask's edge (summary.json tde_zones)")
+      ->capture_default_str();
   eval_cmd->add_option("-o,--output", out_file, "Output folder: per-frame CSV, summary.json, metrics.png")->required();
 
   // ---- vbc report

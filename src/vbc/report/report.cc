@@ -227,6 +227,33 @@ std::string RunSection(const ReportInputs& inputs, const Json& eval, const Json&
   return h + "</dl></section>\n";
 }
 
+// Where the flicker is: each mode's tDE split by zone (eval summary's tde_zones), when present.
+std::string TdeZonesTable(const std::vector<Mode>& modes) {
+  constexpr std::array<const char*, 4> kZones = {"interior", "rim", "swept", "background"};
+  std::string rows;
+  for (const Mode& mode : modes) {
+    if (!mode.eval || !mode.eval->contains("tde_zones") || !(*mode.eval)["tde_zones"].is_object()) continue;
+    const Json& zones = (*mode.eval)["tde_zones"];
+    rows += "<tr><td><b>" + Esc(mode.name) + "</b></td>";
+    for (const char* zone : kZones) {
+      const Json z = zones.value(zone, Json::object());
+      const Json share = z.is_object() ? z.value("share", Json()) : Json();
+      rows += fmt::format("<td class=\"num\">{}<span class=\"range\">{}% of pixels</span></td>",
+                          Num(z.is_object() ? z.value("tde", Json()) : Json(), 3),
+                          share.is_number() ? fmt::format("{:.0f}", 100 * share.get<double>()) : "–");
+    }
+    rows += "</tr>\n";
+  }
+  if (rows.empty()) return "";
+  std::string h = "<p class=\"muted\">tDE by zone (the truth's masks of both frames): <i>interior</i>, the actor "
+                  "away from its edge; <i>rim</i>, its edge; <i>swept</i>, pixels the silhouette moved over "
+                  "(their tDE is the actor's colour error); <i>background</i>, the rest of the region. "
+                  "The four add up to tDE.</p>\n";
+  h += "<table><tr><th>mode</th>";
+  for (const char* zone : kZones) h += std::string("<th>") + zone + "</th>";
+  return h + "</tr>\n" + rows + "</table>\n";
+}
+
 std::string MetricsSection(const std::vector<Mode>& modes, const Json& eval) {
   std::string h = "<section id=\"metrics\"><h2>Metrics</h2>\n";
   h += "<p class=\"muted\">Means over the frames (tOF, tDE over frame pairs) on the actor region; "
@@ -268,6 +295,7 @@ std::string MetricsSection(const std::vector<Mode>& modes, const Json& eval) {
                      Esc(JsonValueText(e.value("empty_region_frames", Json()))));
   }
   h += "</table>\n";
+  h += TdeZonesTable(modes);
   if (eval.contains("seconds") && eval["seconds"].is_number())
     h += fmt::format("<p class=\"muted\">Evaluation took {:.1f} s.</p>\n", eval["seconds"].get<double>());
   return h + "</section>\n";

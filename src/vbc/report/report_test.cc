@@ -133,7 +133,8 @@ TEST_F(ReportTest, WritesEverySectionWithDecodableEmbeddedImages) {
   for (const char* id : {"run", "metrics", "plots", "retrieval", "frames", "timings", "options"})
     EXPECT_NE(html.find(std::string("<section id=\"") + id + "\""), std::string::npos) << id;
   for (const char* text : {"Share of frames", "Timeline", "sequence-to-sequence", "PSNR [dB]",
-                           "setup, ms", "deghost_px", "region_dilation_px", "min_sequence_length"})
+                           "setup, ms", "deghost_px", "region_dilation_px", "min_sequence_length",
+                           "tDE by zone", "<th>swept</th>"})
     EXPECT_NE(html.find(text), std::string::npos) << text;
 
   // Every image is an embedded PNG/JPEG that decodes; nothing points at the network.
