@@ -69,8 +69,7 @@ void PairMetricsOf(const MetricsOptions& options, const FrameSet& now, const Fra
     const cv::Mat region = now.regions[m] | next.regions[m];
     if (RegionPixelCount(region) == 0) {
       metrics[m]->tof = metrics[m]->tde = kNaN;
-      metrics[m]->tde_zones.tde.fill(kNaN);
-      metrics[m]->tde_zones.share.fill(kNaN);
+      metrics[m]->tde_zones = TdeZones::Undefined();
       continue;
     }
     if (truth_flow.empty()) truth_flow = ComputeFlow(options, now.truth.bgr, next.truth.bgr);
@@ -218,8 +217,7 @@ EvalSummary Evaluate(const EvalOptions& options,
       } else {
         for (FrameMetrics* f : metrics) {
           f->tof = f->tde = kNaN;
-          f->tde_zones.tde.fill(kNaN);
-          f->tde_zones.share.fill(kNaN);
+          f->tde_zones = TdeZones::Undefined();
         }
       }
       progress.Advance();

@@ -6,6 +6,7 @@
 #include <array>
 #include <cmath>
 #include <cstdlib>
+#include <limits>
 
 #include "vbc/util/exception.h"
 #include "vbc/util/strings.h"
@@ -321,6 +322,13 @@ const char* ToString(TdeZone zone) {
     case TdeZone::kBackground: return "background";
   }
   return "?";
+}
+
+TdeZones TdeZones::Undefined() {
+  TdeZones zones;
+  zones.tde.fill(std::numeric_limits<double>::quiet_NaN());
+  zones.share.fill(std::numeric_limits<double>::quiet_NaN());
+  return zones;
 }
 
 TdeZones ComputeTdeZones(const MetricsOptions& options, const cv::Mat& result_t, const cv::Mat& result_t1,

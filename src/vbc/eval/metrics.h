@@ -135,6 +135,8 @@ const char* ToString(TdeZone zone);
 struct TdeZones {
   std::array<double, kNumTdeZones> tde{};
   std::array<double, kNumTdeZones> share{};
+  // Every part and share NaN: a frame pair without tDE.
+  static TdeZones Undefined();
 };
 TdeZones ComputeTdeZones(const MetricsOptions& options, const cv::Mat& result_t, const cv::Mat& result_t1,
                          const cv::Mat& truth_t, const cv::Mat& truth_t1, const cv::Mat& truth_mask_t,

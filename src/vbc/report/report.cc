@@ -229,13 +229,14 @@ std::string RunSection(const ReportInputs& inputs, const Json& eval, const Json&
 
 // Where the flicker is: each mode's tDE split by zone (eval summary's tde_zones), when present.
 std::string TdeZonesTable(const std::vector<Mode>& modes) {
-  constexpr std::array<const char*, 4> kZones = {"interior", "rim", "swept", "background"};
+  std::array<const char*, kNumTdeZones> zone_names;
+  for (int z = 0; z < kNumTdeZones; ++z) zone_names[z] = ToString(static_cast<TdeZone>(z));
   std::string rows;
   for (const Mode& mode : modes) {
     if (!mode.eval || !mode.eval->contains("tde_zones") || !(*mode.eval)["tde_zones"].is_object()) continue;
     const Json& zones = (*mode.eval)["tde_zones"];
     rows += "<tr><td><b>" + Esc(mode.name) + "</b></td>";
-    for (const char* zone : kZones) {
+    for (const char* zone : zone_names) {
       const Json z = zones.value(zone, Json::object());
       const Json share = z.is_object() ? z.value("share", Json()) : Json();
       rows += fmt::format("<td class=\"num\">{}<span class=\"range\">{}% of pixels</span></td>",
@@ -250,7 +251,7 @@ std::string TdeZonesTable(const std::vector<Mode>& modes) {
                   "(their tDE is the actor's colour error); <i>background</i>, the rest of the region. "
                   "The four add up to tDE.</p>\n";
   h += "<table><tr><th>mode</th>";
-  for (const char* zone : kZones) h += std::string("<th>") + zone + "</th>";
+  for (const char* zone : zone_names) h += std::string("<th>") + zone + "</th>";
   return h + "</tr>\n" + rows + "</table>\n";
 }
 
