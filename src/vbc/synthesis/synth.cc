@@ -1214,6 +1214,9 @@ FrameSynthResult Synthesizer::SynthesizeFrame(int t, const cv::Mat& background) 
           const ColorFitSummary fit =
               FitColorTransform(o.color_fit, head.bgr, match_warp.bgr, head.valid & match_warp.valid);
           if (fit.fitted) fit.transform.ApplyInPlace(head.valid, &head.bgr);
+          Json j = fit.ToJson();
+          j["source"] = "head";
+          stats.color_fits.push_back(j);
         }
         head.bgr.copyTo(acc, head.valid);
         head.alpha.copyTo(alpha_warp, head.valid);

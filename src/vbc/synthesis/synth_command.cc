@@ -28,6 +28,34 @@ void WriteEncoded(const fs::path& path, const cv::Mat& image) {
   WriteBytesAtomically(path, std::string_view(reinterpret_cast<const char*>(bytes.data()), bytes.size()));
 }
 
+
+// The colour fits of all frames (filling cameras and head, `--no-color-adjust`: none) in brief:
+// how many were fitted, and the medians of their overlap RMS before and after the transform.
+Json SummarizeColorFits(const std::vector<FrameSynthStats>& stats) {
+  std::vector<double> before, after, pixels;
+  int64_t skipped = 0;
+  for (const FrameSynthStats& s : stats) {
+    for (const Json& fit : s.color_fits) {
+      if (!fit.value("fitted", false)) {
+        ++skipped;
+        continue;
+      }
+      before.push_back(fit.at("rms_before").get<double>());
+      after.push_back(fit.at("rms_after").get<double>());
+      pixels.push_back(fit.at("num_pixels").get<double>());
+    }
+  }
+  auto median = [](std::vector<double> v) -> Json {
+    if (v.empty()) return nullptr;
+    std::nth_element(v.begin(), v.begin() + v.size() / 2, v.end());
+    return v[v.size() / 2];
+  };
+  return {{"fitted", before.size()},
+          {"not_fitted", skipped},
+          {"median_overlap_pixels", median(pixels)},
+          {"median_rms_before", median(before)},
+          {"median_rms_after", median(after)}};
+}
 // The background plate of target frame t (empty = the options' colour).
 class Background {
  public:
@@ -184,6 +212,7 @@ Json RunSynth(const SynthCommandOptions& options) {
                       {"unfilled_pixels", holes},
                       {"deghosted_source_pixels", ghosts},
                       {"surface_rejected_pixels", hidden}};
+  summary["color_fits"] = SummarizeColorFits(stats);
   summary["blended_frames"] = blended;
   summary["filtered_frames"] = filtered;  // temporal filter along the surface (full mode)
   summary["empty_frames"] = empty_frames.load();

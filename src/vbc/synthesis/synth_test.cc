@@ -308,6 +308,15 @@ TEST_F(SynthTest, ModesCoverTheQuerySilhouetteAndResembleTheTruth) {
   EXPECT_TRUE(static_summary["holes"]["filled_by_source"].empty());
   EXPECT_GT(static_summary["holes"]["static_pixels"].get<int64_t>(),
             0.9 * static_summary["holes"]["silhouette_pixels"].get<int64_t>());
+  // The colour fits of the filling cameras and the head: none in static mode; where fitted, the
+  // transform does not make the overlap worse (it is its least-squares fit, robustly reweighted).
+  const Json& fits = (*full_summary_)["color_fits"];
+  ASSERT_GT(fits["fitted"].get<int64_t>(), 0) << fits.dump();
+  EXPECT_GE(fits["median_overlap_pixels"].get<double>(), 100);
+  EXPECT_LE(fits["median_rms_after"].get<double>(), fits["median_rms_before"].get<double>()) << fits.dump();
+  EXPECT_EQ(static_summary["color_fits"]["fitted"], 0);
+  EXPECT_EQ(static_summary["color_fits"]["not_fitted"], 0);
+  EXPECT_TRUE(static_summary["color_fits"]["median_rms_before"].is_null());
   for (const Json* s : {static_cast<const Json*>(full_summary_), &static_summary, &best_summary}) {
     EXPECT_EQ((*s)["empty_frames"], 0);
     // Almost nothing of the silhouette is left unfilled.
