@@ -31,6 +31,7 @@
 #include "vbc/retrieval/plan_io.h"
 #include "vbc/retrieval/retrieve.h"
 #include "vbc/synthesis/synth.h"
+#include "vbc/synthesis/temporal_filter.h"
 #include "vbc/util/parallel.h"
 #include "vbc/util/timer.h"
 
@@ -176,12 +177,16 @@ void AddSetupCounters(benchmark::State& state, const Setup& s) {
   state.counters["frames"] = static_cast<double>(s.query.frames.size());
 }
 
-void BM_SynthFull(benchmark::State& state) {
+// The setup, or nullptr with the benchmark marked skipped.
+const Setup* SetupOrSkip(benchmark::State& state) {
   const Setup* s = GetSetup();
-  if (s == nullptr) {
-    state.SkipWithError("human.zae absent (install assimp-testmodels)");
-    return;
-  }
+  if (s == nullptr) state.SkipWithError("human.zae absent (install assimp-testmodels)");
+  return s;
+}
+
+void BM_SynthFull(benchmark::State& state) {
+  const Setup* s = SetupOrSkip(state);
+  if (s == nullptr) return;
   ThreadLimit limit(kThreads);
   const int n = static_cast<int>(s->query.frames.size());
   const Camera& cam0 = s->database->Cameras()[0];
@@ -250,12 +255,56 @@ void BM_SynthFull(benchmark::State& state) {
 // Argument: relighting on (1, the default) or off (0), to show its cost.
 BENCHMARK(BM_SynthFull)->ArgName("relight")->Arg(1)->Arg(0)->Unit(benchmark::kMillisecond)->UseManualTime()->Iterations(2);
 
-void BM_SynthMode(benchmark::State& state, SynthMode mode) {
-  const Setup* s = GetSetup();
-  if (s == nullptr) {
-    state.SkipWithError("human.zae absent (install assimp-testmodels)");
-    return;
+// The temporal filter alone (FilterAlongSurface, relit taps as in full mode): every query frame
+// filtered over its window of unfiltered frames, which are synthesized once before the timing.
+void BM_TemporalFilter(benchmark::State& state) {
+  const Setup* s = SetupOrSkip(state);
+  if (s == nullptr) return;
+  ThreadLimit limit(kThreads);
+  const int n = static_cast<int>(s->query.frames.size());
+  const SynthOptions options;
+  const Synthesizer synth(options, *s->database, *s->actor, s->plan, s->query, s->query_file);
+  std::vector<FrameSynthResult> raw(n);
+  ParallelFor(n, [&](int64_t t) { raw[t] = synth.SynthesizeFrame(static_cast<int>(t), cv::Mat()); });
+  auto input = [&](int t) {
+    const FrameSynthResult& r = raw[t];
+    return FilterInput{t, &r.bgr, &r.alpha, r.surface.get(), r.backdrop.empty() ? nullptr : &r.backdrop};
+  };
+  std::vector<std::vector<FilterInput>> windows(n);
+  double taps = 0, actor_pixels = 0;
+  for (int t = 0; t < n; ++t) {
+    for (int u : synth.TapsOf(t)) {
+      if (u != t) windows[t].push_back(input(u));
+    }
+    taps += static_cast<double>(windows[t].size());
+    actor_pixels += cv::countNonZero(raw[t].alpha);
   }
+  std::vector<int> filtered(n);
+  double ms = 0;
+  int iterations = 0;
+  for (auto _ : state) {
+    Timer timer;
+    ParallelFor(n, [&](int64_t t) {
+      benchmark::DoNotOptimize(FilterAlongSurface(options.temporal_filter, s->actor->mesh.faces, input(static_cast<int>(t)),
+                                                  windows[t], &filtered[t], static_cast<float>(options.relight_max_gain))
+                                   .data);
+    });
+    const double elapsed = timer.ElapsedMs();
+    state.SetIterationTime(elapsed / 1000);
+    ms += elapsed;
+    ++iterations;
+  }
+  state.counters["ms_per_frame"] = ms / (static_cast<double>(n) * iterations);
+  state.counters["taps_per_frame"] = taps / n;
+  state.counters["actor_px_per_frame"] = actor_pixels / n;
+  state.counters["filtered_px_per_frame"] = std::accumulate(filtered.begin(), filtered.end(), 0.0) / n;
+  AddSetupCounters(state, *s);
+}
+BENCHMARK(BM_TemporalFilter)->Unit(benchmark::kMillisecond)->UseManualTime()->Iterations(5);
+
+void BM_SynthMode(benchmark::State& state, SynthMode mode) {
+  const Setup* s = SetupOrSkip(state);
+  if (s == nullptr) return;
   ThreadLimit limit(kThreads);
   const int n = static_cast<int>(s->query.frames.size());
   SynthOptions options;

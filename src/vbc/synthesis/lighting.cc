@@ -44,24 +44,26 @@ float SrgbFloatToLinear(float value) {
   return t.to_linear[i] + f * (t.to_linear[i + 1] - t.to_linear[i]);
 }
 
+// 4096 intervals (16 KiB, cache-resident): within 0.01 levels of the curve above its linear
+// segment, which is computed exactly. Built once at start-up, so the lookups below (taken per
+// relit filter tap) need no guard.
+constexpr int kSrgbFloatTableSize = 4096;
+const std::vector<float> kSrgbFloatTable = [] {
+  std::vector<float> v(kSrgbFloatTableSize + 2);
+  for (int i = 0; i <= kSrgbFloatTableSize + 1; ++i) {
+    const double l = std::min(1.0, static_cast<double>(i) / kSrgbFloatTableSize);
+    v[i] = static_cast<float>(255 * (l <= 0.0031308 ? 12.92 * l : 1.055 * std::pow(l, 1 / 2.4) - 0.055));
+  }
+  return v;
+}();
+
 float LinearToSrgbFloat(float linear) {
-  // 4096 intervals (16 KiB, cache-resident): within 0.01 levels of the curve above its linear
-  // segment, which is computed exactly.
-  constexpr int kSize = 4096;
-  static const std::vector<float> table = [] {
-    std::vector<float> v(kSize + 2);
-    for (int i = 0; i <= kSize + 1; ++i) {
-      const double l = std::min(1.0, static_cast<double>(i) / kSize);
-      v[i] = static_cast<float>(255 * (l <= 0.0031308 ? 12.92 * l : 1.055 * std::pow(l, 1 / 2.4) - 0.055));
-    }
-    return v;
-  }();
   if (!(linear > 0)) return 0;
   if (linear >= 1) return 255;
   if (linear < 0.0031308f) return 255 * 12.92f * linear;
-  const float x = linear * kSize;
+  const float x = linear * kSrgbFloatTableSize;
   const int i = static_cast<int>(x);
-  return table[i] + (x - i) * (table[i + 1] - table[i]);
+  return kSrgbFloatTable[i] + (x - i) * (kSrgbFloatTable[i + 1] - kSrgbFloatTable[i]);
 }
 
 }  // namespace

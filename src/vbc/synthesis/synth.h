@@ -244,6 +244,9 @@ class Synthesizer {
   // `frames` themselves and, in full mode, the taps of their filter windows.
   std::vector<int> FramesNeeded(const std::vector<int>& frames) const;
 
+  // Frame t's filter window: the frames it averages, itself included, sorted ({t} without the filter).
+  std::vector<int> TapsOf(int t) const;
+
   // The target frames `frames` (distinct, any order), finished: synthesized on all threads and, in
   // full mode, temporally filtered (the frames of each window are synthesized as well and dropped
   // once no later frame needs them). `emit(k, result)` receives frames[k]'s result, from any
@@ -269,7 +272,6 @@ class Synthesizer {
   struct Impl;
 
  private:
-  std::vector<int> TapsOf(int t) const;  // frame t's filter window: the frames it averages, itself included
 
   SynthOptions options_;
   std::vector<PlanFrame> frames_;
