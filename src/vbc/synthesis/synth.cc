@@ -570,8 +570,14 @@ struct Synthesizer::Impl {
   // F_static: the first database frame, posed; per facet the camera that sees it best.
   std::vector<Vec3f> static_positions;
   std::vector<Vec3f> static_irradiance;  // per vertex (relighting)
-  std::vector<int> static_camera;  // per facet, -1 = unseen
+  // Per facet, the cameras that saw it, best first (static_ranks entries, -1 after the last).
+  std::vector<int8_t> static_cameras;
+  int static_ranks = 0;
   std::vector<cv::Mat> static_images;
+  std::vector<cv::Mat> static_masks;  // per camera, the first frame's mask eroded like the warps' masks
+  std::vector<cv::Mat> static_clean;  // the same without deghosting's band
+  std::vector<cv::Mat> static_edge_distance;  // per camera, CV_32F pixels to the nearest occlusion edge
+  std::vector<std::vector<float>> static_depth;  // per camera, the first frame's z-buffer
   std::vector<Camera> cameras;
   ShadowCaster shadow_caster;
   LightingModel lighting;  // invalid = no relighting
@@ -898,7 +904,8 @@ struct Synthesizer::Impl {
   }
 
   // F_static for the target: every silhouette pixel's surface point on the first database frame,
-  // seen by the camera that saw its facet best.
+  // sampled in one of the cameras that saw its facet (see the constructor), where that camera sees
+  // the point itself inside its eroded mask.
   cv::Mat RenderStatic(const TargetView& tv, cv::Mat* valid) const {
     const int w = tv.view.width, h = tv.view.height;
     cv::Mat out = cv::Mat::zeros(h, w, CV_8UC3);
@@ -909,17 +916,39 @@ struct Synthesizer::Impl {
         const int i = y * w + x;
         const int f = tv.view.buffers.face_id[i];
         if (f < 0) continue;
-        const int c = static_camera[f];
-        if (c < 0) {
-          missing.at<uint8_t>(y, x) = 255;
-          continue;
-        }
         const Vec2f& b = tv.view.buffers.barycentrics[i];
         const Vec3i& face = actor->mesh.faces[f];
         const Vec3f p = (1 - b.x() - b.y()) * static_positions[face[0]] + b.x() * static_positions[face[1]] +
                         b.y() * static_positions[face[2]];
-        const Vec2d px = cameras[c].ProjectUndistortedCam(cameras[c].cam_from_world * p.cast<double>());
-        if (!(px.x() >= 0 && px.y() >= 0 && px.x() <= cameras[c].width - 1 && px.y() <= cameras[c].height - 1)) {
+        // The first of the facet's cameras (most of the facet seen first) that sees the point inside
+        // its mask and outside deghosting's band; if every camera that sees it has it in the band,
+        // the one where it lies furthest from an occlusion edge.
+        int c = -1;
+        Vec2d px;
+        const int8_t* ranked = static_cameras.data() + static_cast<size_t>(f) * static_ranks;
+        float best_distance = -1;
+        Vec2d best_px;
+        for (int pass = 0; pass < 2 && c < 0; ++pass) {
+          for (int k = 0; k < static_ranks && ranked[k] >= 0; ++k) {
+            const int cam = ranked[k];
+            const Vec3d pc = cameras[cam].cam_from_world * p.cast<double>();
+            px = cameras[cam].ProjectUndistortedCam(pc);
+            if (!(px.x() >= 0 && px.y() >= 0 && px.x() <= cameras[cam].width - 1 && px.y() <= cameras[cam].height - 1))
+              continue;
+            const int sx = static_cast<int>(std::lround(px.x())), sy = static_cast<int>(std::lround(px.y()));
+            if (!(pass == 0 ? static_clean : static_masks)[cam].at<uint8_t>(sy, sx)) continue;
+            if (!(pc.z() <= static_depth[cam][sy * cameras[cam].width + sx] + options.surface_depth_m)) continue;  // hidden
+            if (pass == 0) {
+              c = cam;
+              break;
+            }
+            // Every camera that sees it has it near an occlusion edge: the one where it is furthest.
+            const float d = static_edge_distance[cam].at<float>(sy, sx);
+            if (d > best_distance) best_distance = d, best_px = px, c = cam;
+          }
+        }
+        if (best_distance >= 0) px = best_px;
+        if (c < 0) {
           missing.at<uint8_t>(y, x) = 255;
           continue;
         }
@@ -1116,7 +1145,8 @@ Synthesizer::Synthesizer(const SynthOptions& options, const Database& database, 
   // pixels were inpainted from the surroundings, which drew in the black outside the silhouette.
   std::vector<float> best_cosine(num_faces, 0.0f);
   std::vector<int> frontal_camera(num_faces, -1);
-  impl.static_camera.assign(num_faces, -1);
+  const int num_cameras = database.NumCameras();
+  std::vector<int> counts(static_cast<size_t>(num_faces) * num_cameras, 0);
   for (int c = 0; c < database.NumCameras(); ++c) {
     const MeshView view = RenderMesh(actor, pose->pose, impl.cameras[c], 1, false, &impl.closed_faces);
     if (c == 0) {
@@ -1126,18 +1156,37 @@ Synthesizer::Synthesizer(const SynthOptions& options, const Database& database, 
     // Pixel centres near the view's depth and part-label discontinuities (deghosting's band) count
     // a quarter: with the tracking error the real arm in the image may lie over the torso facets
     // beside it (131_01: skin-coloured dots on the shirt; static +0.18 dB, full +0.06 dB). Not
-    // counting them at all cost full 0.04-0.05 dB on three of the four results setups.
+    // counting them at all cost full 0.04-0.05 dB on three of the four results setups. Sampling
+    // (RenderStatic) takes a band pixel only where no camera sees the point outside its band.
     const cv::Mat ghost =
         DiscontinuityMask(view, impl.connected, options.depth_edge_m, DeghostRadius(options.deghost_px, view.width));
     constexpr int kClean = 4, kNearEdge = 1;
-    std::vector<int> count(num_faces, 0);
+    // Only pixels inside the view's mask, eroded as the warps erode it, count and are sampled:
+    // the silhouette's rim mixes the actor with the studio's backdrop (131_01, static mode:
+    // +4 to +8 levels too bright within 1 px of the silhouette).
+    cv::Mat mask = database.ReadMask(first.id, 0, c);
+    if (mask.size() != cv::Size(view.width, view.height)) {
+      throw InputError(database.folder().string(), "",
+                       fmt::format("the first frame's mask of camera {} is {}x{}, the camera {}x{}", c, mask.cols,
+                                   mask.rows, view.width, view.height));
+    }
+    const int rim = DeghostRadius(options.mask_erode_px, view.width);
+    if (rim > 0) cv::erode(mask, mask, cv::getStructuringElement(cv::MORPH_ELLIPSE, cv::Size(2 * rim + 1, 2 * rim + 1)));
     for (size_t i = 0; i < view.buffers.face_id.size(); ++i) {
       const int id = view.buffers.face_id[i];
-      if (id >= 0) count[id] += ghost.data[i] ? kNearEdge : kClean;
+      if (id >= 0 && mask.data[i]) counts[static_cast<size_t>(id) * num_cameras + c] += ghost.data[i] ? kNearEdge : kClean;
     }
+    impl.static_masks.push_back(mask);
+    impl.static_clean.push_back(mask & ~ghost);
+    {
+      cv::Mat edge_distance;
+      cv::distanceTransform(~DiscontinuityMask(view, impl.connected, options.depth_edge_m, 1), edge_distance, cv::DIST_L2, 3);
+      impl.static_edge_distance.push_back(edge_distance);
+    }
+    impl.static_depth.push_back(view.buffers.depth);
     const Vec3f eye = view.camera.CenterInWorld().cast<float>();
     for (int f = 0; f < num_faces; ++f) {
-      if (count[f] > best_count[f]) best_count[f] = count[f], impl.static_camera[f] = c;
+      best_count[f] = std::max(best_count[f], counts[static_cast<size_t>(f) * num_cameras + c]);
       if (best_count[f] > 0) continue;
       const Vec3i& face = actor.mesh.faces[f];
       const Vec3f& a = view.positions[face[0]];
@@ -1151,8 +1200,20 @@ Synthesizer::Synthesizer(const SynthOptions& options, const Database& database, 
     }
     impl.static_images.push_back(database.ReadImage(first.id, 0, c));
   }
+  // Each facet's cameras by how much of it they saw (ties: the lower index), else the frontal one.
+  impl.static_ranks = num_cameras;
+  impl.static_cameras.assign(counts.size(), -1);
+  std::vector<int> order(num_cameras);
   for (int f = 0; f < num_faces; ++f) {
-    if (impl.static_camera[f] < 0) impl.static_camera[f] = frontal_camera[f];
+    const int* count = counts.data() + static_cast<size_t>(f) * num_cameras;
+    std::iota(order.begin(), order.end(), 0);
+    std::stable_sort(order.begin(), order.end(), [&](int a, int b) { return count[a] > count[b]; });
+    int8_t* ranked = impl.static_cameras.data() + static_cast<size_t>(f) * num_cameras;
+    int n = 0;
+    for (int c : order) {
+      if (count[c] > 0) ranked[n++] = static_cast<int8_t>(c);
+    }
+    if (n == 0 && frontal_camera[f] >= 0) ranked[0] = static_cast<int8_t>(frontal_camera[f]);
   }
 }
 

@@ -609,11 +609,49 @@ TEST_F(SynthTest, StaticTextureAvoidsAPlantedGhost) {
     const Synthesizer synth(o, ghost, *actor_, plan, query, "static_ghost_query");
     return CountGreen(synth.SynthesizeFrame(0, cv::Mat()).bgr, target_torso);
   };
-  // deghost_px 20 is 5 px in these 320-wide sources, wider than the planted band.
+  // deghost_px 20 is 5 px in these 320-wide sources, wider than the planted band. F_static takes
+  // a band pixel only where no camera sees the point outside its band; most of the planted band
+  // is torso that only the ghosted camera sees inside its mask, so the ghost shrinks but stays
+  // (before F_static kept to the masks, other cameras' rims and hidden points stood in for it:
+  // 111 -> 73 pixels).
   const int without = green_on_torso(0), with = green_on_torso(20);
   std::cout << "green pixels on the static result's torso: deghosting off " << without << ", on " << with << "\n";
   EXPECT_GT(without, 20) << "the planted ghost does not reach the target torso: the test has no teeth";
-  EXPECT_LT(with, 0.8 * without);
+  EXPECT_LT(with, 0.95 * without);
+}
+
+// F_static samples a camera only inside its (eroded) mask: the studio's backdrop, painted green
+// outside the first frame's masks in every camera, must not show on the static result's actor.
+TEST_F(SynthTest, StaticTextureKeepsToTheSourceMasks) {
+  const Database db = Database::Open(*dir_ / "db", true);
+  const SequenceInfo first = db.Sequences().front();
+  const fs::path green_db = *dir_ / "db_static_backdrop";
+  CopyFolder(*dir_ / "db", green_db);
+  const std::vector<Camera> cameras = db.Cameras();
+  for (int c = 0; c < db.NumCameras(); ++c) {
+    const fs::path file = green_db / "images" / first.name / cameras[c].name / "000000.png";
+    cv::Mat image = cv::imread(file.string(), cv::IMREAD_COLOR);
+    const cv::Mat mask = db.ReadMask(first.id, 0, c);
+    ASSERT_FALSE(image.empty()) << file;
+    image.setTo(cv::Scalar(0, 255, 0), mask == 0);
+    ASSERT_TRUE(cv::imwrite(file.string(), image));
+  }
+  const Pose pose = db.LoadFramePose(first.id, 0, PoseKind::kTracked)->pose;
+  const QueryEvaluation query = TurnedQuery(pose, cameras[0]);
+  const RasterBuffers b = RenderPose(*actor_, pose, query.frames[0].camera, 1);
+  cv::Mat actor = cv::Mat::zeros(kHeight, kWidth, CV_8UC1);
+  for (int i = 0; i < kWidth * kHeight; ++i) actor.data[i] = b.face_id[i] >= 0 ? 255 : 0;
+  Json plan = Plan();
+  plan["frames"] = Json::array({plan["frames"][0]});
+  plan["frames"][0]["target"] = 0;
+  SynthOptions o;
+  o.mode = SynthMode::kStatic;
+  o.shadow_lights = 0;
+  const Database green_backdrop = Database::Open(green_db, true);
+  const Synthesizer synth(o, green_backdrop, *actor_, plan, query, "static_backdrop_query");
+  const int green = CountGreen(synth.SynthesizeFrame(0, cv::Mat()).bgr, actor);
+  std::cout << "green pixels on the static result's actor: " << green << " of " << cv::countNonZero(actor) << "\n";
+  EXPECT_EQ(green, 0);
 }
 
 // The surface check: a source that sees the actor from behind cannot give the target's front.
