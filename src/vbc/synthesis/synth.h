@@ -19,8 +19,9 @@
 //     cameras of the match's database frame, nearest first, only where pixels are still missing,
 //     each colour-adjusted to what is already there by a linear colour transform fitted on a ring
 //     of overlap around the holes. Pixels of the target silhouette still empty come from F_static
-//     (the query mesh projectively textured from all cameras of the first database frame) by
-//     Poisson blending (the hole's ring free across occlusion edges).
+//     (the query mesh projectively textured from all cameras of the first database frame, each
+//     camera only inside its eroded mask and where it sees the point) by Poisson blending (the
+//     hole's ring free across occlusion edges).
 //  5. Temporal blending in transition windows: the frame is synthesized from both sequences, the
 //     second aligned to the first with DIS optical flow and blended with the plan's weight. A new
 //     sequence (or frame-to-sequence hold) is colour-matched to the source of the previous target
