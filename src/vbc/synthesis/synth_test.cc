@@ -560,11 +560,12 @@ TEST_F(SynthTest, DeghostingRemovesAPlantedGhost) {
 }
 
 // F_static weighs its cameras by the deghosting rule too: a facet's pixel centres near a view's
-// occlusion edges count a quarter. A 3 px band of torso beside the arm's occluding edge is painted
-// green in the view of the first database frame (F_static's frame) that shows the longest such
-// edge, as if the real arm were wider than the tracked one; seen from a camera turned 6 degrees
-// from it, less of the green reaches the static result's torso with deghosting on (the facets no
-// other camera sees well keep the painted view; before, deghost_px did not touch F_static).
+// occlusion edges count a quarter, and a point is taken from a view's band only where no camera
+// sees it outside its band. A 3 px band of torso beside the arm's occluding edge is painted green
+// in the view of the first database frame (F_static's frame) that shows the longest such edge, as
+// if the real arm were wider than the tracked one; seen from a camera turned 6 degrees from it,
+// less of the green reaches the static result's torso with deghosting on (the points no other
+// camera sees inside its mask keep the painted view; before, deghost_px did not touch F_static).
 TEST_F(SynthTest, StaticTextureAvoidsAPlantedGhost) {
   const Database db = Database::Open(*dir_ / "db", true);
   const std::vector<Camera> cameras = db.Cameras();
