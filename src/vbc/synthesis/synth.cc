@@ -108,10 +108,9 @@ bool OcclusionEdge(const MeshView& view, const ConnectedParts& connected, double
   return std::abs(view.Depth(bx, by) - view.Depth(ax, ay)) > depth_edge_m || (m != l && !connected[l][m]);
 }
 
-// Occlusion edges (OcclusionEdge) inside the foreground, dilated by `radius`.
-cv::Mat DiscontinuityMask(const MeshView& view, const ConnectedParts& connected, double depth_edge_m, int radius) {
+// Pixels on both sides of the occlusion edges (OcclusionEdge) inside the foreground.
+cv::Mat OcclusionEdges(const MeshView& view, const ConnectedParts& connected, double depth_edge_m) {
   cv::Mat edges = cv::Mat::zeros(view.height, view.width, CV_8UC1);
-  if (radius <= 0) return edges;
   for (int y = 0; y < view.height; ++y) {
     uint8_t* e = edges.ptr<uint8_t>(y);
     for (int x = 0; x < view.width; ++x) {
@@ -126,15 +125,39 @@ cv::Mat DiscontinuityMask(const MeshView& view, const ConnectedParts& connected,
       }
     }
   }
-  cv::Mat dilated;
-  cv::dilate(edges, dilated, cv::getStructuringElement(cv::MORPH_ELLIPSE, cv::Size(2 * radius + 1, 2 * radius + 1)));
-  return dilated;
+  return edges;
+}
+
+// `mask` (CV_8UC1) dilated (radius > 0) or eroded (radius < 0) by a disc of |radius| pixels.
+cv::Mat MorphDisc(const cv::Mat& mask, int radius) {
+  if (radius == 0) return mask;
+  const int r = std::abs(radius);
+  const cv::Mat disc = cv::getStructuringElement(cv::MORPH_ELLIPSE, cv::Size(2 * r + 1, 2 * r + 1));
+  cv::Mat out;
+  if (radius > 0) {
+    cv::dilate(mask, out, disc);
+  } else {
+    cv::erode(mask, out, disc);
+  }
+  return out;
+}
+
+// Occlusion edges inside the foreground, dilated by `radius` (deghosting's band; none for radius <= 0).
+cv::Mat DiscontinuityMask(const MeshView& view, const ConnectedParts& connected, double depth_edge_m, int radius) {
+  if (radius <= 0) return cv::Mat::zeros(view.height, view.width, CV_8UC1);
+  return MorphDisc(OcclusionEdges(view, connected, depth_edge_m), radius);
 }
 
 // The paper's deghosting radius is in pixels of its 1296-pixel-wide cameras.
 int DeghostRadius(int paper_px, int source_width) {
   if (paper_px <= 0) return 0;
   return std::max(1, static_cast<int>(std::lround(paper_px * source_width / 1296.0)));
+}
+
+// A source's foreground mask eroded by --mask-erode (in the paper's pixels, like deghosting), so
+// the silhouette's rim, where the actor is mixed with the backdrop, is not used.
+cv::Mat ErodedSourceMask(const cv::Mat& mask, int mask_erode_px) {
+  return MorphDisc(mask, -DeghostRadius(mask_erode_px, mask.cols));
 }
 
 cv::Vec3b SampleBilinear(const cv::Mat& image, float x, float y) {
@@ -302,9 +325,7 @@ std::vector<LightingSample> CollectLightingSamples(const Database& database, con
     if (!pose) return;
     const MeshView view = RenderMesh(actor, pose->pose, cameras[im.camera], 1, false, &closed_faces);
     const cv::Mat image = database.ReadImage(im.sequence, im.frame, im.camera);
-    cv::Mat mask = database.ReadMask(im.sequence, im.frame, im.camera);
-    const int rim = DeghostRadius(o.mask_erode_px, view.width);
-    if (rim > 0) cv::erode(mask, mask, cv::getStructuringElement(cv::MORPH_ELLIPSE, cv::Size(2 * rim + 1, 2 * rim + 1)));
+    const cv::Mat mask = ErodedSourceMask(database.ReadMask(im.sequence, im.frame, im.camera), o.mask_erode_px);
     const cv::Mat ghost = DiscontinuityMask(view, connected, o.depth_edge_m, std::max(1, DeghostRadius(o.deghost_px, view.width)));
     const Vec3f eye = view.camera.CenterInWorld().cast<float>();
     const std::vector<float> visibility = VertexLightVisibility(caster, view.positions, view.normals, to_light);
@@ -615,9 +636,7 @@ struct Synthesizer::Impl {
     s.camera = r.camera;
     s.view.irradiance = VertexIrradiance(s.view);
     s.image = database->ReadImage(r.sequence_id, r.frame, r.camera);
-    s.mask = database->ReadMask(r.sequence_id, r.frame, r.camera);
-    const int rim = DeghostRadius(options.mask_erode_px, s.view.width);
-    if (rim > 0) cv::erode(s.mask, s.mask, cv::getStructuringElement(cv::MORPH_ELLIPSE, cv::Size(2 * rim + 1, 2 * rim + 1)));
+    s.mask = ErodedSourceMask(database->ReadMask(r.sequence_id, r.frame, r.camera), options.mask_erode_px);
     s.ghost = DiscontinuityMask(s.view, connected, options.depth_edge_m, DeghostRadius(options.deghost_px, s.view.width));
     s.view.buffers.scratch = RasterScratch();  // the rasterizer's working memory, not needed again
     return s;
@@ -1147,7 +1166,7 @@ Synthesizer::Synthesizer(const SynthOptions& options, const Database& database, 
   std::vector<int> frontal_camera(num_faces, -1);
   const int num_cameras = database.NumCameras();
   std::vector<int> counts(static_cast<size_t>(num_faces) * num_cameras, 0);
-  for (int c = 0; c < database.NumCameras(); ++c) {
+  for (int c = 0; c < num_cameras; ++c) {
     const MeshView view = RenderMesh(actor, pose->pose, impl.cameras[c], 1, false, &impl.closed_faces);
     if (c == 0) {
       impl.static_positions = view.positions;
@@ -1158,31 +1177,29 @@ Synthesizer::Synthesizer(const SynthOptions& options, const Database& database, 
     // beside it (131_01: skin-coloured dots on the shirt; static +0.18 dB, full +0.06 dB). Not
     // counting them at all cost full 0.04-0.05 dB on three of the four results setups. Sampling
     // (RenderStatic) takes a band pixel only where no camera sees the point outside its band.
-    const cv::Mat ghost =
-        DiscontinuityMask(view, impl.connected, options.depth_edge_m, DeghostRadius(options.deghost_px, view.width));
+    const cv::Mat edges = OcclusionEdges(view, impl.connected, options.depth_edge_m);
+    const cv::Mat ghost = options.deghost_px > 0 ? MorphDisc(edges, DeghostRadius(options.deghost_px, view.width))
+                                                 : cv::Mat::zeros(view.height, view.width, CV_8UC1);
     constexpr int kClean = 4, kNearEdge = 1;
     // Only pixels inside the view's mask, eroded as the warps erode it, count and are sampled:
     // the silhouette's rim mixes the actor with the studio's backdrop (131_01, static mode:
     // +4 to +8 levels too bright within 1 px of the silhouette).
-    cv::Mat mask = database.ReadMask(first.id, 0, c);
-    if (mask.size() != cv::Size(view.width, view.height)) {
+    const cv::Mat raw_mask = database.ReadMask(first.id, 0, c);
+    if (raw_mask.size() != cv::Size(view.width, view.height)) {
       throw InputError(database.folder().string(), "",
-                       fmt::format("the first frame's mask of camera {} is {}x{}, the camera {}x{}", c, mask.cols,
-                                   mask.rows, view.width, view.height));
+                       fmt::format("the first frame's mask of camera {} is {}x{}, the camera {}x{}", c, raw_mask.cols,
+                                   raw_mask.rows, view.width, view.height));
     }
-    const int rim = DeghostRadius(options.mask_erode_px, view.width);
-    if (rim > 0) cv::erode(mask, mask, cv::getStructuringElement(cv::MORPH_ELLIPSE, cv::Size(2 * rim + 1, 2 * rim + 1)));
+    const cv::Mat mask = ErodedSourceMask(raw_mask, options.mask_erode_px);
     for (size_t i = 0; i < view.buffers.face_id.size(); ++i) {
       const int id = view.buffers.face_id[i];
       if (id >= 0 && mask.data[i]) counts[static_cast<size_t>(id) * num_cameras + c] += ghost.data[i] ? kNearEdge : kClean;
     }
     impl.static_masks.push_back(mask);
     impl.static_clean.push_back(mask & ~ghost);
-    {
-      cv::Mat edge_distance;
-      cv::distanceTransform(~DiscontinuityMask(view, impl.connected, options.depth_edge_m, 1), edge_distance, cv::DIST_L2, 3);
-      impl.static_edge_distance.push_back(edge_distance);
-    }
+    cv::Mat edge_distance;
+    cv::distanceTransform(~MorphDisc(edges, 1), edge_distance, cv::DIST_L2, 3);
+    impl.static_edge_distance.push_back(edge_distance);
     impl.static_depth.push_back(view.buffers.depth);
     const Vec3f eye = view.camera.CenterInWorld().cast<float>();
     for (int f = 0; f < num_faces; ++f) {
