@@ -28,7 +28,6 @@ void WriteEncoded(const fs::path& path, const cv::Mat& image) {
   WriteBytesAtomically(path, std::string_view(reinterpret_cast<const char*>(bytes.data()), bytes.size()));
 }
 
-
 // The colour fits of all frames (filling cameras and head, `--no-color-adjust`: none) in brief:
 // how many were fitted, and the medians of their overlap RMS before and after the transform.
 Json SummarizeColorFits(const std::vector<FrameSynthStats>& stats) {
