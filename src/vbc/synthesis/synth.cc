@@ -84,6 +84,25 @@ bool CentroidVisible(const MeshView& view, const Vec3f& point) {
 
 // Projection of vertex `i` and whether it is the visible surface there (its part is the pixel's
 // label and it lies on the z-buffer).
+// Pixel box (with a pixel's margin) of `points` (world) projected as the rasterizer projects them;
+// the whole image when one lies behind the camera.
+cv::Rect ProjectedBox(const Camera& camera, const std::vector<Vec3f>& points) {
+  const Eigen::Matrix3f rotation = camera.cam_from_world.linear().cast<float>();
+  const Eigen::Vector3f translation = camera.cam_from_world.translation().cast<float>();
+  float x0 = std::numeric_limits<float>::infinity(), y0 = x0, x1 = -x0, y1 = -x0;
+  for (const Vec3f& p : points) {
+    const Eigen::Vector3f c = rotation * p + translation;
+    if (!(c.z() > 1e-6f)) return cv::Rect(0, 0, camera.width, camera.height);
+    const float u = static_cast<float>(camera.fx) * c.x() / c.z() + static_cast<float>(camera.cx);
+    const float v = static_cast<float>(camera.fy) * c.y() / c.z() + static_cast<float>(camera.cy);
+    x0 = std::min(x0, u), x1 = std::max(x1, u), y0 = std::min(y0, v), y1 = std::max(y1, v);
+  }
+  if (!(x0 <= x1 && y0 <= y1)) return cv::Rect();
+  const auto clamp = [](float a) { return static_cast<int>(std::clamp(a, -1e6f, 1e6f)); };
+  return cv::Rect(cv::Point(clamp(std::floor(x0)) - 1, clamp(std::floor(y0)) - 1),
+                  cv::Point(clamp(std::ceil(x1)) + 2, clamp(std::ceil(y1)) + 2));
+}
+
 bool VisibleVertex(const MeshView& view, const Actor& actor, int i, Vec2d* pixel) {
   double z = 0;
   if (!view.camera.Project(view.positions[i].cast<double>(), pixel, &z)) return false;
@@ -994,15 +1013,17 @@ struct Synthesizer::Impl {
     return out;
   }
 
-  // Soft ground shadows of the query mesh from several lights around the main light direction.
+  // Soft ground shadows of the query mesh from several lights around the main light direction,
+  // at the target's resolution: the penumbra is the lights' spread alone. (Rendered at half
+  // resolution and blurred, they were softer and fainter than a studio's key light casts: 131_01
+  // full 26.61 -> 26.73 dB, tDE 7.161 -> 7.034 at full resolution, best-frame 24.74 -> 24.82,
+  // 9.664 -> 9.535; the background's share of tDE 0.44 -> 0.33.)
   cv::Mat ShadowMap(const TargetView& tv) const {
     const int w = tv.view.width, h = tv.view.height;
-    cv::Mat shadow = cv::Mat::zeros(h / 2, w / 2, CV_32FC1);
+    cv::Mat shadow = cv::Mat::zeros(h, w, CV_32FC1);
     const int lights = options.shadow_lights;
-    if (lights == 0) return cv::Mat::zeros(h, w, CV_32FC1);
-    Camera half = tv.view.camera;
-    half.width = w / 2, half.height = h / 2;
-    half.fx /= 2, half.fy /= 2, half.cx = (half.cx + 0.5) / 2 - 0.5, half.cy = (half.cy + 0.5) / 2 - 0.5;
+    if (lights == 0) return shadow;
+    const Camera& camera = tv.view.camera;
     const ShadowCaster& caster = shadow_caster;
     const std::vector<Vec3f> posed = PosedCaster(caster, tv.view.positions);
     std::vector<Vec3f> flat(posed.size());
@@ -1031,16 +1052,16 @@ struct Synthesizer::Impl {
         flat[i] = p + s * toward_floor;
         flat[i].y() = 0.001f;
       }
-      Rasterize(raster, half, flat, caster.faces, {}, &buffers);
-      for (int y = 0; y < half.height; ++y) {
+      Rasterize(raster, camera, flat, caster.faces, {}, &buffers);
+      // Only the box the flattened caster projects into can be covered.
+      const cv::Rect box = ProjectedBox(camera, flat) & cv::Rect(0, 0, w, h);
+      for (int y = box.y; y < box.y + box.height; ++y) {
         float* row = shadow.ptr<float>(y);
-        for (int x = 0; x < half.width; ++x) row[x] += buffers.face_id[y * half.width + x] >= 0 ? 1.0f / lights : 0.0f;
+        const int32_t* face = buffers.face_id.data() + static_cast<size_t>(y) * w;
+        for (int x = box.x; x < box.x + box.width; ++x) row[x] += face[x] >= 0 ? 1.0f / lights : 0.0f;
       }
     }
-    cv::Mat full;
-    cv::GaussianBlur(shadow, shadow, cv::Size(5, 5), 0);
-    cv::resize(shadow, full, cv::Size(w, h), 0, 0, cv::INTER_LINEAR);
-    return full;
+    return shadow;
   }
 
   // The body: match, then the other cameras into what is missing (colour-adjusted).

@@ -903,6 +903,34 @@ TEST_F(SynthTest, GroundShadowFallsAwayFromTheLight) {
   EXPECT_GT(b.normalized().dot(expected(mirrored)), 0.7);
 }
 
+// One shadow light without spread is a point light: its ground shadow is hard, at the target's
+// resolution (no pixel off the actor between lit and fully shadowed). Shadows rendered at half
+// resolution and blurred had a penumbra of several pixels whatever the light.
+TEST_F(SynthTest, PointLightCastsAHardGroundShadow) {
+  const Database db = Database::Open(*dir_ / "db", true);
+  const QueryEvaluation eval = EvaluateQuery(ReadQuery(*dir_ / "query.json"), *actor_);
+  const cv::Mat grey(kHeight, kWidth, CV_8UC3, cv::Scalar(128, 128, 128));
+  SynthOptions o;
+  o.shadow_lights = 1;
+  o.shadow_spread_deg = 0;
+  o.shadow_strength = 0.5;
+  const Synthesizer synth(o, db, *actor_, Plan(), eval, *dir_ / "query.json");
+  const FrameSynthResult r = synth.SynthesizeFrame(0, grey);
+  int lit = 0, shadowed = 0, between = 0;
+  for (int y = 0; y < kHeight; ++y) {
+    for (int x = 0; x < kWidth; ++x) {
+      if (r.alpha.at<uint8_t>(y, x) > 0) continue;  // the actor and its alpha band
+      const int g = r.bgr.at<cv::Vec3b>(y, x)[1];
+      if (g == 128) ++lit;
+      else if (g == 64) ++shadowed;
+      else ++between;
+    }
+  }
+  std::cout << "off the actor: " << lit << " lit, " << shadowed << " in full shadow, " << between << " between\n";
+  EXPECT_GT(shadowed, 100);
+  EXPECT_EQ(between, 0);
+}
+
 TEST_F(SynthTest, PlanOfAnotherDatabaseIsAnInputError) {
   Json plan = Plan();
   plan["frames"][0]["match"]["db_sequence_id"] = 999;
