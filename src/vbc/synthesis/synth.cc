@@ -82,27 +82,27 @@ bool CentroidVisible(const MeshView& view, const Vec3f& point) {
   return std::abs(pc.z() - view.Depth(x, y)) < 0.015 + 0.01 * pc.z();
 }
 
-// Projection of vertex `i` and whether it is the visible surface there (its part is the pixel's
-// label and it lies on the z-buffer).
-// Pixel box (with a pixel's margin) of `points` (world) projected as the rasterizer projects them;
-// the whole image when one lies behind the camera.
+// Pixel box that `points` (world) project into, as the rasterizer projects them (no distortion),
+// with a pixel's margin and clipped to the image; the whole image when one lies behind the camera.
 cv::Rect ProjectedBox(const Camera& camera, const std::vector<Vec3f>& points) {
-  const Eigen::Matrix3f rotation = camera.cam_from_world.linear().cast<float>();
-  const Eigen::Vector3f translation = camera.cam_from_world.translation().cast<float>();
-  float x0 = std::numeric_limits<float>::infinity(), y0 = x0, x1 = -x0, y1 = -x0;
+  const cv::Rect image(0, 0, camera.width, camera.height);
+  Eigen::AlignedBox2d box;
   for (const Vec3f& p : points) {
-    const Eigen::Vector3f c = rotation * p + translation;
-    if (!(c.z() > 1e-6f)) return cv::Rect(0, 0, camera.width, camera.height);
-    const float u = static_cast<float>(camera.fx) * c.x() / c.z() + static_cast<float>(camera.cx);
-    const float v = static_cast<float>(camera.fy) * c.y() / c.z() + static_cast<float>(camera.cy);
-    x0 = std::min(x0, u), x1 = std::max(x1, u), y0 = std::min(y0, v), y1 = std::max(y1, v);
+    const Vec3d c = camera.cam_from_world * p.cast<double>();
+    if (!(c.z() > 1e-6)) return image;
+    box.extend(camera.ProjectUndistortedCam(c));
   }
-  if (!(x0 <= x1 && y0 <= y1)) return cv::Rect();
-  const auto clamp = [](float a) { return static_cast<int>(std::clamp(a, -1e6f, 1e6f)); };
-  return cv::Rect(cv::Point(clamp(std::floor(x0)) - 1, clamp(std::floor(y0)) - 1),
-                  cv::Point(clamp(std::ceil(x1)) + 2, clamp(std::ceil(y1)) + 2));
+  if (box.isEmpty()) return cv::Rect();
+  // Clamped before the conversion to int (a point near the camera's plane projects far out).
+  const Vec2d low(-2, -2), high(camera.width + 2, camera.height + 2);
+  const Vec2d lo = box.min().cwiseMax(low).cwiseMin(high), hi = box.max().cwiseMax(low).cwiseMin(high);
+  return cv::Rect(cv::Point(static_cast<int>(std::floor(lo.x())) - 1, static_cast<int>(std::floor(lo.y())) - 1),
+                  cv::Point(static_cast<int>(std::ceil(hi.x())) + 2, static_cast<int>(std::ceil(hi.y())) + 2)) &
+         image;
 }
 
+// Projection of vertex `i` and whether it is the visible surface there (its part is the pixel's
+// label and it lies on the z-buffer).
 bool VisibleVertex(const MeshView& view, const Actor& actor, int i, Vec2d* pixel) {
   double z = 0;
   if (!view.camera.Project(view.positions[i].cast<double>(), pixel, &z)) return false;
@@ -1054,7 +1054,7 @@ struct Synthesizer::Impl {
       }
       Rasterize(raster, camera, flat, caster.faces, {}, &buffers);
       // Only the box the flattened caster projects into can be covered.
-      const cv::Rect box = ProjectedBox(camera, flat) & cv::Rect(0, 0, w, h);
+      const cv::Rect box = ProjectedBox(camera, flat);
       for (int y = box.y; y < box.y + box.height; ++y) {
         float* row = shadow.ptr<float>(y);
         const int32_t* face = buffers.face_id.data() + static_cast<size_t>(y) * w;
