@@ -302,6 +302,7 @@ int main(int argc, char** argv) {
     c->add_option("--mask-erode", so.mask_erode_px, "Erode source masks by N px at 1296 px width (scaled; 1 px at 640): no source rim pixels mixed with the database's background (0 = off)")->capture_default_str();
     c->add_option("--surface-check", so.surface_px, "Use a warped pixel only if its surface point is visible in the source within N px (at 1296 px width, scaled; 0 = off)")->capture_default_str();
     c->add_option("--fill-cameras", so.max_fill_cameras, "Other cameras used to fill holes")->capture_default_str();
+    c->add_option("--static-vote", so.static_vote, "F_static: cameras that vote on each surface point's colour, best first (the medoid is taken; 1 = the best camera alone)")->capture_default_str();
     c->add_option("--head-face-share", so.head_face_share, "Use the head source only when at least this share of the target's head shows the face (0 = always)")->capture_default_str();
     c->add_flag("--no-color-adjust", no_color_adjust, "Do not colour-adjust filling cameras");
     c->add_flag("--no-temporal-blend", no_temporal_blend, "Do not blend transition windows");

@@ -1,6 +1,7 @@
 // Colour transfer and Poisson blending: known transforms recovered, known Poisson solutions
 // (identity, constant offsets and linear ramps removed, harmonic interpolation), the discrete
-// equation satisfied, and bad inputs rejected.
+// equation satisfied, and bad inputs rejected; hole filling from the nearest pixel of the same
+// label.
 #include <gtest/gtest.h>
 
 #include <opencv2/imgproc.hpp>
@@ -11,6 +12,7 @@
 #include <vector>
 
 #include "vbc/synthesis/color_transfer.h"
+#include "vbc/synthesis/nearest_pixel.h"
 #include "vbc/synthesis/poisson.h"
 #include "vbc/util/exception.h"
 
@@ -501,6 +503,37 @@ TEST(Poisson, ReportsSolveTimes) {
       EXPECT_GT(s.num_unknowns, 0);
     }
   }
+}
+
+// ---------------------------------------------------------------------------------------------
+// Nearest pixel of the same label
+
+// A missing pixel takes the colour of the nearest valid pixel of its own label, however much
+// nearer another label's pixels are; a label without a valid pixel takes the nearest of any.
+TEST(NearestPixel, FillTakesTheNearestPixelOfTheSameLabel) {
+  const int w = 20, h = 10;
+  const cv::Vec3b red(0, 0, 255), blue(255, 0, 0), unset(7, 7, 7);
+  cv::Mat image(h, w, CV_8UC3, unset), valid = cv::Mat::zeros(h, w, CV_8UC1), missing = valid.clone();
+  cv::Mat labels(h, w, CV_8UC1, cv::Scalar(1));
+  labels.colRange(10, w).setTo(2);
+  // Label 1 (left half) valid and red; label 2 valid only in the last column, blue; the rest of
+  // label 2 missing. One pixel inside the left half has label 3, which no valid pixel has.
+  image.colRange(0, 10).setTo(red);
+  valid.colRange(0, 10).setTo(255);
+  image.col(w - 1).setTo(blue);
+  valid.col(w - 1).setTo(255);
+  missing.colRange(10, w - 1).setTo(255);
+  labels.at<uint8_t>(5, 4) = 3;
+  valid.at<uint8_t>(5, 4) = 0;
+  missing.at<uint8_t>(5, 4) = 255;
+  image.at<cv::Vec3b>(5, 4) = unset;
+  const cv::Mat before = image.clone();
+  FillFromNearestOfSameLabel(valid, missing, labels, &image);
+  for (int y = 0; y < h; ++y) {
+    for (int x = 10; x < w - 1; ++x) EXPECT_EQ(image.at<cv::Vec3b>(y, x), blue) << x << ", " << y;
+  }
+  EXPECT_EQ(image.at<cv::Vec3b>(5, 4), red);
+  EXPECT_EQ(MaxAbsDiff(image, before, valid), 0) << "a valid pixel changed";
 }
 
 }  // namespace

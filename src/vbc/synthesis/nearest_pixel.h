@@ -12,4 +12,9 @@ namespace vbc {
 // CV_32FC1. `source` may be a region of a larger image: coordinates are within it.
 cv::Mat NearestSourcePixel(const cv::Mat& source, cv::Mat* distance = nullptr);
 
+// Gives every pixel of `missing` (CV_8UC1) in `image` (CV_8UC3) the colour of the nearest pixel of
+// `valid` (CV_8UC1) with the same label in `labels` (CV_8UC1), or of any label where no valid pixel
+// has its own. All the same size; `missing` and `valid` should not overlap.
+void FillFromNearestOfSameLabel(const cv::Mat& valid, const cv::Mat& missing, const cv::Mat& labels, cv::Mat* image);
+
 }  // namespace vbc

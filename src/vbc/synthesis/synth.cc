@@ -452,6 +452,7 @@ void SynthOptions::Check() const {
   if (!(surface_depth_m > 0)) VBC_THROW_INPUT("surface_depth_m {} must be > 0", surface_depth_m);
   if (boundary_blend_px < 0 || boundary_blend_px > 64) VBC_THROW_INPUT("boundary_blend_px {} must be in 0..64", boundary_blend_px);
   if (max_fill_cameras < 0) VBC_THROW_INPUT("max_fill_cameras {} must be >= 0", max_fill_cameras);
+  if (static_vote < 1 || static_vote > kMaxStaticVote) VBC_THROW_INPUT("--static-vote {} must be in 1..{}", static_vote, kMaxStaticVote);
   if (source_cache_mb < 0 || source_cache_mb > (1 << 20)) VBC_THROW_INPUT("--source-cache-mb {} must be in 0..1048576", source_cache_mb);
   if (color_match_frames < 1) VBC_THROW_INPUT("color_match_frames {} must be >= 1", color_match_frames);
   if (alpha_band_px < 0 || alpha_band_px > 32) VBC_THROW_INPUT("alpha_band_px {} must be in 0..32", alpha_band_px);
@@ -486,6 +487,7 @@ Json SynthOptions::ToJson() const {
           {"head_source", head_source},
           {"head_face_share", head_face_share},
           {"poisson", poisson},
+          {"static_vote", static_vote},
           {"relight", relight},
           {"lighting_frames", lighting_frames},
           {"relight_max_gain", relight_max_gain},
@@ -897,13 +899,16 @@ struct Synthesizer::Impl {
   // seen by database camera `camera`: the irradiance of its surface point in the target pose over
   // that in the source's (per-vertex irradiances, interpolated over the pixel's facet).
   Vec3f RelightGain(const TargetView& tv, const std::vector<Vec3f>& source_irradiance, int camera, int x, int y) const {
+    return lighting.GainOf(InterpolateAt(tv, tv.view.irradiance, x, y), InterpolateAt(tv, source_irradiance, x, y), camera,
+                           static_cast<float>(options.relight_max_gain));
+  }
+
+  // A per-vertex value at target pixel (x, y) (on the query mesh), interpolated over its facet.
+  Vec3f InterpolateAt(const TargetView& tv, const std::vector<Vec3f>& values, int x, int y) const {
     const int i = y * tv.view.width + x;
     const Vec3i& face = actor->mesh.faces[tv.view.buffers.face_id[i]];
     const Vec2f& b = tv.view.buffers.barycentrics[i];
-    const float b0 = 1 - b.x() - b.y();
-    auto at = [&](const std::vector<Vec3f>& e) { return Vec3f(b0 * e[face[0]] + b.x() * e[face[1]] + b.y() * e[face[2]]); };
-    return lighting.GainOf(at(tv.view.irradiance), at(source_irradiance), camera,
-                           static_cast<float>(options.relight_max_gain));
+    return (1 - b.x() - b.y()) * values[face[0]] + b.x() * values[face[1]] + b.y() * values[face[2]];
   }
 
   // Share of the target's head pixels that show face facets.
@@ -942,13 +947,18 @@ struct Synthesizer::Impl {
   }
 
   // F_static for the target: every silhouette pixel's surface point on the first database frame,
-  // sampled in one of the cameras that saw its facet (see the constructor), where that camera sees
-  // the point itself inside its eroded mask.
+  // sampled in the cameras that saw its facet (see the constructor) and see the point itself
+  // inside their eroded mask: the first `static_vote` of those outside deghosting's band vote, and
+  // the sample nearest the others in colour (relit, the medoid) is taken. One camera whose tracking
+  // error puts the point on other texture (the torso beside an arm, the sleeve's edge) is outvoted
+  // by two that agree; with fewer than three, the best-ranked camera's. Where every camera has the
+  // point in the band, the one where it lies furthest from an occlusion edge.
   cv::Mat RenderStatic(const TargetView& tv, cv::Mat* valid) const {
     const int w = tv.view.width, h = tv.view.height;
     cv::Mat out = cv::Mat::zeros(h, w, CV_8UC3);
     *valid = cv::Mat::zeros(h, w, CV_8UC1);
     cv::Mat missing = cv::Mat::zeros(h, w, CV_8UC1);
+    const int votes = options.static_vote;
     for (int y = 0; y < h; ++y) {
       for (int x = 0; x < w; ++x) {
         const int i = y * w + x;
@@ -958,56 +968,78 @@ struct Synthesizer::Impl {
         const Vec3i& face = actor->mesh.faces[f];
         const Vec3f p = (1 - b.x() - b.y()) * static_positions[face[0]] + b.x() * static_positions[face[1]] +
                         b.y() * static_positions[face[2]];
-        // The first of the facet's cameras (most of the facet seen first) that sees the point inside
-        // its mask and outside deghosting's band; if every camera that sees it has it in the band,
-        // the one where it lies furthest from an occlusion edge.
-        int c = -1;
-        Vec2d px;
         const int8_t* ranked = static_cameras.data() + static_cast<size_t>(f) * static_ranks;
+        // Where camera `cam` sees the point inside `masks`' mask (not hidden): its image position.
+        auto seen = [&](int cam, const std::vector<cv::Mat>& masks, Vec2d* px) {
+          const Vec3d pc = cameras[cam].cam_from_world * p.cast<double>();
+          *px = cameras[cam].ProjectUndistortedCam(pc);
+          if (!(px->x() >= 0 && px->y() >= 0 && px->x() <= cameras[cam].width - 1 && px->y() <= cameras[cam].height - 1))
+            return false;
+          const int sx = static_cast<int>(std::lround(px->x())), sy = static_cast<int>(std::lround(px->y()));
+          if (!masks[cam].at<uint8_t>(sy, sx)) return false;
+          return pc.z() <= static_depth[cam][sy * cameras[cam].width + sx] + options.surface_depth_m;
+        };
+        const Vec3f e_target = lighting.valid() ? InterpolateAt(tv, tv.view.irradiance, x, y) : Vec3f::Ones();
+        const Vec3f e_source = lighting.valid() ? InterpolateAt(tv, static_irradiance, x, y) : Vec3f::Ones();
+        auto sample = [&](int cam, const Vec2d& px) {
+          const cv::Vec3b c = SampleBilinear(static_images[cam], static_cast<float>(px.x()), static_cast<float>(px.y()));
+          if (!lighting.valid()) return c;
+          return ApplyGain(c, lighting.GainOf(e_target, e_source, cam, static_cast<float>(options.relight_max_gain)));
+        };
+        std::array<cv::Vec3b, kMaxStaticVote> colours;
+        int n = 0;
+        Vec2d px;
+        for (int k = 0; k < static_ranks && ranked[k] >= 0 && n < votes; ++k) {
+          if (seen(ranked[k], static_clean, &px)) colours[n++] = sample(ranked[k], px);
+        }
+        if (n > 0) {
+          int pick = 0;
+          if (n >= 3) {
+            // The medoid; ties go to the better-ranked camera.
+            double best = std::numeric_limits<double>::infinity();
+            for (int a = 0; a < n; ++a) {
+              double cost = 0;
+              for (int c = 0; c < n; ++c) cost += cv::norm(cv::Vec3d(colours[a]) - cv::Vec3d(colours[c]));
+              if (cost < best) best = cost, pick = a;
+            }
+          }
+          out.at<cv::Vec3b>(y, x) = colours[pick];
+          valid->at<uint8_t>(y, x) = 255;
+          continue;
+        }
+        // Every camera that sees it has it near an occlusion edge: the one where it is furthest.
+        int c = -1;
         float best_distance = -1;
         Vec2d best_px;
-        for (int pass = 0; pass < 2 && c < 0; ++pass) {
-          for (int k = 0; k < static_ranks && ranked[k] >= 0; ++k) {
-            const int cam = ranked[k];
-            const Vec3d pc = cameras[cam].cam_from_world * p.cast<double>();
-            px = cameras[cam].ProjectUndistortedCam(pc);
-            if (!(px.x() >= 0 && px.y() >= 0 && px.x() <= cameras[cam].width - 1 && px.y() <= cameras[cam].height - 1))
-              continue;
-            const int sx = static_cast<int>(std::lround(px.x())), sy = static_cast<int>(std::lround(px.y()));
-            if (!(pass == 0 ? static_clean : static_masks)[cam].at<uint8_t>(sy, sx)) continue;
-            if (!(pc.z() <= static_depth[cam][sy * cameras[cam].width + sx] + options.surface_depth_m)) continue;  // hidden
-            if (pass == 0) {
-              c = cam;
-              break;
-            }
-            // Every camera that sees it has it near an occlusion edge: the one where it is furthest.
-            const float d = static_edge_distance[cam].at<float>(sy, sx);
-            if (d > best_distance) best_distance = d, best_px = px, c = cam;
-          }
+        for (int k = 0; k < static_ranks && ranked[k] >= 0; ++k) {
+          if (!seen(ranked[k], static_masks, &px)) continue;
+          const int sx = static_cast<int>(std::lround(px.x())), sy = static_cast<int>(std::lround(px.y()));
+          const float d = static_edge_distance[ranked[k]].at<float>(sy, sx);
+          if (d > best_distance) best_distance = d, best_px = px, c = ranked[k];
         }
-        if (best_distance >= 0) px = best_px;
         if (c < 0) {
           missing.at<uint8_t>(y, x) = 255;
           continue;
         }
-        out.at<cv::Vec3b>(y, x) = SampleBilinear(static_images[c], static_cast<float>(px.x()), static_cast<float>(px.y()));
-        if (lighting.valid()) out.at<cv::Vec3b>(y, x) = ApplyGain(out.at<cv::Vec3b>(y, x), RelightGain(tv, static_irradiance, c, x, y));
+        out.at<cv::Vec3b>(y, x) = sample(c, best_px);
         valid->at<uint8_t>(y, x) = 255;
       }
     }
     // Facets no camera saw (occluded in every view of the first frame): the colour of the nearest
-    // sampled pixel. (Inpainting would also draw from the black outside the silhouette.)
+    // sampled pixel of the same body part, not of another part beside or in front of it (before,
+    // of any part: static +0.14 dB on 02_07, +0.32 dB on 131_01 with it). (Inpainting would also
+    // draw from the black outside the silhouette.)
     if (cv::countNonZero(missing) > 0 && cv::countNonZero(*valid) > 0) {
       const cv::Rect box = cv::boundingRect(missing | *valid);
-      const cv::Mat nearest = NearestSourcePixel((*valid)(box));
-      cv::Mat crop = out(box);
+      cv::Mat parts(box.size(), CV_8UC1, cv::Scalar(255));
       for (int y = 0; y < box.height; ++y) {
         for (int x = 0; x < box.width; ++x) {
-          if (!missing.at<uint8_t>(box.y + y, box.x + x)) continue;
-          const cv::Vec2i q = nearest.at<cv::Vec2i>(y, x);
-          if (q[0] >= 0) crop.at<cv::Vec3b>(y, x) = crop.at<cv::Vec3b>(q[1], q[0]);
+          const int f = tv.view.buffers.face_id[(box.y + y) * w + box.x + x];
+          if (f >= 0) parts.at<uint8_t>(y, x) = actor->face_parts[f];
         }
       }
+      cv::Mat crop = out(box);
+      FillFromNearestOfSameLabel((*valid)(box), missing(box), parts, &crop);
       cv::bitwise_or(*valid, missing, *valid);
     }
     return out;

@@ -20,8 +20,10 @@
 //     each colour-adjusted to what is already there by a linear colour transform fitted on a ring
 //     of overlap around the holes. Pixels of the target silhouette still empty come from F_static
 //     (the query mesh projectively textured from all cameras of the first database frame, each
-//     camera only inside its eroded mask and where it sees the point) by Poisson blending (the
-//     hole's ring free across occlusion edges).
+//     camera only inside its eroded mask and where it sees the point; per point the medoid of
+//     three cameras' colours, so one camera's tracking error is outvoted; points no camera sees
+//     from the nearest sampled pixel of their own body part) by Poisson blending (the hole's ring
+//     free across occlusion edges).
 //  5. Temporal blending in transition windows: the frame is synthesized from both sequences, the
 //     second aligned to the first with DIS optical flow and blended with the plan's weight. A new
 //     sequence (or frame-to-sequence hold) is colour-matched to the source of the previous target
@@ -88,6 +90,9 @@ inline ColorFitOptions DefaultSynthColorFit() {
   return o;
 }
 
+// Most cameras that vote on an F_static colour (SynthOptions::static_vote).
+constexpr int kMaxStaticVote = 8;
+
 struct SynthOptions {
   SynthMode mode = SynthMode::kFull;
   MlsOptions mls = DefaultSynthMls(); // rigid, alpha 2 (more local than the paper's 1), grid 8
@@ -122,6 +127,11 @@ struct SynthOptions {
   // separate head source brings no face, only a seam (Boxing orbit: +0.07 dB, SSIM +0.004).
   double head_face_share = 0.2;
   bool poisson = true;               // F_static into the last holes with Poisson blending
+  // F_static: per surface point, the first `static_vote` cameras (best first) that see it cleanly
+  // vote, and the medoid of their colours is taken (1 = the best camera alone, as before; 3 on the
+  // shared actor: static +0.12 dB on 131_01 and +0.13 dB on 02_07, SSIM +0.018; more voters are no
+  // better), in 1..kMaxStaticVote.
+  int static_vote = 3;
   // Relighting (an addition to the paper; lighting.h): every copied colour multiplied by the
   // studio lighting's irradiance at its surface point's normal in the target pose over that in the
   // source's pose, the lighting fitted on `lighting_frames` frames of every sequence of the

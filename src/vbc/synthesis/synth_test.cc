@@ -621,6 +621,65 @@ TEST_F(SynthTest, StaticTextureAvoidsAPlantedGhost) {
   EXPECT_LT(with, 0.95 * without);
 }
 
+// F_static's cameras vote: a camera whose image of the first database frame is wrong on the
+// whole actor (painted green, as if its tracking error put every point on other texture) is
+// outvoted wherever two other cameras see the point cleanly; taking the best-ranked camera alone
+// copies it wherever that camera is the best. The fixture's 5 cameras are too far apart for three
+// to see most points cleanly, so this films one frame with a ring of 10 at twice the size.
+TEST_F(SynthTest, StaticTextureOutvotesACameraThatDisagrees) {
+  const fs::path db_dir = *dir_ / "db_ring10";
+  {
+    std::vector<Camera> ring;
+    for (int c = 0; c < 10; ++c) {
+      const double a = 2 * M_PI * c / 10;
+      ring.push_back(LookAtCamera(fmt::format("cam{:02d}", c), Vec3d(3.2 * std::sin(a), 1.4, 3.2 * std::cos(a)),
+                                  Vec3d(0, 0.9, 0), Vec3d::UnitY(), 45, 2 * kWidth, 2 * kHeight));
+    }
+    WriteCamerasJson(*dir_ / "ring10.json", ring);
+    CaptureOptions capture;
+    capture.rig = (*dir_ / "ring10.json").string();
+    capture.motions = {"builtin:walk"};
+    capture.frames = "1";
+    capture.fps = 30;
+    capture.quiet = true;
+    fs::remove_all(db_dir);
+    CaptureDatabase(capture, *actor_, db_dir);
+  }
+  const Database db = Database::Open(db_dir, true);
+  const SequenceInfo first = db.Sequences().front();
+  const std::vector<Camera> cameras = db.Cameras();
+  const int painted = 0;
+  {
+    const fs::path file = db_dir / "images" / first.name / cameras[painted].name / "000000.png";
+    cv::Mat image = cv::imread(file.string(), cv::IMREAD_COLOR);
+    ASSERT_FALSE(image.empty()) << file;
+    image.setTo(cv::Scalar(0, 255, 0), db.ReadMask(first.id, 0, painted) != 0);
+    ASSERT_TRUE(cv::imwrite(file.string(), image));
+  }
+  const Pose pose = db.LoadFramePose(first.id, 0, PoseKind::kTracked)->pose;
+  const QueryEvaluation query = TurnedQuery(pose, cameras[painted]);
+  const RasterBuffers b = RenderPose(*actor_, pose, query.frames[0].camera, 1);
+  cv::Mat actor = cv::Mat::zeros(kHeight, kWidth, CV_8UC1);
+  for (int i = 0; i < kWidth * kHeight; ++i) actor.data[i] = b.face_id[i] >= 0 ? 255 : 0;
+  const Json match = {{"db_sequence", first.name}, {"db_sequence_id", first.id}, {"frame", 0},
+                      {"camera", cameras[painted].name}, {"camera_index", painted}};
+  const Json plan = {{"frames", Json::array({Json{{"target", 0}, {"how", "frame_to_sequence"}, {"match", match},
+                                                  {"other_cameras", Json::array()}}})}};
+  auto green_on_actor = [&](int vote) {
+    SynthOptions o;
+    o.mode = SynthMode::kStatic;
+    o.shadow_lights = 0;
+    o.static_vote = vote;
+    const Synthesizer synth(o, db, *actor_, plan, query, "static_vote_query");
+    return CountGreen(synth.SynthesizeFrame(0, cv::Mat()).bgr, actor);
+  };
+  const int actor_pixels = cv::countNonZero(actor), alone = green_on_actor(1), voted = green_on_actor(3);
+  std::cout << "green pixels on the static result's actor (" << actor_pixels << "): the best camera alone " << alone
+            << ", three cameras voting " << voted << "\n";
+  EXPECT_GT(alone, actor_pixels / 4) << "the painted camera is rarely the best: the test has no teeth";
+  EXPECT_LT(voted, alone / 2);
+}
+
 // F_static samples a camera only inside its (eroded) mask: the studio's backdrop, painted green
 // outside the first frame's masks in every camera, must not show on the static result's actor.
 TEST_F(SynthTest, StaticTextureKeepsToTheSourceMasks) {
