@@ -288,7 +288,8 @@ int main(int argc, char** argv) {
   SynthCommandOptions synth_options;
   std::string synth_mode = "full", mls_kind = "rigid";
   std::vector<double> shadow_light;
-  bool no_color_adjust = false, no_temporal_blend = false, no_color_match = false, no_head = false, no_relight = false;
+  bool no_color_adjust = false, no_temporal_blend = false, no_color_match = false, no_head = false, no_relight = false,
+       no_part_lighting = false;
   for (CLI::App* c : {synth_cmd, run_cmd}) {
     SynthOptions& so = synth_options.synth;
     c->add_option("--mode", synth_mode, "full, static or best-frame")->capture_default_str();
@@ -309,6 +310,7 @@ int main(int argc, char** argv) {
     c->add_flag("--no-color-match", no_color_match, "Do not colour-match new sequences to the previous frame");
     c->add_flag("--no-head", no_head, "Warp the head with the body instead of from its own source");
     c->add_flag("--no-relight", no_relight, "Copy source colours as lit in the source's pose (no relighting by the database's fitted studio lighting)");
+    c->add_flag("--no-part-lighting", no_part_lighting, "Fit one studio lighting for the whole body (default: per body part, drawn toward the whole body's)");
     c->add_option("--lighting-frames", so.lighting_frames, "Frames of every database sequence the studio lighting is fitted on (cached in DB/lighting.json)")->capture_default_str();
     c->add_option("--relight-max-gain", so.relight_max_gain, "Largest relighting gain per channel (and smallest: its inverse)")->capture_default_str();
     c->add_option("--temporal-filter", so.temporal_filter.radius, "Full mode: average each frame with the same surface points in N frames on each side (0 = off)")->capture_default_str();
@@ -561,6 +563,7 @@ int main(int argc, char** argv) {
       synth_options.synth.color_match_sequences = !no_color_match;
       synth_options.synth.head_source = !no_head;
       synth_options.synth.relight = !no_relight;
+      synth_options.synth.lighting_per_part = !no_part_lighting;
       if (shadow_light.size() == 3) synth_options.synth.shadow_light_dir = Vec3d(shadow_light[0], shadow_light[1], shadow_light[2]);
       if (*run_cmd) {
         RetrieveCommandOptions r;

@@ -111,14 +111,29 @@ LightingModel::LightingModel(const std::array<Vec3f, kNumBasis>& coefficients, c
   floor_ = valid_ ? 0.05f * mean.minCoeff() : 0;
 }
 
-Vec3f LightingModel::Irradiance(const Vec3f& normal, float visibility) const {
+Vec3f LightingModel::Irradiance(const Vec3f& normal, float visibility, int part) const {
+  const bool own = part >= 0 && part < num_parts();
+  const std::array<Vec3f, kNumBasis>& coefficients = own ? part_coefficients_[part] : coefficients_;
+  const Vec3f& shadow = own ? part_shadow_[part] : shadow_;
   const float len = normal.norm();
   const Vec3f n = len > 0 ? Vec3f(normal / len) : Vec3f::UnitZ();
   const std::array<float, kNumBasis> b = Basis(n);
   Vec3f e = Vec3f::Zero();
-  for (int j = 0; j < kNumBasis; ++j) e += b[j] * coefficients_[j];
-  if (shadow_ != Vec3f::Zero()) e += ((1 - std::clamp(visibility, 0.0f, 1.0f)) * std::max(0.0f, n.dot(to_light_))) * shadow_;
+  for (int j = 0; j < kNumBasis; ++j) e += b[j] * coefficients[j];
+  if (shadow != Vec3f::Zero()) e += ((1 - std::clamp(visibility, 0.0f, 1.0f)) * std::max(0.0f, n.dot(to_light_))) * shadow;
   return e.cwiseMax(Vec3f::Constant(floor_));
+}
+
+void LightingModel::set_part_lighting(std::vector<std::array<Vec3f, kNumBasis>> coefficients, std::vector<Vec3f> shadow) {
+  if (coefficients.size() != shadow.size())
+    VBC_THROW_INPUT("per-part lighting: {} parts' coefficients but {} shadow coefficients", coefficients.size(), shadow.size());
+  for (size_t p = 0; p < coefficients.size(); ++p) {
+    bool ok = coefficients[p][0].allFinite() && coefficients[p][0].minCoeff() > 0 && shadow[p].allFinite();
+    for (const Vec3f& c : coefficients[p]) ok = ok && c.allFinite();
+    if (!ok) VBC_THROW_INPUT("per-part lighting of part {}: mean irradiance must be positive and finite", p);
+  }
+  part_coefficients_ = std::move(coefficients);
+  part_shadow_ = std::move(shadow);
 }
 
 Vec3f LightingModel::Gain(const Vec3f& to, float to_visibility, const Vec3f& from, float from_visibility, int camera,
@@ -136,14 +151,23 @@ Vec3f LightingModel::GainOf(const Vec3f& to_irradiance, const Vec3f& from_irradi
 }
 
 Json LightingModel::ToJson() const {
-  Json c = Json::array(), g = Json::array();
-  for (const Vec3f& v : coefficients_) c.push_back({v.x(), v.y(), v.z()});
-  for (const Vec3f& v : camera_gains_) g.push_back({v.x(), v.y(), v.z()});
-  return {{"basis", "1, x, y, z, xy, yz, xz, x^2-y^2, 3z^2-1 of the unit world normal"},
-          {"coefficients_rgb", c},
-          {"shadow_rgb", {shadow_.x(), shadow_.y(), shadow_.z()}},
-          {"to_light", {to_light_.x(), to_light_.y(), to_light_.z()}},
-          {"camera_gains_rgb", g}};
+  auto triples = [](const auto& vectors) {
+    Json a = Json::array();
+    for (const Vec3f& v : vectors) a.push_back({v.x(), v.y(), v.z()});
+    return a;
+  };
+  Json j = {{"basis", "1, x, y, z, xy, yz, xz, x^2-y^2, 3z^2-1 of the unit world normal"},
+            {"coefficients_rgb", triples(coefficients_)},
+            {"shadow_rgb", {shadow_.x(), shadow_.y(), shadow_.z()}},
+            {"to_light", {to_light_.x(), to_light_.y(), to_light_.z()}},
+            {"camera_gains_rgb", triples(camera_gains_)}};
+  if (num_parts() > 0) {
+    Json parts = Json::array();
+    for (const auto& c : part_coefficients_) parts.push_back(triples(c));
+    j["part_coefficients_rgb"] = parts;
+    j["part_shadow_rgb"] = triples(part_shadow_);
+  }
+  return j;
 }
 
 LightingModel LightingModel::FromJson(const Json& json, const std::string& source) {
@@ -157,6 +181,11 @@ LightingModel LightingModel::FromJson(const Json& json, const std::string& sourc
       throw InputError(source, fmt::format("coefficients_rgb[{}]", j), "must be three numbers");
     c[j] = Vec3f(v[0].get<float>(), v[1].get<float>(), v[2].get<float>());
   }
+  auto triple_of = [&](const Json& v, const std::string& field) {
+    if (!v.is_array() || v.size() != 3 || !v[0].is_number() || !v[1].is_number() || !v[2].is_number())
+      throw InputError(source, field, "must be three numbers");
+    return Vec3f(v[0].get<float>(), v[1].get<float>(), v[2].get<float>());
+  };
   auto triple = [&](const char* key, const Vec3f& fallback) {
     if (!json.contains(key)) return fallback;
     const Json& v = json[key];
@@ -165,6 +194,25 @@ LightingModel LightingModel::FromJson(const Json& json, const std::string& sourc
     return Vec3f(v[0].get<float>(), v[1].get<float>(), v[2].get<float>());
   };
   LightingModel model(c, triple("shadow_rgb", Vec3f::Zero()), triple("to_light", Vec3f::UnitY()));
+  if (json.contains("part_coefficients_rgb") || json.contains("part_shadow_rgb")) {
+    const Json& pc = json.value("part_coefficients_rgb", Json());
+    const Json& ps = json.value("part_shadow_rgb", Json());
+    if (!pc.is_array() || !ps.is_array() || pc.size() != ps.size())
+      throw InputError(source, "part_coefficients_rgb", "must be an array per part, as long as part_shadow_rgb");
+    std::vector<std::array<Vec3f, kNumBasis>> coefficients(pc.size());
+    std::vector<Vec3f> shadow(ps.size());
+    for (size_t p = 0; p < pc.size(); ++p) {
+      if (!pc[p].is_array() || pc[p].size() != kNumBasis)
+        throw InputError(source, fmt::format("part_coefficients_rgb[{}]", p), fmt::format("must be {} RGB triples", kNumBasis));
+      for (int k = 0; k < kNumBasis; ++k) coefficients[p][k] = triple_of(pc[p][k], fmt::format("part_coefficients_rgb[{}][{}]", p, k));
+      shadow[p] = triple_of(ps[p], fmt::format("part_shadow_rgb[{}]", p));
+    }
+    try {
+      model.set_part_lighting(std::move(coefficients), std::move(shadow));
+    } catch (const InputError& e) {
+      throw InputError(source, "part_coefficients_rgb", e.what());
+    }
+  }
   if (json.contains("camera_gains_rgb")) {
     const Json& g = json["camera_gains_rgb"];
     if (!g.is_array()) throw InputError(source, "camera_gains_rgb", "must be an array of RGB triples");
@@ -190,6 +238,8 @@ void LightingFitOptions::Check() const {
   if (!(huber > 0)) VBC_THROW_INPUT("lighting fit huber {} must be > 0", huber);
   if (min_samples_per_vertex < 2) VBC_THROW_INPUT("lighting fit min_samples_per_vertex {} must be >= 2", min_samples_per_vertex);
   if (min_vertices < 1) VBC_THROW_INPUT("lighting fit min_vertices {} must be >= 1", min_vertices);
+  if (!(part_ridge >= 0)) VBC_THROW_INPUT("lighting fit part_ridge {} must be >= 0", part_ridge);
+  if (min_part_samples < 1) VBC_THROW_INPUT("lighting fit min_part_samples {} must be >= 1", min_part_samples);
 }
 
 Json LightingFit::ToJson() const {
@@ -232,8 +282,20 @@ LightingFit FitLighting(const std::vector<LightingSample>& all_samples, int num_
     basis[i][K - 1] = shadow_term ? (1 - std::clamp(samples[i]->visibility, 0.0f, 1.0f)) * std::max(0.0f, nn.dot(l)) : 0;
   }
   std::vector<Vec3f> albedo(num_vertices, Vec3f::Zero()), gain(num_cameras, Vec3f::Ones());
+  // The whole body's coefficients, and each part's (per_part; parts are the samples' `part`).
+  int num_parts = 0;
+  if (options.per_part) {
+    for (const LightingSample* x : samples) num_parts = std::max(num_parts, x->part + 1);
+  }
+  auto part_of = [&](size_t i) { return num_parts > 0 ? samples[i]->part : -1; };
   std::array<Vec3f, K> beta{};
   beta[0] = Vec3f::Ones();
+  std::vector<std::array<Vec3f, K>> part_beta(num_parts, beta);
+  // The coefficients sample i's irradiance takes.
+  auto beta_of = [&](size_t i) -> const std::array<Vec3f, K>& {
+    const int p = part_of(i);
+    return p >= 0 ? part_beta[p] : beta;
+  };
   std::vector<float> weight(n, 1.0f);
   std::vector<Vec3f> irradiance(n, Vec3f::Ones());
 
@@ -275,26 +337,54 @@ LightingFit FitLighting(const std::vector<LightingSample>& all_samples, int num_
       for (Vec3f& g : gain) g = g.cwiseQuotient(mean);
     }
   };
+  // The quadratic (and shadow term) per channel: the whole body's by least squares, then each
+  // part's with a ridge toward it.
   auto update_beta = [&] {
-    for (int k = 0; k < 3; ++k) {
-      Eigen::Matrix<double, K, K> ata = Eigen::Matrix<double, K, K>::Zero();
-      Eigen::Matrix<double, K, 1> atb = Eigen::Matrix<double, K, 1>::Zero();
-      for (size_t i = 0; i < n; ++i) {
-        const double s = gain[samples[i]->camera][k] * albedo[samples[i]->vertex][k];
-        Eigen::Matrix<double, K, 1> row;
-        for (int j = 0; j < K; ++j) row[j] = s * basis[i][j];
-        ata.noalias() += weight[i] * row * row.transpose();
-        atb.noalias() += weight[i] * samples[i]->rgb[k] * row;
-      }
+    using Mat = Eigen::Matrix<double, K, K>;
+    using Vec = Eigen::Matrix<double, K, 1>;
+    auto solve = [&](Mat ata, const Vec& atb) {
       ata.diagonal().array() += 1e-9 * std::max(1.0, ata.trace());
       if (!shadow_term) ata(K - 1, K - 1) += 1;  // the shadow column is 0: its coefficient stays 0
-      const Eigen::Matrix<double, K, 1> b = ata.ldlt().solve(atb);
-      for (int j = 0; j < K; ++j) beta[j][k] = static_cast<float>(b[j]);
+      return Vec(ata.ldlt().solve(atb));
+    };
+    for (int k = 0; k < 3; ++k) {
+      // Normal equations per part (the last entry: samples without a part).
+      std::vector<Mat> ata(num_parts + 1, Mat::Zero());
+      std::vector<Vec> atb(num_parts + 1, Vec::Zero());
+      std::vector<int> count(num_parts + 1, 0);
+      for (size_t i = 0; i < n; ++i) {
+        const int p = part_of(i) >= 0 ? part_of(i) : num_parts;
+        const double s = gain[samples[i]->camera][k] * albedo[samples[i]->vertex][k];
+        Vec row;
+        for (int j = 0; j < K; ++j) row[j] = s * basis[i][j];
+        ata[p].noalias() += weight[i] * row * row.transpose();
+        atb[p].noalias() += weight[i] * samples[i]->rgb[k] * row;
+        ++count[p];
+      }
+      Mat all = Mat::Zero();
+      Vec all_b = Vec::Zero();
+      for (int p = 0; p <= num_parts; ++p) all += ata[p], all_b += atb[p];
+      const Vec body = solve(all, all_b);
+      for (int j = 0; j < K; ++j) beta[j][k] = static_cast<float>(body[j]);
+      for (int p = 0; p < num_parts; ++p) {
+        Vec b = body;
+        if (count[p] >= options.min_part_samples) {
+          const double lambda = options.part_ridge * ata[p].trace() / K;
+          Mat m = ata[p];
+          m.diagonal().array() += lambda;
+          b = solve(m, atb[p] + lambda * body);
+        }
+        for (int j = 0; j < K; ++j) part_beta[p][j][k] = static_cast<float>(b[j]);
+      }
     }
     // The mean irradiance's average over channels is 1 (the scale again belongs to the albedos).
-    const float scale = beta[0].mean();
-    if (scale > 0)
-      for (Vec3f& b : beta) b /= scale;
+    auto normalize = [](std::array<Vec3f, K>* b) {
+      const float scale = (*b)[0].mean();
+      if (scale > 0)
+        for (Vec3f& c : *b) c /= scale;
+    };
+    normalize(&beta);
+    for (std::array<Vec3f, K>& b : part_beta) normalize(&b);
   };
   auto model_of = [&] {
     std::array<Vec3f, LightingModel::kNumBasis> c;
@@ -304,8 +394,9 @@ LightingFit FitLighting(const std::vector<LightingSample>& all_samples, int num_
   auto update_irradiance = [&] {
     const LightingModel model = model_of();
     for (size_t i = 0; i < n; ++i) {
+      const std::array<Vec3f, K>& b = beta_of(i);
       Vec3f e = Vec3f::Zero();
-      for (int j = 0; j < K; ++j) e += basis[i][j] * beta[j];
+      for (int j = 0; j < K; ++j) e += basis[i][j] * b[j];
       irradiance[i] = model.valid() ? e.cwiseMax(Vec3f::Constant(0.05f * beta[0].minCoeff())) : e;
     }
   };
@@ -346,6 +437,19 @@ LightingFit FitLighting(const std::vector<LightingSample>& all_samples, int num_
   fit.median_fitted = residuals(false);
   fit.model = model_of();
   fit.model.set_camera_gains(gain);
+  if (num_parts > 0 && fit.model.valid()) {
+    std::vector<std::array<Vec3f, LightingModel::kNumBasis>> coefficients(num_parts);
+    std::vector<Vec3f> shadow(num_parts);
+    for (int p = 0; p < num_parts; ++p) {
+      std::copy(part_beta[p].begin(), part_beta[p].begin() + LightingModel::kNumBasis, coefficients[p].begin());
+      shadow[p] = part_beta[p][K - 1];
+    }
+    try {
+      fit.model.set_part_lighting(std::move(coefficients), std::move(shadow));
+    } catch (const InputError&) {
+      // A part's fit went astray (non-positive mean): the whole body's lighting for every part.
+    }
+  }
   return fit;
 }
 

@@ -17,6 +17,12 @@
 // error are outliers). Synthesis multiplies a copied colour by irradiance(n_target) /
 // irradiance(n_source), the ratio of the same surface point's irradiance in the two poses (and
 // divides out the source camera's fitted colour response).
+//
+// Per body part (optional, the default in synthesis), the quadratic and the self-shadow term are
+// fitted for each part's vertices, drawn toward the whole body's by a ridge (albedos and camera
+// gains stay shared): parts differ in how the model misses them (skin and cloth, folds, the
+// floor's bounce on the legs), and one lighting for the whole body passes those misses to the
+// camera gains.
 #pragma once
 
 #include <array>
@@ -52,8 +58,16 @@ class LightingModel {
 
   // Irradiance per linear RGB channel at world normal `normal` (normalized here) and visibility
   // from the main light `visibility` in [0, 1] (up to the model's common scale, which ratios
-  // cancel).
-  Vec3f Irradiance(const Vec3f& normal, float visibility = 1) const;
+  // cancel), with the lighting of body part `part` (-1, or a part the model has none for: the
+  // whole body's).
+  Vec3f Irradiance(const Vec3f& normal, float visibility = 1, int part = -1) const;
+
+  // Per-part lighting: the quadratic's coefficients and the self-shadow coefficient of each part
+  // (index = part), each with a positive mean irradiance; empty = the whole body's for every part.
+  int num_parts() const { return static_cast<int>(part_coefficients_.size()); }
+  const std::vector<std::array<Vec3f, kNumBasis>>& part_coefficients() const { return part_coefficients_; }
+  // InputError when the sizes differ or a part's mean irradiance is not positive and finite.
+  void set_part_lighting(std::vector<std::array<Vec3f, kNumBasis>> coefficients, std::vector<Vec3f> shadow);
   // Irradiance(to) / Irradiance(from) per channel, also divided by database camera `camera`'s
   // fitted colour response (gains average 1 over the cameras: a colour as a mean camera would see
   // it; camera -1 = none), each clamped to [1 / max_gain, max_gain] (irradiances are floored at a
@@ -75,6 +89,8 @@ class LightingModel {
 
  private:
   std::array<Vec3f, kNumBasis> coefficients_{};
+  std::vector<std::array<Vec3f, kNumBasis>> part_coefficients_;
+  std::vector<Vec3f> part_shadow_;
   std::vector<Vec3f> camera_gains_;
   Vec3f shadow_ = Vec3f::Zero(), to_light_ = Vec3f::UnitY();
   float floor_ = 0;  // per-channel floor of the irradiance, a twentieth of its mean over the sphere
@@ -88,6 +104,7 @@ struct LightingSample {
   Vec3f rgb = Vec3f::Zero();
   Vec3f normal = Vec3f::UnitZ();
   float visibility = 1;  // from the main light, [0, 1]
+  int part = -1;         // the vertex's body part (per-part lighting); -1 = none
 };
 
 struct LightingFitOptions {
@@ -98,6 +115,14 @@ struct LightingFitOptions {
   int min_samples_per_vertex = 3;
   // Too few vertices left: no model (LightingFit::model invalid).
   int min_vertices = 50;
+  // Per-part lighting (the samples' `part`): each part's coefficients drawn toward the whole
+  // body's by a ridge of `part_ridge` times the mean diagonal of the part's normal equations (0 =
+  // each part on its own; 05_02, full mode: 0 26.23 dB / SSIM 0.8204, 0.03 26.15 / 0.8210, 0.3
+  // 26.03, the whole body's alone 26.01 / 0.8213); parts with fewer than `min_part_samples`
+  // samples take the whole body's.
+  bool per_part = false;
+  double part_ridge = 0.03;
+  int min_part_samples = 200;
   void Check() const;
 };
 

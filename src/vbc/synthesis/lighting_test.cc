@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <iostream>
 #include <random>
 
 #include "vbc/util/exception.h"
@@ -143,6 +144,66 @@ TEST(Lighting, JsonRoundTripAndBadInput) {
   EXPECT_THROW(LightingModel::FromJson(Json::object(), "lighting.json"), InputError);
   Json bad = model.ToJson();
   bad["coefficients_rgb"][0] = {-1, 0, 0};
+  EXPECT_THROW(LightingModel::FromJson(bad, "lighting.json"), InputError);
+}
+
+// Two body parts lit differently (the second as if by the key light from the other side, as a
+// material the whole-body model misses would look): fitted per part, each part's irradiance
+// ratios come out nearly as well as a single part's do; one lighting for both gets the second
+// part's wrong. The per-part model survives its JSON round trip.
+TEST(Lighting, PerPartFitRecoversEachPartsLighting) {
+  auto other = [](const Vec3f& n) { return StudioIrradiance(Vec3f(-n.x(), n.y(), n.z())); };
+  Scene scene = MakeScene(12, 0.0, 7);
+  for (LightingSample& x : scene.samples) {
+    x.part = x.vertex % 2;
+    if (x.part == 1) x.rgb = x.rgb.cwiseQuotient(StudioIrradiance(x.normal)).cwiseProduct(other(x.normal));
+  }
+  // RMS relative error of a part's irradiance ratios between random normals (part 1's by default).
+  auto part_error = [&](const LightingModel& model, int part = 1) {
+    std::mt19937 rng(3);
+    double sum = 0;
+    int n = 0;
+    for (int i = 0; i < 4000; ++i) {
+      const Vec3f a = RandomUnit(&rng), b = RandomUnit(&rng);
+      const Vec3f truth = part == 1 ? Vec3f(other(a).cwiseQuotient(other(b)))
+                                    : Vec3f(StudioIrradiance(a).cwiseQuotient(StudioIrradiance(b)));
+      if (truth.maxCoeff() > 2 || truth.minCoeff() < 0.5) continue;
+      const Vec3f got = model.Irradiance(a, 1, part).cwiseQuotient(model.Irradiance(b, 1, part));
+      sum += (got - truth).cwiseQuotient(truth).squaredNorm() / 3;
+      ++n;
+    }
+    return std::sqrt(sum / n);
+  };
+  LightingFitOptions per_part;
+  per_part.per_part = true;
+  LightingFitOptions free_parts = per_part;
+  free_parts.part_ridge = 0;
+  const LightingFit whole = FitLighting(scene.samples, scene.vertices, scene.cameras);
+  const LightingFit parts = FitLighting(scene.samples, scene.vertices, scene.cameras, per_part);
+  const LightingFit free = FitLighting(scene.samples, scene.vertices, scene.cameras, free_parts);
+  ASSERT_TRUE(whole.model.valid() && parts.model.valid() && free.model.valid());
+  EXPECT_EQ(whole.model.num_parts(), 0);
+  ASSERT_EQ(parts.model.num_parts(), 2);
+  const double e_whole = part_error(whole.model), e_parts = part_error(parts.model), e_free = part_error(free.model);
+  std::cout << "part 1's irradiance ratios, RMS relative error: one lighting " << e_whole << ", per part " << e_parts
+            << " (without the ridge " << e_free << "); residual " << whole.median_fitted << " -> " << parts.median_fitted
+            << "\n";
+  // Without the ridge, as well as one part alone (FitRecoversTheStudiosIrradianceRatios); the
+  // default ridge keeps part of the way toward the whole body's.
+  EXPECT_LT(e_free, 0.15);
+  EXPECT_LT(e_free, e_parts);
+  EXPECT_LT(e_parts, 0.8 * e_whole);
+  EXPECT_LT(parts.median_fitted, whole.median_fitted);
+  // Part 0 keeps the studio's lighting; a part the model has none for takes the whole body's.
+  EXPECT_LT(part_error(parts.model, 0), 0.15);
+  EXPECT_LT(part_error(parts.model, 0), 0.8 * part_error(whole.model, 0));
+  const Vec3f n = Vec3f(0.3f, 0.5f, 0.8f).normalized();
+  EXPECT_EQ(parts.model.Irradiance(n, 1, 5), parts.model.Irradiance(n, 1, -1));
+  const LightingModel back = LightingModel::FromJson(parts.model.ToJson(), "lighting.json");
+  ASSERT_EQ(back.num_parts(), 2);
+  for (int p = -1; p < 2; ++p) EXPECT_LT((back.Irradiance(n, 0.5f, p) - parts.model.Irradiance(n, 0.5f, p)).norm(), 1e-5f);
+  Json bad = parts.model.ToJson();
+  bad["part_shadow_rgb"].erase(0);
   EXPECT_THROW(LightingModel::FromJson(bad, "lighting.json"), InputError);
 }
 

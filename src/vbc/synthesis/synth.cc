@@ -315,7 +315,13 @@ std::vector<std::vector<int>> ConstraintVertices(const Actor& actor, int per_par
 // ---- Lighting (lighting.h) ------------------------------------------------------------------
 
 constexpr int kLightingVertexStep = 4;  // every 4th vertex is sampled
-constexpr int kLightingCacheVersion = 2;
+constexpr int kLightingCacheVersion = 3;  // 3: per-part lighting
+
+// The vertex's body part for per-part lighting, or -1.
+int LightingPart(const Actor& actor, int vertex) {
+  const uint8_t p = actor.vertex_parts[vertex];
+  return p < kNumBodyParts ? p : -1;
+}
 
 // Samples for the lighting fit: `frames_per_sequence` frames spread evenly over every sequence,
 // every camera, every kLightingVertexStep-th vertex where it is the visible surface, inside the
@@ -358,7 +364,7 @@ std::vector<LightingSample> CollectLightingSamples(const Database& database, con
       if (n.dot((eye - view.positions[v]).normalized()) < 0.34f) continue;
       const cv::Vec3b bgr = SampleBilinear(image, static_cast<float>(px.x()), static_cast<float>(px.y()));
       per_image[i].push_back({v, im.camera, Vec3f(SrgbByteToLinear(bgr[2]), SrgbByteToLinear(bgr[1]), SrgbByteToLinear(bgr[0])), n,
-                              visibility[v]});
+                              visibility[v], LightingPart(actor, v)});
     }
   });
   std::vector<LightingSample> samples;
@@ -372,6 +378,7 @@ Json LightingCacheKey(const Database& database, const Actor& actor, const SynthO
           {"vertex_step", kLightingVertexStep}, {"frame_views", database.TotalFrameViewCount()},
           {"sequences", database.Sequences().size()}, {"actor_vertices", actor.mesh.num_vertices()},
           {"mask_erode_px", o.mask_erode_px}, {"deghost_px", o.deghost_px}, {"depth_edge_m", o.depth_edge_m},
+          {"per_part", o.lighting_per_part},
           {"to_light", {o.shadow_light_dir.x(), o.shadow_light_dir.y(), o.shadow_light_dir.z()}}};
 }
 
@@ -403,7 +410,9 @@ LightingModel DatabaseLighting(const Database& database, const Actor& actor, con
   const Vec3f to_light = o.shadow_light_dir.normalized().cast<float>();
   const std::vector<LightingSample> samples =
       CollectLightingSamples(database, actor, connected, o, closed_faces, caster, to_light);
-  const LightingFit fit = FitLighting(samples, actor.mesh.num_vertices(), database.NumCameras(), {}, to_light);
+  LightingFitOptions fit_options;
+  fit_options.per_part = o.lighting_per_part;
+  const LightingFit fit = FitLighting(samples, actor.mesh.num_vertices(), database.NumCameras(), fit_options, to_light);
   VBC_LOG_INFO("lighting fitted on {} samples of {} vertices in {:.1f} s: relative residual {:.3f} flat, {:.3f} fitted{}",
                fit.samples, fit.vertices, timer.ElapsedMs() / 1000, fit.median_flat, fit.median_fitted,
                fit.model.valid() ? "" : " (too few samples: no relighting)");
@@ -489,6 +498,7 @@ Json SynthOptions::ToJson() const {
           {"poisson", poisson},
           {"static_vote", static_vote},
           {"relight", relight},
+          {"lighting_per_part", lighting_per_part},
           {"lighting_frames", lighting_frames},
           {"relight_max_gain", relight_max_gain},
           {"alpha_band_px", alpha_band_px},
@@ -891,7 +901,7 @@ struct Synthesizer::Impl {
       visibility = VertexLightVisibility(shadow_caster, view.positions, view.normals, lighting.to_light());
     std::vector<Vec3f> irradiance(view.normals.size());
     for (size_t v = 0; v < irradiance.size(); ++v)
-      irradiance[v] = lighting.Irradiance(view.normals[v], visibility.empty() ? 1.0f : visibility[v]);
+      irradiance[v] = lighting.Irradiance(view.normals[v], visibility.empty() ? 1.0f : visibility[v], LightingPart(*actor, static_cast<int>(v)));
     return irradiance;
   }
 

@@ -139,6 +139,9 @@ struct SynthOptions {
   // Each gain is clamped to [1 / relight_max_gain, relight_max_gain].
   bool relight = true;
   int lighting_frames = 4;
+  // The lighting fitted per body part, each part drawn toward the whole body's (lighting.h;
+  // shared actor, full mode: 131_01 26.75 -> 26.91 dB, tDE 7.01 -> 6.92; 05_02 26.01 -> 26.15).
+  bool lighting_per_part = true;
   double relight_max_gain = 2.0;
   // Alpha outside the query mesh's silhouette, within alpha_band_px: the warped source masks
   // where they extend beyond the source's own mesh (what the mesh lacks: hair, loose cloth), else
