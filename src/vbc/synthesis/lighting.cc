@@ -174,24 +174,15 @@ LightingModel LightingModel::FromJson(const Json& json, const std::string& sourc
   if (!json.is_object() || !json.contains("coefficients_rgb") || !json["coefficients_rgb"].is_array() ||
       json["coefficients_rgb"].size() != kNumBasis)
     throw InputError(source, "coefficients_rgb", fmt::format("must be an array of {} RGB triples", kNumBasis));
-  std::array<Vec3f, kNumBasis> c;
-  for (int j = 0; j < kNumBasis; ++j) {
-    const Json& v = json["coefficients_rgb"][j];
-    if (!v.is_array() || v.size() != 3 || !v[0].is_number() || !v[1].is_number() || !v[2].is_number())
-      throw InputError(source, fmt::format("coefficients_rgb[{}]", j), "must be three numbers");
-    c[j] = Vec3f(v[0].get<float>(), v[1].get<float>(), v[2].get<float>());
-  }
   auto triple_of = [&](const Json& v, const std::string& field) {
     if (!v.is_array() || v.size() != 3 || !v[0].is_number() || !v[1].is_number() || !v[2].is_number())
       throw InputError(source, field, "must be three numbers");
     return Vec3f(v[0].get<float>(), v[1].get<float>(), v[2].get<float>());
   };
+  std::array<Vec3f, kNumBasis> c;
+  for (int j = 0; j < kNumBasis; ++j) c[j] = triple_of(json["coefficients_rgb"][j], fmt::format("coefficients_rgb[{}]", j));
   auto triple = [&](const char* key, const Vec3f& fallback) {
-    if (!json.contains(key)) return fallback;
-    const Json& v = json[key];
-    if (!v.is_array() || v.size() != 3 || !v[0].is_number() || !v[1].is_number() || !v[2].is_number())
-      throw InputError(source, key, "must be three numbers");
-    return Vec3f(v[0].get<float>(), v[1].get<float>(), v[2].get<float>());
+    return json.contains(key) ? triple_of(json[key], key) : fallback;
   };
   LightingModel model(c, triple("shadow_rgb", Vec3f::Zero()), triple("to_light", Vec3f::UnitY()));
   if (json.contains("part_coefficients_rgb") || json.contains("part_shadow_rgb")) {

@@ -1040,16 +1040,10 @@ struct Synthesizer::Impl {
     // of any part: static +0.14 dB on 02_07, +0.32 dB on 131_01 with it). (Inpainting would also
     // draw from the black outside the silhouette.)
     if (cv::countNonZero(missing) > 0 && cv::countNonZero(*valid) > 0) {
+      // Inside the silhouette (where valid and missing pixels are) ext_label is the facets' part.
       const cv::Rect box = cv::boundingRect(missing | *valid);
-      cv::Mat parts(box.size(), CV_8UC1, cv::Scalar(255));
-      for (int y = 0; y < box.height; ++y) {
-        for (int x = 0; x < box.width; ++x) {
-          const int f = tv.view.buffers.face_id[(box.y + y) * w + box.x + x];
-          if (f >= 0) parts.at<uint8_t>(y, x) = actor->face_parts[f];
-        }
-      }
       cv::Mat crop = out(box);
-      FillFromNearestOfSameLabel((*valid)(box), missing(box), parts, &crop);
+      FillFromNearestOfSameLabel((*valid)(box), missing(box), tv.ext_label(box), &crop);
       cv::bitwise_or(*valid, missing, *valid);
     }
     return out;
