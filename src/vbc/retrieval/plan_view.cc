@@ -709,7 +709,8 @@ cv::Mat DrawPlanTimeline(const PlanTimelineOptions& options, const Json& plan) {
     const FrameEntry& f = p.frames[FrameAt(l, x)];
     FillColumn(&image, x, hr, f.head.valid ? palette.Colour(f.head) : cv::Scalar(235, 235, 235));
   }
-  int last_gap = std::numeric_limits<int>::min();
+  // No gap yet: x >= 0, so the first change always gets one.
+  int last_gap = -kMinMarkSpacing;
   for (int t = 1; t < n; ++t) {
     const SourceRef& a = p.frames[t - 1].head;
     const SourceRef& b = p.frames[t].head;

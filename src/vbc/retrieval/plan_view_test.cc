@@ -153,6 +153,12 @@ TEST(PlanViewTest, TimelineColoursFramesBySourceAndHatchesFrameToSequence) {
   const int head_y = layout.head_row.y + layout.head_row.height / 2;
   EXPECT_EQ(image.at<cv::Vec3b>(head_y, layout.FrameCentreX(5)), ToVec(walk));
   EXPECT_EQ(image.at<cv::Vec3b>(head_y, layout.FrameCentreX(37)), ToVec(run));
+  // Where the head source changes (walk to run at frame 15, the held frames at 30 and 35), a white
+  // gap; the first change gets one too.
+  for (int t : {15, 30, 35}) {
+    const int x = layout.plot_left + static_cast<int>(std::lround(t * layout.pixels_per_frame));
+    EXPECT_EQ(image.at<cv::Vec3b>(head_y, x), cv::Vec3b(255, 255, 255)) << "frame " << t;
+  }
 
   // Frame-to-sequence columns look different from sequence columns: a sequence frame's column is
   // one colour, a held frame's column (same source as sequence 0) is hatched, i.e. several.
