@@ -40,18 +40,23 @@ void CheckSameSize(const FacetBitset& a, const FacetBitset& b) {
 }
 }  // namespace
 
-__attribute__((target_clones("popcnt", "default"))) int CountCommonWords(const uint64_t* a,
-                                                                          const uint64_t* b,
-                                                                          int num_words) {
+// A popcnt clone and a portable one, chosen at load time by an ifunc resolver. ThreadSanitizer's
+// instrumented resolver runs before its runtime is up and crashes every binary at start, so that
+// build keeps the portable one.
+#if defined(__SANITIZE_THREAD__)
+#define VBC_POPCNT_CLONES
+#else
+#define VBC_POPCNT_CLONES __attribute__((target_clones("popcnt", "default")))
+#endif
+
+VBC_POPCNT_CLONES int CountCommonWords(const uint64_t* a, const uint64_t* b, int num_words) {
   int count = 0;
   for (int w = 0; w < num_words; ++w) count += std::popcount(a[w] & b[w]);
   return count;
 }
 
-__attribute__((target_clones("popcnt", "default"))) int CountCommonWords(const uint64_t* a,
-                                                                          const uint64_t* b,
-                                                                          const uint64_t* mask,
-                                                                          int num_words) {
+VBC_POPCNT_CLONES int CountCommonWords(const uint64_t* a, const uint64_t* b, const uint64_t* mask,
+                                         int num_words) {
   int count = 0;
   for (int w = 0; w < num_words; ++w) count += std::popcount(a[w] & b[w] & mask[w]);
   return count;
