@@ -153,11 +153,14 @@ TEST(PlanViewTest, TimelineColoursFramesBySourceAndHatchesFrameToSequence) {
   const int head_y = layout.head_row.y + layout.head_row.height / 2;
   EXPECT_EQ(image.at<cv::Vec3b>(head_y, layout.FrameCentreX(5)), ToVec(walk));
   EXPECT_EQ(image.at<cv::Vec3b>(head_y, layout.FrameCentreX(37)), ToVec(run));
+  // The left edge of target frame t's column, where ticks and gaps are drawn.
+  auto frame_x = [&](int t) {
+    return layout.plot_left + static_cast<int>(std::lround(t * layout.pixels_per_frame));
+  };
   // Where the head source changes (walk to run at frame 15, the held frames at 30 and 35), a white
   // gap; the first change gets one too.
   for (int t : {15, 30, 35}) {
-    const int x = layout.plot_left + static_cast<int>(std::lround(t * layout.pixels_per_frame));
-    EXPECT_EQ(image.at<cv::Vec3b>(head_y, x), cv::Vec3b(255, 255, 255)) << "frame " << t;
+    EXPECT_EQ(image.at<cv::Vec3b>(head_y, frame_x(t)), cv::Vec3b(255, 255, 255)) << "frame " << t;
   }
 
   // Frame-to-sequence columns look different from sequence columns: a sequence frame's column is
@@ -175,8 +178,7 @@ TEST(PlanViewTest, TimelineColoursFramesBySourceAndHatchesFrameToSequence) {
   EXPECT_GE(colours_in_column(32).size(), 2u);
   EXPECT_TRUE(colours_in_column(32).count({walk[0], walk[1], walk[2]}));
   // The hold boundary at frame 35 is a dark tick.
-  const int x35 = layout.plot_left + static_cast<int>(std::lround(35 * layout.pixels_per_frame));
-  const cv::Vec3b tick = image.at<cv::Vec3b>(y, x35);
+  const cv::Vec3b tick = image.at<cv::Vec3b>(y, frame_x(35));
   EXPECT_LT(std::max({tick[0], tick[1], tick[2]}), 90) << tick;
   // The transition window holds blends of the two sources; outside it the row stays white.
   const int tr_y = layout.transition_row.y + layout.transition_row.height / 2 + 1;
