@@ -1428,11 +1428,22 @@ FrameSynthResult Synthesizer::SynthesizeFrame(int t, const cv::Mat& background) 
 
   // F_static: the whole actor in static mode, the last holes (Poisson) otherwise.
   // Rendered only when something is left to fill.
+  // The partly covered pixels just outside the silhouette (the mesh covers less than half of
+  // them) that no warp gave a colour take F_static's, so the actor's edge keeps the mesh's
+  // coverage there instead of dropping to the background (131_01: a quarter of its pixels
+  // covered by one sample of four lost their alpha in full and best-frame mode).
   const cv::Mat holes = tv.silhouette & ~valid;
+  const cv::Mat edge_holes = (tv.coverage > 0) & ~tv.silhouette & ~valid;
   cv::Mat static_valid, fstatic;
-  if (o.mode == SynthMode::kStatic || cv::countNonZero(holes) > 0) {
+  if (o.mode == SynthMode::kStatic || cv::countNonZero(holes) > 0 || cv::countNonZero(edge_holes) > 0) {
     fstatic = impl.RenderStatic(tv, &static_valid);
     stats.static_pixels = cv::countNonZero(holes & static_valid);
+  }
+  if (o.mode != SynthMode::kStatic && !fstatic.empty()) {
+    const cv::Mat edge_fill = edge_holes & static_valid;
+    fstatic.copyTo(acc, edge_fill);
+    valid.setTo(255, edge_fill);
+    stats.static_edge_pixels = cv::countNonZero(edge_fill);
   }
   if (o.mode == SynthMode::kStatic) {
     fstatic.copyTo(acc, static_valid);

@@ -210,6 +210,7 @@ struct FrameSynthStats {
   int silhouette_pixels = 0;
   std::vector<std::pair<std::string, int>> filled_by;  // source label -> pixels it filled
   int static_pixels = 0;     // from F_static (Poisson)
+  int static_edge_pixels = 0;  // partly covered pixels outside the silhouette from F_static
   int hole_pixels = 0;       // still empty after everything (left to the background)
   int ghost_pixels = 0;      // source pixels ignored by deghosting (match)
   int hidden_pixels = 0;     // match pixels rejected by the surface check

@@ -190,7 +190,7 @@ Json RunSynth(const SynthCommandOptions& options) {
   summary["threads"] = options.threads;
   std::map<std::string, double> stage_ms;
   std::map<std::string, int64_t> filled;
-  int64_t silhouette = 0, static_pixels = 0, holes = 0, ghosts = 0, hidden = 0;
+  int64_t silhouette = 0, static_pixels = 0, static_edge = 0, holes = 0, ghosts = 0, hidden = 0;
   int blended = 0, filtered = 0;
   for (const FrameSynthStats& s : stats) {
     filtered += s.filtered_pixels > 0;
@@ -198,6 +198,7 @@ Json RunSynth(const SynthCommandOptions& options) {
     for (const auto& [k, v] : s.filled_by) filled[k] += v;
     silhouette += s.silhouette_pixels;
     static_pixels += s.static_pixels;
+    static_edge += s.static_edge_pixels;
     holes += s.hole_pixels;
     ghosts += s.ghost_pixels;
     hidden += s.hidden_pixels;
@@ -208,6 +209,7 @@ Json RunSynth(const SynthCommandOptions& options) {
   summary["holes"] = {{"silhouette_pixels", silhouette},
                       {"filled_by_source", filled},
                       {"static_pixels", static_pixels},
+                      {"static_edge_pixels", static_edge},
                       {"unfilled_pixels", holes},
                       {"deghosted_source_pixels", ghosts},
                       {"surface_rejected_pixels", hidden}};

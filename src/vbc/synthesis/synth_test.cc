@@ -841,6 +841,34 @@ TEST_F(SynthTest, AlphaIsTheMeshCoverageInsideAndTheWarpedMasksInTheBand) {
   EXPECT_THROW(bad.Check(), InputError);
 }
 
+// The pixels the query mesh covers less than half of lie outside the silhouette, where no warp
+// looks with the band off. They take F_static's colour and keep the mesh's coverage as alpha in
+// every mode (before, full and best-frame mode dropped them to the background).
+TEST_F(SynthTest, PartlyCoveredEdgePixelsKeepTheMeshCoverage) {
+  const Database db = Database::Open(*dir_ / "db", true);
+  const QueryEvaluation eval = EvaluateQuery(ReadQuery(*dir_ / "query.json"), *actor_);
+  const RasterBuffers b = RenderPose(*actor_, eval.frames[0].pose, eval.frames[0].camera, 2);
+  cv::Mat coverage = cv::Mat::zeros(kHeight, kWidth, CV_8UC1);
+  for (int y = 0; y < kHeight; ++y) {
+    for (int x = 0; x < kWidth; ++x) {
+      if (b.labels[b.Index(x, y)] != kNoBodyPart) coverage.at<uint8_t>(y, x) = b.coverage[b.Index(x, y)];
+    }
+  }
+  const cv::Mat faint = (coverage > 0) & (coverage < 128);
+  ASSERT_GT(cv::countNonZero(faint), 20);
+  for (SynthMode mode : {SynthMode::kFull, SynthMode::kBestFrame, SynthMode::kStatic}) {
+    SCOPED_TRACE(ToString(mode));
+    SynthOptions o;
+    o.mode = mode;
+    o.alpha_band_px = 0;
+    o.shadow_lights = 0;
+    const Synthesizer synth(o, db, *actor_, Plan(), eval, *dir_ / "query.json");
+    const FrameSynthResult r = synth.SynthesizeFrame(0, cv::Mat());
+    EXPECT_EQ(cv::countNonZero((r.alpha != coverage) & faint), 0);
+    if (mode != SynthMode::kStatic) EXPECT_GT(r.stats.static_edge_pixels, 0);
+  }
+}
+
 // The band outside the query mesh's silhouette shows what the mesh lacks, and only that. With
 // source masks that are exactly the tracked meshes' silhouettes there is nothing the mesh lacks:
 // alpha outside the silhouette is the mesh's own partial coverage, although the warp maps some of
