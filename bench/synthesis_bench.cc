@@ -8,7 +8,7 @@
 //
 // BM_SynthFull reports ms_per_frame, the per-stage breakdown (FrameSynthStats::stage_ms averaged
 // over frames, summed over the stages' own threads), and in the same run the floor: cv::remap of
-// the very source views each frame used (head source, match, the filling cameras; image and mask,
+// the very source views each frame used (head source, match, alternates, the filling cameras; image and mask,
 // already decoded) into the target size with a precomputed map, and full / floor. The floor with
 // decoding (ReadImage + ReadMask per view) is reported too. BM_SynthStatic and BM_SynthBestFrame
 // report their per-frame times.
@@ -137,9 +137,13 @@ const Setup* GetSetup() {
 }
 
 // The source views frame t used: head source (when it filled pixels), match, filling cameras.
-std::vector<SourceRef> UsedViews(const PlanFrame& p, const FrameSynthStats& stats) {
+std::vector<SourceRef> UsedViews(const PlanFrame& p, const FrameSynthStats& stats, int alternates) {
   std::vector<SourceRef> views;
   for (const auto& [label, pixels] : stats.filled_by) {
+    // The alternates are warped whenever they are used, also where they fill nothing.
+    if (label == "body:alternates") {
+      for (size_t k = 0; k < p.alternates.size() && static_cast<int>(k) < alternates; ++k) views.push_back(p.alternates[k]);
+    }
     if (pixels == 0) continue;
     if (label == "head" && p.head) views.push_back(*p.head);
     if (label == "body:match") views.push_back(p.match);
@@ -217,7 +221,7 @@ void BM_SynthFull(benchmark::State& state) {
     std::vector<std::vector<std::pair<cv::Mat, cv::Mat>>> loaded(n);
     std::vector<std::vector<SourceRef>> used(n);
     for (int t = 0; t < n; ++t) {
-      used[t] = UsedViews(synth.plan_frame(t), stats[t]);
+      used[t] = UsedViews(synth.plan_frame(t), stats[t], options.alternates);
       views += used[t].size();
       for (const SourceRef& r : used[t])
         loaded[t].push_back({s->database->ReadImage(r.sequence_id, r.frame, r.camera),

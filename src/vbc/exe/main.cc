@@ -265,6 +265,8 @@ int main(int argc, char** argv) {
     c->add_option("--transition-window", ro.transition_window, "Frames blended where two sequences meet")->capture_default_str();
     c->add_option("--facing-weight", ro.facing_weight, "Weight of the world-facing difference in D (lighting; 0 = the paper's D)")->capture_default_str();
     c->add_option("--head-match", ro.head_match_factor, "Head from the body's match where its face visibility is at least this share of the best head source's (0 = always §5.4's source)")->capture_default_str();
+    c->add_option("--alternate-gap", ro.alternate_min_gap, "Frames an alternate keeps from the match and the other alternates of the same database sequence")->capture_default_str();
+    c->add_option("--alternates", ro.alternates, "Per target frame, the best candidates of this many other database frames, for full-mode synthesis to average with the match")->capture_default_str();
     c->add_flag("--no-blend-holds", no_blend_holds, "Blend only where sequences meet (the paper), not at frame-to-sequence holds");
   };
   add_retrieval_options(retrieve_cmd);
@@ -303,6 +305,7 @@ int main(int argc, char** argv) {
     c->add_option("--mask-erode", so.mask_erode_px, "Erode source masks by N px at 1296 px width (scaled; 1 px at 640): no source rim pixels mixed with the database's background (0 = off)")->capture_default_str();
     c->add_option("--surface-check", so.surface_px, "Use a warped pixel only if its surface point is visible in the source within N px (at 1296 px width, scaled; 0 = off)")->capture_default_str();
     c->add_option("--fill-cameras", so.max_fill_cameras, "Other cameras used to fill holes")->capture_default_str();
+    c->add_option("--blend-alternates", so.alternates, "Full mode: average the warps of the plan's first N alternates (other database frames' best candidates) with the match's (0 = off)")->capture_default_str();
     c->add_option("--static-vote", so.static_vote, "F_static: cameras that vote on each surface point's colour, best first (the medoid is taken; 1 = the best camera alone)")->capture_default_str();
     c->add_option("--head-face-share", so.head_face_share, "Use the head source only when at least this share of the target's head shows the face (0 = always)")->capture_default_str();
     c->add_flag("--no-color-adjust", no_color_adjust, "Do not colour-adjust filling cameras");

@@ -132,6 +132,18 @@ Json PlanToJson(const RetrievalOptions& options, const RetrievalDatabase& db,
     best["rank"] = 1;
     best["V"] = candidates[t].front().visibility;
     f["best_frame"] = {{"match", best}, {"other_cameras", RefList(db, plan.best_frame_others[t])}};
+    Json alternates = Json::array();
+    for (int view : plan.alternates[t]) {
+      const auto c = std::find_if(candidates[t].begin(), candidates[t].end(),
+                                  [&](const Candidate& k) { return k.view == view; });
+      VBC_CHECK(c != candidates[t].end());
+      Json a = ViewRef(db, view);
+      a["rank"] = c->rank;
+      a["V"] = c->visibility;
+      a["D"] = c->distance;
+      alternates.push_back(std::move(a));
+    }
+    f["alternates"] = std::move(alternates);
     f["query_visible_facets"] = query.visible[t].Count();
     frames.push_back(std::move(f));
   }

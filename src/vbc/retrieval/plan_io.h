@@ -22,7 +22,9 @@
 //                "other_cameras": [REF...]  (same database frame, nearest camera first),
 //                "head": {REF, "V" (face facets), "query_face_facets", "hold_start"},
 //                "transition": null | {"index", "partner": REF, "partner_weight"},
-//                "best_frame": {"match": {REF, "rank", "V"}, "other_cameras": [REF...]}}]}
+//                "best_frame": {"match": {REF, "rank", "V"}, "other_cameras": [REF...]},
+//                "alternates": [{REF, "rank", "V", "D"}...] (other database frames' best candidates,
+//                best rank first; absent in plans written before them)}]}
 //   REF = "db_sequence" (name), "db_sequence_id", "frame", "camera" (name), "camera_index".
 #pragma once
 

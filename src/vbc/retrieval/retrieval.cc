@@ -71,6 +71,8 @@ void RetrievalOptions::Check() const {
     VBC_THROW_INPUT("--transition-window {} must be >= 0", transition_window);
   if (best_frame_cameras < 0)
     VBC_THROW_INPUT("best_frame_cameras {} must be >= 0", best_frame_cameras);
+  if (alternates < 0) VBC_THROW_INPUT("--alternates {} must be >= 0", alternates);
+  if (alternate_min_gap < 1) VBC_THROW_INPUT("--alternate-gap {} must be >= 1", alternate_min_gap);
   if (!(facing_weight >= 0) || !std::isfinite(facing_weight))
     VBC_THROW_INPUT("--facing-weight {} must be >= 0", facing_weight);
   if (!(head_match_factor >= 0 && head_match_factor <= 1))
@@ -90,6 +92,8 @@ Json RetrievalOptions::ToJson() const {
           {"blend_holds", blend_holds},
           {"head_match_factor", head_match_factor},
           {"best_frame_cameras", best_frame_cameras},
+          {"alternates", alternates},
+          {"alternate_min_gap", alternate_min_gap},
           {"normalization_pairs", normalization_pairs},
           {"facing_weight", facing_weight},
           {"seed", seed}};
@@ -754,6 +758,24 @@ RetrievalPlan MatchSequences(const RetrievalOptions& options, const RetrievalDat
     plan.other_views[t] = others_of(t, plan.matches[t].view, -1);
     plan.best_frame[t] = candidates[t].front().view;
     plan.best_frame_others[t] = others_of(t, plan.best_frame[t], options.best_frame_cameras);
+  }
+
+  // ---- Alternates: the best-ranked candidates of other database frames, apart in time from the
+  // match's and from each other's when of the same sequence.
+  plan.alternates.assign(n, {});
+  for (int t = 0; t < n; ++t) {
+    std::vector<int> chosen = {plan.matches[t].view};
+    for (const Candidate& c : candidates[t]) {
+      if (static_cast<int>(plan.alternates[t].size()) >= options.alternates) break;
+      bool near = false;
+      for (int v : chosen) {
+        near |= db.sequence_index[v] == db.sequence_index[c.view] &&
+                std::abs(db.views.frames[v] - db.views.frames[c.view]) < options.alternate_min_gap;
+      }
+      if (near) continue;
+      chosen.push_back(c.view);
+      plan.alternates[t].push_back(c.view);
+    }
   }
 
   // ---- Head (§5.4): the most visible face facets, held by the same rule. Searched among the

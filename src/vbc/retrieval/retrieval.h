@@ -62,6 +62,14 @@ struct RetrievalOptions {
   // source's (0 = always the separate head source of §5.4).
   double head_match_factor = 0.8;
   int best_frame_cameras = 6;        // best-frame baseline: other cameras of the frame (DESIGN §5)
+  // Per target frame, the best candidates (by rank) of this many other database frames than the
+  // match's, one view each: full-mode synthesis averages their warps with the match's (an
+  // extension of the paper), >= 0.
+  int alternates = 2;
+  // An alternate of the same database sequence as the match, or as another alternate, is at least
+  // this many frames from it: a sequence's nearby frames carry nearly the same tracking error
+  // (131_01 full: 1 frame apart 27.32 dB / tDE 6.52, 10 apart 27.35 / 6.51), >= 1.
+  int alternate_min_gap = 10;
   int normalization_pairs = 20000;   // random database pairs that estimate n_skel and n_cam
   uint64_t seed = 1;                 // of those pairs
   // Weight of the difference in world facing (normalized by its mean over database pairs) added
@@ -208,6 +216,9 @@ struct RetrievalPlan {
   std::vector<Transition> transitions;
   std::vector<int> best_frame;                   // per target frame: rank-1 candidate
   std::vector<std::vector<int>> best_frame_others;  // its nearest best_frame_cameras cameras
+  // Per target frame: up to `alternates` candidates, best rank first, each of another database
+  // frame than the match's and than each other.
+  std::vector<std::vector<int>> alternates;
 
   int NumFrames(MatchKind kind) const;
 };

@@ -164,6 +164,57 @@ TEST_F(RetrievalTest, ReplayOfADatabaseSequenceRetrievesItFrameForFrame) {
   EXPECT_TRUE(plan.transitions.empty());
 }
 
+// Alternates are candidates of other database frames than the match's, best rank first, and
+// within one sequence at least alternate_min_gap frames from the match and from each other.
+TEST_F(RetrievalTest, AlternatesAreTheBestCandidatesOfOtherFramesApartInTime) {
+  Motion kick = BasicOnActor(actor(), "kick", 30, 40);
+  const Camera camera = LookAtCamera("new", Vec3d(2.0, 1.5, 2.6), Vec3d(0, 0.9, 0), Vec3d::UnitY(), 45, 240, 180);
+  for (const int gap : {1, 10}) {
+    RetrievalOptions options;
+    options.alternates = 3;
+    options.alternate_min_gap = gap;
+    const RetrievalDatabase rdb = Prepare(options, db(), actor());
+    const QueryFeatures q = PrepareQueryFeatures(options, actor(), Targets(kick, camera));
+    const std::vector<std::vector<Candidate>> candidates = FindCandidates(options, rdb, q);
+    const RetrievalPlan plan = MatchSequences(options, rdb, q, candidates);
+    ASSERT_EQ(plan.alternates.size(), plan.matches.size());
+    for (size_t t = 0; t < plan.matches.size(); ++t) {
+      SCOPED_TRACE(fmt::format("gap {} frame {}", gap, t));
+      ASSERT_EQ(plan.alternates[t].size(), 3u) << "100 candidates hold three such frames";
+      std::vector<int> chosen = {plan.matches[t].view};
+      int last_rank = 0;
+      for (const int v : plan.alternates[t]) {
+        const auto c = std::find_if(candidates[t].begin(), candidates[t].end(),
+                                    [&](const Candidate& k) { return k.view == v; });
+        ASSERT_NE(c, candidates[t].end());
+        EXPECT_GT(c->rank, last_rank);
+        // Every better-ranked candidate is too near the match or an earlier alternate.
+        for (const Candidate& k : candidates[t]) {
+          if (k.rank <= last_rank || k.rank >= c->rank) continue;
+          bool near = false;
+          for (const int u : chosen) {
+            near |= rdb.sequence_index[u] == rdb.sequence_index[k.view] &&
+                    std::abs(rdb.views.frames[u] - rdb.views.frames[k.view]) < gap;
+          }
+          EXPECT_TRUE(near) << "rank " << k.rank << " was skipped";
+        }
+        for (const int u : chosen) {
+          EXPECT_NE(rdb.group_of_view[u], rdb.group_of_view[v]);
+          if (rdb.sequence_index[u] == rdb.sequence_index[v])
+            EXPECT_GE(std::abs(rdb.views.frames[u] - rdb.views.frames[v]), gap);
+        }
+        chosen.push_back(v);
+        last_rank = c->rank;
+      }
+    }
+  }
+  RetrievalOptions none;
+  none.alternates = 0;
+  const RetrievalDatabase rdb = Prepare(none, db(), actor());
+  const RetrievalPlan plan = Retrieve(none, rdb, PrepareQueryFeatures(none, actor(), Targets(kick, camera)));
+  for (const std::vector<int>& a : plan.alternates) EXPECT_TRUE(a.empty());
+}
+
 TEST_F(RetrievalTest, RigidMotionOfTheWholeQueryGivesTheSamePlan) {
   const RetrievalOptions options;
   const RetrievalDatabase rdb = Prepare(options, db(), actor());
@@ -383,6 +434,12 @@ TEST(RetrievalInputTest, BadOptionsAreErrors) {
   o = {};
   o.min_sequence_length = 0;
   EXPECT_THROW(o.Check(), InputError);
+  o = {};
+  o.alternates = -1;
+  EXPECT_THROW(o.Check(), InputError);
+  o = {};
+  o.alternate_min_gap = 0;
+  EXPECT_THROW(o.Check(), InputError);
 }
 
 // ---- The command on a database on disk (frames without pixels of interest: black images). ----
@@ -474,6 +531,13 @@ TEST_F(RetrieveCommandTest, WritesAPlanWithEveryFrameMatched) {
     EXPECT_EQ(f["other_cameras"].size(), 3u);
     EXPECT_EQ(f["best_frame"]["other_cameras"].size(), 3u);  // min(6, other cameras)
     EXPECT_TRUE(f["head"]["camera"].is_string());
+    ASSERT_EQ(f["alternates"].size(), 2u);
+    for (const Json& a : f["alternates"]) {
+      EXPECT_TRUE(a["db_sequence"].is_string());
+      EXPECT_GE(a["rank"].get<int>(), 1);
+      EXPECT_TRUE(a["V"].is_number() && a["D"].is_number());
+      EXPECT_FALSE(a["db_sequence"] == f["match"]["db_sequence"] && a["frame"] == f["match"]["frame"]);
+    }
   }
 }
 

@@ -179,6 +179,45 @@ cv::Mat ErodedSourceMask(const cv::Mat& mask, int mask_erode_px) {
   return MorphDisc(mask, -DeghostRadius(mask_erode_px, mask.cols));
 }
 
+// Spread of the alternates' robust weights (SynthOptions::alternates), 8-bit levels: a source
+// whose colour is farther than this from the others' medoid counts little (131_01 full: 12 and 35
+// levels gave 27.50 and 27.48 dB, 20 gave 27.49).
+constexpr float kAlternateSigma = 15.0f;
+// The debug source layer's colour of pixels the alternates filled.
+const cv::Vec3b kAlternateDebugColour(235, 235, 235);
+
+// One colour from the sources' colours of a pixel (not empty): the colour itself, the mean of
+// two, or for three and more the mean weighted by exp(-d^2 * inv_two_sigma_sq), d the RMS
+// distance over the channels to the medoid (the colour with the least summed distance to the rest).
+cv::Vec3b CombineColours(const std::vector<cv::Vec3f>& colours, float inv_two_sigma_sq) {
+  cv::Vec3f mean(0, 0, 0);
+  if (colours.size() < 3) {
+    for (const cv::Vec3f& c : colours) mean += c;
+    mean /= static_cast<float>(colours.size());
+  } else {
+    size_t medoid = 0;
+    float best = std::numeric_limits<float>::max();
+    for (size_t i = 0; i < colours.size(); ++i) {
+      float sum = 0;
+      for (size_t j = 0; j < colours.size(); ++j) sum += static_cast<float>(cv::norm(colours[i] - colours[j]));
+      if (sum < best) {
+        best = sum;
+        medoid = i;
+      }
+    }
+    float total = 0;
+    for (const cv::Vec3f& c : colours) {
+      const cv::Vec3f d = c - colours[medoid];
+      const float w = std::exp(-d.dot(d) / 3.0f * inv_two_sigma_sq);
+      mean += w * c;
+      total += w;
+    }
+    mean /= total;
+  }
+  return cv::Vec3b(cv::saturate_cast<uint8_t>(mean[0]), cv::saturate_cast<uint8_t>(mean[1]),
+                   cv::saturate_cast<uint8_t>(mean[2]));
+}
+
 cv::Vec3b SampleBilinear(const cv::Mat& image, float x, float y) {
   const int x0 = static_cast<int>(std::floor(x)), y0 = static_cast<int>(std::floor(y));
   const float fx = x - x0, fy = y - y0;
@@ -461,6 +500,7 @@ void SynthOptions::Check() const {
   if (!(surface_depth_m > 0)) VBC_THROW_INPUT("surface_depth_m {} must be > 0", surface_depth_m);
   if (boundary_blend_px < 0 || boundary_blend_px > 64) VBC_THROW_INPUT("boundary_blend_px {} must be in 0..64", boundary_blend_px);
   if (max_fill_cameras < 0) VBC_THROW_INPUT("max_fill_cameras {} must be >= 0", max_fill_cameras);
+  if (alternates < 0) VBC_THROW_INPUT("--blend-alternates {} must be >= 0", alternates);
   if (static_vote < 1 || static_vote > kMaxStaticVote) VBC_THROW_INPUT("--static-vote {} must be in 1..{}", static_vote, kMaxStaticVote);
   if (source_cache_mb < 0 || source_cache_mb > (1 << 20)) VBC_THROW_INPUT("--source-cache-mb {} must be in 0..1048576", source_cache_mb);
   if (color_match_frames < 1) VBC_THROW_INPUT("color_match_frames {} must be >= 1", color_match_frames);
@@ -489,6 +529,7 @@ Json SynthOptions::ToJson() const {
           {"surface_depth_m", surface_depth_m},
           {"boundary_blend_px", boundary_blend_px},
           {"max_fill_cameras", max_fill_cameras},
+          {"alternates", alternates},
           {"color_adjust", color_adjust},
           {"temporal_blending", temporal_blending},
           {"color_match_sequences", color_match_sequences},
@@ -568,6 +609,7 @@ std::vector<PlanFrame> ParsePlanFrames(const Json& plan, const Database& databas
       p.best_frame = p.match;
       p.best_frame_others = p.others;
     }
+    for (const Json& a : f.value("alternates", Json::array())) p.alternates.push_back(ref(a, where + ".alternates"));
     // A run (sequence or hold) starts where the source does not continue the previous frame's.
     if (i > 0) {
       const SourceRef& prev = out.back().match;
@@ -1100,11 +1142,14 @@ struct Synthesizer::Impl {
     return shadow;
   }
 
-  // The body: match, then the other cameras into what is missing (colour-adjusted).
+  // The body: match, averaged with the alternates (other database frames) where they have the
+  // pixel too and filled by them where it has none, then the other cameras into what is missing
+  // (colour-adjusted).
   void SynthesizeBody(const TargetView& tv, const SourceRef& match, const std::vector<SourceRef>& others,
                       const cv::Mat& want, cv::Mat* acc, cv::Mat* valid, cv::Mat* alpha, FrameSynthStats* stats,
                       cv::Mat* debug_sources, int* ghosts, const std::string& label,
-                      cv::Mat* ghost_mask = nullptr, const WarpOut* match_warp = nullptr) const {
+                      cv::Mat* ghost_mask = nullptr, const WarpOut* match_warp = nullptr,
+                      const std::vector<SourceRef>& alternates = {}) const {
     // The match's warp over `want`, unless the caller has it already.
     std::optional<WarpOut> warped;
     if (match_warp == nullptr) warped.emplace(Warp(tv, *LoadSource(match), want));
@@ -1117,6 +1162,7 @@ struct Synthesizer::Impl {
     valid->setTo(255, take);
     stats->filled_by.push_back({label + ":match", cv::countNonZero(take)});
     if (debug_sources) debug_sources->setTo(cv::Scalar(60, 180, 60), take);
+    if (!alternates.empty()) AverageAlternates(tv, alternates, want, take, acc, valid, alpha, stats, debug_sources, label);
     const int cams = std::min<int>(options.max_fill_cameras, static_cast<int>(others.size()));
     const int enough = std::max(16, cv::countNonZero(tv.silhouette) / 500);
     for (int o = 0; o < cams; ++o) {
@@ -1148,6 +1194,55 @@ struct Synthesizer::Impl {
         debug_sources->setTo(bgr.at<cv::Vec3b>(0, 0), fill);
       }
     }
+  }
+
+  // The alternates' warps (relit like every warp). Where the match filled a pixel (`matched`),
+  // its colour and those of the alternates that have the pixel are combined; where nothing has
+  // filled it yet, those of the alternates. Two colours are averaged; three or more are weighted by
+  // their distance d (RMS over the channels) to their medoid, exp(-d^2 / (2 sigma^2)), so a source
+  // whose warp put other texture there counts little. Only the query mesh's covered pixels: the
+  // alternates bring no alpha of their own into the band outside the silhouette.
+  void AverageAlternates(const TargetView& tv, const std::vector<SourceRef>& alternates, const cv::Mat& want,
+                         const cv::Mat& matched, cv::Mat* acc, cv::Mat* valid, cv::Mat* alpha,
+                         FrameSynthStats* stats, cv::Mat* debug_sources, const std::string& label) const {
+    const cv::Mat region = want & (tv.coverage > 0);
+    std::vector<WarpOut> warps;
+    warps.reserve(alternates.size());
+    for (const SourceRef& r : alternates) warps.push_back(Warp(tv, *LoadSource(r), region));
+    const float inv_two_sigma_sq = 1.0f / (2.0f * kAlternateSigma * kAlternateSigma);
+    std::vector<cv::Vec3f> colours;
+    int averaged = 0, filled = 0;
+    for (int y = tv.box.y; y < tv.box.y + tv.box.height; ++y) {
+      const uint8_t* in = region.ptr<uint8_t>(y);
+      const uint8_t* mt = matched.ptr<uint8_t>(y);
+      uint8_t* va = valid->ptr<uint8_t>(y);
+      uint8_t* al = alpha->ptr<uint8_t>(y);
+      cv::Vec3b* out = acc->ptr<cv::Vec3b>(y);
+      for (int x = tv.box.x; x < tv.box.x + tv.box.width; ++x) {
+        if (!in[x] || (va[x] && !mt[x])) continue;  // not wanted, or filled before the match (head)
+        colours.clear();
+        if (mt[x]) colours.emplace_back(out[x][0], out[x][1], out[x][2]);
+        int first = -1;
+        for (size_t k = 0; k < warps.size(); ++k) {
+          if (!warps[k].valid.at<uint8_t>(y, x)) continue;
+          const cv::Vec3b& c = warps[k].bgr.at<cv::Vec3b>(y, x);
+          colours.emplace_back(c[0], c[1], c[2]);
+          if (first < 0) first = static_cast<int>(k);
+        }
+        if (first < 0) continue;
+        out[x] = CombineColours(colours, inv_two_sigma_sq);
+        if (mt[x]) {
+          ++averaged;
+        } else {
+          al[x] = warps[first].alpha.at<uint8_t>(y, x);
+          va[x] = 255;
+          ++filled;
+          if (debug_sources) debug_sources->at<cv::Vec3b>(y, x) = kAlternateDebugColour;
+        }
+      }
+    }
+    stats->alternate_pixels += averaged;
+    stats->filled_by.push_back({label + ":alternates", filled});
   }
 
   // Warp of the match alone (no filling), for colour matching of runs.
@@ -1361,8 +1456,15 @@ FrameSynthResult Synthesizer::SynthesizeFrame(int t, const cv::Mat& background) 
       }
       stage("head");
     }
+    std::vector<SourceRef> alternates;
+    if (full) {
+      for (const SourceRef& a : pf.alternates) {
+        if (static_cast<int>(alternates.size()) < o.alternates) alternates.push_back(a);
+      }
+    }
     impl.SynthesizeBody(tv, match, others, want, &acc, &valid, &alpha_warp, &stats,
-                        o.debug_layers ? &debug_sources : nullptr, &ghosts, "body", &ghost_mask, &match_warp);
+                        o.debug_layers ? &debug_sources : nullptr, &ghosts, "body", &ghost_mask, &match_warp,
+                        alternates);
     stats.ghost_pixels = ghosts;
     stats.hidden_pixels = match_warp.hidden_pixels;
     stage("body");

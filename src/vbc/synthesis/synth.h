@@ -117,6 +117,12 @@ struct SynthOptions {
   int boundary_blend_px = 6;         // band where two connected parts' warps are blended
   int max_fill_cameras = 3;          // other cameras used to fill holes, nearest first (3: as good as 7
                                      // on the studio tests, the rest goes to F_static; 30% faster)
+  // Full mode: the warps of the plan's first `alternates` alternates (the best candidates of other
+  // database frames) averaged with the match's body, equal weights, and filling its holes before
+  // the other cameras (an addition to the paper: sources of other frames err differently, so
+  // their mean is nearer the truth; 131_01 full 27.01 -> 27.26 dB with the best-frame match as one
+  // alternate). 0 = off.
+  int alternates = 2;
   bool color_adjust = true;          // colour transform of each filling camera
   bool temporal_blending = true;     // transition windows
   bool color_match_sequences = true; // new sequences matched to the previous target frame
@@ -203,6 +209,7 @@ struct PlanFrame {
   double partner_weight = 0;
   SourceRef best_frame;
   std::vector<SourceRef> best_frame_others;
+  std::vector<SourceRef> alternates;  // other database frames' best candidates, best first
 };
 
 // Per-frame statistics (summary.json).
@@ -214,6 +221,7 @@ struct FrameSynthStats {
   int hole_pixels = 0;       // still empty after everything (left to the background)
   int ghost_pixels = 0;      // source pixels ignored by deghosting (match)
   int hidden_pixels = 0;     // match pixels rejected by the surface check
+  int alternate_pixels = 0;  // body pixels averaged with at least one alternate
   bool blended = false;      // transition blending ran
   int filtered_pixels = 0;   // pixels the temporal filter averaged with neighbours
   std::map<std::string, double> stage_ms;

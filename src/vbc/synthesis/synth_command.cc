@@ -192,6 +192,7 @@ Json RunSynth(const SynthCommandOptions& options) {
   std::map<std::string, int64_t> filled;
   int64_t silhouette = 0, static_pixels = 0, static_edge = 0, holes = 0, ghosts = 0, hidden = 0;
   int blended = 0, filtered = 0;
+  int64_t alternate_pixels = 0;
   for (const FrameSynthStats& s : stats) {
     filtered += s.filtered_pixels > 0;
     for (const auto& [k, v] : s.stage_ms) stage_ms[k] += v;
@@ -203,6 +204,7 @@ Json RunSynth(const SynthCommandOptions& options) {
     ghosts += s.ghost_pixels;
     hidden += s.hidden_pixels;
     blended += s.blended;
+    alternate_pixels += s.alternate_pixels;
   }
   for (auto& [k, v] : stage_ms) v /= std::max<size_t>(1, frames.size());
   summary["stage_ms"] = stage_ms;  // per frame, summed over threads
@@ -212,7 +214,8 @@ Json RunSynth(const SynthCommandOptions& options) {
                       {"static_edge_pixels", static_edge},
                       {"unfilled_pixels", holes},
                       {"deghosted_source_pixels", ghosts},
-                      {"surface_rejected_pixels", hidden}};
+                      {"surface_rejected_pixels", hidden},
+                      {"alternate_pixels", alternate_pixels}};
   summary["color_fits"] = SummarizeColorFits(stats);
   summary["blended_frames"] = blended;
   summary["filtered_frames"] = filtered;  // temporal filter along the surface (full mode)

@@ -714,6 +714,51 @@ TEST_F(SynthTest, StaticTextureKeepsToTheSourceMasks) {
   EXPECT_EQ(green, 0);
 }
 
+// Full mode combines the match's warp with its alternates' (other database frames). With the
+// match's image painted green on the actor, one alternate only averages the green in (a mean of
+// two: 1,706 of the 2,147 actor pixels stay green, 2,138 without alternates); with two, the
+// colour farthest from the three's medoid weighs next to nothing where both alternates have the
+// pixel (491 stay green: where only one has it).
+TEST_F(SynthTest, AlternatesOutvoteAMatchThatDisagrees) {
+  const fs::path painted_db = *dir_ / "db_painted_match";
+  CopyFolder(*dir_ / "db", painted_db);
+  Json plan = Plan();
+  plan["frames"] = Json::array({plan["frames"][0]});
+  plan["frames"][0]["target"] = 0;
+  plan["frames"][0]["transition"] = nullptr;
+  const Json& match = plan["frames"][0]["match"];
+  ASSERT_EQ(plan["frames"][0]["alternates"].size(), 2u);
+  const Database db = Database::Open(painted_db, true);
+  {
+    const fs::path file = ImageFile(painted_db, match);
+    cv::Mat image = cv::imread(file.string(), cv::IMREAD_COLOR);
+    ASSERT_FALSE(image.empty()) << file;
+    image.setTo(cv::Scalar(0, 255, 0), db.ReadMask(match["db_sequence_id"], match["frame"], match["camera_index"]) != 0);
+    ASSERT_TRUE(cv::imwrite(file.string(), image));
+  }
+  QueryEvaluation eval = EvaluateQuery(ReadQuery(*dir_ / "query.json"), *actor_);
+  eval.frames.resize(1);
+  auto synthesize = [&](int alternates) {
+    SynthOptions o;
+    o.shadow_lights = 0;
+    o.head_source = false;
+    o.alternates = alternates;
+    const Synthesizer synth(o, db, *actor_, plan, eval, "first_frame_query");
+    return synth.SynthesizeFrame(0, cv::Mat());
+  };
+  const FrameSynthResult alone = synthesize(0), one = synthesize(1), two = synthesize(2);
+  const cv::Mat actor = alone.alpha == 255;
+  const int green_alone = CountGreen(alone.bgr, actor), green_one = CountGreen(one.bgr, actor),
+            green_two = CountGreen(two.bgr, actor);
+  std::cout << "green pixels on the actor (" << cv::countNonZero(actor) << "): the match alone " << green_alone
+            << ", with one alternate " << green_one << ", with two " << green_two << "\n";
+  EXPECT_GT(green_alone, cv::countNonZero(actor) / 2) << "the painted match must fill most of the actor";
+  EXPECT_EQ(alone.stats.alternate_pixels, 0);
+  EXPECT_GT(two.stats.alternate_pixels, cv::countNonZero(actor) / 2);
+  EXPECT_LT(green_two, green_alone / 3);
+  EXPECT_LT(green_two, green_one / 2);
+}
+
 // The surface check: a source that sees the actor from behind cannot give the target's front.
 // Without the check MLS extrapolates the few constraints both views share (the flanks) over the
 // whole torso and copies the back onto the front; with it only surface the source sees is used.
@@ -1087,8 +1132,9 @@ TEST_F(SynthTest, MissingBackgroundPlateIsAnInputErrorBeforeAnyFrame) {
   const fs::path plates = *dir_ / "plates_without_32";
   CopyFolder(*dir_ / "gt" / "backdrop", plates);
   fs::remove(plates / FrameName(32));
-  // Frames 0-19 in full mode average frames up to 34: plate 32 is needed.
+  // Frames 0-19 in full mode with a 15-frame window average frames up to 34: plate 32 is needed.
   SynthCommandOptions o = SynthCommand("missing_plate", "0:20", 2);
+  o.synth.temporal_filter.radius = 15;
   o.background = plates.string();
   const std::string message = testing::InputErrorMessage([&] { RunSynth(o); });
   EXPECT_NE(message.find(plates.string()), std::string::npos) << message;
@@ -1098,6 +1144,7 @@ TEST_F(SynthTest, MissingBackgroundPlateIsAnInputErrorBeforeAnyFrame) {
   // Frames 0-9 reach frame 30 at most (frame 0's window, shifted at the video's start, is 0-30):
   // they do not need it.
   o = SynthCommand("missing_plate", "0:10", 2);
+  o.synth.temporal_filter.radius = 15;
   o.background = plates.string();
   EXPECT_EQ(RunSynth(o)["frames"], 10);
 }

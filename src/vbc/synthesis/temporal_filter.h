@@ -26,12 +26,15 @@
 namespace vbc {
 
 struct TemporalFilterOptions {
-  // Frames on each side; 0 = off. Sample actor, Boxing orbit (full mode): radius 3 gives 22.54 dB
-  // and tDE 9.30, radius 15 23.03 dB and 8.76 (without: 21.77 and 11.25); 30 is no better than 15:
-  // the averaged texture goes stale as the shading changes.
-  int radius = 15;
-  double sigma_frames = 15.0;     // temporal weight exp(-k^2 / (2 sigma^2))
-  double sigma_color = 80.0;      // colour gate on the RMS channel difference, 8-bit levels
+  // Frames on each side; 0 = off. Sample actor, Boxing orbit (full mode, 2026-12-18): radius 3
+  // gave 22.54 dB and tDE 9.30, radius 15 23.03 dB and 8.76 (without: 21.77 and 11.25), 30 no
+  // better than 15. Since each frame averages its match with the alternates (SynthOptions::
+  // alternates), its sources disagree less, and a longer window with a tighter colour gate pays:
+  // radius and sigma 25 with a gate of 60 against 15, 15 and 80 give 131_01 27.49 dB / tDE 6.38
+  // against 27.38 / 6.49, the sample actor 25.71 / 6.02 against 25.68 / 6.03.
+  int radius = 25;
+  double sigma_frames = 25.0;     // temporal weight exp(-k^2 / (2 sigma^2))
+  double sigma_color = 60.0;      // colour gate on the RMS channel difference, 8-bit levels
   double depth_tolerance_m = 0.02;  // a surface point is visible where it is this close to the z-buffer
   // Frames within `dense_radius` are all taps; farther ones only the even-numbered frames, each
   // weighing for two (40% less work with the defaults). Even frames, not every second offset, so

@@ -279,7 +279,10 @@ TEST(TemporalFilterTest, PartlyCoveredTapsGiveTheirActorColour) {
 }
 
 TEST(TemporalFilterTest, FarTapsAreTheEvenFramesWeighingForTwo) {
-  TemporalFilterOptions o;  // radius 15, dense 4
+  TemporalFilterOptions o;
+  o.radius = 15;
+  o.sigma_frames = 15;
+  o.dense_radius = 4;
   EXPECT_EQ(o.TapWeight(20, 20), 1);
   EXPECT_DOUBLE_EQ(o.TapWeight(20, 17), std::exp(-0.5 * 9 / (15.0 * 15.0)));
   EXPECT_DOUBLE_EQ(o.TapWeight(20, 26), 2 * std::exp(-0.5 * 36 / (15.0 * 15.0)));
@@ -297,7 +300,8 @@ TEST(TemporalFilterTest, FarTapsAreTheEvenFramesWeighingForTwo) {
 }
 
 TEST(TemporalFilterTest, WindowsCutByTheVideosEndsAreShifted) {
-  TemporalFilterOptions o;  // radius 15
+  TemporalFilterOptions o;
+  o.radius = 15;
   o.num_frames = 90;
   auto reach = [&](int t, bool last) {
     int r = last ? -1 : 90;
@@ -315,6 +319,7 @@ TEST(TemporalFilterTest, WindowsCutByTheVideosEndsAreShifted) {
   // cut window is only cut.
   for (int s = 0; s < 90; ++s) {
     TemporalFilterOptions plain;
+    plain.radius = 15;
     EXPECT_EQ(o.TapWeight(45, s), plain.TapWeight(45, s)) << s;
     if (plain.TapWeight(0, s) > 0) EXPECT_LE(s, 15);
   }
