@@ -310,6 +310,7 @@ int main(int argc, char** argv) {
     c->add_option("--head-face-share", so.head_face_share, "Use the head source only when at least this share of the target's head shows the face (0 = always)")->capture_default_str();
     c->add_flag("--no-color-adjust", no_color_adjust, "Do not colour-adjust filling cameras");
     c->add_flag("--no-temporal-blend", no_temporal_blend, "Do not blend transition windows");
+    c->add_flag("--transition-flow", so.transition_flow, "Align a transition window's partner to the frame with optical flow before blending (the paper; default: blend the two mesh-guided warps as they are)");
     c->add_flag("--no-color-match", no_color_match, "Do not colour-match new sequences to the previous frame");
     c->add_flag("--no-head", no_head, "Warp the head with the body instead of from its own source");
     c->add_flag("--no-relight", no_relight, "Copy source colours as lit in the source's pose (no relighting by the database's fitted studio lighting)");

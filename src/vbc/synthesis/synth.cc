@@ -529,6 +529,7 @@ Json SynthOptions::ToJson() const {
           {"surface_depth_m", surface_depth_m},
           {"boundary_blend_px", boundary_blend_px},
           {"max_fill_cameras", max_fill_cameras},
+          {"transition_flow", transition_flow},
           {"alternates", alternates},
           {"color_adjust", color_adjust},
           {"temporal_blending", temporal_blending},
@@ -1149,7 +1150,7 @@ struct Synthesizer::Impl {
                       const cv::Mat& want, cv::Mat* acc, cv::Mat* valid, cv::Mat* alpha, FrameSynthStats* stats,
                       cv::Mat* debug_sources, int* ghosts, const std::string& label,
                       cv::Mat* ghost_mask = nullptr, const WarpOut* match_warp = nullptr,
-                      const std::vector<SourceRef>& alternates = {}) const {
+                      const std::vector<WarpOut>& alternates = {}) const {
     // The match's warp over `want`, unless the caller has it already.
     std::optional<WarpOut> warped;
     if (match_warp == nullptr) warped.emplace(Warp(tv, *LoadSource(match), want));
@@ -1202,13 +1203,10 @@ struct Synthesizer::Impl {
   // their distance d (RMS over the channels) to their medoid, exp(-d^2 / (2 sigma^2)), so a source
   // whose warp put other texture there counts little. Only the query mesh's covered pixels: the
   // alternates bring no alpha of their own into the band outside the silhouette.
-  void AverageAlternates(const TargetView& tv, const std::vector<SourceRef>& alternates, const cv::Mat& want,
+  void AverageAlternates(const TargetView& tv, const std::vector<WarpOut>& warps, const cv::Mat& want,
                          const cv::Mat& matched, cv::Mat* acc, cv::Mat* valid, cv::Mat* alpha,
                          FrameSynthStats* stats, cv::Mat* debug_sources, const std::string& label) const {
     const cv::Mat region = want & (tv.coverage > 0);
-    std::vector<WarpOut> warps;
-    warps.reserve(alternates.size());
-    for (const SourceRef& r : alternates) warps.push_back(Warp(tv, *LoadSource(r), region));
     const float inv_two_sigma_sq = 1.0f / (2.0f * kAlternateSigma * kAlternateSigma);
     std::vector<cv::Vec3f> colours;
     int averaged = 0, filled = 0;
@@ -1456,11 +1454,13 @@ FrameSynthResult Synthesizer::SynthesizeFrame(int t, const cv::Mat& background) 
       }
       stage("head");
     }
-    std::vector<SourceRef> alternates;
+    // The alternates, warped once: the body and a transition's partner both average with them.
+    std::vector<WarpOut> alternates;
     if (full) {
-      for (const SourceRef& a : pf.alternates) {
-        if (static_cast<int>(alternates.size()) < o.alternates) alternates.push_back(a);
-      }
+      const cv::Mat region = want & (tv.coverage > 0);
+      for (size_t k = 0; k < pf.alternates.size() && static_cast<int>(k) < o.alternates; ++k)
+        alternates.push_back(impl.Warp(tv, *impl.LoadSource(pf.alternates[k]), region));
+      stage("alternates");
     }
     impl.SynthesizeBody(tv, match, others, want, &acc, &valid, &alpha_warp, &stats,
                         o.debug_layers ? &debug_sources : nullptr, &ghosts, "body", &ghost_mask, &match_warp,
@@ -1494,25 +1494,30 @@ FrameSynthResult Synthesizer::SynthesizeFrame(int t, const cv::Mat& background) 
       // The partner needs only its main pixels: where it has none the frame keeps its own.
       if (partner_others.size() > 2) partner_others.resize(2);
       FrameSynthStats scratch;
-      impl.SynthesizeBody(tv, *pf.partner, partner_others, want, &acc2, &valid2, &alpha2, &scratch, nullptr, nullptr, "partner");
-      // Optical flow over the actor's box only.
+      impl.SynthesizeBody(tv, *pf.partner, partner_others, want, &acc2, &valid2, &alpha2, &scratch, nullptr, nullptr, "partner",
+                          nullptr, nullptr, alternates);
+      // Both warps follow the query mesh, so they are aligned but for their sources' tracking
+      // errors. With --transition-flow (the paper) the partner is first moved onto the frame by
+      // optical flow over the actor's box.
       const cv::Rect box = (cv::boundingRect(want) + cv::Size(32, 32) - cv::Point(16, 16)) & cv::Rect(0, 0, w, h);
       if (box.width >= 16 && box.height >= 16) {
-        cv::Mat g1, g2, flow;
-        cv::cvtColor(acc(box), g1, cv::COLOR_BGR2GRAY);
-        cv::cvtColor(acc2(box), g2, cv::COLOR_BGR2GRAY);
-        cv::Ptr<cv::DISOpticalFlow> dis = cv::DISOpticalFlow::create(cv::DISOpticalFlow::PRESET_FAST);
-        dis->calc(g1, g2, flow);
-        cv::Mat map(box.size(), CV_32FC2);
-        for (int y = 0; y < box.height; ++y) {
-          for (int x = 0; x < box.width; ++x) {
-            const cv::Vec2f f = flow.at<cv::Vec2f>(y, x);
-            map.at<cv::Vec2f>(y, x) = cv::Vec2f(x + f[0], y + f[1]);
+        cv::Mat aligned = acc2(box), aligned_valid = valid2(box);
+        if (o.transition_flow) {
+          cv::Mat g1, g2, flow;
+          cv::cvtColor(acc(box), g1, cv::COLOR_BGR2GRAY);
+          cv::cvtColor(acc2(box), g2, cv::COLOR_BGR2GRAY);
+          cv::Ptr<cv::DISOpticalFlow> dis = cv::DISOpticalFlow::create(cv::DISOpticalFlow::PRESET_FAST);
+          dis->calc(g1, g2, flow);
+          cv::Mat map(box.size(), CV_32FC2);
+          for (int y = 0; y < box.height; ++y) {
+            for (int x = 0; x < box.width; ++x) {
+              const cv::Vec2f f = flow.at<cv::Vec2f>(y, x);
+              map.at<cv::Vec2f>(y, x) = cv::Vec2f(x + f[0], y + f[1]);
+            }
           }
+          cv::remap(acc2(box), aligned, map, cv::noArray(), cv::INTER_LINEAR, cv::BORDER_REPLICATE);
+          cv::remap(valid2(box), aligned_valid, map, cv::noArray(), cv::INTER_NEAREST, cv::BORDER_CONSTANT);
         }
-        cv::Mat aligned, aligned_valid;
-        cv::remap(acc2(box), aligned, map, cv::noArray(), cv::INTER_LINEAR, cv::BORDER_REPLICATE);
-        cv::remap(valid2(box), aligned_valid, map, cv::noArray(), cv::INTER_NEAREST, cv::BORDER_CONSTANT);
         const float wp = static_cast<float>(pf.partner_weight);
         for (int y = 0; y < box.height; ++y) {
           for (int x = 0; x < box.width; ++x) {

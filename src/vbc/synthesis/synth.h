@@ -125,6 +125,13 @@ struct SynthOptions {
   int alternates = 2;
   bool color_adjust = true;          // colour transform of each filling camera
   bool temporal_blending = true;     // transition windows
+  // Align the partner of a transition window to the frame with optical flow (OpenCV DIS) before
+  // blending, as the paper does. Off: both are warps of the query mesh, aligned but for their
+  // sources' tracking errors, and their blend averages those errors where the flow would adopt the
+  // frame's (sample actor, full mode: 25.78 dB / SSIM 0.8425 / tDE 5.965 unaligned, 25.75 / 0.8414
+  // / 5.989 aligned, 25.78 / 0.8424 / 5.981 without blending; 131_01: 27.54 / 6.320, 27.53 / 6.353,
+  // 27.52 / 6.334).
+  bool transition_flow = false;
   bool color_match_sequences = true; // new sequences matched to the previous target frame
   int color_match_frames = 10;       // frames over which that correction fades out
   bool head_source = true;           // head from the plan's head source (full mode)

@@ -759,6 +759,80 @@ TEST_F(SynthTest, AlternatesOutvoteAMatchThatDisagrees) {
   EXPECT_LT(green_two, green_one / 2);
 }
 
+// Transition blending mixes the partner into the frame by its weight. The partner's database frame
+// is painted one colour in every camera (inside the masks); without relighting its warp is that
+// colour, so a blended pixel is (1 - w) x the unblended one + w x the colour (without Poisson
+// blending and colour fits, which would carry the change beyond the blended pixels).
+TEST_F(SynthTest, TransitionBlendMixesThePartnerByItsWeight) {
+  Json plan = Plan();
+  int t = -1;
+  for (size_t i = 0; i < plan["frames"].size() && t < 0; ++i) {
+    const Json& tr = plan["frames"][i]["transition"];
+    if (tr.is_object() && tr["partner_weight"].get<double>() > 0.2 && tr["partner_weight"].get<double>() < 0.8 &&
+        tr["partner"]["db_sequence"] != plan["frames"][i]["match"]["db_sequence"])
+      t = static_cast<int>(i);
+  }
+  ASSERT_GE(t, 0) << "the fixture's plan has no transition to test";
+  plan["frames"] = Json::array({plan["frames"][t]});
+  plan["frames"][0]["target"] = 0;
+  const Json partner = plan["frames"][0]["transition"]["partner"];
+  const double w = plan["frames"][0]["transition"]["partner_weight"];
+  const fs::path painted_db = *dir_ / "db_painted_partner";
+  CopyFolder(*dir_ / "db", painted_db);
+  const Database db = Database::Open(painted_db, true);
+  const cv::Vec3b colour(30, 200, 90);
+  for (int c = 0; c < db.NumCameras(); ++c) {
+    Json ref = partner;
+    ref["camera"] = db.Cameras()[c].name;
+    const fs::path file = ImageFile(painted_db, ref);
+    cv::Mat image = cv::imread(file.string(), cv::IMREAD_COLOR);
+    ASSERT_FALSE(image.empty()) << file;
+    image.setTo(cv::Scalar(colour[0], colour[1], colour[2]), db.ReadMask(partner["db_sequence_id"], partner["frame"], c) != 0);
+    ASSERT_TRUE(cv::imwrite(file.string(), image));
+  }
+  QueryEvaluation eval = EvaluateQuery(ReadQuery(*dir_ / "query.json"), *actor_);
+  eval.frames = {eval.frames[t]};
+  auto synthesize = [&](bool blend, bool flow) {
+    SynthOptions o;
+    o.shadow_lights = 0;
+    o.head_source = false;
+    o.relight = false;
+    o.alternates = 0;
+    o.color_adjust = false;
+    o.poisson = false;  // F_static's pixels then stay as they are
+    o.temporal_blending = blend;
+    o.transition_flow = flow;
+    const Synthesizer synth(o, db, *actor_, plan, eval, "transition_query");
+    return synth.SynthesizeFrame(0, cv::Mat());
+  };
+  const FrameSynthResult plain = synthesize(false, false);
+  EXPECT_FALSE(plain.stats.blended);
+  const int actor = cv::countNonZero(plain.alpha == 255);
+  for (const bool flow : {false, true}) {
+    SCOPED_TRACE(flow ? "aligned by flow" : "unaligned");
+    const FrameSynthResult blended = synthesize(true, flow);
+    EXPECT_TRUE(blended.stats.blended);
+    int changed = 0, as_weighted = 0;
+    for (int y = 0; y < kHeight; ++y) {
+      for (int x = 0; x < kWidth; ++x) {
+        if (plain.alpha.at<uint8_t>(y, x) != 255) continue;
+        const cv::Vec3b a = plain.bgr.at<cv::Vec3b>(y, x), b = blended.bgr.at<cv::Vec3b>(y, x);
+        if (a == b) continue;
+        ++changed;
+        bool close = true;
+        for (int k = 0; k < 3; ++k) close &= std::abs(b[k] - ((1 - w) * a[k] + w * colour[k])) <= 1.01;
+        as_weighted += close;
+      }
+    }
+    std::cout << "partner weight " << w << ": " << changed << " of " << actor << " actor pixels blended, "
+              << as_weighted << " as (1 - w) x frame + w x partner\n";
+    EXPECT_GT(changed, actor / 2);
+    // Aligned, the flow's bilinear resampling mixes the black outside the partner's pixels into its
+    // border pixels (1,595 of 1,780 follow the formula); unaligned all but a few do (1,920 of 1,925).
+    EXPECT_GE(as_weighted, (flow ? 0.85 : 0.99) * changed);
+  }
+}
+
 // The surface check: a source that sees the actor from behind cannot give the target's front.
 // Without the check MLS extrapolates the few constraints both views share (the flanks) over the
 // whole torso and copies the back onto the front; with it only surface the source sees is used.
