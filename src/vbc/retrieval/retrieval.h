@@ -68,7 +68,8 @@ struct RetrievalOptions {
   int alternates = 2;
   // An alternate of the same database sequence as the match, or as another alternate, is at least
   // this many frames from it: a sequence's nearby frames carry nearly the same tracking error
-  // (131_01 full: 1 frame apart 27.32 dB / tDE 6.52, 10 apart 27.35 / 6.51), >= 1.
+  // (131_01 full, with plain means and the 15-frame filter: 1 frame apart 27.32 dB / tDE 6.52, 10
+  // apart 27.35 / 6.51), >= 1.
   int alternate_min_gap = 10;
   int normalization_pairs = 20000;   // random database pairs that estimate n_skel and n_cam
   uint64_t seed = 1;                 // of those pairs

@@ -118,10 +118,12 @@ struct SynthOptions {
   int max_fill_cameras = 3;          // other cameras used to fill holes, nearest first (3: as good as 7
                                      // on the studio tests, the rest goes to F_static; 30% faster)
   // Full mode: the warps of the plan's first `alternates` alternates (the best candidates of other
-  // database frames) averaged with the match's body, equal weights, and filling its holes before
-  // the other cameras (an addition to the paper: sources of other frames err differently, so
-  // their mean is nearer the truth; 131_01 full 27.01 -> 27.26 dB with the best-frame match as one
-  // alternate). 0 = off.
+  // database frames) combined with the match's body (a robust mean, see AverageAlternates in
+  // synth.cc), and filling its holes before the other cameras (an addition to the paper: sources
+  // of other frames err differently, so their mean is nearer the truth). On against off, full
+  // mode: 131_01 27.14 -> 27.54 dB, tDE 6.59 -> 6.32; 05_02 26.53 -> 27.47, 2.35 -> 2.28; 02_07
+  // 25.50 -> 25.86, 4.38 -> 4.29; the sample actor 25.87 -> 25.78 dB, but tDE 6.04 -> 5.97 and
+  // tOF 0.291 -> 0.275 (its small database has fewer good candidates). 0 = off.
   int alternates = 2;
   bool color_adjust = true;          // colour transform of each filling camera
   bool temporal_blending = true;     // transition windows

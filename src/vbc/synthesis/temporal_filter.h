@@ -30,8 +30,8 @@ struct TemporalFilterOptions {
   // gave 22.54 dB and tDE 9.30, radius 15 23.03 dB and 8.76 (without: 21.77 and 11.25), 30 no
   // better than 15. Since each frame averages its match with the alternates (SynthOptions::
   // alternates), its sources disagree less, and a longer window with a tighter colour gate pays:
-  // radius and sigma 25 with a gate of 60 against 15, 15 and 80 give 131_01 27.49 dB / tDE 6.38
-  // against 27.38 / 6.49, the sample actor 25.71 / 6.02 against 25.68 / 6.03.
+  // radius and sigma 25 with a gate of 60 against 15, 15 and 80 give 131_01 27.54 dB / tDE 6.32
+  // against 27.42 / 6.43, the sample actor 25.78 / 5.97 against 25.74 / 5.98.
   int radius = 25;
   double sigma_frames = 25.0;     // temporal weight exp(-k^2 / (2 sigma^2))
   double sigma_color = 60.0;      // colour gate on the RMS channel difference, 8-bit levels
