@@ -1201,8 +1201,8 @@ struct Synthesizer::Impl {
   // its colour and those of the alternates that have the pixel are combined; where nothing has
   // filled it yet, those of the alternates. Two colours are averaged; three or more are weighted by
   // their distance d (RMS over the channels) to their medoid, exp(-d^2 / (2 sigma^2)), so a source
-  // whose warp put other texture there counts little. Only the query mesh's covered pixels: the
-  // alternates bring no alpha of their own into the band outside the silhouette.
+  // whose warp put other texture there counts little. Colours only at the query mesh's covered
+  // pixels; in the band outside the silhouette the alternates vote on the match's alpha (below).
   void AverageAlternates(const TargetView& tv, const std::vector<WarpOut>& warps, const cv::Mat& want,
                          const cv::Mat& matched, cv::Mat* acc, cv::Mat* valid, cv::Mat* alpha,
                          FrameSynthStats* stats, cv::Mat* debug_sources, const std::string& label) const {
@@ -1237,6 +1237,26 @@ struct Synthesizer::Impl {
           ++filled;
           if (debug_sources) debug_sources->at<cv::Vec3b>(y, x) = kAlternateDebugColour;
         }
+      }
+    }
+    // The alpha band: outside the silhouette the match's warp shows its mask where it reaches
+    // beyond its own mesh. What the mesh lacks (hair, loose cloth) shows so in every source; a
+    // source's tracking error spills only in that source (fingers beside fingers). So alpha
+    // there is the median of the match's and the alternates' warped masks (0 where an
+    // alternate has no sample; two: their mean).
+    std::vector<int> band;
+    for (int y = tv.box.y; y < tv.box.y + tv.box.height; ++y) {
+      const uint8_t* wa = want.ptr<uint8_t>(y);
+      const uint8_t* si = tv.silhouette.ptr<uint8_t>(y);
+      const uint8_t* mt = matched.ptr<uint8_t>(y);
+      uint8_t* al = alpha->ptr<uint8_t>(y);
+      for (int x = tv.box.x; x < tv.box.x + tv.box.width; ++x) {
+        if (!wa[x] || si[x] || !mt[x] || al[x] == 0) continue;
+        band.assign(1, al[x]);
+        for (const WarpOut& wv : warps) band.push_back(wv.valid.at<uint8_t>(y, x) ? wv.alpha.at<uint8_t>(y, x) : 0);
+        std::sort(band.begin(), band.end());
+        const size_t n = band.size();
+        al[x] = static_cast<uint8_t>(n % 2 ? band[n / 2] : (band[n / 2 - 1] + band[n / 2] + 1) / 2);
       }
     }
     stats->alternate_pixels += averaged;
@@ -1454,12 +1474,12 @@ FrameSynthResult Synthesizer::SynthesizeFrame(int t, const cv::Mat& background) 
       }
       stage("head");
     }
-    // The alternates, warped once: the body and a transition's partner both average with them.
+    // The alternates, warped once (over the band too, where they vote on alpha): the body and a
+    // transition's partner both average with them.
     std::vector<WarpOut> alternates;
     if (full) {
-      const cv::Mat region = want & (tv.coverage > 0);
       for (size_t k = 0; k < pf.alternates.size() && static_cast<int>(k) < o.alternates; ++k)
-        alternates.push_back(impl.Warp(tv, *impl.LoadSource(pf.alternates[k]), region));
+        alternates.push_back(impl.Warp(tv, *impl.LoadSource(pf.alternates[k]), want));
       stage("alternates");
     }
     impl.SynthesizeBody(tv, match, others, want, &acc, &valid, &alpha_warp, &stats,

@@ -716,9 +716,9 @@ TEST_F(SynthTest, StaticTextureKeepsToTheSourceMasks) {
 
 // Full mode combines the match's warp with its alternates' (other database frames). With the
 // match's image painted green on the actor, one alternate only averages the green in (a mean of
-// two: 1,706 of the 2,147 actor pixels stay green, 2,138 without alternates); with two, the
+// two: 1,709 of the 2,147 actor pixels stay green, 2,138 without alternates); with two, the
 // colour farthest from the three's medoid weighs next to nothing where both alternates have the
-// pixel (491 stay green: where only one has it).
+// pixel (492 stay green: where only one has it).
 TEST_F(SynthTest, AlternatesOutvoteAMatchThatDisagrees) {
   const fs::path painted_db = *dir_ / "db_painted_match";
   CopyFolder(*dir_ / "db", painted_db);
@@ -1062,6 +1062,66 @@ TEST_F(SynthTest, AlphaBandShowsWhatTheMeshLacks) {
   EXPECT_GT(covered_outside, 100);
   EXPECT_EQ(misplaced, 0);
   EXPECT_GT(hair_shown, 30);
+}
+
+// In the alpha band the alternates vote: "hair" planted beyond the head mesh of the match's view
+// alone, as a tracking error spills in one source, shows with the match alone (73 pixels over six
+// frames) and is voted down by two alternates whose views lack it (none: the median of three
+// masks). Hair that every source shows stays (AlphaBandShowsWhatTheMeshLacks).
+TEST_F(SynthTest, AlternatesVoteDownOneSourcesSpillInTheBand) {
+  const Json full_plan = Plan();
+  const std::vector<int> frames = {0, 10, 20, 30, 40, 50};
+  const fs::path spill_db = *dir_ / "db_spill";
+  CopyFolder(*dir_ / "db", spill_db);
+  const Database db = Database::Open(spill_db, true);
+  // The fringe around the head of each tested frame's match view, in that view only.
+  for (int t : frames) {
+    const Json& match = full_plan["frames"][t]["match"];
+    const int seq = match["db_sequence_id"], frame = match["frame"], camera = match["camera_index"];
+    const Pose pose = db.LoadFramePose(seq, frame, PoseKind::kTracked)->pose;
+    const cv::Mat labels = LabelImage(RenderPose(*actor_, pose, db.Cameras()[camera], 1));
+    cv::Mat fringe;
+    cv::dilate(labels == static_cast<uint8_t>(BodyPart::kHead), fringe, cv::getStructuringElement(cv::MORPH_ELLIPSE, cv::Size(5, 5)));
+    fringe &= labels == kNoBodyPart;
+    const fs::path rel = fs::path(match["db_sequence"].get<std::string>()) / match["camera"].get<std::string>() /
+                         fmt::format("{:06d}.png", frame);
+    cv::Mat mask = cv::imread((spill_db / "masks" / rel).string(), cv::IMREAD_GRAYSCALE);
+    cv::Mat image = cv::imread((spill_db / "images" / rel).string(), cv::IMREAD_COLOR);
+    ASSERT_FALSE(mask.empty() || image.empty()) << rel;
+    mask.setTo(255, fringe);
+    image.setTo(cv::Scalar(0, 255, 0), fringe);
+    ASSERT_TRUE(cv::imwrite((spill_db / "masks" / rel).string(), mask));
+    ASSERT_TRUE(cv::imwrite((spill_db / "images" / rel).string(), image));
+  }
+  const QueryEvaluation all = EvaluateQuery(ReadQuery(*dir_ / "query.json"), *actor_);
+  int alone = 0, voted = 0;
+  for (int t : frames) {
+    Json plan = full_plan;
+    plan["frames"] = Json::array({full_plan["frames"][t]});
+    plan["frames"][0]["target"] = 0;
+    plan["frames"][0]["transition"] = nullptr;
+    ASSERT_EQ(plan["frames"][0]["alternates"].size(), 2u);
+    QueryEvaluation eval = all;
+    eval.frames = {all.frames[t]};
+    const RasterBuffers b = RenderPose(*actor_, eval.frames[0].pose, eval.frames[0].camera, 2);
+    cv::Mat outside(kHeight, kWidth, CV_8UC1);
+    for (int i = 0; i < kWidth * kHeight; ++i)
+      outside.data[i] = b.labels[i] != kNoBodyPart && b.coverage[i] >= 128 ? 0 : 255;
+    auto spill_shown = [&](int alternates) {
+      SynthOptions o;
+      o.shadow_lights = 0;
+      o.head_source = false;
+      o.alternates = alternates;
+      const Synthesizer synth(o, db, *actor_, plan, eval, "spill_query");
+      const FrameSynthResult r = synth.SynthesizeFrame(0, cv::Mat());
+      return CountGreen(r.bgr, outside & (r.alpha > 128));
+    };
+    alone += spill_shown(0);
+    voted += spill_shown(2);
+  }
+  std::cout << "one source's spill shown in the band: the match alone " << alone << ", with two alternates " << voted << "\n";
+  EXPECT_GT(alone, 20);
+  EXPECT_LT(voted, alone / 4);
 }
 
 // Ground shadows fall away from the main light: the darkened background pixels lie on the side of
