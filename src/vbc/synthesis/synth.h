@@ -120,10 +120,11 @@ struct SynthOptions {
   // Full mode: the warps of the plan's first `alternates` alternates (the best candidates of other
   // database frames) combined with the match's body (a robust mean, see AverageAlternates in
   // synth.cc), and filling its holes before the other cameras (an addition to the paper: sources
-  // of other frames err differently, so their mean is nearer the truth). On against off, full
-  // mode: 131_01 27.14 -> 27.54 dB, tDE 6.59 -> 6.32; 05_02 26.53 -> 27.47, 2.35 -> 2.28; 02_07
-  // 25.50 -> 25.86, 4.38 -> 4.29; the sample actor 25.87 -> 25.78 dB, but tDE 6.04 -> 5.97 and
-  // tOF 0.291 -> 0.275 (its small database has fewer good candidates). 0 = off.
+  // of other frames err differently, so their mean is nearer the truth); in the alpha band they
+  // vote on the match's alpha. On against off, full mode: 131_01 27.14 -> 27.65 dB, tDE 6.59 ->
+  // 6.22; 05_02 26.53 -> 27.52, 2.35 -> 2.22; 02_07 25.50 -> 25.86, 4.38 -> 4.29; the sample actor
+  // 25.87 -> 25.82 dB, but tDE 6.04 -> 5.93 and tOF 0.291 -> 0.268 (its small database has fewer
+  // good candidates). 0 = off.
   int alternates = 2;
   bool color_adjust = true;          // colour transform of each filling camera
   bool temporal_blending = true;     // transition windows
