@@ -1521,8 +1521,11 @@ FrameSynthResult Synthesizer::SynthesizeFrame(int t, const cv::Mat& background) 
       // optical flow over the actor's box.
       const cv::Rect box = (cv::boundingRect(want) + cv::Size(32, 32) - cv::Point(16, 16)) & cv::Rect(0, 0, w, h);
       if (box.width >= 16 && box.height >= 16) {
-        cv::Mat aligned = acc2(box), aligned_valid = valid2(box);
-        if (o.transition_flow) {
+        cv::Mat aligned, aligned_valid;
+        if (!o.transition_flow) {
+          aligned = acc2(box);
+          aligned_valid = valid2(box);
+        } else {
           cv::Mat g1, g2, flow;
           cv::cvtColor(acc(box), g1, cv::COLOR_BGR2GRAY);
           cv::cvtColor(acc2(box), g2, cv::COLOR_BGR2GRAY);
