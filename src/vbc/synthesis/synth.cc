@@ -186,25 +186,30 @@ constexpr float kAlternateSigma = 15.0f;
 // The debug source layer's colour of pixels the alternates filled.
 const cv::Vec3b kAlternateDebugColour(235, 235, 235);
 
+// Index of the medoid of colours[0, n): the colour with the least summed Euclidean distance to
+// the others; ties go to the first (F_static's vote: the better-ranked camera).
+template <typename Colour>
+int MedoidIndex(const Colour* colours, int n) {
+  int pick = 0;
+  double best = std::numeric_limits<double>::infinity();
+  for (int a = 0; a < n; ++a) {
+    double cost = 0;
+    for (int c = 0; c < n; ++c) cost += cv::norm(cv::Vec3d(colours[a]) - cv::Vec3d(colours[c]));
+    if (cost < best) best = cost, pick = a;
+  }
+  return pick;
+}
+
 // One colour from the sources' colours of a pixel (not empty): the colour itself, the mean of
 // two, or for three and more the mean weighted by exp(-d^2 * inv_two_sigma_sq), d the RMS
-// distance over the channels to the medoid (the colour with the least summed distance to the rest).
+// distance over the channels to the medoid.
 cv::Vec3b CombineColours(const std::vector<cv::Vec3f>& colours, float inv_two_sigma_sq) {
   cv::Vec3f mean(0, 0, 0);
   if (colours.size() < 3) {
     for (const cv::Vec3f& c : colours) mean += c;
     mean /= static_cast<float>(colours.size());
   } else {
-    size_t medoid = 0;
-    float best = std::numeric_limits<float>::max();
-    for (size_t i = 0; i < colours.size(); ++i) {
-      float sum = 0;
-      for (size_t j = 0; j < colours.size(); ++j) sum += static_cast<float>(cv::norm(colours[i] - colours[j]));
-      if (sum < best) {
-        best = sum;
-        medoid = i;
-      }
-    }
+    const size_t medoid = MedoidIndex(colours.data(), static_cast<int>(colours.size()));
     float total = 0;
     for (const cv::Vec3f& c : colours) {
       const cv::Vec3f d = c - colours[medoid];
@@ -1046,17 +1051,7 @@ struct Synthesizer::Impl {
           if (seen(ranked[k], static_clean, &px)) colours[n++] = sample(ranked[k], px);
         }
         if (n > 0) {
-          int pick = 0;
-          if (n >= 3) {
-            // The medoid; ties go to the better-ranked camera.
-            double best = std::numeric_limits<double>::infinity();
-            for (int a = 0; a < n; ++a) {
-              double cost = 0;
-              for (int c = 0; c < n; ++c) cost += cv::norm(cv::Vec3d(colours[a]) - cv::Vec3d(colours[c]));
-              if (cost < best) best = cost, pick = a;
-            }
-          }
-          out.at<cv::Vec3b>(y, x) = colours[pick];
+          out.at<cv::Vec3b>(y, x) = colours[n >= 3 ? MedoidIndex(colours.data(), n) : 0];
           valid->at<uint8_t>(y, x) = 255;
           continue;
         }

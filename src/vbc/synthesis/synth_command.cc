@@ -190,9 +190,8 @@ Json RunSynth(const SynthCommandOptions& options) {
   summary["threads"] = options.threads;
   std::map<std::string, double> stage_ms;
   std::map<std::string, int64_t> filled;
-  int64_t silhouette = 0, static_pixels = 0, static_edge = 0, holes = 0, ghosts = 0, hidden = 0;
+  int64_t silhouette = 0, static_pixels = 0, static_edge = 0, holes = 0, ghosts = 0, hidden = 0, alternate_pixels = 0;
   int blended = 0, filtered = 0;
-  int64_t alternate_pixels = 0;
   for (const FrameSynthStats& s : stats) {
     filtered += s.filtered_pixels > 0;
     for (const auto& [k, v] : s.stage_ms) stage_ms[k] += v;

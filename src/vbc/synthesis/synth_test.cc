@@ -238,6 +238,20 @@ class SynthTest : public ::testing::Test {
     return o;
   }
   static Json Plan() { return ReadPlanJson(*dir_ / "plan.json"); }
+  // The plan cut to its target frame t alone, as frame 0; without its transition window unless
+  // `keep_transition`. FrameQuery(t) is the query cut the same way.
+  static Json FramePlan(int t, bool keep_transition = false) {
+    Json plan = Plan();
+    plan["frames"] = Json::array({plan["frames"][t]});
+    plan["frames"][0]["target"] = 0;
+    if (!keep_transition) plan["frames"][0]["transition"] = nullptr;
+    return plan;
+  }
+  static QueryEvaluation FrameQuery(int t) {
+    QueryEvaluation eval = EvaluateQuery(ReadQuery(*dir_ / "query.json"), *actor_);
+    eval.frames = {eval.frames[t]};
+    return eval;
+  }
   static fs::path WritePlan(const Json& plan, const std::string& name) {
     const fs::path file = *dir_ / name;
     WriteJsonFile(file, plan);
@@ -722,10 +736,7 @@ TEST_F(SynthTest, StaticTextureKeepsToTheSourceMasks) {
 TEST_F(SynthTest, AlternatesOutvoteAMatchThatDisagrees) {
   const fs::path painted_db = *dir_ / "db_painted_match";
   CopyFolder(*dir_ / "db", painted_db);
-  Json plan = Plan();
-  plan["frames"] = Json::array({plan["frames"][0]});
-  plan["frames"][0]["target"] = 0;
-  plan["frames"][0]["transition"] = nullptr;
+  const Json plan = FramePlan(0);
   const Json& match = plan["frames"][0]["match"];
   ASSERT_EQ(plan["frames"][0]["alternates"].size(), 2u);
   const Database db = Database::Open(painted_db, true);
@@ -736,8 +747,7 @@ TEST_F(SynthTest, AlternatesOutvoteAMatchThatDisagrees) {
     image.setTo(cv::Scalar(0, 255, 0), db.ReadMask(match["db_sequence_id"], match["frame"], match["camera_index"]) != 0);
     ASSERT_TRUE(cv::imwrite(file.string(), image));
   }
-  QueryEvaluation eval = EvaluateQuery(ReadQuery(*dir_ / "query.json"), *actor_);
-  eval.frames.resize(1);
+  const QueryEvaluation eval = FrameQuery(0);
   auto synthesize = [&](int alternates) {
     SynthOptions o;
     o.shadow_lights = 0;
@@ -764,17 +774,16 @@ TEST_F(SynthTest, AlternatesOutvoteAMatchThatDisagrees) {
 // colour, so a blended pixel is (1 - w) x the unblended one + w x the colour (without Poisson
 // blending and colour fits, which would carry the change beyond the blended pixels).
 TEST_F(SynthTest, TransitionBlendMixesThePartnerByItsWeight) {
-  Json plan = Plan();
+  const Json full_plan = Plan();
   int t = -1;
-  for (size_t i = 0; i < plan["frames"].size() && t < 0; ++i) {
-    const Json& tr = plan["frames"][i]["transition"];
+  for (size_t i = 0; i < full_plan["frames"].size() && t < 0; ++i) {
+    const Json& tr = full_plan["frames"][i]["transition"];
     if (tr.is_object() && tr["partner_weight"].get<double>() > 0.2 && tr["partner_weight"].get<double>() < 0.8 &&
-        tr["partner"]["db_sequence"] != plan["frames"][i]["match"]["db_sequence"])
+        tr["partner"]["db_sequence"] != full_plan["frames"][i]["match"]["db_sequence"])
       t = static_cast<int>(i);
   }
   ASSERT_GE(t, 0) << "the fixture's plan has no transition to test";
-  plan["frames"] = Json::array({plan["frames"][t]});
-  plan["frames"][0]["target"] = 0;
+  const Json plan = FramePlan(t, true);
   const Json partner = plan["frames"][0]["transition"]["partner"];
   const double w = plan["frames"][0]["transition"]["partner_weight"];
   const fs::path painted_db = *dir_ / "db_painted_partner";
@@ -790,8 +799,7 @@ TEST_F(SynthTest, TransitionBlendMixesThePartnerByItsWeight) {
     image.setTo(cv::Scalar(colour[0], colour[1], colour[2]), db.ReadMask(partner["db_sequence_id"], partner["frame"], c) != 0);
     ASSERT_TRUE(cv::imwrite(file.string(), image));
   }
-  QueryEvaluation eval = EvaluateQuery(ReadQuery(*dir_ / "query.json"), *actor_);
-  eval.frames = {eval.frames[t]};
+  const QueryEvaluation eval = FrameQuery(t);
   auto synthesize = [&](bool blend, bool flow) {
     SynthOptions o;
     o.shadow_lights = 0;
@@ -1093,16 +1101,11 @@ TEST_F(SynthTest, AlternatesVoteDownOneSourcesSpillInTheBand) {
     ASSERT_TRUE(cv::imwrite((spill_db / "masks" / rel).string(), mask));
     ASSERT_TRUE(cv::imwrite((spill_db / "images" / rel).string(), image));
   }
-  const QueryEvaluation all = EvaluateQuery(ReadQuery(*dir_ / "query.json"), *actor_);
   int alone = 0, voted = 0;
   for (int t : frames) {
-    Json plan = full_plan;
-    plan["frames"] = Json::array({full_plan["frames"][t]});
-    plan["frames"][0]["target"] = 0;
-    plan["frames"][0]["transition"] = nullptr;
+    const Json plan = FramePlan(t);
     ASSERT_EQ(plan["frames"][0]["alternates"].size(), 2u);
-    QueryEvaluation eval = all;
-    eval.frames = {all.frames[t]};
+    const QueryEvaluation eval = FrameQuery(t);
     const RasterBuffers b = RenderPose(*actor_, eval.frames[0].pose, eval.frames[0].camera, 2);
     cv::Mat outside(kHeight, kWidth, CV_8UC1);
     for (int i = 0; i < kWidth * kHeight; ++i)
