@@ -138,6 +138,32 @@ struct FrameViewArrays {
 
 enum class PoseKind { kTracked, kTrue };
 
+// ---- Tracked poses written by `vbc track` (tables tracking_sequences, tracking_frames) ----
+
+// One tracked frame: its pose, the retrieval data of every view, and how well it fits.
+struct TrackedFrameInput {
+  int frame = 0;
+  FramePose pose;
+  std::vector<RegisteredFrame> registered;    // one per camera
+  std::vector<FacetBitset> visible_facets;    // one per camera, the actor's face count each
+  double residual = 0;                        // the tracker's final energy
+  double confidence = 0;                      // [0, 1]: the mean silhouette IoU
+  std::string status;                         // "tracked", "reinitialized", "unobserved", ...
+};
+
+// The actor a tracking used (its skeleton becomes the database's).
+struct TrackingActor {
+  std::string name;
+  std::vector<std::string> joint_names;
+  int num_facets = 0;
+};
+
+struct FrameTrackingRecord {
+  int frame = 0;
+  double residual = 0, confidence = 0;
+  std::string status;
+};
+
 class Database {
  public:
   // Creates a new database in `folder` (created if needed). Throws InputError when it already
@@ -204,6 +230,24 @@ class Database {
   FrameViewRecord LoadFrameView(int sequence_id, int frame, int camera) const;
   // Retrieval arrays of every frame-view. InputError for an untracked database.
   FrameViewArrays LoadAllFrameViews() const;
+
+  // ---- Tracking (vbc track) ----
+  // Writes the tracked poses of one whole sequence in one transaction: frames' poses, every
+  // view's retrieval data, per-frame residual/confidence/status, and `summary` for the sequence.
+  // The database takes `actor`'s skeleton and face count; another actor than the one already
+  // tracked with is refused (InputError) unless no other sequence holds tracked poses. Once
+  // every sequence is tracked, the database is tracked (retrieval can use it).
+  void WriteTrackedSequence(int sequence_id, const std::vector<TrackedFrameInput>& frames,
+                            const TrackingActor& actor, const Json& summary);
+  // Sequences tracked by `vbc track`, with their summaries.
+  std::vector<std::pair<int, Json>> TrackedSequences() const;
+  std::vector<FrameTrackingRecord> LoadFrameTracking(int sequence_id) const;
+  // Drops every tracked pose (from a capture or a tracking) with its retrieval data: the database
+  // becomes untracked. True poses stay.
+  void ClearTrackedPoses();
+  // The 16 canonical joints of a pose (without its full skeleton pose, so true poses read even
+  // after a tracking with another skeleton); nullopt when not stored.
+  std::optional<JointArrayF> LoadFrameJoints(int sequence_id, int frame, PoseKind kind) const;
 
   // Pixels of a frame-view (BGR CV_8UC3 / CV_8UC1, the camera's size). Missing or undecodable
   // files throw InputError naming the file.

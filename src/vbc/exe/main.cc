@@ -28,7 +28,9 @@
 #include "vbc/eval/evaluate.h"
 #include "vbc/pipeline/capture.h"
 #include "vbc/pipeline/ground_truth.h"
+#include "vbc/pipeline/pose_export.h"
 #include "vbc/pipeline/preview.h"
+#include "vbc/pipeline/track_database.h"
 #include "vbc/query/query.h"
 #include "vbc/report/report.h"
 #include "vbc/retrieval/plan_io.h"
@@ -206,6 +208,7 @@ int main(int argc, char** argv) {
   capture->add_option("--noise-seed", capture_options.noise.seed, "Seed of the tracking errors")->capture_default_str();
   capture->add_option("--seed", capture_options.studio.seed, "Seed of the studio (sensor noise, colour responses)")->capture_default_str();
   capture->add_option("--format", image_format, "Image storage: png, jpeg or mp4 (masks are always PNG)")->capture_default_str();
+  capture->add_flag("--untracked", capture_options.untracked, "Store no tracked poses: images, masks and calibration as a real studio gives them (track with vbc track); true poses are kept for measuring");
   capture->add_option("-o,--output", out_file, "Database folder (created, or resumed when it exists)")->required();
 
   CLI::App* render = studio_cmd->add_subcommand("render", "Ground truth for a query: RGBA frames, masks, mp4");
@@ -245,6 +248,34 @@ int main(int argc, char** argv) {
   db_import->add_option("--size-tolerance", import_capture.size_tolerance_px, "Accept sources up to N px smaller than the calibration (cropped)")->capture_default_str();
   db_import->add_option("--format", import_format, "Image storage: png, jpeg or mp4")->capture_default_str();
   db_import->add_option("-o,--output", out_file, "Database folder to create")->required();
+  CLI::App* db_poses = db_cmd->add_subcommand("poses", "Export a database's stored poses: canonical joints as JSON, or one sequence as BVH");
+  PoseExportOptions pose_export;
+  std::string pose_which = "tracked";
+  db_poses->add_option("database", db_dir, "Database folder")->required()->check(CLI::ExistingDirectory);
+  db_poses->add_option("--which", pose_which, "Which poses: tracked or true")->capture_default_str();
+  db_poses->add_option("--sequence", pose_export.sequence, "Sequence name (default: all for .json; required for .bvh when there are several)");
+  db_poses->add_option("--actor", pose_export.actor, "Actor whose skeleton the BVH uses (default: DB/actor.glb)")->check(CLI::ExistingFile);
+  db_poses->add_option("-o,--output", out_file, "Output file: .json (canonical joints) or .bvh (full poses)")->required();
+
+  // ---- vbc track
+  CLI::App* track_cmd = app.add_subcommand(
+      "track", "Performance capture (paper §4): fit the actor's pose to every time step's masks, images (and keypoints, markers); writes the tracked poses into the database (resumable per sequence)");
+  TrackDatabaseOptions track_options;
+  std::string track_db;
+  bool track_errors = false;
+  track_cmd->add_option("--db", track_db, "Database folder")->required()->check(CLI::ExistingDirectory);
+  track_cmd->add_option("--actor", track_options.actor_file, "Actor to track with (.glb; e.g. from vbc actor fit); default the database's actor.glb")->check(CLI::ExistingFile);
+  track_cmd->add_option("--sequences", track_options.sequences, "Sequences to track (default all not tracked yet)");
+  track_cmd->add_option("--keypoints", track_options.keypoints_dir, "OpenPose-style 2D keypoint JSON, one folder per camera")->check(CLI::ExistingDirectory);
+  track_cmd->add_option("--keypoint-model", track_options.keypoint_model, "Keypoint layout: auto, body_25, body_25b, coco")->capture_default_str();
+  track_cmd->add_option("--markers", track_options.markers_file, "3D markers (OpenSim/Pose2Sim .trc)")->check(CLI::ExistingFile);
+  track_cmd->add_option("--markers-up", track_options.markers_up, "Up axis of the TRC relative to the calibration: auto, y, z")->capture_default_str();
+  track_cmd->add_flag("--replace", track_options.replace, "Replace the tracked poses the database already has");
+  track_cmd->add_option("--outer-iterations", track_options.tracker.outer_iterations, "Correspondence updates per time step")->capture_default_str();
+  track_cmd->add_option("--flow-points", track_options.tracker.flow_points_per_camera, "Surface points followed by optical flow per camera (0 = no appearance term)")->capture_default_str();
+  track_cmd->add_option("--recover-iou", track_options.tracker.recover_iou, "Re-initialize a time step whose mean silhouette IoU falls below this")->capture_default_str();
+  track_cmd->add_flag("--errors", track_errors, "Afterwards, print the joint error against the database's true poses (virtual studio)");
+  track_cmd->add_flag("--json", json, "Print the summary as JSON");
 
   // ---- vbc retrieve
   CLI::App* retrieve_cmd = app.add_subcommand(
@@ -541,6 +572,20 @@ int main(int argc, char** argv) {
       const ImportSummary summary = ImportCapture(import_capture, out_file);
       for (const std::string& note : summary.notes) VBC_LOG_WARN("{}", note);
       std::cout << summary.ToJson().dump(2) << "\n";
+    } else if (*db_poses) {
+      pose_export.which = PoseKindFromName(pose_which);
+      const PoseExportSummary summary = ExportDatabasePoses(pose_export, db_dir, out_file);
+      VBC_LOG_INFO("wrote {}: {}", fs::path(out_file).string(), summary.ToText());
+    } else if (*track_cmd) {
+      const TrackDatabaseSummary summary = TrackDatabase(track_options, track_db);
+      Json j = summary.ToJson();
+      std::string text = summary.ToText();
+      if (track_errors) {
+        const TrackingErrorSummary errors = TrackingErrors(track_db);
+        j["errors"] = errors.ToJson();
+        text += errors.ToText();
+      }
+      PrintJsonOrText(json, j, text);
     } else if (*retrieve_cmd) {
       retrieve_options.threads = threads;
       ro.blend_holds = !no_blend_holds;

@@ -8,6 +8,7 @@
 #include "vbc/actor/actor_gltf.h"
 #include "vbc/database/catalog.h"
 #include "vbc/database/registration.h"
+#include "vbc/database/retrieval_views.h"
 #include "vbc/motion/basic_motions.h"
 #include "vbc/motion/joint_map.h"
 #include "vbc/motion/motion_import.h"
@@ -129,12 +130,6 @@ void Recentre(Motion* motion) {
   }
 }
 
-CanonicalJointPositions CanonicalPositions(const Actor& actor, const std::vector<Rigid3d>& world) {
-  CanonicalJointPositions p;
-  for (int c = 0; c < kNumCanonicalJoints; ++c) p[c] = world[actor.canonical_joints[c]].translation();
-  return p;
-}
-
 FramePose ToFramePose(const Actor& actor, const Pose& pose) {
   FramePose f;
   f.pose = pose;
@@ -220,8 +215,10 @@ CaptureSummary CaptureDatabase(const CaptureOptions& options, const Actor& actor
     create.cameras = cameras;
     create.actor_name = actor.name;
     create.skeleton_joint_names = actor.skeleton.joint_names;
-    create.tracked = true;
-    create.num_facets = actor.mesh.num_faces();
+    // An untracked capture is what a real studio gives: no poses, no retrieval data (`vbc track`
+    // adds them, with the facet count of the actor it tracks with).
+    create.tracked = !options.untracked;
+    create.num_facets = options.untracked ? 0 : actor.mesh.num_faces();
     create.images = options.images;
     create.provenance = {{"created_by", "vbc studio capture"},
                          {"rig", options.rig},
@@ -231,6 +228,7 @@ CaptureSummary CaptureDatabase(const CaptureOptions& options, const Actor& actor
                          {"directions", options.directions},
                          {"frames", options.frames},
                          {"in_place", options.in_place},
+                         {"untracked", options.untracked},
                          {"tracking_noise_m", options.noise.mean_joint_error_m},
                          {"noise_seed", options.noise.seed},
                          {"studio_seed", options.studio.seed}};
@@ -265,7 +263,7 @@ CaptureSummary CaptureDatabase(const CaptureOptions& options, const Actor& actor
     for (int f : done) {
       if (f >= 0 && f < s.truth.num_frames()) have[f] = true;
     }
-    error_sum += MeanCanonicalJointError(actor, s.truth, s.tracked) * s.truth.num_frames();
+    if (!options.untracked) error_sum += MeanCanonicalJointError(actor, s.truth, s.tracked) * s.truth.num_frames();
     for (int f = 0; f < s.truth.num_frames(); ++f) {
       if (have[f]) {
         ++summary.frames_skipped;
@@ -277,10 +275,7 @@ CaptureSummary CaptureDatabase(const CaptureOptions& options, const Actor& actor
       FrameInput input;
       input.frame = f;
       input.truth = ToFramePose(actor, true_pose);
-      input.tracked = ToFramePose(actor, tracked_pose);
-      const CanonicalJointPositions tracked_joints = CanonicalPositions(actor, ForwardKinematics(actor.skeleton, tracked_pose));
-      std::vector<Vec3f> tracked_positions;
-      SkinMesh(actor.mesh.positions, {}, actor.weights, SkinningTransforms(actor.skeleton, tracked_pose), &tracked_positions, nullptr);
+      if (!options.untracked) input.tracked = ToFramePose(actor, tracked_pose);
       input.views.resize(cameras.size());
       Timer render_timer;
       // Views in parallel; each view is deterministic on its own (noise keyed by sequence, frame, camera).
@@ -290,15 +285,15 @@ CaptureSummary CaptureDatabase(const CaptureOptions& options, const Actor& actor
         FrameViewInput& v = input.views[c];
         v.image = std::move(view.image);
         v.mask = std::move(view.mask);
-        v.registered = RegisterFrame(tracked_joints, cameras[c].CenterInWorld());
-        // Facets visible in this view of the tracked mesh (what retrieval can know).
-        RasterOptions raster;
-        raster.compute_labels = false;
-        raster.compute_coverage = false;
-        RasterBuffers buffers;
-        Rasterize(raster, cameras[c], tracked_positions, actor.mesh.faces, {}, &buffers);
-        ComputeVisibleFacets(VisibilityOptions{}, buffers, actor.mesh.num_faces(), &v.visible_facets);
       });
+      if (!options.untracked) {
+        // Registration and the facets visible of the tracked mesh (what retrieval can know).
+        std::vector<RetrievalView> retrieval = ComputeRetrievalViews(actor, cameras, tracked_pose);
+        for (size_t c = 0; c < cameras.size(); ++c) {
+          input.views[c].registered = retrieval[c].registered;
+          input.views[c].visible_facets = std::move(retrieval[c].visible_facets);
+        }
+      }
       summary.render_seconds += render_timer.ElapsedSeconds();
       db->WriteFrame(sequence_id, input);
       ++summary.frames_written;

@@ -41,6 +41,9 @@ struct CaptureOptions {
   // so walks and runs stay in the middle of the studio at full resolution. Registered poses (what
   // retrieval uses) do not change; only the root's drift over the floor does.
   bool in_place = true;
+  // Store no tracked poses (nor retrieval data): images, masks, calibration and the true poses
+  // (for measuring a tracker) only, as a real studio would deliver them; `vbc track` tracks it.
+  bool untracked = false;
   TrackingNoiseOptions noise;
   StudioOptions studio;
   ImageStoreOptions images;

@@ -1,0 +1,172 @@
+#include "vbc/pipeline/pose_export.h"
+
+#include <fmt/format.h>
+
+#include "vbc/actor/actor_gltf.h"
+#include "vbc/body/body_parts.h"
+#include "vbc/motion/bvh_export.h"
+#include "vbc/util/exception.h"
+#include "vbc/util/strings.h"
+
+namespace vbc {
+
+namespace fs = std::filesystem;
+
+const char* PoseKindName(PoseKind kind) { return kind == PoseKind::kTracked ? "tracked" : "true"; }
+
+PoseKind PoseKindFromName(const std::string& name) {
+  if (name == "tracked") return PoseKind::kTracked;
+  if (name == "true") return PoseKind::kTrue;
+  throw InputError("--which '" + name + "': expected tracked or true");
+}
+
+std::string PoseExportSummary::ToText() const {
+  return fmt::format("{} sequence(s), {} frame(s) as {}", sequences, frames, format);
+}
+
+namespace {
+
+std::vector<std::string> SequenceNames(const Database& db) {
+  std::vector<std::string> names;
+  for (const SequenceInfo& s : db.Sequences()) names.push_back(s.name);
+  return names;
+}
+
+// The sequences to export: all, or the one named.
+std::vector<SequenceInfo> SelectSequences(const Database& db, const std::string& sequence) {
+  if (sequence.empty()) return db.Sequences();
+  const std::optional<int> id = db.FindSequence(sequence);
+  if (!id) {
+    throw InputError(db.folder().string(), "sequence '" + sequence + "'",
+                     "no such sequence (the database has: " + JoinNames(SequenceNames(db)) + ")");
+  }
+  return {db.Sequence(*id)};
+}
+
+// The poses of one sequence's stored frames, in ascending frame order. InputError when the
+// sequence has no pose of that kind at all, or a frame lacks one while others have it.
+std::vector<std::pair<int, FramePose>> LoadSequencePoses(const Database& db, PoseKind which, const SequenceInfo& seq) {
+  const std::vector<int> frames = db.CompletedFrames(seq.id);
+  std::vector<std::pair<int, FramePose>> poses;
+  int missing = -1;
+  for (int f : frames) {
+    std::optional<FramePose> pose = db.LoadFramePose(seq.id, f, which);
+    if (pose) {
+      poses.emplace_back(f, std::move(*pose));
+    } else if (missing < 0) {
+      missing = f;
+    }
+  }
+  if (poses.empty()) {
+    throw InputError(db.folder().string(), "sequence '" + seq.name + "'",
+                     which == PoseKind::kTracked ? "database has no tracked poses (an untracked import?)"
+                                                 : "database has no true poses (only the virtual studio stores them)");
+  }
+  if (missing >= 0) {
+    throw InputError(db.folder().string(), fmt::format("sequence '{}', frame {}", seq.name, missing),
+                     fmt::format("no {} pose stored (other frames of the sequence have one)", PoseKindName(which)));
+  }
+  return poses;
+}
+
+}  // namespace
+
+Json DatabasePosesJson(const Database& db, PoseKind which, const std::string& sequence) {
+  Json j;
+  j["database"] = db.folder().string();
+  j["which"] = PoseKindName(which);
+  Json names = Json::array();
+  for (int c = 0; c < kNumCanonicalJoints; ++c) names.push_back(CanonicalJointName(static_cast<CanonicalJoint>(c)));
+  j["canonical_joint_names"] = names;
+  j["sequences"] = Json::array();
+  const std::vector<SequenceInfo> sequences = SelectSequences(db, sequence);
+  if (sequences.empty()) throw InputError(db.folder().string(), "", "database has no sequences");
+  for (const SequenceInfo& seq : sequences) {
+    Json s;
+    s["name"] = seq.name;
+    s["fps"] = seq.fps;
+    s["frames"] = Json::array();
+    for (const auto& [frame, pose] : LoadSequencePoses(db, which, seq)) {
+      Json joints = Json::array();
+      for (const Vec3f& p : pose.joints_in_world) joints.push_back({p.x(), p.y(), p.z()});
+      s["frames"].push_back({{"frame", frame}, {"canonical_joints", joints}});
+    }
+    j["sequences"].push_back(std::move(s));
+  }
+  return j;
+}
+
+Motion SequencePosesMotion(const Database& db, PoseKind which, int sequence_id, const Skeleton& skeleton) {
+  const SequenceInfo seq = db.Sequence(sequence_id);
+  Motion motion;
+  motion.source = (db.folder() / seq.name).string();
+  motion.format = "";
+  motion.skeleton = skeleton;
+  motion.fps = seq.fps;
+  motion.unit_hint_m = 1.0;
+  for (auto& [frame, pose] : LoadSequencePoses(db, which, seq)) {
+    if (frame != motion.num_frames()) {
+      throw InputError(db.folder().string(), fmt::format("sequence '{}', frame {}", seq.name, motion.num_frames()),
+                       "frame not stored: a BVH needs frames 0..n-1 without gaps");
+    }
+    if (static_cast<int>(pose.pose.rotations.size()) != skeleton.num_joints()) {
+      throw InputError(db.folder().string(), fmt::format("sequence '{}', frame {}", seq.name, frame),
+                       fmt::format("the stored pose has {} joint rotations but the actor's skeleton has {} joints",
+                                   pose.pose.rotations.size(), skeleton.num_joints()));
+    }
+    motion.frames.push_back(std::move(pose.pose));
+  }
+  return motion;
+}
+
+PoseExportSummary ExportDatabasePoses(const PoseExportOptions& options, const fs::path& database_folder,
+                                      const fs::path& output) {
+  options.Check();
+  const std::string extension = ToLower(output.extension().string());
+  if (extension != ".json" && extension != ".bvh") {
+    throw InputError(output.string(), "", "unknown extension '" + output.extension().string() + "': expected .json or .bvh");
+  }
+  const Database db = Database::Open(database_folder, /*read_only=*/true);
+  PoseExportSummary summary;
+  if (extension == ".json") {
+    const Json j = DatabasePosesJson(db, options.which, options.sequence);
+    summary.format = "json";
+    for (const Json& s : j["sequences"]) {
+      ++summary.sequences;
+      summary.frames += static_cast<int>(s["frames"].size());
+    }
+    WriteJsonFile(output, j);
+    return summary;
+  }
+
+  // BVH: one sequence on the actor's skeleton.
+  std::string sequence = options.sequence;
+  if (sequence.empty()) {
+    const std::vector<std::string> names = SequenceNames(db);
+    if (names.size() != 1) {
+      throw InputError(output.string(), "",
+                       fmt::format("a BVH holds one sequence: pass --sequence (the database has {}: {})", names.size(),
+                                   JoinNames(names)));
+    }
+    sequence = names[0];
+  }
+  const SequenceInfo seq = SelectSequences(db, sequence)[0];
+  const fs::path actor_file = options.actor.empty() ? database_folder / kDatabaseActorFileName : options.actor;
+  if (!fs::exists(actor_file)) {
+    throw InputError(actor_file.string(), "", "actor file absent (a BVH needs the skeleton the database was captured with; pass --actor)");
+  }
+  const Actor actor = LoadActor(actor_file);
+  if (!db.skeleton_joint_names().empty() && db.skeleton_joint_names() != actor.skeleton.joint_names) {
+    throw InputError(actor_file.string(), "",
+                     fmt::format("skeleton of {} joints differs from the database's {} joint names", actor.skeleton.num_joints(),
+                                 db.skeleton_joint_names().size()));
+  }
+  const Motion motion = SequencePosesMotion(db, options.which, seq.id, actor.skeleton);
+  WriteBvh(output, motion);
+  summary.format = "bvh";
+  summary.sequences = 1;
+  summary.frames = motion.num_frames();
+  return summary;
+}
+
+}  // namespace vbc

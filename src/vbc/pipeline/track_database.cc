@@ -1,0 +1,286 @@
+#include "vbc/pipeline/track_database.h"
+
+#include <algorithm>
+#include <cmath>
+#include <numeric>
+#include <set>
+
+#include <opencv2/imgproc.hpp>
+
+#include "vbc/actor/actor_gltf.h"
+#include "vbc/database/catalog.h"
+#include "vbc/database/retrieval_views.h"
+#include "vbc/pipeline/track_inputs.h"
+#include "vbc/tracking/sequence_tracker.h"
+#include "vbc/util/exception.h"
+#include "vbc/util/logging.h"
+#include "vbc/util/parallel.h"
+#include "vbc/util/progress.h"
+#include "vbc/util/timer.h"
+
+namespace vbc {
+namespace fs = std::filesystem;
+
+void TrackDatabaseOptions::Check() const {
+  tracker.Check();
+  if (!actor_file.empty() && !fs::is_regular_file(actor_file))
+    VBC_THROW_INPUT("--actor {}: no such file", actor_file.string());
+  if (!keypoints_dir.empty() && !fs::is_directory(keypoints_dir))
+    VBC_THROW_INPUT("--keypoints {}: no such folder", keypoints_dir.string());
+  if (!markers_file.empty() && !fs::is_regular_file(markers_file))
+    VBC_THROW_INPUT("--markers {}: no such file", markers_file.string());
+}
+
+nlohmann::json SequenceTrackSummary::ToJson() const {
+  return {{"name", name},
+          {"frames", frames},
+          {"reinitialized", reinitialized},
+          {"unobserved", unobserved},
+          {"unobserved_frames", unobserved_frames},
+          {"mean_confidence", mean_confidence},
+          {"min_confidence", min_confidence},
+          {"seconds_per_frame", seconds_per_frame},
+          {"mean_flow_targets", mean_flow_targets}};
+}
+
+std::string TrackDatabaseSummary::ToText() const {
+  std::string s;
+  for (const SequenceTrackSummary& q : sequences) {
+    s += fmt::format("  {}: {} frames, silhouette IoU mean {:.3f} (min {:.3f}), {} re-initialized, {} unobserved, {:.2f} s/frame\n",
+                     q.name, q.frames, q.mean_confidence, q.min_confidence, q.reinitialized, q.unobserved, q.seconds_per_frame);
+    if (!q.unobserved_frames.empty()) {
+      std::string list;
+      for (size_t i = 0; i < q.unobserved_frames.size() && i < 20; ++i) list += (i ? ", " : "") + std::to_string(q.unobserved_frames[i]);
+      s += fmt::format("    not tracked (too few cameras see the actor): frames {}{}\n", list, q.unobserved_frames.size() > 20 ? ", ..." : "");
+    }
+  }
+  if (!skipped.empty()) s += fmt::format("  {} sequence(s) already tracked, skipped\n", skipped.size());
+  s += fmt::format("tracked {} sequence(s) in {:.1f} s; the database is {}\n", sequences.size(), seconds,
+                   database_tracked ? "tracked" : "not yet tracked in full");
+  return s;
+}
+
+nlohmann::json TrackDatabaseSummary::ToJson() const {
+  nlohmann::json seqs = nlohmann::json::array();
+  for (const SequenceTrackSummary& q : sequences) seqs.push_back(q.ToJson());
+  return {{"sequences", seqs}, {"skipped", skipped}, {"database_tracked", database_tracked}, {"seconds", seconds}};
+}
+
+namespace {
+
+// One time step of a sequence as the tracker reads it: masks (as distance fields) and grey images.
+FrameObservation ReadObservation(const Database& db, int sequence_id, int frame, const TrackerOptions& options) {
+  const int num_cameras = db.NumCameras();
+  FrameObservation observation;
+  observation.masks.resize(num_cameras);
+  observation.gray.resize(num_cameras);
+  ParallelFor(num_cameras, [&](int64_t c) {
+    const cv::Mat mask = db.ReadMask(sequence_id, frame, static_cast<int>(c));
+    MaskField field = MakeMaskField(mask, options.contour_stride_px);
+    // A mask covering (nearly) the whole image is no segmentation (e.g. an import without masks).
+    if (field.area > 0.9 * mask.total()) field = MaskField{};
+    observation.masks[c] = std::move(field);
+    if (options.flow_points_per_camera > 0) {
+      cv::cvtColor(db.ReadImage(sequence_id, frame, static_cast<int>(c)), observation.gray[c], cv::COLOR_BGR2GRAY);
+    }
+  });
+  return observation;
+}
+
+FramePose ToFramePose(const Actor& actor, const Pose& pose) {
+  FramePose f;
+  f.pose = pose;
+  const CanonicalJointPositions joints = CanonicalJointsOfPose(actor, pose);
+  for (int c = 0; c < kNumCanonicalJoints; ++c) f.joints_in_world[c] = joints[c].cast<float>();
+  return f;
+}
+
+}  // namespace
+
+TrackDatabaseSummary TrackDatabase(const TrackDatabaseOptions& options, const fs::path& folder) {
+  options.Check();
+  Timer timer;
+  TrackDatabaseSummary summary;
+  Database db = Database::Open(folder, /*read_only=*/false);
+  const fs::path actor_path = options.actor_file.empty() ? folder / kDatabaseActorFileName : options.actor_file;
+  if (!fs::exists(actor_path))
+    throw InputError(folder.string(), "", "has no actor.glb: give the actor to track with (--actor)");
+  const Actor actor = LoadActor(actor_path);
+  const std::vector<Camera>& cameras = db.Cameras();
+
+  // What to track, and what the database already has.
+  std::set<int> done;
+  for (const auto& [id, s] : db.TrackedSequences()) done.insert(id);
+  if (db.tracked() || !done.empty()) {
+    if (options.replace) {
+      VBC_LOG_INFO("{}: replacing its tracked poses (--replace)", folder.string());
+      db.ClearTrackedPoses();
+      done.clear();
+    } else if (done.empty()) {
+      throw InputError(folder.string(), "", "already has tracked poses (from its capture); --replace replaces them");
+    }
+  }
+  std::vector<SequenceInfo> todo;
+  const std::vector<SequenceInfo> all = db.Sequences();
+  if (all.empty()) throw InputError(folder.string(), "", "database has no sequences");
+  std::vector<std::string> names;
+  for (const SequenceInfo& s : all) names.push_back(s.name);
+  for (const std::string& wanted : options.sequences) {
+    if (std::find(names.begin(), names.end(), wanted) == names.end())
+      throw InputError(folder.string(), "", fmt::format("--sequences: no sequence '{}' (the database has: {})", wanted, fmt::join(names, ", ")));
+  }
+  for (const SequenceInfo& s : all) {
+    if (!options.sequences.empty() && std::find(options.sequences.begin(), options.sequences.end(), s.name) == options.sequences.end()) continue;
+    if (done.count(s.id)) {
+      summary.skipped.push_back(s.name);
+      continue;
+    }
+    if (!s.complete || db.FrameCount(s.id) != s.num_frames)
+      throw InputError(folder.string(), fmt::format("sequence '{}'", s.name),
+                       fmt::format("incomplete ({} of {} frames stored): finish its capture or import first", db.FrameCount(s.id), s.num_frames));
+    todo.push_back(s);
+  }
+  if (todo.empty() && !summary.skipped.empty() && db.tracked()) {
+    summary.database_tracked = true;
+    summary.seconds = timer.ElapsedSeconds();
+    return summary;
+  }
+
+  // The user's 2D keypoints and 3D markers.
+  const TrackInputs inputs = LoadTrackInputs(options, actor, cameras, folder);
+
+  FrameTracker tracker(options.tracker, actor, cameras);
+  int total = 0;
+  for (const SequenceInfo& s : todo) total += s.num_frames;
+  ProgressOptions progress_options;
+  progress_options.quiet = options.quiet;
+  ProgressBar progress("track", total, progress_options);
+  TrackingActor tracking_actor{actor.name, actor.skeleton.joint_names, actor.mesh.num_faces()};
+  bool actor_stored = false;
+
+  for (const SequenceInfo& s : todo) {
+    Timer seq_timer;
+    const ObservationSource source = [&](int frame) {
+      FrameObservation observation = ReadObservation(db, s.id, frame, options.tracker);
+      inputs.AddTo(tracker, frame, &observation);
+      return observation;
+    };
+    const std::vector<TrackedFrame> tracked = TrackSequence(tracker, s.num_frames, source, [&](const TrackedFrame&) { progress.Advance(); });
+
+    // Poses and retrieval data, then one transaction.
+    std::vector<TrackedFrameInput> frames(tracked.size());
+    SequenceTrackSummary q;
+    q.name = s.name;
+    q.frames = s.num_frames;
+    q.min_confidence = 1;
+    double flow = 0;
+    for (size_t i = 0; i < tracked.size(); ++i) {
+      const TrackedFrame& t = tracked[i];
+      TrackedFrameInput& f = frames[i];
+      f.frame = t.frame;
+      f.pose = ToFramePose(actor, t.fit.pose);
+      std::vector<RetrievalView> views = ComputeRetrievalViews(actor, cameras, t.fit.pose);
+      for (RetrievalView& v : views) {
+        f.registered.push_back(v.registered);
+        f.visible_facets.push_back(std::move(v.visible_facets));
+      }
+      f.residual = t.fit.energy;
+      f.confidence = std::clamp(t.confidence, 0.0, 1.0);
+      f.status = FrameStatusName(t.status);
+      q.reinitialized += t.status == FrameStatus::kReinitialized;
+      if (t.status == FrameStatus::kUnobserved) {
+        ++q.unobserved;
+        q.unobserved_frames.push_back(t.frame);
+      }
+      q.mean_confidence += f.confidence / tracked.size();
+      q.min_confidence = std::min(q.min_confidence, f.confidence);
+      flow += t.flow_targets;
+    }
+    q.mean_flow_targets = static_cast<int>(flow / std::max<size_t>(1, tracked.size()));
+    q.seconds_per_frame = seq_timer.ElapsedSeconds() / std::max(1, s.num_frames);
+    db.WriteTrackedSequence(s.id, frames, tracking_actor, q.ToJson());
+    if (!actor_stored && !options.actor_file.empty() &&
+        fs::absolute(options.actor_file) != fs::absolute(folder / kDatabaseActorFileName)) {
+      // The database carries the actor it is tracked with; the one it was filmed with stays beside it.
+      const fs::path stored = folder / kDatabaseActorFileName;
+      if (fs::exists(stored) && !fs::exists(folder / "actor_captured.glb")) fs::copy_file(stored, folder / "actor_captured.glb");
+      SaveActorGlb(actor, stored);
+    }
+    actor_stored = true;
+    summary.sequences.push_back(std::move(q));
+  }
+  progress.Finish();
+  summary.database_tracked = db.tracked();
+  summary.seconds = timer.ElapsedSeconds();
+  return summary;
+}
+
+std::string TrackingErrorSummary::ToText() const {
+  std::string s = "joint error against the true poses (16 canonical joints):\n";
+  for (const Sequence& q : sequences) {
+    s += fmt::format("  {:<24} {:4d} frames  mean {:5.2f} cm  p95 {:5.2f} cm  max {:6.2f} cm  frames > 15 cm: {}\n",
+                     q.name, q.frames, q.mean_cm, q.p95_cm, q.max_cm, q.frames_over_15cm);
+  }
+  s += fmt::format("  all: mean {:.2f} cm, p95 {:.2f} cm, max {:.2f} cm, frames > 15 cm: {}\n", mean_cm, p95_cm, max_cm, frames_over_15cm);
+  return s;
+}
+
+nlohmann::json TrackingErrorSummary::ToJson() const {
+  nlohmann::json seqs = nlohmann::json::array();
+  for (const Sequence& q : sequences) {
+    seqs.push_back({{"name", q.name}, {"frames", q.frames}, {"mean_cm", q.mean_cm}, {"p95_cm", q.p95_cm},
+                    {"max_cm", q.max_cm}, {"frames_over_15cm", q.frames_over_15cm}, {"per_joint_mean_cm", q.per_joint_mean_cm}});
+  }
+  return {{"sequences", seqs}, {"mean_cm", mean_cm}, {"p95_cm", p95_cm}, {"max_cm", max_cm}, {"frames_over_15cm", frames_over_15cm}};
+}
+
+namespace {
+double Percentile(std::vector<double> v, double p) {
+  if (v.empty()) return 0;
+  const size_t k = std::min(v.size() - 1, static_cast<size_t>(std::ceil(p * v.size())) - (p > 0 ? 1 : 0));
+  std::nth_element(v.begin(), v.begin() + k, v.end());
+  return v[k];
+}
+}  // namespace
+
+TrackingErrorSummary TrackingErrors(const fs::path& folder) {
+  const Database db = Database::Open(folder, /*read_only=*/true);
+  if (!db.HasTruePoses()) throw InputError(folder.string(), "", "has no true poses to measure the tracking against");
+  TrackingErrorSummary summary;
+  std::vector<double> all;
+  for (const SequenceInfo& s : db.Sequences()) {
+    TrackingErrorSummary::Sequence q;
+    q.name = s.name;
+    q.per_joint_mean_cm.assign(kNumCanonicalJoints, 0);
+    std::vector<double> errors;
+    for (int f : db.CompletedFrames(s.id)) {
+      const auto tracked = db.LoadFrameJoints(s.id, f, PoseKind::kTracked);
+      const auto truth = db.LoadFrameJoints(s.id, f, PoseKind::kTrue);
+      if (!tracked || !truth) continue;
+      double worst = 0;
+      for (int j = 0; j < kNumCanonicalJoints; ++j) {
+        const double e = 100.0 * ((*tracked)[j] - (*truth)[j]).cast<double>().norm();
+        errors.push_back(e);
+        q.per_joint_mean_cm[j] += e;
+        worst = std::max(worst, e);
+      }
+      q.frames_over_15cm += worst > 15;
+      ++q.frames;
+    }
+    if (q.frames == 0) continue;
+    for (double& e : q.per_joint_mean_cm) e /= q.frames;
+    q.mean_cm = std::accumulate(errors.begin(), errors.end(), 0.0) / errors.size();
+    q.p95_cm = Percentile(errors, 0.95);
+    q.max_cm = *std::max_element(errors.begin(), errors.end());
+    summary.frames_over_15cm += q.frames_over_15cm;
+    all.insert(all.end(), errors.begin(), errors.end());
+    summary.sequences.push_back(std::move(q));
+  }
+  if (all.empty()) throw InputError(folder.string(), "", "has no frames with both a tracked and a true pose");
+  summary.mean_cm = std::accumulate(all.begin(), all.end(), 0.0) / all.size();
+  summary.p95_cm = Percentile(all, 0.95);
+  summary.max_cm = *std::max_element(all.begin(), all.end());
+  return summary;
+}
+
+}  // namespace vbc

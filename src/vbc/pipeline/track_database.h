@@ -1,0 +1,80 @@
+// `vbc track`: performance capture of a database from its own images (paper §4, DESIGN.md §10).
+// Reads each sequence's masks and images (and the user's 2D keypoints or 3D markers), tracks it
+// with the tracking stage, and writes the tracked poses with their retrieval data into the
+// catalog, one transaction per sequence: a killed run resumes at the first sequence not written.
+// The studio's true poses are never read by the tracker; TrackingErrors measures against them.
+#pragma once
+
+#include <filesystem>
+#include <string>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "vbc/body/actor.h"
+#include "vbc/tracking/frame_tracker.h"
+
+namespace vbc {
+
+struct TrackDatabaseOptions {
+  // The actor to track with (a .glb); empty = the database's actor.glb.
+  std::filesystem::path actor_file;
+  // Sequences to track (names); empty = all not tracked yet.
+  std::vector<std::string> sequences;
+  // OpenPose-style keypoint JSON, one folder per camera (empty = none).
+  std::filesystem::path keypoints_dir;
+  std::string keypoint_model = "auto";  // auto, body_25, body_25b, coco
+  // OpenSim/Pose2Sim TRC markers (empty = none); frame i of every sequence is the TRC's row i.
+  std::filesystem::path markers_file;
+  std::string markers_up = "auto";  // the TRC's up axis relative to the calibration: auto, y, z
+  // Replace tracked poses the database already has (from its capture or an earlier tracking).
+  bool replace = false;
+  TrackerOptions tracker;
+  bool quiet = false;  // no progress bar
+  void Check() const;
+};
+
+struct SequenceTrackSummary {
+  std::string name;
+  int frames = 0;
+  int reinitialized = 0;
+  int unobserved = 0;
+  double mean_confidence = 0;   // mean silhouette IoU
+  double min_confidence = 0;
+  double seconds_per_frame = 0;
+  int mean_flow_targets = 0;
+  std::vector<int> unobserved_frames;
+  nlohmann::json ToJson() const;
+};
+
+struct TrackDatabaseSummary {
+  std::vector<SequenceTrackSummary> sequences;  // tracked now
+  std::vector<std::string> skipped;             // already tracked (resume)
+  bool database_tracked = false;                // every sequence tracked now
+  double seconds = 0;
+  std::string ToText() const;
+  nlohmann::json ToJson() const;
+};
+
+TrackDatabaseSummary TrackDatabase(const TrackDatabaseOptions& options,
+                                   const std::filesystem::path& database_folder);
+
+// The tracked poses' canonical joints against the true poses (virtual studio databases).
+struct TrackingErrorSummary {
+  struct Sequence {
+    std::string name;
+    int frames = 0;
+    double mean_cm = 0, p95_cm = 0, max_cm = 0;  // over frames x 16 joints
+    int frames_over_15cm = 0;
+    std::vector<double> per_joint_mean_cm;  // 16, CanonicalJoint order
+  };
+  std::vector<Sequence> sequences;
+  double mean_cm = 0, p95_cm = 0, max_cm = 0;
+  int frames_over_15cm = 0;
+  std::string ToText() const;
+  nlohmann::json ToJson() const;
+};
+// InputError when the database has no true or no tracked poses.
+TrackingErrorSummary TrackingErrors(const std::filesystem::path& database_folder);
+
+}  // namespace vbc

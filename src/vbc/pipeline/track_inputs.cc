@@ -1,0 +1,158 @@
+#include "vbc/pipeline/track_inputs.h"
+
+#include <cmath>
+
+#include "vbc/database/catalog.h"
+#include "vbc/pipeline/track_database.h"
+#include "vbc/tracking/keypoints_io.h"
+#include "vbc/tracking/markers_io.h"
+#include "vbc/util/exception.h"
+#include "vbc/util/logging.h"
+
+namespace vbc {
+namespace fs = std::filesystem;
+
+namespace {
+
+// Share of a person's confident joints that fall on the camera's mask (within a few pixels).
+double MaskSupport(const TrackInputs::Person& person, const MaskField& field, double min_confidence) {
+  int confident = 0, inside = 0;
+  for (const PointTarget& t : person.joints) {
+    if (t.weight < min_confidence) continue;
+    ++confident;
+    Vec2d g;
+    inside += SampleField(field.outside, t.pixel, &g) <= 8.0;
+  }
+  return confident > 0 ? static_cast<double>(inside) / confident : 0;
+}
+
+double TotalConfidence(const TrackInputs::Person& person) {
+  double sum = 0;
+  for (const PointTarget& t : person.joints) sum += t.weight;
+  return sum;
+}
+
+// The calibration's up axis for a TRC (written Y-up by OpenSim and Pose2Sim): the one under which
+// more markers of the first rows project into the cameras' images in front of them.
+UpAxis DetectUpAxis(const MarkerTrack& track, const std::vector<Camera>& cameras, const std::string& source) {
+  int best_count = -1;
+  UpAxis best = UpAxis::kY;
+  for (UpAxis axis : {UpAxis::kY, UpAxis::kZ}) {
+    int count = 0;
+    for (size_t row = 0; row < track.frames.size() && row < 10; ++row) {
+      for (const Vec3d& m : track.frames[row]) {
+        if (!m.allFinite()) continue;
+        for (const Camera& camera : cameras) {
+          Vec2d pixel;
+          if (camera.Project(TrcToCalibrationWorld(m, axis), &pixel) && pixel.x() >= 0 && pixel.y() >= 0 &&
+              pixel.x() < camera.width && pixel.y() < camera.height)
+            ++count;
+        }
+      }
+    }
+    if (count > best_count) best_count = count, best = axis;
+  }
+  if (best_count <= 0) throw InputError(source, "", "no marker projects into any camera under either up axis (y, z): wrong calibration or units?");
+  VBC_LOG_INFO("{}: markers read with the calibration's up axis {} ({} marker views in the images)", source, UpAxisToString(best), best_count);
+  return best;
+}
+
+}  // namespace
+
+void TrackInputs::AddTo(const FrameTracker& tracker, int frame, FrameObservation* observation) const {
+  if (auto it = markers.find(frame); it != markers.end()) observation->markers = it->second;
+  auto it = keypoints.find(frame);
+  if (it == keypoints.end()) return;
+  const double min_confidence = tracker.options().min_keypoint_confidence;
+  for (size_t c = 0; c < it->second.size(); ++c) {
+    const std::vector<Person>& people = it->second[c];
+    if (people.empty()) continue;
+    // The tracked person is the one the mask supports; without a mask, the most confident.
+    const MaskField& field = observation->masks[c];
+    int best = -1;
+    double best_support = -1, best_confidence = -1;
+    for (size_t p = 0; p < people.size(); ++p) {
+      const double support = field.empty() ? 0 : MaskSupport(people[p], field, min_confidence);
+      const double confidence = TotalConfidence(people[p]);
+      if (support > best_support + 1e-9 || (std::abs(support - best_support) <= 1e-9 && confidence > best_confidence)) {
+        best = static_cast<int>(p);
+        best_support = support;
+        best_confidence = confidence;
+      }
+    }
+    if (!field.empty() && best_support < 0.5) continue;  // nobody on the mask: keypoints of others
+    observation->keypoints.insert(observation->keypoints.end(), people[best].joints.begin(), people[best].joints.end());
+  }
+}
+
+TrackInputs LoadTrackInputs(const TrackDatabaseOptions& options, const Actor& actor,
+                            const std::vector<Camera>& cameras, const fs::path& database) {
+  TrackInputs inputs;
+  if (options.keypoints_dir.empty() && options.markers_file.empty()) return inputs;
+  // Keypoint and marker files number the frames of one take: the database's one sequence.
+  const Database db = Database::Open(database, /*read_only=*/true);
+  std::vector<SequenceInfo> sequences = db.Sequences();
+  if (!options.sequences.empty()) {
+    std::erase_if(sequences, [&](const SequenceInfo& s) {
+      return std::find(options.sequences.begin(), options.sequences.end(), s.name) == options.sequences.end();
+    });
+  }
+  if (sequences.size() != 1)
+    throw InputError(database.string(), "", fmt::format("--keypoints/--markers number the frames of one take, but {} sequences are to be tracked: choose one with --sequences", sequences.size()));
+  const SequenceInfo& sequence = sequences.front();
+  int first_frame = 0;
+  const Json& provenance = db.provenance();
+  if (provenance.contains("import") && provenance["import"].contains("first_frame"))
+    first_frame = provenance["import"]["first_frame"].get<int>();
+
+  if (!options.keypoints_dir.empty()) {
+    std::vector<std::string> names;
+    for (const Camera& c : cameras) names.push_back(c.name);
+    const KeypointFrames read = ReadKeypointFolder(options.keypoints_dir, names, KeypointModelFromString(options.keypoint_model));
+    const std::vector<KeypointJoint> map = CanonicalKeypointMap(read.model);
+    int files = 0;
+    for (int f = 0; f < sequence.num_frames; ++f) {
+      std::vector<std::vector<TrackInputs::Person>> per_camera(cameras.size());
+      bool any = false;
+      for (size_t c = 0; c < cameras.size(); ++c) {
+        auto it = read.frames[c].find(first_frame + f);
+        if (it == read.frames[c].end()) continue;
+        ++files;
+        for (const PersonKeypoints& person : it->second) {
+          const CanonicalJointPixels joints = CanonicalJointsOfPerson(person, map);
+          TrackInputs::Person p;
+          for (int j = 0; j < kNumCanonicalJoints; ++j) {
+            if (!(joints.confidence[j] > 0)) continue;
+            p.joints.push_back({static_cast<int>(c), true, actor.canonical_joints[j], joints.pixel[j], joints.confidence[j]});
+          }
+          if (!p.joints.empty()) per_camera[c].push_back(std::move(p));
+        }
+        any = any || !per_camera[c].empty();
+      }
+      if (any) inputs.keypoints[f] = std::move(per_camera);
+    }
+    if (files == 0)
+      throw InputError(options.keypoints_dir.string(), "", fmt::format("no keypoint file for frames {}..{} of sequence '{}'", first_frame, first_frame + sequence.num_frames - 1, sequence.name));
+    VBC_LOG_INFO("{}: {} keypoints ({} frame files for sequence '{}')", options.keypoints_dir.string(), KeypointModelToString(read.model), files, sequence.name);
+  }
+
+  if (!options.markers_file.empty()) {
+    const MarkerTrack track = ReadTrc(options.markers_file);
+    const std::vector<MarkerJoint> map = CanonicalMarkerMap(track.names);
+    if (map.empty()) throw InputError(options.markers_file.string(), "", "no marker names a joint vbc knows (RHip, LKnee, ...)");
+    const UpAxis up = options.markers_up == "auto" ? DetectUpAxis(track, cameras, options.markers_file.string())
+                                                   : UpAxisFromString(options.markers_up);
+    for (int f = 0; f < sequence.num_frames && first_frame + f < static_cast<int>(track.frames.size()); ++f) {
+      const auto joints = CanonicalJointsOfMarkers(track.frames[first_frame + f], map);
+      std::vector<MarkerTarget> targets;
+      for (int j = 0; j < kNumCanonicalJoints; ++j) {
+        if (joints[j].allFinite()) targets.push_back({actor.canonical_joints[j], TrcToCalibrationWorld(joints[j], up), 1.0});
+      }
+      if (!targets.empty()) inputs.markers[f] = std::move(targets);
+    }
+    if (inputs.markers.empty()) throw InputError(options.markers_file.string(), "", fmt::format("no marker rows for the {} frames of sequence '{}'", sequence.num_frames, sequence.name));
+  }
+  return inputs;
+}
+
+}  // namespace vbc

@@ -1,0 +1,33 @@
+// The user's extra tracking inputs for `vbc track`: OpenPose-style 2D keypoints per camera and
+// frame, and 3D markers (TRC), mapped onto the actor's canonical joints.
+#pragma once
+
+#include <filesystem>
+#include <map>
+#include <vector>
+
+#include "vbc/body/actor.h"
+#include "vbc/camera/camera.h"
+#include "vbc/tracking/frame_tracker.h"
+
+namespace vbc {
+
+struct TrackDatabaseOptions;
+
+struct TrackInputs {
+  // Per frame: keypoint candidates per camera (several people each), and marker targets.
+  struct Person {
+    std::vector<PointTarget> joints;  // camera and skeleton joint set
+  };
+  std::map<int, std::vector<std::vector<Person>>> keypoints;  // frame -> camera -> people
+  std::map<int, std::vector<MarkerTarget>> markers;           // frame -> markers
+
+  // Adds frame `frame`'s keypoints (one person per camera: the one the mask supports best) and
+  // markers to `observation`.
+  void AddTo(const FrameTracker& tracker, int frame, FrameObservation* observation) const;
+};
+
+TrackInputs LoadTrackInputs(const TrackDatabaseOptions& options, const Actor& actor,
+                            const std::vector<Camera>& cameras, const std::filesystem::path& database);
+
+}  // namespace vbc

@@ -1,0 +1,114 @@
+// One multi-view time step: the pose whose skinned mesh best explains the cameras' masks (and
+// keypoints, markers, optical flow), by Levenberg-Marquardt in Ceres with joint limits as bounds
+// (paper §4). Correspondences along the outlines are found again at each outer iteration (ICP).
+#pragma once
+
+#include <map>
+#include <string>
+#include <vector>
+
+#include <opencv2/core.hpp>
+
+#include "vbc/body/actor.h"
+#include "vbc/camera/camera.h"
+#include "vbc/tracking/articulated_model.h"
+#include "vbc/tracking/energy_terms.h"
+#include "vbc/tracking/mask_field.h"
+#include "vbc/tracking/pose_parameters.h"
+
+namespace vbc {
+
+struct TrackerOptions {
+  // Energy weights (relative; each term's share = weight x its mean squared residual).
+  double silhouette_weight = 1.0;  // sampled vertices onto the masks
+  double rim_weight = 1.0;         // model rim onto the mask outline
+  double cover_weight = 1.0;       // mask outline onto the model rim
+  double keypoint_weight = 0.5;    // joints onto 2D keypoints (when given)
+  double marker_weight = 1.0;      // joints onto 3D markers (when given)
+  double flow_weight = 0.3;        // surface points onto their optical flow (appearance)
+  double prior_weight = 0.05;      // constant-velocity prior
+  double huber_px = 3;             // robust cost's threshold for pixel residuals, > 0
+  double keypoint_sigma_px = 6;    // keypoint uncertainty at confidence 1, px
+  double min_keypoint_confidence = 0.3;  // keypoints below are ignored, [0, 1]
+  double marker_sigma_m = 0.03;    // marker-to-joint uncertainty (markers are not joint centres), m
+  double prior_translation_sigma_m = 0.02;  // per-frame deviation from constant velocity, m
+  double prior_rotation_sigma_rad = 0.15;   // the same for joint rotations, rad
+  double sample_spacing_m = 0.045;  // spacing of the vertices the silhouette term samples, m
+  int contour_stride_px = 4;        // outline samples every N pixels, >= 1
+  int max_rim_per_camera = 250;     // rim vertices per camera, >= 8
+  double max_match_distance_px = 80;  // outline samples farther from the model rim are ignored
+  int outer_iterations = 4;         // correspondence updates per time step, >= 1
+  int solver_iterations = 12;       // Levenberg-Marquardt iterations per outer iteration, >= 1
+  int flow_points_per_camera = 120; // surface points followed by optical flow per camera (0 = off)
+  double recover_iou = 0.75;        // a time step with a lower mean silhouette IoU is re-initialized
+  int search_orientations = 8;      // root orientations tried by the global search, >= 1
+  int min_cameras = 2;              // cameras that must see the actor for a time step to be tracked
+
+  // Throws InputError naming the field, the value and the rule.
+  void Check() const;
+};
+
+// What one time step gives the tracker (all per camera, in the calibration's order).
+struct FrameObservation {
+  std::vector<MaskField> masks;       // empty field: the camera sees nothing (left out)
+  std::vector<cv::Mat> gray;          // CV_8UC1 images for optical flow (may be empty)
+  std::vector<PointTarget> keypoints; // joints (skeleton indices) onto pixels, weight = confidence
+  std::vector<MarkerTarget> markers;  // joints onto 3D positions
+  int CamerasSeeing() const;
+};
+
+struct FrameFit {
+  std::vector<double> x;   // parameters
+  Pose pose;
+  double energy = 0;       // final cost (0.5 x sum of squared residuals)
+  std::vector<double> iou;  // per camera: the model's silhouette over the mask (-1 = left out)
+  double mean_iou = 0;     // over the cameras used
+  int iterations = 0;      // Levenberg-Marquardt iterations, all outer iterations
+  std::map<std::string, double> term_costs;  // final cost per term
+};
+
+// Which joints a fit moves: coarse to fine, as a search from far away needs (the body's place and
+// orientation first, then the trunk and the limbs' roots, then everything).
+enum class FitStage { kRoot, kTrunk, kAll };
+
+class FrameTracker {
+ public:
+  FrameTracker(const TrackerOptions& options, const Actor& actor,
+               const std::vector<Camera>& cameras);
+
+  const TrackerOptions& options() const { return options_; }
+  const Actor& actor() const { return *actor_; }
+  const std::vector<Camera>& cameras() const { return *cameras_; }
+  const PoseParameterization& parameterization() const { return param_; }
+  const ArticulatedModel& model() const { return model_; }
+  const std::vector<int>& sample_vertices() const { return samples_; }
+  const Pose& base() const { return base_; }
+
+  // Fits from `x0`; `prediction` (may be null) feeds the temporal prior; `flow` are the
+  // appearance term's targets (vertices). `outer_iterations` 0 = the options'.
+  FrameFit Fit(const FrameObservation& observation, std::vector<double> x0,
+               const std::vector<double>* prediction, const std::vector<PointTarget>& flow,
+               int outer_iterations = 0, FitStage stage = FitStage::kAll) const;
+
+  // Silhouette IoU of `pose` per camera (-1 where the camera is left out) and their mean.
+  std::vector<double> SilhouetteIou(const FrameObservation& observation, const Pose& pose,
+                                    double* mean) const;
+
+ private:
+  // Rim vertices per camera and outline matches at the current pose.
+  void FindCorrespondences(const FrameObservation& observation, const Pose& pose,
+                           std::vector<RimVertex>* rim, std::vector<OutlineMatch>* matches) const;
+
+  TrackerOptions options_;
+  const Actor* actor_;
+  const std::vector<Camera>* cameras_;
+  PoseParameterization param_;
+  ArticulatedModel model_;
+  Pose base_;  // rotations of the joints that are not free
+  std::vector<int> samples_;
+};
+
+// Vertices spread over the surface: the vertex nearest each occupied voxel's centre.
+std::vector<int> SampleSurfaceVertices(const Mesh& mesh, double spacing_m);
+
+}  // namespace vbc

@@ -1,0 +1,95 @@
+#include "vbc/tracking/sequence_tracker.h"
+
+#include <cmath>
+#include <optional>
+
+#include <fmt/format.h>
+
+#include "vbc/tracking/flow_targets.h"
+#include "vbc/tracking/initialization.h"
+#include "vbc/util/timer.h"
+
+namespace vbc {
+
+const char* FrameStatusName(FrameStatus status) {
+  switch (status) {
+    case FrameStatus::kTracked: return "tracked";
+    case FrameStatus::kInitialized: return "initialized";
+    case FrameStatus::kReinitialized: return "reinitialized";
+    case FrameStatus::kUnobserved: return "unobserved";
+  }
+  return "?";
+}
+
+std::vector<TrackedFrame> TrackSequence(const FrameTracker& tracker, int num_frames,
+                                        const ObservationSource& source,
+                                        const std::function<void(const TrackedFrame&)>& on_frame) {
+  const TrackerOptions& options = tracker.options();
+  std::vector<TrackedFrame> frames;
+  frames.reserve(num_frames);
+  // The last two tracked parameter vectors (for the prediction) and the last observation.
+  std::optional<std::vector<double>> last, before_last;
+  std::optional<FrameObservation> last_observation;
+  Pose last_pose;
+  for (int f = 0; f < num_frames; ++f) {
+    Timer timer;
+    TrackedFrame out;
+    out.frame = f;
+    FrameObservation observation = source(f);
+    out.cameras_used = observation.CamerasSeeing();
+    if (out.cameras_used < options.min_cameras) {
+      // Not enough to track: report it, hold the last pose, and start afresh afterwards.
+      out.status = FrameStatus::kUnobserved;
+      out.note = fmt::format("{} of {} cameras see the actor (at least {} needed)", out.cameras_used,
+                             observation.masks.size(), options.min_cameras);
+      if (last) {
+        out.fit.x = *last;
+        out.fit.pose = last_pose;
+      } else {
+        out.fit.x = ParametersFromPose(tracker.parameterization(), tracker.base());
+        out.fit.pose = tracker.base();
+      }
+      last.reset();
+      before_last.reset();
+      last_observation.reset();
+    } else if (!last) {
+      out.status = FrameStatus::kInitialized;
+      const FrameFit coarse = GlobalSearch(tracker, observation, {}, 2);
+      out.fit = tracker.Fit(observation, coarse.x, nullptr, {});
+    } else {
+      std::vector<double> prediction = *last;
+      if (before_last) {
+        for (size_t i = 0; i < prediction.size(); ++i) prediction[i] += (*last)[i] - (*before_last)[i];
+      }
+      const std::vector<PointTarget> flow = FlowTargets(tracker, last_pose, *last_observation, observation);
+      out.flow_targets = static_cast<int>(flow.size());
+      out.fit = tracker.Fit(observation, prediction, &prediction, flow);
+      out.status = FrameStatus::kTracked;
+      if (out.fit.mean_iou < options.recover_iou) {
+        // Lost: search wider, from the previous pose too, and keep what fits best.
+        const double lost_iou = out.fit.mean_iou;
+        const FrameFit coarse = GlobalSearch(tracker, observation, {*last, prediction}, 2);
+        FrameFit refit = tracker.Fit(observation, coarse.x, nullptr, flow);
+        if (refit.mean_iou > out.fit.mean_iou) {
+          out.fit = std::move(refit);
+          out.status = FrameStatus::kReinitialized;
+          out.note = fmt::format("silhouette IoU {:.3f} below {:.3f}: re-initialized to {:.3f}", lost_iou,
+                                 options.recover_iou, out.fit.mean_iou);
+        }
+      }
+    }
+    if (out.status != FrameStatus::kUnobserved) {
+      out.confidence = out.fit.mean_iou;
+      before_last = out.status == FrameStatus::kTracked ? last : std::nullopt;
+      last = out.fit.x;
+      last_pose = out.fit.pose;
+      last_observation = std::move(observation);
+    }
+    out.seconds = timer.ElapsedSeconds();
+    if (on_frame) on_frame(out);
+    frames.push_back(std::move(out));
+  }
+  return frames;
+}
+
+}  // namespace vbc

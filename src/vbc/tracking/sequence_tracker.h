@@ -1,0 +1,41 @@
+// A sequence of time steps tracked in order (paper §4): the first from keypoints, markers or a
+// global search; each next one from a constant-velocity prediction, with the previous frame's
+// surface points followed by optical flow; a time step whose silhouettes no longer fit (mean IoU
+// below TrackerOptions::recover_iou) is re-initialized by a wider search instead of drifting on.
+#pragma once
+
+#include <functional>
+#include <string>
+#include <vector>
+
+#include "vbc/tracking/frame_tracker.h"
+
+namespace vbc {
+
+enum class FrameStatus {
+  kTracked,        // fitted from the previous time step
+  kInitialized,    // first time step (or after unobserved ones): global search
+  kReinitialized,  // the prediction lost the actor; recovered by the wider search
+  kUnobserved,     // fewer than TrackerOptions::min_cameras cameras see the actor: not tracked
+};
+const char* FrameStatusName(FrameStatus status);
+
+struct TrackedFrame {
+  int frame = 0;
+  FrameStatus status = FrameStatus::kTracked;
+  FrameFit fit;            // for kUnobserved: the last pose held, iou empty
+  double confidence = 0;   // mean silhouette IoU over the cameras used; 0 when unobserved
+  int cameras_used = 0;
+  int flow_targets = 0;
+  double seconds = 0;
+  std::string note;        // why a frame is unobserved or was re-initialized
+};
+
+using ObservationSource = std::function<FrameObservation(int frame)>;
+
+// Tracks frames 0..num_frames-1; `on_frame` (may be empty) is called after each.
+std::vector<TrackedFrame> TrackSequence(const FrameTracker& tracker, int num_frames,
+                                        const ObservationSource& source,
+                                        const std::function<void(const TrackedFrame&)>& on_frame);
+
+}  // namespace vbc

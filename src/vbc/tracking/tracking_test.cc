@@ -1,0 +1,183 @@
+// Tests of the tracking stage with known answers: parameters round-trip, joint limits admit true
+// motion, Jacobians match finite differences, the model's silhouette is the rasterizer's, and a
+// perturbed pose is recovered from masks alone.
+#include <gtest/gtest.h>
+
+#include <random>
+#include <opencv2/imgcodecs.hpp>
+
+#include "vbc/tracking/articulated_model.h"
+#include "vbc/tracking/frame_tracker.h"
+#include "vbc/tracking/initialization.h"
+#include "vbc/tracking/pose_parameters.h"
+#include "vbc/tracking/sequence_tracker.h"
+#include "vbc/tracking/tracking_test_util.h"
+
+namespace vbc {
+namespace {
+
+using testing::BuiltinOnActor;
+using testing::MeanJointErrorCm;
+using testing::ObservationOf;
+using testing::RenderMasks;
+using testing::RingCameras;
+
+#define REQUIRE_ACTOR()                                                         \
+  const Actor* actor_ptr = testing::SampleActorOrNull();                        \
+  if (actor_ptr == nullptr) GTEST_SKIP() << "human.zae absent (assimp-testmodels)"; \
+  const Actor& actor = *actor_ptr
+
+TEST(PoseParameters, RoundTripKeepsEveryJoint) {
+  REQUIRE_ACTOR();
+  const PoseParameterization param = MakePoseParameterization(actor);
+  EXPECT_GE(param.free_joints.size(), 16u);
+  const Motion motion = BuiltinOnActor(actor, "kick");
+  for (int f = 0; f < motion.num_frames(); f += 7) {
+    const Pose& pose = motion.frames[f];
+    const std::vector<double> x = ParametersFromPose(param, pose);
+    const Pose back = PoseFromParameters(param, x.data(), pose);
+    EXPECT_LT(MeanJointErrorCm(actor, pose, back), 1e-6) << f;
+  }
+}
+
+TEST(PoseParameters, TruePosesOfTheBuiltinMotionsLieWithinTheLimits) {
+  REQUIRE_ACTOR();
+  const PoseParameterization param = MakePoseParameterization(actor);
+  for (const std::string& name : BasicMotionNames()) {
+    const Motion motion = BuiltinOnActor(actor, name);
+    int violations = 0;
+    for (const Pose& pose : motion.frames) violations += CountLimitViolations(param, pose);
+    EXPECT_EQ(violations, 0) << name;
+  }
+}
+
+TEST(ArticulatedModel, JacobiansMatchFiniteDifferences) {
+  REQUIRE_ACTOR();
+  const PoseParameterization param = MakePoseParameterization(actor);
+  const ArticulatedModel model(actor, param);
+  const Pose base = BuiltinOnActor(actor, "punch").frames[10];
+  std::vector<double> x = ParametersFromPose(param, base);
+  std::mt19937 rng(3);
+  std::uniform_real_distribution<double> u(-0.4, 0.4);
+  for (size_t i = 3; i < x.size(); ++i) x[i] += u(rng);
+  const int np = model.num_parameters();
+  ModelState state;
+  model.Evaluate(x.data(), base, &state);
+  std::vector<double> jac(3 * np);
+  const double h = 1e-6;
+  double worst = 0;
+  auto check = [&](bool joint, int index) {
+    const Vec3d p = joint ? model.Joint(state, index, jac.data()) : model.Vertex(state, index, jac.data());
+    (void)p;
+    for (int k = 0; k < np; ++k) {
+      std::vector<double> xp = x, xm = x;
+      xp[k] += h;
+      xm[k] -= h;
+      ModelState sp, sm;
+      model.Evaluate(xp.data(), base, &sp);
+      model.Evaluate(xm.data(), base, &sm);
+      const Vec3d d = joint ? Vec3d((model.Joint(sp, index) - model.Joint(sm, index)) / (2 * h))
+                            : Vec3d((model.Vertex(sp, index) - model.Vertex(sm, index)) / (2 * h));
+      for (int a = 0; a < 3; ++a) worst = std::max(worst, std::abs(d[a] - jac[a * np + k]));
+    }
+  };
+  for (int v = 0; v < actor.mesh.num_vertices(); v += 997) check(false, v);
+  for (int c = 0; c < kNumCanonicalJoints; ++c) check(true, actor.canonical_joints[c]);
+  EXPECT_LT(worst, 1e-6);
+}
+
+TEST(FrameTracker, ModelSilhouetteMatchesTheRasterizersMask) {
+  REQUIRE_ACTOR();
+  const std::vector<Camera> cameras = RingCameras(4, 320, 240);
+  const FrameTracker tracker(TrackerOptions{}, actor, cameras);
+  const Pose pose = BuiltinOnActor(actor, "walk").frames[5];
+  const FrameObservation o = ObservationOf(RenderMasks(actor, cameras, pose), 4);
+  double mean = 0;
+  const std::vector<double> iou = tracker.SilhouetteIou(o, pose, &mean);
+  // Only the outline's pixels can differ (the mask is 2x2 supersampled, the IoU one sample).
+  for (double v : iou) EXPECT_GT(v, 0.94);
+  EXPECT_GT(mean, 0.96);
+}
+
+TEST(FrameTracker, RecoversAPerturbedPoseFromMasks) {
+  REQUIRE_ACTOR();
+  const std::vector<Camera> cameras = RingCameras(8, 320, 240);
+  TrackerOptions options;
+  options.flow_points_per_camera = 0;
+  const FrameTracker tracker(options, actor, cameras);
+  const PoseParameterization& param = tracker.parameterization();
+  for (const char* name : {"walk", "punch", "kick"}) {
+    const Motion motion = BuiltinOnActor(actor, name);
+    const Pose truth = motion.frames[motion.num_frames() / 3];
+    const FrameObservation o = ObservationOf(RenderMasks(actor, cameras, truth), 4);
+    std::vector<double> x = ParametersFromPose(param, truth);
+    std::mt19937 rng(7);
+    std::uniform_real_distribution<double> u(-1, 1);
+    for (int i = 0; i < 3; ++i) x[i] += 0.04 * u(rng);
+    for (size_t i = 3; i < x.size(); ++i) x[i] += 0.12 * u(rng);
+    const double before = MeanJointErrorCm(actor, truth, PoseFromParameters(param, x.data(), truth));
+    const FrameFit fit = tracker.Fit(o, x, nullptr, {});
+    double worst = 0;
+    const double after = MeanJointErrorCm(actor, truth, fit.pose, &worst);
+    std::printf("%s: joint error %.2f cm -> %.2f cm (max %.2f), IoU %.3f, %d iterations\n", name, before, after, worst, fit.mean_iou, fit.iterations);
+    EXPECT_LT(after, 1.5) << name;
+    EXPECT_LT(worst, 5.0) << name;
+    EXPECT_EQ(CountLimitViolations(param, fit.pose, 1e-9), 0) << name;
+  }
+}
+
+TEST(FrameTracker, JointLimitsHoldWhenStartedOutsideThem) {
+  REQUIRE_ACTOR();
+  const std::vector<Camera> cameras = RingCameras(4, 160, 120);
+  TrackerOptions options;
+  options.flow_points_per_camera = 0;
+  options.outer_iterations = 1;
+  const FrameTracker tracker(options, actor, cameras);
+  const PoseParameterization& param = tracker.parameterization();
+  const Pose truth = BuiltinOnActor(actor, "walk").frames[0];
+  const FrameObservation o = ObservationOf(RenderMasks(actor, cameras, truth), 4);
+  std::vector<double> x = ParametersFromPose(param, truth);
+  for (size_t k = 0; k < param.free_joints.size(); ++k) {
+    if (param.limit_names[k] == "knee") x[PoseParameterization::RotationOffset(static_cast<int>(k))] = -1.5;  // bent forward
+  }
+  const FrameFit fit = tracker.Fit(o, x, nullptr, {});
+  EXPECT_EQ(CountLimitViolations(param, fit.pose, 1e-9), 0);
+}
+
+TEST(SequenceTracker, FindsTheActorAndReportsAFrameWithoutMasks) {
+  REQUIRE_ACTOR();
+  const std::vector<Camera> cameras = RingCameras(8, 240, 180);
+  TrackerOptions options;
+  options.flow_points_per_camera = 0;
+  const FrameTracker tracker(options, actor, cameras);
+  Motion motion = BuiltinOnActor(actor, "walk");
+  // Turned away from +Z so that the search has to find the orientation.
+  for (Pose& p : motion.frames) {
+    p.rotations[0] = Quatd(Eigen::AngleAxisd(2.3, Vec3d::UnitY())) * p.rotations[0];
+  }
+  const int n = 6, blank = 3;
+  const ObservationSource source = [&](int f) {
+    std::vector<cv::Mat> masks = RenderMasks(actor, cameras, motion.frames[f]);
+    if (f == blank) {
+      for (cv::Mat& m : masks) m.setTo(0);
+    }
+    return ObservationOf(masks, 4);
+  };
+  const std::vector<TrackedFrame> frames = TrackSequence(tracker, n, source, {});
+  ASSERT_EQ(frames.size(), static_cast<size_t>(n));
+  EXPECT_EQ(frames[0].status, FrameStatus::kInitialized);
+  EXPECT_EQ(frames[blank].status, FrameStatus::kUnobserved);
+  EXPECT_EQ(frames[blank].confidence, 0);
+  EXPECT_NE(frames[blank].note.find("0 of 8 cameras"), std::string::npos) << frames[blank].note;
+  for (int f = 0; f < n; ++f) {
+    if (f == blank) continue;
+    double worst = 0;
+    const double e = MeanJointErrorCm(actor, motion.frames[f], frames[f].fit.pose, &worst);
+    std::printf("frame %d (%s): %.2f cm (max %.2f), IoU %.3f\n", f, FrameStatusName(frames[f].status), e, worst, frames[f].confidence);
+    EXPECT_LT(e, 2.5) << f;
+    EXPECT_LT(worst, 8.0) << f;
+  }
+}
+
+}  // namespace
+}  // namespace vbc
