@@ -31,6 +31,7 @@
 #include "vbc/pipeline/pose_export.h"
 #include "vbc/pipeline/preview.h"
 #include "vbc/pipeline/track_database.h"
+#include "vbc/pipeline/tracking_overlay.h"
 #include "vbc/query/query.h"
 #include "vbc/report/report.h"
 #include "vbc/retrieval/plan_io.h"
@@ -256,6 +257,16 @@ int main(int argc, char** argv) {
   db_poses->add_option("--sequence", pose_export.sequence, "Sequence name (default: all for .json; required for .bvh when there are several)");
   db_poses->add_option("--actor", pose_export.actor, "Actor whose skeleton the BVH uses (default: DB/actor.glb)")->check(CLI::ExistingFile);
   db_poses->add_option("-o,--output", out_file, "Output file: .json (canonical joints) or .bvh (full poses)")->required();
+  CLI::App* db_overlay = db_cmd->add_subcommand("overlay", "Draw the tracked mesh over a database's images (all cameras of a frame in a row), to check a tracking by eye");
+  OverlayOptions overlay_options;
+  std::string overlay_frames;
+  db_overlay->add_option("database", db_dir, "Database folder")->required()->check(CLI::ExistingDirectory);
+  db_overlay->add_option("--sequence", overlay_options.sequence, "Sequence name (default: the first)");
+  db_overlay->add_option("--frames", overlay_frames, "Frames a:b:step (default: 4 spread over the sequence)");
+  db_overlay->add_option("--tile-height", overlay_options.tile_height, "Height of each camera's tile, pixels")->capture_default_str();
+  db_overlay->add_flag("--true", overlay_options.true_pose, "Draw the true pose (virtual studio) instead of the tracked one");
+  db_overlay->add_flag("--full-frame", overlay_options.full_frame, "Whole images (default: each tile zoomed onto the mesh)");
+  db_overlay->add_option("-o,--output", out_file, "Output folder (one PNG per frame)")->required();
 
   // ---- vbc track
   CLI::App* track_cmd = app.add_subcommand(
@@ -576,6 +587,9 @@ int main(int argc, char** argv) {
       pose_export.which = PoseKindFromName(pose_which);
       const PoseExportSummary summary = ExportDatabasePoses(pose_export, db_dir, out_file);
       VBC_LOG_INFO("wrote {}: {}", fs::path(out_file).string(), summary.ToText());
+    } else if (*db_overlay) {
+      overlay_options.frames = overlay_frames;
+      for (const fs::path& p : WriteTrackingOverlays(overlay_options, db_dir, out_file)) std::cout << p.string() << "\n";
     } else if (*track_cmd) {
       const TrackDatabaseSummary summary = TrackDatabase(track_options, track_db);
       Json j = summary.ToJson();

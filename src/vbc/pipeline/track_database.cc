@@ -34,6 +34,7 @@ void TrackDatabaseOptions::Check() const {
 nlohmann::json SequenceTrackSummary::ToJson() const {
   return {{"name", name},
           {"frames", frames},
+          {"limbs_searched", limbs_searched},
           {"reinitialized", reinitialized},
           {"unobserved", unobserved},
           {"unobserved_frames", unobserved_frames},
@@ -46,8 +47,8 @@ nlohmann::json SequenceTrackSummary::ToJson() const {
 std::string TrackDatabaseSummary::ToText() const {
   std::string s;
   for (const SequenceTrackSummary& q : sequences) {
-    s += fmt::format("  {}: {} frames, silhouette IoU mean {:.3f} (min {:.3f}), {} re-initialized, {} unobserved, {:.2f} s/frame\n",
-                     q.name, q.frames, q.mean_confidence, q.min_confidence, q.reinitialized, q.unobserved, q.seconds_per_frame);
+    s += fmt::format("  {}: {} frames, silhouette IoU mean {:.3f} (min {:.3f}), {} with limbs searched, {} re-initialized, {} unobserved, {:.2f} s/frame\n",
+                     q.name, q.frames, q.mean_confidence, q.min_confidence, q.limbs_searched, q.reinitialized, q.unobserved, q.seconds_per_frame);
     if (!q.unobserved_frames.empty()) {
       std::string list;
       for (size_t i = 0; i < q.unobserved_frames.size() && i < 20; ++i) list += (i ? ", " : "") + std::to_string(q.unobserved_frames[i]);
@@ -188,6 +189,7 @@ TrackDatabaseSummary TrackDatabase(const TrackDatabaseOptions& options, const fs
       f.confidence = std::clamp(t.confidence, 0.0, 1.0);
       f.status = FrameStatusName(t.status);
       q.reinitialized += t.status == FrameStatus::kReinitialized;
+      q.limbs_searched += t.status == FrameStatus::kLimbsSearched;
       if (t.status == FrameStatus::kUnobserved) {
         ++q.unobserved;
         q.unobserved_frames.push_back(t.frame);

@@ -37,6 +37,7 @@ struct TrackDatabaseOptions {
 struct SequenceTrackSummary {
   std::string name;
   int frames = 0;
+  int limbs_searched = 0;
   int reinitialized = 0;
   int unobserved = 0;
   double mean_confidence = 0;   // mean silhouette IoU

@@ -129,7 +129,7 @@ class PriorTerm : public ModelTerm {
  public:
   // Residual i = sqrt(weight) (x_i - prediction_i) / sigma_i.
   PriorTerm(const TermContext& context, std::vector<double> prediction, std::vector<double> sigma,
-            double weight);
+            double weight, std::string name = "prior");
   bool Evaluate(double const* const* parameters, double* residuals,
                 double** jacobians) const override;
 

@@ -28,6 +28,7 @@ void TrackerOptions::Check() const {
   non_negative(marker_weight, "marker_weight");
   non_negative(flow_weight, "flow_weight");
   non_negative(prior_weight, "prior_weight");
+  non_negative(pose_prior_weight, "pose_prior_weight");
   positive(huber_px, "huber_px");
   positive(keypoint_sigma_px, "keypoint_sigma_px");
   positive(marker_sigma_m, "marker_sigma_m");
@@ -42,6 +43,7 @@ void TrackerOptions::Check() const {
   if (outer_iterations < 1) VBC_THROW_INPUT("tracker option outer_iterations = {} must be >= 1", outer_iterations);
   if (solver_iterations < 1) VBC_THROW_INPUT("tracker option solver_iterations = {} must be >= 1", solver_iterations);
   if (flow_points_per_camera < 0) VBC_THROW_INPUT("tracker option flow_points_per_camera = {} must be >= 0", flow_points_per_camera);
+  if (!(limb_search_iou >= 0 && limb_search_iou <= 1)) VBC_THROW_INPUT("tracker option limb_search_iou = {} must be in [0, 1]", limb_search_iou);
   if (!(recover_iou >= 0 && recover_iou <= 1)) VBC_THROW_INPUT("tracker option recover_iou = {} must be in [0, 1]", recover_iou);
   if (search_orientations < 1) VBC_THROW_INPUT("tracker option search_orientations = {} must be >= 1", search_orientations);
   if (min_cameras < 1) VBC_THROW_INPUT("tracker option min_cameras = {} must be >= 1", min_cameras);
@@ -55,6 +57,21 @@ int FrameObservation::CamerasSeeing() const {
   }
   return static_cast<int>(std::count(sees.begin(), sees.end(), true));
 }
+
+namespace {
+// How far a joint of each limit row turns from the rest pose before the pose prior resists (rad):
+// joints the silhouettes hardly see (spine and neck chains, wrists, toes) are stiff.
+double RestPriorSigma(const std::string& row) {
+  if (row == "free") return 1e9;
+  if (row == "spine") return 0.25;
+  if (row == "neck") return 0.3;
+  if (row == "clavicle") return 0.8;
+  if (row == "wrist" || row == "finger") return 0.6;
+  if (row == "ankle") return 0.8;
+  if (row == "toe") return 0.4;
+  return 1.5;  // shoulder, elbow, hip, knee
+}
+}  // namespace
 
 std::vector<int> SampleSurfaceVertices(const Mesh& mesh, double spacing_m) {
   VBC_CHECK(spacing_m > 0);
@@ -225,6 +242,14 @@ FrameFit FrameTracker::Fit(const FrameObservation& observation, std::vector<doub
     fixed_terms.push_back(std::make_unique<MarkerTerm>(context, observation.markers, options_.marker_weight, options_.marker_sigma_m, 3 * options_.marker_sigma_m));
   if (!flow.empty() && options_.flow_weight > 0)
     fixed_terms.push_back(std::make_unique<PointTerm>(context, flow, options_.flow_weight, 1.0, options_.huber_px, "flow"));
+  if (options_.pose_prior_weight > 0) {
+    std::vector<double> sigma(np, 1e9);
+    for (size_t k = 0; k < param_.free_joints.size(); ++k) {
+      const double s = RestPriorSigma(param_.limit_names[k]);
+      for (int i = 0; i < 3; ++i) sigma[PoseParameterization::RotationOffset(static_cast<int>(k)) + i] = s;
+    }
+    fixed_terms.push_back(std::make_unique<PriorTerm>(context, std::vector<double>(np, 0.0), sigma, options_.pose_prior_weight / np, "pose_prior"));
+  }
   if (prediction != nullptr && options_.prior_weight > 0) {
     std::vector<double> sigma(np, options_.prior_rotation_sigma_rad);
     for (int i = 0; i < 3; ++i) sigma[i] = options_.prior_translation_sigma_m;

@@ -26,7 +26,9 @@ struct TrackerOptions {
   double keypoint_weight = 0.5;    // joints onto 2D keypoints (when given)
   double marker_weight = 1.0;      // joints onto 3D markers (when given)
   double flow_weight = 0.3;        // surface points onto their optical flow (appearance)
-  double prior_weight = 0.05;      // constant-velocity prior
+  double prior_weight = 0.3;       // constant-velocity prior
+  double pose_prior_weight = 0.3;  // joint rotations toward the rest pose, per joint's stiffness
+                                   // (spine and neck chains, wrists and toes stiff, limbs loose)
   double huber_px = 3;             // robust cost's threshold for pixel residuals, > 0
   double keypoint_sigma_px = 6;    // keypoint uncertainty at confidence 1, px
   double min_keypoint_confidence = 0.3;  // keypoints below are ignored, [0, 1]
@@ -40,6 +42,9 @@ struct TrackerOptions {
   int outer_iterations = 4;         // correspondence updates per time step, >= 1
   int solver_iterations = 12;       // Levenberg-Marquardt iterations per outer iteration, >= 1
   int flow_points_per_camera = 120; // surface points followed by optical flow per camera (0 = off)
+  double limb_search_iou = 0.9;     // below this mean silhouette IoU (or 0.03 below the sequence's
+                                    // running median) the limbs are searched again (a limb the
+                                    // fit left hidden in the body's silhouette); [0, 1]
   double recover_iou = 0.75;        // a time step with a lower mean silhouette IoU is re-initialized
   int search_orientations = 8;      // root orientations tried by the global search, >= 1
   int min_cameras = 2;              // cameras that must see the actor for a time step to be tracked

@@ -154,11 +154,14 @@ std::vector<double> SearchLimbs(const FrameTracker& tracker, const FrameObservat
                                        Vec3d(-1.2, 0, 0), Vec3d(0, 0, 0.5), Vec3d(0, 0, -0.5)};
     const std::vector<double> bends = leg ? std::vector<double>{0.0, 0.7, 1.4} : std::vector<double>{0.0, 0.8, -0.8, 1.6, -1.6};
     const std::vector<double> start = x;
+    // Swings from where the limb is and from the rest pose (a limb far off is not found from
+    // where it is).
+    for (int from_rest = 0; from_rest < 2; ++from_rest)
     for (const Vec3d& swing : swings) {
       for (double bend : bends) {
-        if (swing.isZero() && bend == 0) continue;
+        if (!from_rest && swing.isZero() && bend == 0) continue;
         std::vector<double> candidate = start;
-        for (int i = 0; i < 3; ++i) candidate[ro + i] += swing[i];
+        for (int i = 0; i < 3; ++i) candidate[ro + i] = (from_rest ? 0.0 : start[ro + i]) + swing[i];
         candidate[mo] = bend == 0 ? start[mo] : bend;
         if (bend != 0) candidate[mo + 1] = candidate[mo + 2] = 0;
         ClampToLimits(param, &candidate);

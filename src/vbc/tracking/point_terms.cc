@@ -95,8 +95,8 @@ bool MarkerTerm::Evaluate(double const* const* parameters, double* residuals,
 }
 
 PriorTerm::PriorTerm(const TermContext& context, std::vector<double> prediction,
-                     std::vector<double> sigma, double weight)
-    : ModelTerm(context, static_cast<int>(prediction.size()), "prior"),
+                     std::vector<double> sigma, double weight, std::string name)
+    : ModelTerm(context, static_cast<int>(prediction.size()), std::move(name)),
       prediction_(std::move(prediction)),
       sigma_(std::move(sigma)),
       weight_(weight) {}

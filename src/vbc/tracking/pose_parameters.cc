@@ -21,8 +21,9 @@ struct LimitRow {
 // test TruePosesOfTheBuiltinMotionsLieWithinTheLimits holds them to that.
 const LimitRow kLimitRows[] = {
     {"free", Vec3d::Constant(-10), Vec3d::Constant(10)},
-    {"spine", Vec3d(-0.7, -0.8, -0.6), Vec3d(1.0, 0.8, 0.6)},
-    {"neck", Vec3d(-1.0, -1.3, -0.8), Vec3d(1.0, 1.3, 0.8)},
+    // Per joint of a chain (a spine of three joints bends three times this).
+    {"spine", Vec3d(-0.5, -0.5, -0.4), Vec3d(0.7, 0.5, 0.4)},
+    {"neck", Vec3d(-0.7, -0.8, -0.5), Vec3d(0.7, 0.8, 0.5)},
     {"clavicle", Vec3d(-0.8, -0.8, -1.5), Vec3d(0.8, 0.8, 1.5)},
     {"shoulder", Vec3d::Constant(-3.2), Vec3d::Constant(3.2)},
     {"elbow", Vec3d::Constant(-2.9), Vec3d::Constant(2.9)},

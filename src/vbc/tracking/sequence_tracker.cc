@@ -1,5 +1,6 @@
 #include "vbc/tracking/sequence_tracker.h"
 
+#include <algorithm>
 #include <cmath>
 #include <optional>
 
@@ -14,12 +15,21 @@ namespace vbc {
 const char* FrameStatusName(FrameStatus status) {
   switch (status) {
     case FrameStatus::kTracked: return "tracked";
+    case FrameStatus::kLimbsSearched: return "limbs_searched";
     case FrameStatus::kInitialized: return "initialized";
     case FrameStatus::kReinitialized: return "reinitialized";
     case FrameStatus::kUnobserved: return "unobserved";
   }
   return "?";
 }
+
+namespace {
+double Median(std::vector<double> v) {
+  if (v.empty()) return 0;
+  std::nth_element(v.begin(), v.begin() + v.size() / 2, v.end());
+  return v[v.size() / 2];
+}
+}  // namespace
 
 std::vector<TrackedFrame> TrackSequence(const FrameTracker& tracker, int num_frames,
                                         const ObservationSource& source,
@@ -31,6 +41,7 @@ std::vector<TrackedFrame> TrackSequence(const FrameTracker& tracker, int num_fra
   std::optional<std::vector<double>> last, before_last;
   std::optional<FrameObservation> last_observation;
   Pose last_pose;
+  std::vector<double> recent_iou;  // the last frames' silhouette IoU
   for (int f = 0; f < num_frames; ++f) {
     Timer timer;
     TrackedFrame out;
@@ -65,6 +76,16 @@ std::vector<TrackedFrame> TrackSequence(const FrameTracker& tracker, int num_fra
       out.flow_targets = static_cast<int>(flow.size());
       out.fit = tracker.Fit(observation, prediction, &prediction, flow);
       out.status = FrameStatus::kTracked;
+      const double usual = Median(recent_iou);
+      if (out.fit.mean_iou < options.limb_search_iou || (recent_iou.size() >= 5 && out.fit.mean_iou < usual - 0.03)) {
+        // A limb left where the silhouettes cannot pull it from (inside the body's outline).
+        FrameFit refit = tracker.Fit(observation, SearchLimbs(tracker, observation, out.fit.x), &prediction, flow);
+        if (refit.mean_iou > out.fit.mean_iou + 1e-4) {
+          out.note = fmt::format("silhouette IoU {:.3f}: limbs searched, {:.3f}", out.fit.mean_iou, refit.mean_iou);
+          out.fit = std::move(refit);
+          out.status = FrameStatus::kLimbsSearched;
+        }
+      }
       if (out.fit.mean_iou < options.recover_iou) {
         // Lost: search wider, from the previous pose too, and keep what fits best.
         const double lost_iou = out.fit.mean_iou;
@@ -80,7 +101,10 @@ std::vector<TrackedFrame> TrackSequence(const FrameTracker& tracker, int num_fra
     }
     if (out.status != FrameStatus::kUnobserved) {
       out.confidence = out.fit.mean_iou;
-      before_last = out.status == FrameStatus::kTracked ? last : std::nullopt;
+      recent_iou.push_back(out.fit.mean_iou);
+      if (recent_iou.size() > 15) recent_iou.erase(recent_iou.begin());
+      const bool continuous = out.status == FrameStatus::kTracked || out.status == FrameStatus::kLimbsSearched;
+      before_last = continuous ? last : std::nullopt;
       last = out.fit.x;
       last_pose = out.fit.pose;
       last_observation = std::move(observation);

@@ -1,7 +1,8 @@
 // A sequence of time steps tracked in order (paper §4): the first from keypoints, markers or a
 // global search; each next one from a constant-velocity prediction, with the previous frame's
-// surface points followed by optical flow; a time step whose silhouettes no longer fit (mean IoU
-// below TrackerOptions::recover_iou) is re-initialized by a wider search instead of drifting on.
+// surface points followed by optical flow. A time step whose silhouettes fit worse than usual
+// (TrackerOptions::limb_search_iou) searches its limbs again; one whose silhouettes no longer fit
+// (recover_iou) is re-initialized by the global search instead of drifting on.
 #pragma once
 
 #include <functional>
@@ -14,6 +15,7 @@ namespace vbc {
 
 enum class FrameStatus {
   kTracked,        // fitted from the previous time step
+  kLimbsSearched,  // fitted from the previous time step after a search of the limbs
   kInitialized,    // first time step (or after unobserved ones): global search
   kReinitialized,  // the prediction lost the actor; recovered by the wider search
   kUnobserved,     // fewer than TrackerOptions::min_cameras cameras see the actor: not tracked
