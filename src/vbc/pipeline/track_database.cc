@@ -41,7 +41,8 @@ nlohmann::json SequenceTrackSummary::ToJson() const {
           {"mean_confidence", mean_confidence},
           {"min_confidence", min_confidence},
           {"seconds_per_frame", seconds_per_frame},
-          {"mean_flow_targets", mean_flow_targets}};
+          {"mean_flow_targets", mean_flow_targets},
+          {"cameras_never_seeing", cameras_never_seeing}};
 }
 
 std::string TrackDatabaseSummary::ToText() const {
@@ -49,6 +50,8 @@ std::string TrackDatabaseSummary::ToText() const {
   for (const SequenceTrackSummary& q : sequences) {
     s += fmt::format("  {}: {} frames, silhouette IoU mean {:.3f} (min {:.3f}), {} with limbs searched, {} re-initialized, {} unobserved, {:.2f} s/frame\n",
                      q.name, q.frames, q.mean_confidence, q.min_confidence, q.limbs_searched, q.reinitialized, q.unobserved, q.seconds_per_frame);
+    if (!q.cameras_never_seeing.empty())
+      s += fmt::format("    cameras that never see the actor (left out): {}\n", fmt::join(q.cameras_never_seeing, ", "));
     if (!q.unobserved_frames.empty()) {
       std::string list;
       for (size_t i = 0; i < q.unobserved_frames.size() && i < 20; ++i) list += (i ? ", " : "") + std::to_string(q.unobserved_frames[i]);
@@ -161,12 +164,20 @@ TrackDatabaseSummary TrackDatabase(const TrackDatabaseOptions& options, const fs
 
   for (const SequenceInfo& s : todo) {
     Timer seq_timer;
+    std::vector<int> frames_seen(cameras.size(), 0);
     const ObservationSource source = [&](int frame) {
       FrameObservation observation = ReadObservation(db, s.id, frame, options.tracker);
+      for (size_t c = 0; c < cameras.size(); ++c) frames_seen[c] += !observation.masks[c].empty();
       inputs.AddTo(tracker, frame, &observation);
       return observation;
     };
     const std::vector<TrackedFrame> tracked = TrackSequence(tracker, s.num_frames, source, [&](const TrackedFrame&) { progress.Advance(); });
+    const bool any_observed = std::any_of(tracked.begin(), tracked.end(), [](const TrackedFrame& t) { return t.status != FrameStatus::kUnobserved; });
+    if (!any_observed)
+      throw InputError(folder.string(), fmt::format("sequence '{}'", s.name),
+                       fmt::format("no frame can be tracked: fewer than {} cameras show the actor in any frame (masks empty or "
+                                   "covering the whole image: an unsegmented capture?) and no keypoints or markers are given; "
+                                   "segment the capture or give --keypoints", options.tracker.min_cameras));
 
     // Poses and retrieval data, then one transaction.
     std::vector<TrackedFrameInput> frames(tracked.size());
@@ -199,6 +210,9 @@ TrackDatabaseSummary TrackDatabase(const TrackDatabaseOptions& options, const fs
       flow += t.flow_targets;
     }
     q.mean_flow_targets = static_cast<int>(flow / std::max<size_t>(1, tracked.size()));
+    for (size_t c = 0; c < cameras.size(); ++c) {
+      if (frames_seen[c] == 0) q.cameras_never_seeing.push_back(cameras[c].name);
+    }
     q.seconds_per_frame = seq_timer.ElapsedSeconds() / std::max(1, s.num_frames);
     db.WriteTrackedSequence(s.id, frames, tracking_actor, q.ToJson());
     if (!actor_stored && !options.actor_file.empty() &&

@@ -45,6 +45,7 @@ struct SequenceTrackSummary {
   double seconds_per_frame = 0;
   int mean_flow_targets = 0;
   std::vector<int> unobserved_frames;
+  std::vector<std::string> cameras_never_seeing;  // cameras whose masks never show the actor
   nlohmann::json ToJson() const;
 };
 

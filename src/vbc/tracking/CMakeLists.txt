@@ -12,7 +12,7 @@ set(VBC_TRACKING_IO_TESTS
 # The tracker.
 set(VBC_TRACKING_SRCS
   pose_parameters.cc articulated_model.cc projection.cc mask_field.cc
-  silhouette_terms.cc point_terms.cc frame_tracker.cc initialization.cc flow_targets.cc
+  silhouette_terms.cc point_terms.cc collision_term.cc frame_tracker.cc initialization.cc flow_targets.cc
   sequence_tracker.cc
 )
 set(VBC_TRACKING_TESTS

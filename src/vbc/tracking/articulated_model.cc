@@ -72,12 +72,12 @@ void ArticulatedModel::Evaluate(const double* x, const Pose& base, ModelState* s
     Eigen::Matrix3d rotation;
     const int k = param_->block_of_joint[j];
     if (k >= 0) {
-      const Vec3d w = Eigen::Map<const Vec3d>(x + PoseParameterization::RotationOffset(k));
+      const Vec3d w = param_->frames[k] * Eigen::Map<const Vec3d>(x + PoseParameterization::RotationOffset(k));
       // frame = parent * rest_rotation_j * A_j^-1 (rest-aligned), then R(w) A_j.
       const Eigen::Matrix3d frame = parent_rotation * rest_local_[j] * rest_rotation_inv_[j];
       const Eigen::Matrix3d r = RotationOf(w);
       rotation = frame * r * param_->rest_rotation[j].toRotationMatrix();
-      state->axes[k] = frame * r * RightJacobian(w);
+      state->axes[k] = frame * r * RightJacobian(w) * param_->frames[k];
       state->centers[k] = origin;
     } else {
       rotation = parent_rotation * rest_local_[j] * base.rotations[j].normalized().toRotationMatrix();

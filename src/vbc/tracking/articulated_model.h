@@ -1,8 +1,9 @@
 // The actor as the tracker sees it: forward kinematics and linear blend skinning of a parameter
 // vector (pose_parameters.h), with analytic Jacobians of skinned vertices and joints.
 //
-// For a free joint k with axis-angle w_k, a change dw moves every point p that joint k carries by
-//   dp = (a_k * dw) x (p - c_k),   a_k = F_k R(w_k) J_r(w_k),
+// For a free joint k with parameters u_k (axis-angle w_k = H_k u_k), a change du moves every point
+// p that joint k carries by
+//   dp = (a_k * du) x (p - c_k),   a_k = F_k R(w_k) J_r(w_k) H_k,
 // where c_k is the joint's origin, F_k the rest-aligned frame it rotates in (its parent's world
 // rotation times rest_rotation_k A_k^-1) and J_r the right Jacobian of SO(3). A skinned vertex
 // p = sum_i w_i M_i x moves by the weighted sum over the influences joint k carries; the root

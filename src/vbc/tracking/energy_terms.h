@@ -14,6 +14,9 @@
 //                  surface points (vertices) between consecutive frames (the appearance term).
 //  MarkerTerm      joints to 3D markers (m).
 //  PriorTerm       the parameters to a prediction (constant velocity), per-parameter sigmas.
+//  CollisionTerm   arm vertices out of the trunk: a capsule inside the trunk (pelvis to neck)
+//                  that hands and forearms must not enter (silhouettes cannot tell an arm folded
+//                  into the body from one hanging beside it). Residual: depth inside, m.
 #pragma once
 
 #include <string>
@@ -136,6 +139,22 @@ class PriorTerm : public ModelTerm {
  private:
   std::vector<double> prediction_, sigma_;
   double weight_ = 1;
+};
+
+class CollisionTerm : public ModelTerm {
+ public:
+  // `vertices`: the arm vertices checked; the capsule runs between skeleton joints `from` and
+  // `to` with `radius_m`. The capsule's own motion is left out of the Jacobian (the trunk is
+  // what the silhouettes fix best).
+  CollisionTerm(const TermContext& context, std::vector<int> vertices, int from, int to,
+                double radius_m, double weight);
+  bool Evaluate(double const* const* parameters, double* residuals,
+                double** jacobians) const override;
+
+ private:
+  std::vector<int> vertices_;
+  int from_ = 0, to_ = 0;
+  double radius_m_ = 0, scale_ = 1;
 };
 
 }  // namespace vbc

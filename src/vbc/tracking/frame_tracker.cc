@@ -29,6 +29,7 @@ void TrackerOptions::Check() const {
   non_negative(flow_weight, "flow_weight");
   non_negative(prior_weight, "prior_weight");
   non_negative(pose_prior_weight, "pose_prior_weight");
+  non_negative(collision_weight, "collision_weight");
   positive(huber_px, "huber_px");
   positive(keypoint_sigma_px, "keypoint_sigma_px");
   positive(marker_sigma_m, "marker_sigma_m");
@@ -110,6 +111,26 @@ FrameTracker::FrameTracker(const TrackerOptions& options, const Actor& actor,
       base_(RestPose(actor.skeleton)) {
   options_.Check();
   samples_ = SampleSurfaceVertices(actor.mesh, options_.sample_spacing_m);
+  // The trunk capsule: pelvis to neck, as thick as the trunk's thinnest tenth at rest.
+  trunk_from_ = actor.canonical_joints[static_cast<int>(CanonicalJoint::kPelvis)];
+  trunk_to_ = actor.canonical_joints[static_cast<int>(CanonicalJoint::kNeck)];
+  const std::vector<Rigid3d> rest = RestWorldFromJoint(actor.skeleton);
+  const Vec3d a = rest[trunk_from_].translation(), b = rest[trunk_to_].translation();
+  std::vector<double> distances;
+  for (int v : samples_) {
+    const auto part = static_cast<BodyPart>(actor.vertex_parts.empty() ? 255 : actor.vertex_parts[v]);
+    const Vec3d p = actor.mesh.positions[v].cast<double>();
+    if (part == BodyPart::kChest || part == BodyPart::kAbdomen) {
+      const double t = std::clamp((p - a).dot(b - a) / std::max(1e-12, (b - a).squaredNorm()), 0.0, 1.0);
+      if (t > 0.05 && t < 0.95) distances.push_back((p - (a + t * (b - a))).norm());
+    }
+    if (part == BodyPart::kLeftForearm || part == BodyPart::kRightForearm || part == BodyPart::kLeftHand || part == BodyPart::kRightHand)
+      arm_samples_.push_back(v);
+  }
+  if (!distances.empty()) {
+    std::nth_element(distances.begin(), distances.begin() + distances.size() / 10, distances.end());
+    trunk_radius_m_ = 0.8 * distances[distances.size() / 10];
+  }
 }
 
 std::vector<double> FrameTracker::SilhouetteIou(const FrameObservation& observation,
@@ -242,6 +263,8 @@ FrameFit FrameTracker::Fit(const FrameObservation& observation, std::vector<doub
     fixed_terms.push_back(std::make_unique<MarkerTerm>(context, observation.markers, options_.marker_weight, options_.marker_sigma_m, 3 * options_.marker_sigma_m));
   if (!flow.empty() && options_.flow_weight > 0)
     fixed_terms.push_back(std::make_unique<PointTerm>(context, flow, options_.flow_weight, 1.0, options_.huber_px, "flow"));
+  if (options_.collision_weight > 0 && !arm_samples_.empty() && trunk_radius_m_ > 0)
+    fixed_terms.push_back(std::make_unique<CollisionTerm>(context, arm_samples_, trunk_from_, trunk_to_, trunk_radius_m_, options_.collision_weight));
   if (options_.pose_prior_weight > 0) {
     std::vector<double> sigma(np, 1e9);
     for (size_t k = 0; k < param_.free_joints.size(); ++k) {

@@ -20,13 +20,14 @@ namespace vbc {
 
 struct TrackerOptions {
   // Energy weights (relative; each term's share = weight x its mean squared residual).
-  double silhouette_weight = 1.0;  // sampled vertices onto the masks
+  double silhouette_weight = 3.0;  // sampled vertices onto the masks
   double rim_weight = 1.0;         // model rim onto the mask outline
   double cover_weight = 1.0;       // mask outline onto the model rim
   double keypoint_weight = 0.5;    // joints onto 2D keypoints (when given)
   double marker_weight = 1.0;      // joints onto 3D markers (when given)
   double flow_weight = 0.3;        // surface points onto their optical flow (appearance)
   double prior_weight = 0.3;       // constant-velocity prior
+  double collision_weight = 1.0;   // hands and forearms kept out of the trunk
   double pose_prior_weight = 0.3;  // joint rotations toward the rest pose, per joint's stiffness
                                    // (spine and neck chains, wrists and toes stiff, limbs loose)
   double huber_px = 3;             // robust cost's threshold for pixel residuals, > 0
@@ -111,6 +112,9 @@ class FrameTracker {
   ArticulatedModel model_;
   Pose base_;  // rotations of the joints that are not free
   std::vector<int> samples_;
+  std::vector<int> arm_samples_;    // sample vertices of forearms and hands
+  int trunk_from_ = -1, trunk_to_ = -1;  // the trunk capsule's joints (pelvis, neck)
+  double trunk_radius_m_ = 0;
 };
 
 // Vertices spread over the surface: the vertex nearest each occupied voxel's centre.

@@ -1,6 +1,8 @@
 #include "vbc/tracking/initialization.h"
 
 #include <cmath>
+#include <limits>
+#include <tuple>
 
 #include <Eigen/Dense>
 
@@ -29,17 +31,45 @@ std::optional<Vec3d> VisualHullCentre(const FrameObservation& observation,
   return x;
 }
 
+namespace {
+// The rest surface's centroid over evenly spaced samples (as a mask's centroid weighs the body;
+// the mesh's own vertices crowd in the face and hands).
+Vec3d SurfaceCentroid(const FrameTracker& tracker) {
+  Vec3d c = Vec3d::Zero();
+  for (int v : tracker.sample_vertices()) c += tracker.actor().mesh.positions[v].cast<double>();
+  return c / std::max<size_t>(1, tracker.sample_vertices().size());
+}
+}  // namespace
+
+void SetArmsHanging(const FrameTracker& tracker, std::vector<double>* x) {
+  const Actor& actor = tracker.actor();
+  const PoseParameterization& param = tracker.parameterization();
+  const std::vector<Rigid3d> rest = RestWorldFromJoint(actor.skeleton);
+  using C = CanonicalJoint;
+  for (const auto& [shoulder, elbow, side] : {std::tuple{C::kLeftShoulder, C::kLeftElbow, 1.0}, std::tuple{C::kRightShoulder, C::kRightElbow, -1.0}}) {
+    const int s = actor.canonical_joints[static_cast<int>(shoulder)], e = actor.canonical_joints[static_cast<int>(elbow)];
+    const int k = param.block_of_joint[s];
+    if (k < 0) continue;
+    const Vec3d d = (rest[e].translation() - rest[s].translation()).normalized();
+    const Vec3d down = Vec3d(0.15 * side, -1, 0).normalized();
+    const Eigen::AngleAxisd turn(Quatd::FromTwoVectors(d, down));
+    // At rest the rest-aligned frame is the world's: w turns the arm in world axes.
+    const Vec3d w = param.frames[k].transpose() * (turn.axis() * turn.angle());
+    for (int i = 0; i < 3; ++i) (*x)[PoseParameterization::RotationOffset(k) + i] = w[i];
+  }
+}
+
 std::vector<double> RestPoseAt(const FrameTracker& tracker, const Vec3d& centre, double yaw_rad) {
   const Actor& actor = tracker.actor();
   Pose pose = RestPose(actor.skeleton);
-  Vec3d centroid = Vec3d::Zero();
-  for (const Vec3f& p : actor.mesh.positions) centroid += p.cast<double>();
-  centroid /= std::max(1, actor.mesh.num_vertices());
+  const Vec3d centroid = SurfaceCentroid(tracker);
   const Vec3d root = pose.root_translation;
   const Eigen::Matrix3d yaw = Eigen::AngleAxisd(yaw_rad, Vec3d::UnitY()).toRotationMatrix();
   std::vector<double> x = ParametersFromPose(tracker.parameterization(), pose);
   const Vec3d t = centre - yaw * (centroid - root);
   for (int i = 0; i < 3; ++i) x[i] = t[i];
+  // Arms hanging (the start most motions are nearest to, whatever the rest pose: A, T or other).
+  SetArmsHanging(tracker, &x);
   const int pelvis = actor.canonical_joints[static_cast<int>(CanonicalJoint::kPelvis)];
   const int k = tracker.parameterization().block_of_joint[pelvis];
   if (k >= 0) {
@@ -75,9 +105,7 @@ std::optional<std::vector<double>> RootFromJoints(const FrameTracker& tracker,
   const std::vector<Rigid3d> rest = RestWorldFromJoint(actor.skeleton);
   const int pelvis_joint = actor.canonical_joints[static_cast<int>(CanonicalJoint::kPelvis)];
   const Vec3d rest_pelvis = rest[pelvis_joint].translation();
-  Vec3d centroid = Vec3d::Zero();
-  for (const Vec3f& p : actor.mesh.positions) centroid += p.cast<double>();
-  centroid /= std::max(1, actor.mesh.num_vertices());
+  const Vec3d centroid = SurfaceCentroid(tracker);
   const Eigen::Matrix3d r = Eigen::AngleAxisd(yaw, Vec3d::UnitY()).toRotationMatrix();
   // The centroid that puts the rest pelvis onto the measured one.
   const Vec3d centre = *pelvis + r * (centroid - rest_pelvis);
@@ -143,6 +171,8 @@ std::vector<double> SearchLimbs(const FrameTracker& tracker, const FrameObservat
     return mean;
   };
   double best_iou = iou_of(x);
+  std::vector<double> neutral(x.size(), 0.0);
+  SetArmsHanging(tracker, &neutral);
   for (const auto& [root_joint, mid_joint] : limbs) {
     const int root = param.block_of_joint[actor.canonical_joints[static_cast<int>(root_joint)]];
     const int mid = param.block_of_joint[actor.canonical_joints[static_cast<int>(mid_joint)]];
@@ -152,18 +182,28 @@ std::vector<double> SearchLimbs(const FrameTracker& tracker, const FrameObservat
     // Swing forward and back (about X) and out (about Z); bend the knee back, the elbow either way.
     const std::vector<Vec3d> swings = {Vec3d::Zero(), Vec3d(0.6, 0, 0), Vec3d(-0.6, 0, 0), Vec3d(1.2, 0, 0),
                                        Vec3d(-1.2, 0, 0), Vec3d(0, 0, 0.5), Vec3d(0, 0, -0.5)};
-    const std::vector<double> bends = leg ? std::vector<double>{0.0, 0.7, 1.4} : std::vector<double>{0.0, 0.8, -0.8, 1.6, -1.6};
+    // Middle-joint flexions to try (NaN: keep the current one).
+    const double keep = std::numeric_limits<double>::quiet_NaN();
+    const std::vector<double> bends = leg ? std::vector<double>{keep, 0.0, 0.7, 1.4} : std::vector<double>{keep, -0.3, 0.4, 1.1, 1.8, 2.4};
+    // The clavicle (the shoulder's parent) raises and lowers the shoulder; turned with the upper
+    // arm turned back, so the arm keeps its direction.
+    const int clavicle_joint = actor.skeleton.parents[actor.canonical_joints[static_cast<int>(root_joint)]];
+    const int clavicle = !leg && clavicle_joint >= 0 ? param.block_of_joint[clavicle_joint] : -1;
+    const bool has_clavicle = clavicle >= 0 && param.limit_names[clavicle] == "clavicle";
+    const int clavicle_offset = has_clavicle ? PoseParameterization::RotationOffset(clavicle) : -1;
     const std::vector<double> start = x;
     // Swings from where the limb is and from the rest pose (a limb far off is not found from
     // where it is).
     for (int from_rest = 0; from_rest < 2; ++from_rest)
     for (const Vec3d& swing : swings) {
       for (double bend : bends) {
-        if (!from_rest && swing.isZero() && bend == 0) continue;
+        if (!from_rest && swing.isZero() && std::isnan(bend)) continue;
         std::vector<double> candidate = start;
-        for (int i = 0; i < 3; ++i) candidate[ro + i] = (from_rest ? 0.0 : start[ro + i]) + swing[i];
-        candidate[mo] = bend == 0 ? start[mo] : bend;
-        if (bend != 0) candidate[mo + 1] = candidate[mo + 2] = 0;
+        for (int i = 0; i < 3; ++i) candidate[ro + i] = (from_rest ? neutral[ro + i] : start[ro + i]) + swing[i];
+        if (!std::isnan(bend)) {
+          candidate[mo] = bend;
+          candidate[mo + 1] = candidate[mo + 2] = 0;
+        }
         ClampToLimits(param, &candidate);
         const double iou = iou_of(candidate);
         if (iou > best_iou) {
@@ -172,12 +212,8 @@ std::vector<double> SearchLimbs(const FrameTracker& tracker, const FrameObservat
         }
       }
     }
-    // The clavicle (the shoulder's parent) raises and lowers the shoulder; turned with the upper
-    // arm turned back, so the arm keeps its direction.
-    const int clavicle_joint = actor.skeleton.parents[actor.canonical_joints[static_cast<int>(root_joint)]];
-    const int clavicle = !leg && clavicle_joint >= 0 ? param.block_of_joint[clavicle_joint] : -1;
-    if (clavicle >= 0 && param.limit_names[clavicle] == "clavicle") {
-      const int co = PoseParameterization::RotationOffset(clavicle);
+    if (has_clavicle) {
+      const int co = clavicle_offset;
       const std::vector<double> before = x;
       const Eigen::Matrix3d arm = RotationOfVector(&before[co]) * RotationOfVector(&before[ro]);
       for (double dz : {-1.0, -0.75, -0.5, -0.25, 0.25, 0.5, 0.75, 1.0}) {

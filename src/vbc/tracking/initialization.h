@@ -15,8 +15,11 @@ namespace vbc {
 std::optional<Vec3d> VisualHullCentre(const FrameObservation& observation,
                                       const std::vector<Camera>& cameras);
 
-// Parameters of the rest pose turned by `yaw_rad` about +Y with the rest mesh's centroid at
-// `centre`.
+// Sets the shoulders so that the upper arms hang (slightly out), whatever the actor's rest pose.
+void SetArmsHanging(const FrameTracker& tracker, std::vector<double>* x);
+
+// Parameters of the rest pose with hanging arms, turned by `yaw_rad` about +Y with the rest mesh's
+// centroid at `centre`.
 std::vector<double> RestPoseAt(const FrameTracker& tracker, const Vec3d& centre, double yaw_rad);
 
 // Parameters with the root placed and turned so that the pelvis and the hips (and shoulders)

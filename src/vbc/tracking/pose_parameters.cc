@@ -26,7 +26,8 @@ const LimitRow kLimitRows[] = {
     {"neck", Vec3d(-0.7, -0.8, -0.5), Vec3d(0.7, 0.8, 0.5)},
     {"clavicle", Vec3d(-0.8, -0.8, -1.5), Vec3d(0.8, 0.8, 1.5)},
     {"shoulder", Vec3d::Constant(-3.2), Vec3d::Constant(3.2)},
-    {"elbow", Vec3d::Constant(-2.9), Vec3d::Constant(2.9)},
+    // Hinges: flexion (from the rest pose, which may be bent a little), twist, sideways.
+    {"elbow", Vec3d(-0.6, -1.8, -0.5), Vec3d(2.8, 1.8, 0.5)},
     {"wrist", Vec3d::Constant(-1.8), Vec3d::Constant(1.8)},
     {"hip", Vec3d(-2.7, -1.3, -1.3), Vec3d(1.3, 1.3, 1.3)},
     {"knee", Vec3d(-0.35, -0.8, -0.5), Vec3d(2.8, 0.8, 0.5)},
@@ -128,6 +129,17 @@ PoseParameterization MakePoseParameterization(const Actor& actor, double skin_sh
   param.rest_rotation.resize(n);
   for (int j = 0; j < n; ++j) param.rest_rotation[j] = Quatd(rest[j].linear()).normalized();
   const std::vector<uint8_t> parts = JointBodyParts(skeleton, actor.canonical_joints);
+  // The canonical joint below each hinge (wrist below elbow, ankle below knee).
+  using C = CanonicalJoint;
+  auto below = [&](int canonical) -> int {
+    switch (static_cast<C>(canonical)) {
+      case C::kLeftElbow: return actor.canonical_joints[static_cast<int>(C::kLeftWrist)];
+      case C::kRightElbow: return actor.canonical_joints[static_cast<int>(C::kRightWrist)];
+      case C::kLeftKnee: return actor.canonical_joints[static_cast<int>(C::kLeftAnkle)];
+      case C::kRightKnee: return actor.canonical_joints[static_cast<int>(C::kRightAnkle)];
+      default: return -1;
+    }
+  };
   for (int j = 0; j < n; ++j) {
     if (!free[j]) continue;
     param.block_of_joint[j] = static_cast<int>(param.free_joints.size());
@@ -135,6 +147,19 @@ PoseParameterization MakePoseParameterization(const Actor& actor, double skin_sh
     const char* row = LimitRowName(j, canonical_of[j], static_cast<BodyPart>(parts[j]));
     param.limits.push_back({Row(row).lower, Row(row).upper});
     param.limit_names.push_back(row);
+    Mat3d frame = Mat3d::Identity();
+    const int child = canonical_of[j] >= 0 ? below(canonical_of[j]) : -1;
+    if (child >= 0) {
+      const Vec3d d = (rest[child].translation() - rest[j].translation()).normalized();
+      const bool knee = std::string(row) == "knee";
+      const Vec3d a = d.cross(Vec3d(0, 0, knee ? -1.0 : 1.0));
+      if (a.norm() > 1e-3 && d.allFinite()) {
+        frame.col(0) = a.normalized();
+        frame.col(1) = d;
+        frame.col(2) = frame.col(0).cross(d).normalized();
+      }
+    }
+    param.frames.push_back(frame);
   }
   return param;
 }
@@ -146,7 +171,7 @@ std::vector<double> ParametersFromPose(const PoseParameterization& param, const 
   for (size_t k = 0; k < param.free_joints.size(); ++k) {
     const int j = param.free_joints[k];
     const Quatd& a = param.rest_rotation[j];
-    const Vec3d w = AxisAngleOf(a * pose.rotations[j] * a.conjugate());
+    const Vec3d w = param.frames[k].transpose() * AxisAngleOf(a * pose.rotations[j] * a.conjugate());
     for (int i = 0; i < 3; ++i) x[PoseParameterization::RotationOffset(static_cast<int>(k)) + i] = w[i];
   }
   return x;
@@ -158,9 +183,10 @@ Pose PoseFromParameters(const PoseParameterization& param, const double* x, cons
   pose.root_translation = Vec3d(x[0], x[1], x[2]);
   for (size_t k = 0; k < param.free_joints.size(); ++k) {
     const int j = param.free_joints[k];
-    const double* w = x + PoseParameterization::RotationOffset(static_cast<int>(k));
+    const double* u = x + PoseParameterization::RotationOffset(static_cast<int>(k));
     const Quatd& a = param.rest_rotation[j];
-    pose.rotations[j] = (a.conjugate() * QuatOf(Vec3d(w[0], w[1], w[2])) * a).normalized();
+    const Vec3d w = param.frames[k] * Vec3d(u[0], u[1], u[2]);
+    pose.rotations[j] = (a.conjugate() * QuatOf(w) * a).normalized();
   }
   return pose;
 }

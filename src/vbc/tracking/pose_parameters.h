@@ -9,6 +9,11 @@
 // and joint limits read the same on every rig: a knee bends about +X (w_x > 0), a hip flexes
 // forward with w_x < 0, a spine bends forward with w_x > 0.
 //
+// Hinges (elbows, knees) take their axis-angle in a frame of their own, H = [a, d, a x d]: d the
+// bone below the joint at rest, a = d x forward for an elbow (it bends the forearm forward) and
+// d x backward for a knee, so that u = H^T w reads (flexion, twist, sideways bend) and limits
+// make a hinge of it. Other joints have H = I.
+//
 // Free joints are the 16 canonical joints, their ancestors, and the descendants of canonical
 // joints that carry a share of the skin (toes, fingers' roots); every other joint keeps the
 // rotation of the base pose it is given.
@@ -34,7 +39,8 @@ struct PoseParameterization {
   std::vector<int> free_joints;       // skeleton joints the tracker rotates, parents first
   std::vector<int> block_of_joint;    // per skeleton joint: index into free_joints, or -1
   std::vector<Quatd> rest_rotation;   // per skeleton joint: A_j, its world rotation at rest
-  std::vector<JointLimits> limits;    // per free joint
+  std::vector<JointLimits> limits;    // per free joint, on u = H^T w
+  std::vector<Mat3d> frames;          // per free joint: H (identity but for hinges)
   std::vector<std::string> limit_names;  // per free joint: which limit row it uses ("knee", ...)
 
   int num_parameters() const { return 3 + 3 * static_cast<int>(free_joints.size()); }

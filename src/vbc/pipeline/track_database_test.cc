@@ -1,0 +1,195 @@
+// `vbc track` on small untracked studio captures: poses written for retrieval, resume and
+// --replace, and bad input (no masks, a camera that sees nothing, bystanders' keypoints, a
+// template without canonical joints).
+#include "vbc/pipeline/track_database.h"
+
+#include <gtest/gtest.h>
+
+#include <opencv2/imgcodecs.hpp>
+
+#include "vbc/actor/actor_gltf.h"
+#include "vbc/actor/sample_actor.h"
+#include "vbc/camera/calibration_io.h"
+#include "vbc/database/catalog.h"
+#include "vbc/pipeline/capture.h"
+#include "vbc/pipeline/track_inputs.h"
+#include "vbc/tracking/pose_parameters.h"
+#include "vbc/util/test_paths.h"
+
+namespace vbc {
+namespace {
+
+namespace fs = std::filesystem;
+
+class TrackDatabaseTest : public ::testing::Test {
+ protected:
+  static void SetUpTestSuite() {
+    if (!fs::exists(SampleActorOptions{}.mesh_file)) return;
+    actor_ = new Actor(BuildSampleActor(SampleActorOptions{}, nullptr));
+  }
+  static void TearDownTestSuite() { delete actor_; }
+  void SetUp() override {
+    if (actor_ == nullptr) GTEST_SKIP() << "human.zae absent (install assimp-testmodels)";
+  }
+  // A 6-camera ring at 240x180 filming `motions`, 3 frames each, untracked (or tracked).
+  fs::path Capture(const std::string& name, std::vector<std::string> motions, bool untracked = true) {
+    const fs::path dir = testing::TempDir("track_" + name);
+    fs::remove_all(dir);
+    fs::create_directories(dir);
+    std::vector<Camera> cameras;
+    for (int c = 0; c < 6; ++c) {
+      const double a = 2 * M_PI * c / 6 + 0.2;
+      cameras.push_back(LookAtCamera("c" + std::to_string(c), Vec3d(3.2 * std::sin(a), 1.2 + 0.3 * (c % 2), 3.2 * std::cos(a)),
+                                     Vec3d(0, 0.9, 0), Vec3d::UnitY(), 50, 240, 180));
+    }
+    WriteCamerasJson(dir / "rig.json", cameras);
+    CaptureOptions o;
+    o.rig = (dir / "rig.json").string();
+    o.motions = std::move(motions);
+    o.frames = "3";
+    o.fps = 30;
+    o.untracked = untracked;
+    o.quiet = true;
+    CaptureDatabase(o, *actor_, dir / "db");
+    return dir / "db";
+  }
+  static void OverwriteMasks(const fs::path& db_folder, int camera, uint8_t value) {
+    const Database db = Database::Open(db_folder);
+    for (const SequenceInfo& s : db.Sequences()) {
+      for (int f = 0; f < s.num_frames; ++f) {
+        for (int c = 0; c < db.NumCameras(); ++c) {
+          if (camera >= 0 && c != camera) continue;
+          const FrameViewRecord view = db.LoadFrameView(s.id, f, c);
+          const Camera& cam = db.Cameras()[c];
+          cv::imwrite(view.mask_ref, cv::Mat(cam.height, cam.width, CV_8UC1, cv::Scalar(value)));
+        }
+      }
+    }
+  }
+  static TrackDatabaseOptions Quiet() {
+    TrackDatabaseOptions o;
+    o.quiet = true;
+    return o;
+  }
+  static Actor* actor_;
+};
+Actor* TrackDatabaseTest::actor_ = nullptr;
+
+TEST_F(TrackDatabaseTest, TracksAnUntrackedCaptureForRetrievalAndLeavesOutACameraThatSeesNothing) {
+  const fs::path db_folder = Capture("basic", {"builtin:punch"});
+  OverwriteMasks(db_folder, 4, 0);  // camera c4 never sees the actor
+  {
+    const Database db = Database::Open(db_folder);
+    EXPECT_FALSE(db.tracked());
+    EXPECT_THROW(db.LoadAllFrameViews(), InputError);
+  }
+  const TrackDatabaseSummary summary = TrackDatabase(Quiet(), db_folder);
+  ASSERT_EQ(summary.sequences.size(), 1u);
+  EXPECT_TRUE(summary.database_tracked);
+  EXPECT_EQ(summary.sequences[0].cameras_never_seeing, std::vector<std::string>{"c4"});
+  EXPECT_EQ(summary.sequences[0].unobserved, 0);
+  const Database db = Database::Open(db_folder);
+  EXPECT_TRUE(db.tracked());
+  EXPECT_EQ(db.num_facets(), actor_->mesh.num_faces());
+  // Retrieval's arrays load: every frame-view has its registration and visibility.
+  EXPECT_EQ(db.LoadAllFrameViews().size(), 3u * 6u);
+  const int id = db.Sequences()[0].id;
+  const std::vector<FrameTrackingRecord> records = db.LoadFrameTracking(id);
+  ASSERT_EQ(records.size(), 3u);
+  for (const FrameTrackingRecord& r : records) {
+    EXPECT_GT(r.confidence, 0.8) << r.frame;
+    EXPECT_LE(r.confidence, 1.0);
+    EXPECT_TRUE(std::isfinite(r.residual));
+  }
+  // Against the truth the tracker never read: the trunk is where it is.
+  const TrackingErrorSummary errors = TrackingErrors(db_folder);
+  ASSERT_EQ(errors.sequences.size(), 1u);
+  EXPECT_LT(errors.sequences[0].per_joint_mean_cm[static_cast<int>(CanonicalJoint::kPelvis)], 3.0);
+  EXPECT_LT(errors.sequences[0].per_joint_mean_cm[static_cast<int>(CanonicalJoint::kChest)], 3.0);
+}
+
+TEST_F(TrackDatabaseTest, ResumesPerSequenceAndReplacesOnlyWhenAsked) {
+  const fs::path db_folder = Capture("resume", {"builtin:walk", "builtin:wave"});
+  TrackDatabaseOptions first = Quiet();
+  first.sequences = {"walk_dir000"};
+  const TrackDatabaseSummary a = TrackDatabase(first, db_folder);
+  EXPECT_EQ(a.sequences.size(), 1u);
+  EXPECT_FALSE(a.database_tracked);  // wave is not tracked yet
+  EXPECT_FALSE(Database::Open(db_folder).tracked());
+  // The rerun tracks what is left.
+  const TrackDatabaseSummary b = TrackDatabase(Quiet(), db_folder);
+  ASSERT_EQ(b.sequences.size(), 1u);
+  EXPECT_EQ(b.sequences[0].name, "wave_dir000");
+  EXPECT_EQ(b.skipped, std::vector<std::string>{"walk_dir000"});
+  EXPECT_TRUE(b.database_tracked);
+  // Nothing left: a rerun changes nothing; --replace tracks all again.
+  EXPECT_TRUE(TrackDatabase(Quiet(), db_folder).sequences.empty());
+  TrackDatabaseOptions replace = Quiet();
+  replace.replace = true;
+  EXPECT_EQ(TrackDatabase(replace, db_folder).sequences.size(), 2u);
+  EXPECT_TRUE(Database::Open(db_folder).tracked());
+}
+
+TEST_F(TrackDatabaseTest, APosedCaptureIsReplacedOnlyWithReplace) {
+  const fs::path db_folder = Capture("posed", {"builtin:wave"}, /*untracked=*/false);
+  const std::string message = testing::InputErrorMessage([&] { TrackDatabase(Quiet(), db_folder); });
+  EXPECT_NE(message.find("already has tracked poses"), std::string::npos) << message;
+  EXPECT_NE(message.find("--replace"), std::string::npos) << message;
+  TrackDatabaseOptions replace = Quiet();
+  replace.replace = true;
+  EXPECT_EQ(TrackDatabase(replace, db_folder).sequences.size(), 1u);
+}
+
+TEST_F(TrackDatabaseTest, ADatabaseWithoutMasksIsAnErrorNotNonsense) {
+  const fs::path db_folder = Capture("nomasks", {"builtin:wave"});
+  OverwriteMasks(db_folder, -1, 255);  // every mask the whole image: no segmentation
+  const std::string message = testing::InputErrorMessage([&] { TrackDatabase(Quiet(), db_folder); });
+  EXPECT_NE(message.find("no frame can be tracked"), std::string::npos) << message;
+  EXPECT_NE(message.find("wave_dir000"), std::string::npos) << message;
+  EXPECT_FALSE(Database::Open(db_folder).tracked());
+  // A missing mask file is named.
+  const Database db = Database::Open(db_folder);
+  const std::string mask = db.LoadFrameView(db.Sequences()[0].id, 1, 2).mask_ref;
+  fs::remove(mask);
+  const std::string missing = testing::InputErrorMessage([&] { TrackDatabase(Quiet(), db_folder); });
+  EXPECT_NE(missing.find(fs::path(mask).filename().string()), std::string::npos) << missing;
+}
+
+TEST_F(TrackDatabaseTest, KeepsTheKeypointsOfThePersonOnTheMask) {
+  const fs::path db_folder = Capture("people", {"builtin:wave"});
+  const Database db = Database::Open(db_folder);
+  const std::vector<Camera> cameras = db.Cameras();
+  const FrameTracker tracker(TrackerOptions{}, *actor_, cameras);
+  const int id = db.Sequences()[0].id;
+  const Pose truth = db.LoadFramePose(id, 0, PoseKind::kTrue)->pose;
+  const std::vector<Rigid3d> world = ForwardKinematics(actor_->skeleton, truth);
+  TrackInputs inputs;
+  std::vector<std::vector<TrackInputs::Person>> per_camera(cameras.size());
+  for (size_t c = 0; c < cameras.size(); ++c) {
+    TrackInputs::Person actor_person, bystander;
+    for (int j = 0; j < kNumCanonicalJoints; ++j) {
+      const int joint = actor_->canonical_joints[j];
+      Vec2d p;
+      ASSERT_TRUE(cameras[c].Project(world[joint].translation(), &p));
+      actor_person.joints.push_back({static_cast<int>(c), true, joint, p, 0.7});
+      bystander.joints.push_back({static_cast<int>(c), true, joint, p + Vec2d(70, 0), 0.95});  // more confident, off the mask
+    }
+    per_camera[c] = {bystander, actor_person};
+  }
+  inputs.keypoints[0] = per_camera;
+  FrameObservation observation;
+  for (int c = 0; c < db.NumCameras(); ++c) observation.masks.push_back(MakeMaskField(db.ReadMask(id, 0, c), 4));
+  inputs.AddTo(tracker, 0, &observation);
+  ASSERT_EQ(observation.keypoints.size(), cameras.size() * kNumCanonicalJoints);
+  for (const PointTarget& k : observation.keypoints) EXPECT_DOUBLE_EQ(k.weight, 0.7);
+}
+
+TEST_F(TrackDatabaseTest, ATemplateWithoutCanonicalJointsIsRefused) {
+  Actor broken = *actor_;
+  broken.canonical_joints[static_cast<int>(CanonicalJoint::kLeftElbow)] = -1;
+  const std::string message = testing::InputErrorMessage([&] { MakePoseParameterization(broken); });
+  EXPECT_NE(message.find("left_elbow"), std::string::npos) << message;
+}
+
+}  // namespace
+}  // namespace vbc
