@@ -61,7 +61,7 @@ class TrackDatabaseTest : public ::testing::Test {
           if (camera >= 0 && c != camera) continue;
           const FrameViewRecord view = db.LoadFrameView(s.id, f, c);
           const Camera& cam = db.Cameras()[c];
-          cv::imwrite(view.mask_ref, cv::Mat(cam.height, cam.width, CV_8UC1, cv::Scalar(value)));
+          ASSERT_TRUE(cv::imwrite((db_folder / view.mask_ref).string(), cv::Mat(cam.height, cam.width, CV_8UC1, cv::Scalar(value))));
         }
       }
     }
@@ -150,7 +150,7 @@ TEST_F(TrackDatabaseTest, ADatabaseWithoutMasksIsAnErrorNotNonsense) {
   // A missing mask file is named.
   const Database db = Database::Open(db_folder);
   const std::string mask = db.LoadFrameView(db.Sequences()[0].id, 1, 2).mask_ref;
-  fs::remove(mask);
+  ASSERT_TRUE(fs::remove(db_folder / mask));
   const std::string missing = testing::InputErrorMessage([&] { TrackDatabase(Quiet(), db_folder); });
   EXPECT_NE(missing.find(fs::path(mask).filename().string()), std::string::npos) << missing;
 }

@@ -21,12 +21,11 @@ bool CollisionTerm::Evaluate(double const* const* parameters, double* residuals,
                              double** jacobians) const {
   const ArticulatedModel& model = *context_.model;
   const int np = model.num_parameters();
-  ModelState state;
-  model.Evaluate(parameters[0], *context_.base, &state);
+  const ModelState state = PoseModel(parameters);
   const Vec3d a = model.Joint(state, from_), b = model.Joint(state, to_);
   const Vec3d axis = b - a;
   const double length2 = std::max(1e-12, axis.squaredNorm());
-  double* jac_out = jacobians != nullptr ? jacobians[0] : nullptr;
+  double* jac_out = JacobianOut(jacobians);
   Eigen::Matrix<double, 3, Eigen::Dynamic, Eigen::RowMajor> dp(3, np);
   for (size_t i = 0; i < vertices_.size(); ++i) {
     const Vec3d p = model.Vertex(state, vertices_[i], jac_out ? dp.data() : nullptr);

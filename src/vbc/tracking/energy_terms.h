@@ -44,6 +44,10 @@ class ModelTerm : public ceres::CostFunction {
   const std::string& name() const { return name_; }
 
  protected:
+  // The model posed by the parameter block, and where the Jacobian goes (null: residuals only).
+  ModelState PoseModel(double const* const* parameters) const;
+  static double* JacobianOut(double** jacobians) { return jacobians != nullptr ? jacobians[0] : nullptr; }
+
   TermContext context_;
   std::string name_;
 };

@@ -1,4 +1,5 @@
 // ModelTerm, PointTerm, MarkerTerm and PriorTerm (energy_terms.h).
+#include <algorithm>
 #include <cmath>
 
 #include "vbc/tracking/energy_terms.h"
@@ -16,24 +17,37 @@ ModelTerm::ModelTerm(const TermContext& context, int num_residuals, std::string 
   mutable_parameter_block_sizes()->push_back(context.model->num_parameters());
 }
 
+ModelState ModelTerm::PoseModel(double const* const* parameters) const {
+  ModelState state;
+  context_.model->Evaluate(parameters[0], *context_.base, &state);
+  return state;
+}
+
+namespace {
+// sqrt(weight / total target weight): a term's share of the energy whatever its target count.
+template <typename Target>
+double ShareScale(const std::vector<Target>& targets, double weight) {
+  double total = 0;
+  for (const Target& t : targets) total += t.weight;
+  return std::sqrt(weight / std::max(1e-9, total));
+}
+}  // namespace
+
 PointTerm::PointTerm(const TermContext& context, std::vector<PointTarget> targets, double weight,
                      double sigma_px, double huber_px, std::string name)
     : ModelTerm(context, 2 * static_cast<int>(targets.size()), std::move(name)),
       targets_(std::move(targets)),
       sigma_px_(sigma_px),
       huber_px_(huber_px) {
-  double total = 0;
-  for (const PointTarget& t : targets_) total += t.weight;
-  scale_ = std::sqrt(weight / std::max(1e-9, total));
+  scale_ = ShareScale(targets_, weight);
 }
 
 bool PointTerm::Evaluate(double const* const* parameters, double* residuals,
                          double** jacobians) const {
   const ArticulatedModel& model = *context_.model;
   const int np = model.num_parameters();
-  ModelState state;
-  model.Evaluate(parameters[0], *context_.base, &state);
-  double* jac_out = jacobians != nullptr ? jacobians[0] : nullptr;
+  const ModelState state = PoseModel(parameters);
+  double* jac_out = JacobianOut(jacobians);
   PointJacobian dp(3, np);
   for (size_t i = 0; i < targets_.size(); ++i) {
     const PointTarget& t = targets_[i];
@@ -64,18 +78,15 @@ MarkerTerm::MarkerTerm(const TermContext& context, std::vector<MarkerTarget> tar
       targets_(std::move(targets)),
       sigma_m_(sigma_m),
       huber_m_(huber_m) {
-  double total = 0;
-  for (const MarkerTarget& t : targets_) total += t.weight;
-  scale_ = std::sqrt(weight / std::max(1e-9, total));
+  scale_ = ShareScale(targets_, weight);
 }
 
 bool MarkerTerm::Evaluate(double const* const* parameters, double* residuals,
                           double** jacobians) const {
   const ArticulatedModel& model = *context_.model;
   const int np = model.num_parameters();
-  ModelState state;
-  model.Evaluate(parameters[0], *context_.base, &state);
-  double* jac_out = jacobians != nullptr ? jacobians[0] : nullptr;
+  const ModelState state = PoseModel(parameters);
+  double* jac_out = JacobianOut(jacobians);
   PointJacobian dp(3, np);
   for (size_t i = 0; i < targets_.size(); ++i) {
     const MarkerTarget& t = targets_[i];

@@ -33,9 +33,8 @@ bool SilhouetteTerm::Evaluate(double const* const* parameters, double* residuals
                               double** jacobians) const {
   const ArticulatedModel& model = *context_.model;
   const int np = model.num_parameters();
-  ModelState state;
-  model.Evaluate(parameters[0], *context_.base, &state);
-  double* jac_out = jacobians != nullptr ? jacobians[0] : nullptr;
+  const ModelState state = PoseModel(parameters);
+  double* jac_out = JacobianOut(jacobians);
   // Vertices in parallel: each writes its own residual rows.
   ParallelForRange(static_cast<int64_t>(vertices_.size()), 64, [&](int64_t begin, int64_t end) {
     PointJacobian dp(3, np);
@@ -84,9 +83,8 @@ bool ContourTerm::Evaluate(double const* const* parameters, double* residuals,
                            double** jacobians) const {
   const ArticulatedModel& model = *context_.model;
   const int np = model.num_parameters();
-  ModelState state;
-  model.Evaluate(parameters[0], *context_.base, &state);
-  double* jac_out = jacobians != nullptr ? jacobians[0] : nullptr;
+  const ModelState state = PoseModel(parameters);
+  double* jac_out = JacobianOut(jacobians);
   const int64_t num_rim = static_cast<int64_t>(rim_.size());
   const int64_t total = num_rim + static_cast<int64_t>(matches_.size());
   ParallelForRange(total, 64, [&](int64_t begin, int64_t end) {
