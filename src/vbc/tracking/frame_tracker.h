@@ -46,6 +46,8 @@ struct TrackerOptions {
   double limb_search_iou = 0.9;     // below this mean silhouette IoU (or 0.03 below the sequence's
                                     // running median) the limbs are searched again (a limb the
                                     // fit left hidden in the body's silhouette); [0, 1]
+  int limb_refine_candidates = 3;   // an arm's best candidates of the limb search fitted briefly
+                                    // each, the best fit kept (0 = the best candidate by IoU)
   double recover_iou = 0.75;        // a time step with a lower mean silhouette IoU is re-initialized
   int search_orientations = 8;      // root orientations tried by the global search, >= 1
   int min_cameras = 2;              // cameras that must see the actor for a time step to be tracked

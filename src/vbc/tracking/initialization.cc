@@ -1,5 +1,6 @@
 #include "vbc/tracking/initialization.h"
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 #include <tuple>
@@ -192,6 +193,7 @@ std::vector<double> SearchLimbs(const FrameTracker& tracker, const FrameObservat
     const bool has_clavicle = clavicle >= 0 && param.limit_names[clavicle] == "clavicle";
     const int clavicle_offset = has_clavicle ? PoseParameterization::RotationOffset(clavicle) : -1;
     const std::vector<double> start = x;
+    std::vector<std::pair<double, std::vector<double>>> scored = {{best_iou, x}};
     // Swings from where the limb is and from the rest pose (a limb far off is not found from
     // where it is).
     for (int from_rest = 0; from_rest < 2; ++from_rest)
@@ -206,11 +208,27 @@ std::vector<double> SearchLimbs(const FrameTracker& tracker, const FrameObservat
         }
         ClampToLimits(param, &candidate);
         const double iou = iou_of(candidate);
+        if (!leg) scored.emplace_back(iou, candidate);
         if (iou > best_iou) {
           best_iou = iou;
           x = candidate;
         }
       }
+    }
+    // An arm's best few candidates each fitted briefly: the IoU of a candidate before its fit
+    // says little about where its fit ends (a folded elbow scores well).
+    const int refine = tracker.options().limb_refine_candidates;
+    if (!leg && refine > 0) {
+      std::sort(scored.begin(), scored.end(), [](const auto& a, const auto& b) { return a.first > b.first; });
+      double best_fitted = -1;
+      for (int i = 0; i < refine && i < static_cast<int>(scored.size()); ++i) {
+        const FrameFit fit = tracker.Fit(observation, scored[i].second, nullptr, {}, 1, FitStage::kAll);
+        if (fit.mean_iou > best_fitted) {
+          best_fitted = fit.mean_iou;
+          x = fit.x;
+        }
+      }
+      best_iou = iou_of(x);
     }
     if (has_clavicle) {
       const int co = clavicle_offset;
