@@ -12,6 +12,14 @@ CanonicalJointPositions CanonicalJointsOfPose(const Actor& actor, const Pose& po
   return p;
 }
 
+FramePose FramePoseOf(const Actor& actor, const Pose& pose) {
+  FramePose f;
+  f.pose = pose;
+  const CanonicalJointPositions joints = CanonicalJointsOfPose(actor, pose);
+  for (int c = 0; c < kNumCanonicalJoints; ++c) f.joints_in_world[c] = joints[c].cast<float>();
+  return f;
+}
+
 std::vector<RetrievalView> ComputeRetrievalViews(const Actor& actor,
                                                  const std::vector<Camera>& cameras,
                                                  const Pose& pose, bool parallel) {

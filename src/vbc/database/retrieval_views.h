@@ -7,6 +7,7 @@
 
 #include "vbc/body/actor.h"
 #include "vbc/camera/camera.h"
+#include "vbc/database/catalog.h"
 #include "vbc/database/registration.h"
 #include "vbc/raster/visibility.h"
 
@@ -24,5 +25,8 @@ std::vector<RetrievalView> ComputeRetrievalViews(const Actor& actor,
 
 // The 16 canonical joints of `pose` in world coordinates.
 CanonicalJointPositions CanonicalJointsOfPose(const Actor& actor, const Pose& pose);
+
+// `pose` as the catalog stores it: the full pose and its canonical joints.
+FramePose FramePoseOf(const Actor& actor, const Pose& pose);
 
 }  // namespace vbc

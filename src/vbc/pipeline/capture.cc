@@ -130,14 +130,6 @@ void Recentre(Motion* motion) {
   }
 }
 
-FramePose ToFramePose(const Actor& actor, const Pose& pose) {
-  FramePose f;
-  f.pose = pose;
-  const std::vector<Rigid3d> world = ForwardKinematics(actor.skeleton, pose);
-  for (int c = 0; c < kNumCanonicalJoints; ++c) f.joints_in_world[c] = world[actor.canonical_joints[c]].translation().cast<float>();
-  return f;
-}
-
 uint64_t HashName(const std::string& s) {
   uint64_t h = 1469598103934665603ull;
   for (unsigned char c : s) h = (h ^ c) * 1099511628211ull;
@@ -274,8 +266,8 @@ CaptureSummary CaptureDatabase(const CaptureOptions& options, const Actor& actor
       const Pose& tracked_pose = s.tracked.frames[f];
       FrameInput input;
       input.frame = f;
-      input.truth = ToFramePose(actor, true_pose);
-      if (!options.untracked) input.tracked = ToFramePose(actor, tracked_pose);
+      input.truth = FramePoseOf(actor, true_pose);
+      if (!options.untracked) input.tracked = FramePoseOf(actor, tracked_pose);
       input.views.resize(cameras.size());
       Timer render_timer;
       // Views in parallel; each view is deterministic on its own (noise keyed by sequence, frame, camera).

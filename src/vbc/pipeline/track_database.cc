@@ -91,14 +91,6 @@ FrameObservation ReadObservation(const Database& db, int sequence_id, int frame,
   return observation;
 }
 
-FramePose ToFramePose(const Actor& actor, const Pose& pose) {
-  FramePose f;
-  f.pose = pose;
-  const CanonicalJointPositions joints = CanonicalJointsOfPose(actor, pose);
-  for (int c = 0; c < kNumCanonicalJoints; ++c) f.joints_in_world[c] = joints[c].cast<float>();
-  return f;
-}
-
 }  // namespace
 
 TrackDatabaseSummary TrackDatabase(const TrackDatabaseOptions& options, const fs::path& folder) {
@@ -151,7 +143,7 @@ TrackDatabaseSummary TrackDatabase(const TrackDatabaseOptions& options, const fs
   }
 
   // The user's 2D keypoints and 3D markers.
-  const TrackInputs inputs = LoadTrackInputs(options, actor, cameras, folder);
+  const TrackInputs inputs = LoadTrackInputs(options, actor, db);
 
   FrameTracker tracker(options.tracker, actor, cameras);
   int total = 0;
@@ -190,7 +182,7 @@ TrackDatabaseSummary TrackDatabase(const TrackDatabaseOptions& options, const fs
       const TrackedFrame& t = tracked[i];
       TrackedFrameInput& f = frames[i];
       f.frame = t.frame;
-      f.pose = ToFramePose(actor, t.fit.pose);
+      f.pose = FramePoseOf(actor, t.fit.pose);
       std::vector<RetrievalView> views = ComputeRetrievalViews(actor, cameras, t.fit.pose);
       for (RetrievalView& v : views) {
         f.registered.push_back(v.registered);

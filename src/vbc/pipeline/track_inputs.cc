@@ -86,11 +86,12 @@ void TrackInputs::AddTo(const FrameTracker& tracker, int frame, FrameObservation
 }
 
 TrackInputs LoadTrackInputs(const TrackDatabaseOptions& options, const Actor& actor,
-                            const std::vector<Camera>& cameras, const fs::path& database) {
+                            const Database& db) {
   TrackInputs inputs;
   if (options.keypoints_dir.empty() && options.markers_file.empty()) return inputs;
+  const std::vector<Camera>& cameras = db.Cameras();
+  const std::string database = db.folder().string();
   // Keypoint and marker files number the frames of one take: the database's one sequence.
-  const Database db = Database::Open(database, /*read_only=*/true);
   std::vector<SequenceInfo> sequences = db.Sequences();
   if (!options.sequences.empty()) {
     std::erase_if(sequences, [&](const SequenceInfo& s) {
@@ -98,7 +99,7 @@ TrackInputs LoadTrackInputs(const TrackDatabaseOptions& options, const Actor& ac
     });
   }
   if (sequences.size() != 1)
-    throw InputError(database.string(), "", fmt::format("--keypoints/--markers number the frames of one take, but {} sequences are to be tracked: choose one with --sequences", sequences.size()));
+    throw InputError(database, "", fmt::format("--keypoints/--markers number the frames of one take, but {} sequences are to be tracked: choose one with --sequences", sequences.size()));
   const SequenceInfo& sequence = sequences.front();
   int first_frame = 0;
   const Json& provenance = db.provenance();

@@ -12,6 +12,7 @@
 
 namespace vbc {
 
+class Database;
 struct TrackDatabaseOptions;
 
 struct TrackInputs {
@@ -27,7 +28,8 @@ struct TrackInputs {
   void AddTo(const FrameTracker& tracker, int frame, FrameObservation* observation) const;
 };
 
+// For the one sequence of `database` the options track (InputError when there are several).
 TrackInputs LoadTrackInputs(const TrackDatabaseOptions& options, const Actor& actor,
-                            const std::vector<Camera>& cameras, const std::filesystem::path& database);
+                            const Database& database);
 
 }  // namespace vbc
