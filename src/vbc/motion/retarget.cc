@@ -105,6 +105,10 @@ double LegLength(const std::vector<Vec3d>& rest, const std::map<std::string, int
   return 0.5 * sum;
 }
 
+bool IsClavicleHubName(const std::string& hub) {
+  return hub == "LeftShoulder" || hub == "RightShoulder";
+}
+
 bool IsDescendant(const Skeleton& s, int joint, int ancestor) {
   for (int p = s.parents[joint]; p >= 0; p = s.parents[p]) {
     if (p == ancestor) return true;
@@ -200,7 +204,19 @@ Motion RetargetMotion(const RetargetOptions& options, const Motion& source, cons
       has_align[j] = true;
     }
   }
-  // Mapped joints without mapped descendants inherit from the nearest aligned ancestor.
+  // Clavicles keep their rest direction relative to the trunk: where a rig roots its clavicle
+  // (at the chest joint, steeply up and out, as CMU and the built-in skeleton do, or beside the
+  // neck, level) is the rig's convention, not the body's, and aligning the bone's direction would
+  // raise or drop the other rig's shoulders by the difference (the sample actor's by 14 cm, to the
+  // ears, from the built-in motions). The arms' own alignment still turns the upper arms.
+  for (int j = 0; j < nt; ++j) {
+    auto hub = actor_to_hub.find(ts.joint_names[j]);
+    if (hub == actor_to_hub.end() || !IsClavicleHubName(hub->second)) continue;
+    has_align[j] = false;
+    align[j] = Quatd::Identity();
+  }
+  // Mapped joints without mapped descendants (and clavicles) inherit from the nearest aligned
+  // ancestor.
   for (int j = 0; j < nt; ++j) {
     if (src_of[j] < 0 || has_align[j]) continue;
     for (int p = ts.parents[j]; p >= 0; p = ts.parents[p]) {

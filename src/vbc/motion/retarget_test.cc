@@ -4,6 +4,7 @@
 
 #include <cmath>
 
+#include "vbc/motion/basic_motions.h"
 #include "vbc/motion/joint_map.h"
 #include "vbc/motion/motion_import.h"
 #include "vbc/motion/motion_test_util.h"
@@ -87,6 +88,34 @@ TEST(Retarget, Cmu0101OntoSyntheticAPoseActor) {
   EXPECT_GT((At(out, 0, "LeftHand") - At(out, 0, "RightHand")).norm(), 1.2);
   EXPECT_NE(summary.ToText().find("31 joints mapped"), std::string::npos);
   EXPECT_EQ(summary.ToJson()["frames"], out.num_frames());
+}
+
+TEST(Retarget, ShouldersStayAtTheActorsRestHeightWhateverTheSourcesClavicles) {
+  // The built-in skeleton roots its clavicles at the chest joint, 48 degrees up; the synthetic
+  // actor's are level beside the neck. Aligning the clavicle bones' directions would lift the
+  // actor's shoulders about 11 cm toward its ears; their motion from rest is transferred instead.
+  const Actor actor = SyntheticCmuActor();
+  const Skeleton& s = actor.skeleton;
+  const std::vector<Vec3d> rest = JointPositions(RestWorldFromJoint(s));
+  const int chest = s.FindJoint("Spine1"), neck = s.FindJoint("Neck");
+  const int left = s.FindJoint("LeftArm"), right = s.FindJoint("RightArm");
+  const double rest_height = rest[left].y() - rest[chest].y();
+  const double rest_width = (rest[left] - rest[right]).norm();
+  for (const std::string& name : {"walk", "punch", "wave"}) {
+    SCOPED_TRACE(name);
+    const Motion out = RetargetMotion({}, MakeBasicMotion(name, {}), actor);
+    double worst_height = 0, worst_width = 0;
+    for (int f = 0; f < out.num_frames(); ++f) {
+      const std::vector<Vec3d> p = JointPositionsAtFrame(out, f);
+      const Vec3d up = (p[neck] - p[chest]).normalized();
+      for (int shoulder : {left, right}) {
+        worst_height = std::max(worst_height, std::abs((p[shoulder] - p[chest]).dot(up) - rest_height));
+      }
+      worst_width = std::max(worst_width, std::abs((p[left] - p[right]).norm() - rest_width));
+    }
+    EXPECT_LT(worst_height, 0.03);
+    EXPECT_LT(worst_width, 0.03);
+  }
 }
 
 TEST(Retarget, IdentityWhenSourceIsTheActorItself) {
