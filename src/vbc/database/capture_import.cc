@@ -9,6 +9,7 @@
 #include <opencv2/videoio.hpp>
 
 #include "vbc/camera/calibration_io.h"
+#include "vbc/camera/world_axes.h"
 #include "vbc/camera/qualisys_io.h"
 #include "vbc/database/catalog.h"
 #include "vbc/util/exception.h"
@@ -104,6 +105,41 @@ fs::path FindSource(const ImportOptions& options, const std::string& camera) {
                                camera));
 }
 
+// The rotation that puts the calibration's up onto +Y (applied to `cameras`), with a note.
+Mat3d TurnWorldUp(const ImportOptions& options, std::vector<Camera>* cameras, std::vector<std::string>* notes) {
+  if (options.world_up == "keep") return Mat3d::Identity();
+  std::string axis = options.world_up;
+  Vec3d up;
+  if (axis == "auto") {
+    const UpAxisEstimate estimate = DetectUpAxis(*cameras);
+    if (estimate.agreement < 0.5) {
+      notes->push_back(fmt::format("the cameras' image-up directions disagree (agreement {:.2f}): world axes "
+                                   "kept as the calibration's; give the up axis (--world-up) if it is not +Y",
+                                   estimate.agreement));
+      return Mat3d::Identity();
+    }
+    axis = estimate.axis;
+    up = estimate.mean_up.normalized();
+    // Snap to the axis: a lab's calibration is levelled with its floor, the cameras are not.
+    up = AxisFromName(axis, "detected up axis");
+  } else {
+    up = AxisFromName(axis, "--world-up");
+  }
+  if (axis == "+y") return Mat3d::Identity();
+  const Mat3d r = YUpFromWorld(up);
+  RotateWorld(r, cameras);
+  notes->push_back(fmt::format("world turned {} up onto vbc's +Y ({})", axis,
+                               options.world_up == "auto" ? "detected from the cameras" : "given"));
+  return r;
+}
+
+std::vector<double> RowMajor(const Mat3d& m) {
+  std::vector<double> v;
+  for (int i = 0; i < 3; ++i)
+    for (int j = 0; j < 3; ++j) v.push_back(m(i, j));
+  return v;
+}
+
 }  // namespace
 
 void ImportOptions::Check() const {
@@ -116,6 +152,7 @@ void ImportOptions::Check() const {
   if (fps < 0) throw InputError(fmt::format("import options: fps = {} < 0", fps));
   if (size_tolerance_px < 0) throw InputError("import options: size_tolerance_px < 0");
   CheckStorageName(sequence, "sequence");
+  if (world_up != "auto" && world_up != "keep") AxisFromName(world_up, "import options: world_up");
   store.Check();
 }
 
@@ -135,13 +172,14 @@ std::vector<Camera> ReadAnyCalibration(const fs::path& path) {
 ImportSummary ImportCapture(const ImportOptions& options, const fs::path& out_db) {
   options.Check();
   std::vector<Camera> cameras = ReadAnyCalibration(options.calibration);
+  ImportSummary summary;
+  const Mat3d world_from_calibration = TurnWorldUp(options, &cameras, &summary.notes);
   for (const auto& [camera, path] : options.videos) {
     if (std::none_of(cameras.begin(), cameras.end(),
                      [&](const Camera& c) { return c.name == camera; }))
       throw InputError(path.string(), fmt::format("camera '{}'", camera),
                        fmt::format("not a camera of the calibration {}", options.calibration.string()));
   }
-  ImportSummary summary;
   summary.sequence = options.sequence;
   std::vector<FrameSource> sources;
   for (Camera& camera : cameras) {
@@ -188,6 +226,7 @@ ImportSummary ImportCapture(const ImportOptions& options, const fs::path& out_db
                                        {"images", options.images.string()},
                                        {"first_frame", options.first_frame},
                                        {"masks", "all 255 (no segmentation)"},
+                                       {"world_from_calibration", RowMajor(world_from_calibration)},
                                        {"notes", summary.notes}}}};
   std::string motion_source = "import:" + (options.images.empty() ? options.calibration.parent_path().string()
                                                                    : options.images.string());

@@ -45,6 +45,10 @@ struct ImportOptions {
   ImageStoreOptions store;  // how the database stores images (png, jpeg, mp4)
   int size_tolerance_px = 0;
   std::string actor_name = "imported";
+  // The calibration world's up axis ("+x" ... "-z"), turned onto vbc's +Y (the floor stays at
+  // height 0); "auto" = the axis the cameras' image-up directions agree on (Qualisys and most
+  // lab calibrations are +Z up); "keep" = no change.
+  std::string world_up = "auto";
 
   void Check() const;
 };
@@ -63,7 +67,9 @@ struct ImportSummary {
 std::vector<Camera> ReadAnyCalibration(const std::filesystem::path& path);
 
 // Creates `out_db` (must not already hold a database) and imports the capture into one complete
-// sequence. InputError on bad input; a failed import leaves no catalog behind.
+// sequence, its world turned +Y up (ImportOptions::world_up; the rotation is stored in the
+// provenance as "world_from_calibration"). InputError on bad input; a failed import leaves no
+// catalog behind.
 ImportSummary ImportCapture(const ImportOptions& options, const std::filesystem::path& out_db);
 
 }  // namespace vbc

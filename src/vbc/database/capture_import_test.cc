@@ -9,6 +9,7 @@
 #include <random>
 
 #include "vbc/camera/calibration_io.h"
+#include "vbc/camera/world_axes.h"
 #include "vbc/database/catalog.h"
 #include "vbc/database/database_test_util.h"
 #include "vbc/database/db_info.h"
@@ -77,6 +78,39 @@ TEST(CaptureImport, ImageFoldersRoundTrip) {
   }
 }
 
+TEST(CaptureImport, WorldUpGivenKeptOrRefused) {
+  const fs::path root = testing::TempDir("import_up_src");
+  const std::vector<Camera> cameras = WriteCapture(root, 2);
+  ImportOptions options;
+  options.calibration = root / "cameras.json";
+  options.images = root / "images";
+  // The test cameras are +Y up: auto and keep change nothing.
+  for (const char* up : {"auto", "keep"}) {
+    options.world_up = up;
+    const fs::path out = testing::FreshDatabaseDir(std::string("import_up_") + up);
+    EXPECT_TRUE(ImportCapture(options, out).notes.empty());
+    const Database db = Database::Open(out);
+    for (size_t c = 0; c < cameras.size(); ++c)
+      EXPECT_LT((db.Cameras()[c].cam_from_world.matrix() - cameras[c].cam_from_world.matrix()).norm(), 1e-9);
+  }
+  // Said to be +X up: turned so that +X becomes +Y, the projections unchanged.
+  options.world_up = "+x";
+  const fs::path out = testing::FreshDatabaseDir("import_up_x");
+  EXPECT_EQ(ImportCapture(options, out).notes.size(), 1u);
+  const Database db = Database::Open(out);
+  const Vec3d point(0.3, 1.0, 0.2);
+  const Vec3d turned = YUpFromWorld(Vec3d::UnitX()) * point;
+  EXPECT_NEAR(turned.y(), 0.3, 1e-12);
+  for (size_t c = 0; c < cameras.size(); ++c) {
+    Vec2d a, b;
+    if (!cameras[c].Project(point, &a)) continue;
+    ASSERT_TRUE(db.Cameras()[c].Project(turned, &b));
+    EXPECT_LT((a - b).norm(), 1e-6);
+  }
+  options.world_up = "up";
+  EXPECT_THROW(ImportCapture(options, testing::FreshDatabaseDir("import_up_bad")), InputError);
+}
+
 TEST(CaptureImport, MissingFrameNamesCameraAndFrame) {
   const fs::path root = testing::TempDir("import_missing");
   WriteCapture(root, 4);
@@ -133,9 +167,11 @@ TEST(CaptureImport, Pose2SimVideosWithQualisysCalibration) {
   EXPECT_EQ(summary.num_frames, 100);
   EXPECT_EQ(summary.images_written, 400);
   EXPECT_NEAR(summary.fps, 60, 0.5);
-  ASSERT_EQ(summary.notes.size(), 2u);
-  EXPECT_NE(summary.notes[0].find("cam01"), std::string::npos);
-  EXPECT_NE(summary.notes[1].find("cam02"), std::string::npos);
+  // QTM's world is +Z up: turned onto vbc's +Y.
+  ASSERT_EQ(summary.notes.size(), 3u);
+  EXPECT_NE(summary.notes[0].find("world turned +z up"), std::string::npos) << summary.notes[0];
+  EXPECT_NE(summary.notes[1].find("cam01"), std::string::npos);
+  EXPECT_NE(summary.notes[2].find("cam02"), std::string::npos);
   VerifyOptions verify;
   const VerifyReport report = VerifyDatabase(out, verify);
   EXPECT_TRUE(report.ok()) << report.ToText();
@@ -148,6 +184,7 @@ TEST(CaptureImport, Pose2SimVideosWithQualisysCalibration) {
   EXPECT_EQ(db.Cameras()[1].width, 1080);
   EXPECT_EQ(db.Cameras()[2].width, 1088);
   EXPECT_EQ(db.ReadImage(db.Sequences()[0].id, 50, 2).size(), cv::Size(1088, 1920));
+  EXPECT_EQ(DetectUpAxis(db.Cameras()).axis, "+y");
 
   // A point seen in all four views reprojects consistently: the actor's cyan cap, found by colour
   // in each imported image, triangulated from the four calibrated cameras (linear least squares on
@@ -189,8 +226,8 @@ TEST(CaptureImport, Pose2SimVideosWithQualisysCalibration) {
       const Vec3d o = cam.CenterInWorld(), d = cam.UnprojectDirection(caps[c]);
       EXPECT_LT((point - o - d * d.dot(point - o)).norm(), 0.05) << "ray " << c << " misses the point";
     }
-    EXPECT_GT(point.z(), 1.2) << "cap height (world +z up)";
-    EXPECT_LT(point.z(), 2.1);
+    EXPECT_GT(point.y(), 1.2) << "cap height (+y up after the import)";
+    EXPECT_LT(point.y(), 2.1);
     for (int c = 0; c < 4; ++c) {
       Vec2d projected;
       ASSERT_TRUE(db.Cameras()[c].Project(point, &projected));

@@ -263,6 +263,7 @@ int main(int argc, char** argv) {
   db_overlay->add_option("database", db_dir, "Database folder")->required()->check(CLI::ExistingDirectory);
   db_overlay->add_option("--sequence", overlay_options.sequence, "Sequence name (default: the first)");
   db_overlay->add_option("--frames", overlay_frames, "Frames a:b:step (default: 4 spread over the sequence)");
+  db_import->add_option("--world-up", import_capture.world_up, "The calibration's up axis (+x ... -z), turned onto vbc's +Y; auto = the cameras' image-up, keep = no change")->capture_default_str();
   db_overlay->add_option("--tile-height", overlay_options.tile_height, "Height of each camera's tile, pixels")->capture_default_str();
   db_overlay->add_flag("--true", overlay_options.true_pose, "Draw the true pose (virtual studio) instead of the tracked one");
   db_overlay->add_flag("--full-frame", overlay_options.full_frame, "Whole images (default: each tile zoomed onto the mesh)");
