@@ -10,6 +10,10 @@
 // (the solver evaluates each term once per iteration), reports residuals. BM_MaskField: the
 // distance fields of one camera's mask. BM_FlowTargets: the appearance term's targets of one time
 // step (all cameras). BM_GlobalSearch: the first frame's search (8 orientations, limbs).
+// BM_ActorFitStep/<refit>: actor fitting's unit of work, one candidate shape of the shape step
+// (the template shaped, its poses moved onto it, refitted briefly when refit = 1, and the
+// silhouette IoU of 4 time steps x 8 cameras read); a shape step is about 150 of these.
+// BM_ActorShapeApply: a shape applied to the template's mesh and skeleton.
 #include <benchmark/benchmark.h>
 
 #include <filesystem>
@@ -20,6 +24,7 @@
 #include "vbc/actor/sample_actor.h"
 #include "vbc/database/catalog.h"
 #include "vbc/pipeline/capture.h"
+#include "vbc/tracking/actor_fit.h"
 #include "vbc/tracking/flow_targets.h"
 #include "vbc/tracking/initialization.h"
 #include "vbc/tracking/sequence_tracker.h"
@@ -188,6 +193,45 @@ void BM_GlobalSearch(benchmark::State& state) {
   }
 }
 BENCHMARK(BM_GlobalSearch)->Unit(benchmark::kMillisecond)->Iterations(1)->UseRealTime();
+
+void BM_ActorFitStep(benchmark::State& state) {
+  ThreadLimit limit(kThreads);
+  Setup& s = GetSetup();
+  const ActorShaper shaper(*s.actor, "sample");
+  ActorFitOptions options;
+  options.refit_solver_iterations = state.range(0) ? ActorFitOptions{}.refit_solver_iterations : 0;
+  std::vector<FrameObservation> observations;
+  ShapePoses poses;
+  for (int f : {2, 6, 10, 14}) {
+    observations.push_back(s.observations[f]);
+    poses.x.push_back(ParametersFromPose(s.tracker->parameterization(), s.true_poses[f]));
+  }
+  const ShapeObjective objective(options, shaper, s.cameras, observations, poses);
+  ActorShape candidate;
+  candidate.length(LengthGroup::kThigh) = 1.05;
+  candidate.girth(GirthGroup::kArms) = 0.95;
+  for (auto _ : state) {
+    const double cost = objective.Cost(candidate);
+    benchmark::DoNotOptimize(cost);
+    state.counters["cost"] = cost;
+  }
+  state.SetLabel(state.range(0) ? "poses refitted" : "poses fixed");
+}
+BENCHMARK(BM_ActorFitStep)->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond)->Iterations(5)->UseRealTime();
+
+void BM_ActorShapeApply(benchmark::State& state) {
+  Setup& s = GetSetup();
+  const ActorShaper shaper(*s.actor, "sample");
+  ActorShape shape;
+  shape.length(LengthGroup::kUpperArm) = 1.1;
+  shape.girth(GirthGroup::kTorso) = 1.05;
+  Actor shaped = *s.actor;
+  for (auto _ : state) {
+    shaper.Apply(shape, &shaped);
+    benchmark::DoNotOptimize(shaped.mesh.positions.data());
+  }
+}
+BENCHMARK(BM_ActorShapeApply)->Unit(benchmark::kMillisecond);
 
 }  // namespace
 }  // namespace vbc

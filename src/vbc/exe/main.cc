@@ -30,6 +30,7 @@
 #include "vbc/pipeline/ground_truth.h"
 #include "vbc/pipeline/pose_export.h"
 #include "vbc/pipeline/preview.h"
+#include "vbc/pipeline/fit_actor.h"
 #include "vbc/pipeline/track_database.h"
 #include "vbc/pipeline/tracking_overlay.h"
 #include "vbc/query/query.h"
@@ -131,6 +132,20 @@ int main(int argc, char** argv) {
   bool json = false;
   info->add_option("file", info_file, "Actor file")->required()->check(CLI::ExistingFile);
   info->add_flag("--json", json, "Print a stable JSON object instead of text");
+
+  CLI::App* fit = actor_cmd->add_subcommand(
+      "fit", "Fit a template actor's bone lengths and girths to the person a multi-view database shows (its masks, and keypoints when given); writes an actor vbc track can use");
+  FitActorOptions fit_options;
+  std::string fit_db;
+  fit->add_option("--db", fit_db, "Database folder (masks and calibration)")->required()->check(CLI::ExistingDirectory);
+  fit->add_option("--actor", fit_options.actor_file, "Template actor (.glb or rigged asset): the sample actor, or any imported one")->required()->check(CLI::ExistingFile);
+  fit->add_option("-o,--output", fit_options.output, "Fitted actor (.glb)")->required();
+  fit->add_option("--frames", fit_options.frames, "Time steps to fit to, spread over the sequences")->capture_default_str();
+  fit->add_option("--sequences", fit_options.sequences, "Sequences the time steps come from (default all)");
+  fit->add_option("--keypoints", fit_options.keypoints_dir, "OpenPose-style 2D keypoint JSON, one folder per camera (limb lengths start from their triangulation)")->check(CLI::ExistingDirectory);
+  fit->add_option("--keypoint-model", fit_options.keypoint_model, "Keypoint layout: auto, body_25, body_25b, coco")->capture_default_str();
+  fit->add_option("--rounds", fit_options.fit.rounds, "Pose and shape steps alternated")->capture_default_str();
+  fit->add_flag("--json", json, "Print the summary as JSON");
 
   // ---- vbc motion ...
   CLI::App* motion_cmd = app.add_subcommand("motion", "Inspect and retarget motion files (BVH, FBX, glTF)");
@@ -248,6 +263,7 @@ int main(int argc, char** argv) {
   db_import->add_option("--fps", import_capture.fps, "Frame rate (0 = the videos', 25 for image folders)")->capture_default_str();
   db_import->add_option("--size-tolerance", import_capture.size_tolerance_px, "Accept sources up to N px smaller than the calibration (cropped)")->capture_default_str();
   db_import->add_option("--format", import_format, "Image storage: png, jpeg or mp4")->capture_default_str();
+  db_import->add_option("--world-up", import_capture.world_up, "The calibration's up axis (+x ... -z), turned onto vbc's +Y; auto = the cameras' image-up, keep = no change")->capture_default_str();
   db_import->add_option("-o,--output", out_file, "Database folder to create")->required();
   CLI::App* db_poses = db_cmd->add_subcommand("poses", "Export a database's stored poses: canonical joints as JSON, or one sequence as BVH");
   PoseExportOptions pose_export;
@@ -263,7 +279,6 @@ int main(int argc, char** argv) {
   db_overlay->add_option("database", db_dir, "Database folder")->required()->check(CLI::ExistingDirectory);
   db_overlay->add_option("--sequence", overlay_options.sequence, "Sequence name (default: the first)");
   db_overlay->add_option("--frames", overlay_frames, "Frames a:b:step (default: 4 spread over the sequence)");
-  db_import->add_option("--world-up", import_capture.world_up, "The calibration's up axis (+x ... -z), turned onto vbc's +Y; auto = the cameras' image-up, keep = no change")->capture_default_str();
   db_overlay->add_option("--tile-height", overlay_options.tile_height, "Height of each camera's tile, pixels")->capture_default_str();
   db_overlay->add_flag("--true", overlay_options.true_pose, "Draw the true pose (virtual studio) instead of the tracked one");
   db_overlay->add_flag("--full-frame", overlay_options.full_frame, "Whole images (default: each tile zoomed onto the mesh)");
@@ -513,6 +528,9 @@ int main(int argc, char** argv) {
     } else if (*info) {
       const Actor actor = LoadActor(info_file);
       PrintJsonOrText(json, ActorInfoJson(actor), ActorInfoText(actor));
+    } else if (*fit) {
+      const FitActorSummary summary = FitActorToDatabase(fit_options, fit_db);
+      PrintJsonOrText(json, summary.ToJson(), summary.ToText());
     } else if (*motion_info) {
       const Motion motion = ImportMotion(MotionImportOptions{}, motion_file);
       PrintJsonOrText(json, MotionInfoJson(motion), MotionInfoText(motion));

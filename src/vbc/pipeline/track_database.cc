@@ -5,8 +5,6 @@
 #include <numeric>
 #include <set>
 
-#include <opencv2/imgproc.hpp>
-
 #include "vbc/actor/actor_gltf.h"
 #include "vbc/database/catalog.h"
 #include "vbc/database/retrieval_views.h"
@@ -69,29 +67,6 @@ nlohmann::json TrackDatabaseSummary::ToJson() const {
   for (const SequenceTrackSummary& q : sequences) seqs.push_back(q.ToJson());
   return {{"sequences", seqs}, {"skipped", skipped}, {"database_tracked", database_tracked}, {"seconds", seconds}};
 }
-
-namespace {
-
-// One time step of a sequence as the tracker reads it: masks (as distance fields) and grey images.
-FrameObservation ReadObservation(const Database& db, int sequence_id, int frame, const TrackerOptions& options) {
-  const int num_cameras = db.NumCameras();
-  FrameObservation observation;
-  observation.masks.resize(num_cameras);
-  observation.gray.resize(num_cameras);
-  ParallelFor(num_cameras, [&](int64_t c) {
-    const cv::Mat mask = db.ReadMask(sequence_id, frame, static_cast<int>(c));
-    MaskField field = MakeMaskField(mask, options.contour_stride_px);
-    // A mask covering (nearly) the whole image is no segmentation (e.g. an import without masks).
-    if (field.area > 0.9 * mask.total()) field = MaskField{};
-    observation.masks[c] = std::move(field);
-    if (options.flow_points_per_camera > 0) {
-      cv::cvtColor(db.ReadImage(sequence_id, frame, static_cast<int>(c)), observation.gray[c], cv::COLOR_BGR2GRAY);
-    }
-  });
-  return observation;
-}
-
-}  // namespace
 
 TrackDatabaseSummary TrackDatabase(const TrackDatabaseOptions& options, const fs::path& folder) {
   options.Check();
@@ -158,7 +133,7 @@ TrackDatabaseSummary TrackDatabase(const TrackDatabaseOptions& options, const fs
     Timer seq_timer;
     std::vector<int> frames_seen(cameras.size(), 0);
     const ObservationSource source = [&](int frame) {
-      FrameObservation observation = ReadObservation(db, s.id, frame, options.tracker);
+      FrameObservation observation = ReadTrackObservation(db, s.id, frame, options.tracker);
       for (size_t c = 0; c < cameras.size(); ++c) frames_seen[c] += !observation.masks[c].empty();
       inputs.AddTo(tracker, frame, &observation);
       return observation;

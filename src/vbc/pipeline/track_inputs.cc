@@ -1,6 +1,9 @@
 #include "vbc/pipeline/track_inputs.h"
 
+#include <atomic>
 #include <cmath>
+
+#include <opencv2/imgproc.hpp>
 
 #include "vbc/database/catalog.h"
 #include "vbc/pipeline/track_database.h"
@@ -8,6 +11,7 @@
 #include "vbc/tracking/markers_io.h"
 #include "vbc/util/exception.h"
 #include "vbc/util/logging.h"
+#include "vbc/util/parallel.h"
 
 namespace vbc {
 namespace fs = std::filesystem;
@@ -58,6 +62,30 @@ UpAxis DetectUpAxis(const MarkerTrack& track, const std::vector<Camera>& cameras
 }
 
 }  // namespace
+
+FrameObservation ReadTrackObservation(const Database& db, int sequence_id, int frame,
+                                      const TrackerOptions& options, int* unsegmented) {
+  const int num_cameras = db.NumCameras();
+  FrameObservation observation;
+  observation.masks.resize(num_cameras);
+  observation.gray.resize(num_cameras);
+  std::atomic<int> full{0};
+  ParallelFor(num_cameras, [&](int64_t c) {
+    const cv::Mat mask = db.ReadMask(sequence_id, frame, static_cast<int>(c));
+    MaskField field = MakeMaskField(mask, options.contour_stride_px);
+    // A mask covering (nearly) the whole image is no segmentation (e.g. an import without masks).
+    if (field.area > 0.9 * mask.total()) {
+      field = MaskField{};
+      ++full;
+    }
+    observation.masks[c] = std::move(field);
+    if (options.flow_points_per_camera > 0) {
+      cv::cvtColor(db.ReadImage(sequence_id, frame, static_cast<int>(c)), observation.gray[c], cv::COLOR_BGR2GRAY);
+    }
+  });
+  if (unsegmented != nullptr) *unsegmented = full.load();
+  return observation;
+}
 
 void TrackInputs::AddTo(const FrameTracker& tracker, int frame, FrameObservation* observation) const {
   if (auto it = markers.find(frame); it != markers.end()) observation->markers = it->second;

@@ -28,6 +28,13 @@ struct TrackInputs {
   void AddTo(const FrameTracker& tracker, int frame, FrameObservation* observation) const;
 };
 
+// One time step of a sequence as the tracker reads it: every camera's mask as distance fields
+// (a mask covering nearly the whole image is no segmentation and is left out, as an empty one)
+// and, when the options follow optical flow, its grey image. `unsegmented` (may be null) counts
+// the masks left out for covering the image.
+FrameObservation ReadTrackObservation(const Database& database, int sequence_id, int frame,
+                                      const TrackerOptions& options, int* unsegmented = nullptr);
+
 // For the one sequence of `database` the options track (InputError when there are several).
 TrackInputs LoadTrackInputs(const TrackDatabaseOptions& options, const Actor& actor,
                             const Database& database);

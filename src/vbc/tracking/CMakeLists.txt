@@ -15,12 +15,17 @@ set(VBC_TRACKING_SRCS
   silhouette_terms.cc point_terms.cc collision_term.cc frame_tracker.cc initialization.cc flow_targets.cc
   sequence_tracker.cc
 )
+
+# Actor fitting: the template's bone lengths and girths adapted to a database's silhouettes.
+set(VBC_ACTOR_FIT_SRCS
+  actor_shape.cc actor_fit.cc
+)
 set(VBC_TRACKING_TESTS
-  tracking_test.cc
+  tracking_test.cc actor_shape_test.cc
 )
 
 vbc_add_library(NAME vbc_tracking
-  SRCS ${VBC_TRACKING_IO_SRCS} ${VBC_TRACKING_SRCS}
+  SRCS ${VBC_TRACKING_IO_SRCS} ${VBC_TRACKING_SRCS} ${VBC_ACTOR_FIT_SRCS}
   DEPS vbc_raster vbc_camera vbc_body vbc_geometry vbc_util Ceres::ceres ${OpenCV_LIBS})
 
 if(VBC_TRACKING_IO_TESTS)

@@ -29,6 +29,16 @@ inline const Actor* SampleActorOrNull() {
   return actor.get();
 }
 
+// A fixture for tests that need the sample actor (skipped without assimp-testmodels).
+class WithSampleActor : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    actor_ = SampleActorOrNull();
+    if (actor_ == nullptr) GTEST_SKIP() << "human.zae absent (assimp-testmodels)";
+  }
+  const Actor* actor_ = nullptr;
+};
+
 // `n` cameras on a ring of radius 3.5 m at 1.3 m height, looking at the studio centre.
 inline std::vector<Camera> RingCameras(int n, int width, int height) {
   std::vector<Camera> cameras;
