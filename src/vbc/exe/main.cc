@@ -32,6 +32,7 @@
 #include "vbc/pipeline/preview.h"
 #include "vbc/pipeline/fit_actor.h"
 #include "vbc/pipeline/track_database.h"
+#include "vbc/pipeline/tracking_check.h"
 #include "vbc/pipeline/tracking_overlay.h"
 #include "vbc/query/query.h"
 #include "vbc/report/report.h"
@@ -283,6 +284,16 @@ int main(int argc, char** argv) {
   db_overlay->add_flag("--true", overlay_options.true_pose, "Draw the true pose (virtual studio) instead of the tracked one");
   db_overlay->add_flag("--full-frame", overlay_options.full_frame, "Whole images (default: each tile zoomed onto the mesh)");
   db_overlay->add_option("-o,--output", out_file, "Output folder (one PNG per frame)")->required();
+  CLI::App* db_check = db_cmd->add_subcommand("check-tracking", "Check a tracking against other tools' measurements of the same footage: tracked joints reprojected onto 2D keypoints (px, per camera) and their distance to 3D markers (cm)");
+  TrackingCheckOptions check_options;
+  db_check->add_option("database", db_dir, "Database folder (tracked)")->required()->check(CLI::ExistingDirectory);
+  db_check->add_option("--sequence", check_options.sequence, "Sequence name (default: the only one)");
+  db_check->add_option("--keypoints", check_options.keypoints_dir, "OpenPose-style 2D keypoint JSON, one folder per camera")->check(CLI::ExistingDirectory);
+  db_check->add_option("--keypoint-model", check_options.keypoint_model, "Keypoint layout: auto, body_25, body_25b, coco")->capture_default_str();
+  db_check->add_option("--min-confidence", check_options.min_keypoint_confidence, "Keypoints below this confidence are not counted")->capture_default_str();
+  db_check->add_option("--markers", check_options.markers_file, "3D markers (OpenSim/Pose2Sim .trc)")->check(CLI::ExistingFile);
+  db_check->add_option("--markers-up", check_options.markers_up, "Up axis of the TRC relative to the calibration: auto, y, z")->capture_default_str();
+  db_check->add_flag("--json", json, "Print a JSON object instead of text");
 
   // ---- vbc track
   CLI::App* track_cmd = app.add_subcommand(
@@ -606,6 +617,9 @@ int main(int argc, char** argv) {
       pose_export.which = PoseKindFromName(pose_which);
       const PoseExportSummary summary = ExportDatabasePoses(pose_export, db_dir, out_file);
       VBC_LOG_INFO("wrote {}: {}", fs::path(out_file).string(), summary.ToText());
+    } else if (*db_check) {
+      const TrackingCheck check = CheckTracking(check_options, db_dir);
+      PrintJsonOrText(json, check.ToJson(), check.ToText());
     } else if (*db_overlay) {
       overlay_options.frames = overlay_frames;
       for (const fs::path& p : WriteTrackingOverlays(overlay_options, db_dir, out_file)) std::cout << p.string() << "\n";

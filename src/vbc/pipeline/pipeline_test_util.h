@@ -18,9 +18,11 @@
 namespace vbc::testing {
 
 // A 6-camera ring at 240x180 filming `motions` with `actor`, 3 frames each, untracked (or
-// tracked); returns the database folder.
+// tracked, the stored poses the true ones plus `noise_m` of tracking noise); returns the database
+// folder.
 inline std::filesystem::path CaptureSmallDatabase(const Actor& actor, const std::string& name,
-                                                  std::vector<std::string> motions, bool untracked = true) {
+                                                  std::vector<std::string> motions, bool untracked = true,
+                                                  double noise_m = 0.01) {
   namespace fs = std::filesystem;
   const fs::path dir = TempDir(name);
   fs::remove_all(dir);
@@ -38,6 +40,7 @@ inline std::filesystem::path CaptureSmallDatabase(const Actor& actor, const std:
   o.frames = "3";
   o.fps = 30;
   o.untracked = untracked;
+  o.noise.mean_joint_error_m = noise_m;
   o.quiet = true;
   CaptureDatabase(o, actor, dir / "db");
   return dir / "db";

@@ -34,6 +34,7 @@ nlohmann::json SequenceTrackSummary::ToJson() const {
           {"frames", frames},
           {"limbs_searched", limbs_searched},
           {"reinitialized", reinitialized},
+          {"revised", revised},
           {"unobserved", unobserved},
           {"unobserved_frames", unobserved_frames},
           {"mean_confidence", mean_confidence},
@@ -46,8 +47,8 @@ nlohmann::json SequenceTrackSummary::ToJson() const {
 std::string TrackDatabaseSummary::ToText() const {
   std::string s;
   for (const SequenceTrackSummary& q : sequences) {
-    s += fmt::format("  {}: {} frames, silhouette IoU mean {:.3f} (min {:.3f}), {} with limbs searched, {} re-initialized, {} unobserved, {:.2f} s/frame\n",
-                     q.name, q.frames, q.mean_confidence, q.min_confidence, q.limbs_searched, q.reinitialized, q.unobserved, q.seconds_per_frame);
+    s += fmt::format("  {}: {} frames, silhouette IoU mean {:.3f} (min {:.3f}), {} with limbs searched, {} re-initialized, {} revised by the backward pass, {} unobserved, {:.2f} s/frame\n",
+                     q.name, q.frames, q.mean_confidence, q.min_confidence, q.limbs_searched, q.reinitialized, q.revised, q.unobserved, q.seconds_per_frame);
     if (!q.cameras_never_seeing.empty())
       s += fmt::format("    cameras that never see the actor (left out): {}\n", fmt::join(q.cameras_never_seeing, ", "));
     if (!q.unobserved_frames.empty()) {
@@ -122,7 +123,7 @@ TrackDatabaseSummary TrackDatabase(const TrackDatabaseOptions& options, const fs
 
   FrameTracker tracker(options.tracker, actor, cameras);
   int total = 0;
-  for (const SequenceInfo& s : todo) total += s.num_frames;
+  for (const SequenceInfo& s : todo) total += s.num_frames * (options.tracker.backward_pass ? 2 : 1);
   ProgressOptions progress_options;
   progress_options.quiet = options.quiet;
   ProgressBar progress("track", total, progress_options);
@@ -134,8 +135,12 @@ TrackDatabaseSummary TrackDatabase(const TrackDatabaseOptions& options, const fs
     std::vector<int> frames_seen(cameras.size(), 0);
     const ObservationSource source = [&](int frame) {
       FrameObservation observation = ReadTrackObservation(db, s.id, frame, options.tracker);
-      for (size_t c = 0; c < cameras.size(); ++c) frames_seen[c] += !observation.masks[c].empty();
       inputs.AddTo(tracker, frame, &observation);
+      // A camera sees the actor in a frame when it has a mask or keypoints of it.
+      std::vector<bool> sees(cameras.size(), false);
+      for (size_t c = 0; c < cameras.size(); ++c) sees[c] = !observation.masks[c].empty();
+      for (const PointTarget& k : observation.keypoints) sees[k.camera] = true;
+      for (size_t c = 0; c < cameras.size(); ++c) frames_seen[c] += sees[c];
       return observation;
     };
     const std::vector<TrackedFrame> tracked = TrackSequence(tracker, s.num_frames, source, [&](const TrackedFrame&) { progress.Advance(); });
@@ -168,6 +173,7 @@ TrackDatabaseSummary TrackDatabase(const TrackDatabaseOptions& options, const fs
       f.status = FrameStatusName(t.status);
       q.reinitialized += t.status == FrameStatus::kReinitialized;
       q.limbs_searched += t.status == FrameStatus::kLimbsSearched;
+      q.revised += t.status == FrameStatus::kRevised;
       if (t.status == FrameStatus::kUnobserved) {
         ++q.unobserved;
         q.unobserved_frames.push_back(t.frame);

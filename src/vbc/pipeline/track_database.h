@@ -39,6 +39,7 @@ struct SequenceTrackSummary {
   int frames = 0;
   int limbs_searched = 0;
   int reinitialized = 0;
+  int revised = 0;  // frames the backward pass fitted better
   int unobserved = 0;
   double mean_confidence = 0;   // mean silhouette IoU
   double min_confidence = 0;

@@ -36,9 +36,21 @@ double TotalConfidence(const TrackInputs::Person& person) {
   return sum;
 }
 
+// The rotation an import applied to the calibration's world (identity when none).
+Mat3d WorldFromCalibration(const Database& db) {
+  const Json& provenance = db.provenance();
+  Mat3d r = Mat3d::Identity();
+  if (provenance.contains("import") && provenance["import"].contains("world_from_calibration")) {
+    const std::vector<double> v = provenance["import"]["world_from_calibration"].get<std::vector<double>>();
+    if (v.size() == 9) r = Eigen::Map<const Eigen::Matrix<double, 3, 3, Eigen::RowMajor>>(v.data());
+  }
+  return r;
+}
+
 // The calibration's up axis for a TRC (written Y-up by OpenSim and Pose2Sim): the one under which
 // more markers of the first rows project into the cameras' images in front of them.
-UpAxis DetectUpAxis(const MarkerTrack& track, const std::vector<Camera>& cameras, const std::string& source) {
+UpAxis DetectMarkersUp(const MarkerTrack& track, const std::vector<Camera>& cameras, const Mat3d& world_from_calibration,
+                       const std::string& source) {
   int best_count = -1;
   UpAxis best = UpAxis::kY;
   for (UpAxis axis : {UpAxis::kY, UpAxis::kZ}) {
@@ -48,7 +60,7 @@ UpAxis DetectUpAxis(const MarkerTrack& track, const std::vector<Camera>& cameras
         if (!m.allFinite()) continue;
         for (const Camera& camera : cameras) {
           Vec2d pixel;
-          if (camera.Project(TrcToCalibrationWorld(m, axis), &pixel) && pixel.x() >= 0 && pixel.y() >= 0 &&
+          if (camera.Project(world_from_calibration * TrcToCalibrationWorld(m, axis), &pixel) && pixel.x() >= 0 && pixel.y() >= 0 &&
               pixel.x() < camera.width && pixel.y() < camera.height)
             ++count;
         }
@@ -166,22 +178,39 @@ TrackInputs LoadTrackInputs(const TrackDatabaseOptions& options, const Actor& ac
   }
 
   if (!options.markers_file.empty()) {
-    const MarkerTrack track = ReadTrc(options.markers_file);
-    const std::vector<MarkerJoint> map = CanonicalMarkerMap(track.names);
-    if (map.empty()) throw InputError(options.markers_file.string(), "", "no marker names a joint vbc knows (RHip, LKnee, ...)");
-    const UpAxis up = options.markers_up == "auto" ? DetectUpAxis(track, cameras, options.markers_file.string())
-                                                   : UpAxisFromString(options.markers_up);
-    for (int f = 0; f < sequence.num_frames && first_frame + f < static_cast<int>(track.frames.size()); ++f) {
-      const auto joints = CanonicalJointsOfMarkers(track.frames[first_frame + f], map);
+    const std::vector<CanonicalJointPositions> rows = ReadMarkersInDatabaseWorld(options.markers_file, options.markers_up, db);
+    for (int f = 0; f < sequence.num_frames && first_frame + f < static_cast<int>(rows.size()); ++f) {
       std::vector<MarkerTarget> targets;
       for (int j = 0; j < kNumCanonicalJoints; ++j) {
-        if (joints[j].allFinite()) targets.push_back({actor.canonical_joints[j], TrcToCalibrationWorld(joints[j], up), 1.0});
+        if (rows[first_frame + f][j].allFinite()) targets.push_back({actor.canonical_joints[j], rows[first_frame + f][j], 1.0});
       }
       if (!targets.empty()) inputs.markers[f] = std::move(targets);
     }
     if (inputs.markers.empty()) throw InputError(options.markers_file.string(), "", fmt::format("no marker rows for the {} frames of sequence '{}'", sequence.num_frames, sequence.name));
   }
   return inputs;
+}
+
+std::vector<CanonicalJointPositions> ReadMarkersInDatabaseWorld(const std::filesystem::path& trc_file,
+                                                                const std::string& markers_up, const Database& db) {
+  const MarkerTrack track = ReadTrc(trc_file);
+  const std::vector<MarkerJoint> map = CanonicalMarkerMap(track.names);
+  if (map.empty()) throw InputError(trc_file.string(), "", "no marker names a joint vbc knows (RHip, LKnee, ...)");
+  const Mat3d world_from_calibration = WorldFromCalibration(db);
+  const UpAxis up = markers_up == "auto" ? DetectMarkersUp(track, db.Cameras(), world_from_calibration, trc_file.string())
+                                         : UpAxisFromString(markers_up);
+  std::vector<CanonicalJointPositions> rows;
+  rows.reserve(track.frames.size());
+  for (const std::vector<Vec3d>& row : track.frames) {
+    const auto joints = CanonicalJointsOfMarkers(row, map);
+    CanonicalJointPositions out;
+    for (int j = 0; j < kNumCanonicalJoints; ++j) {
+      out[j] = joints[j].allFinite() ? Vec3d(world_from_calibration * TrcToCalibrationWorld(joints[j], up))
+                                     : Vec3d::Constant(std::numeric_limits<double>::quiet_NaN());
+    }
+    rows.push_back(out);
+  }
+  return rows;
 }
 
 }  // namespace vbc

@@ -8,6 +8,7 @@
 
 #include "vbc/body/actor.h"
 #include "vbc/camera/camera.h"
+#include "vbc/database/registration.h"
 #include "vbc/tracking/frame_tracker.h"
 
 namespace vbc {
@@ -34,6 +35,14 @@ struct TrackInputs {
 // the masks left out for covering the image.
 FrameObservation ReadTrackObservation(const Database& database, int sequence_id, int frame,
                                       const TrackerOptions& options, int* unsegmented = nullptr);
+
+// A TRC file's rows as canonical joints in the database's world (metres; NaN where a marker is
+// missing): the TRC's Y-up axes undone for the calibration's up (`markers_up` auto, y or z; auto
+// = the one under which more markers project into the images), then the turn `vbc db import`
+// gave the calibration's world (meta.provenance import.world_from_calibration).
+std::vector<CanonicalJointPositions> ReadMarkersInDatabaseWorld(const std::filesystem::path& trc_file,
+                                                                const std::string& markers_up,
+                                                                const Database& database);
 
 // For the one sequence of `database` the options track (InputError when there are several).
 TrackInputs LoadTrackInputs(const TrackDatabaseOptions& options, const Actor& actor,

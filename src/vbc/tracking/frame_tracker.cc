@@ -51,6 +51,10 @@ void TrackerOptions::Check() const {
   if (min_cameras < 1) VBC_THROW_INPUT("tracker option min_cameras = {} must be >= 1", min_cameras);
 }
 
+int FrameObservation::CamerasWithMasks() const {
+  return static_cast<int>(std::count_if(masks.begin(), masks.end(), [](const MaskField& m) { return !m.empty(); }));
+}
+
 int FrameObservation::CamerasSeeing() const {
   std::vector<bool> sees(masks.size(), false);
   for (size_t c = 0; c < masks.size(); ++c) sees[c] = !masks[c].empty();
@@ -352,7 +356,24 @@ FrameFit FrameTracker::Fit(const FrameObservation& observation, std::vector<doub
   fit.x = x;
   fit.pose = PoseFromParameters(param_, x.data(), base_);
   fit.iou = SilhouetteIou(observation, fit.pose, &fit.mean_iou);
+  if (observation.CamerasWithMasks() == 0) fit.mean_iou = std::max(0.0, KeypointAgreement(observation, fit.pose));
   return fit;
+}
+
+double FrameTracker::KeypointAgreement(const FrameObservation& observation, const Pose& pose) const {
+  const std::vector<Rigid3d> world = ForwardKinematics(actor_->skeleton, pose);
+  const double sigma = options_.keypoint_sigma_px;
+  double sum = 0, weight = 0;
+  for (const PointTarget& k : observation.keypoints) {
+    if (!k.is_joint || k.weight < options_.min_keypoint_confidence) continue;
+    if (k.camera < 0 || k.camera >= static_cast<int>(cameras_->size())) continue;
+    Vec2d pixel;
+    const bool in_front = (*cameras_)[k.camera].Project(world[k.index].translation(), &pixel);
+    const double d2 = in_front ? (pixel - k.pixel).squaredNorm() : std::numeric_limits<double>::infinity();
+    sum += k.weight * std::exp(-d2 / (2 * sigma * sigma));
+    weight += k.weight;
+  }
+  return weight > 0 ? sum / weight : -1;
 }
 
 }  // namespace vbc

@@ -46,9 +46,10 @@ struct TrackerOptions {
   double limb_search_iou = 0.9;     // below this mean silhouette IoU (or 0.03 below the sequence's
                                     // running median) the limbs are searched again (a limb the
                                     // fit left hidden in the body's silhouette); [0, 1]
-  int limb_refine_candidates = 3;   // an arm's best candidates of the limb search fitted briefly
+  int limb_refine_candidates = 1;   // per elbow bend, an arm's best candidates of the limb search fitted briefly
                                     // each, the best fit kept (0 = the best candidate by IoU)
   double recover_iou = 0.75;        // a time step with a lower mean silhouette IoU is re-initialized
+  bool backward_pass = true;        // fit the sequence again from its end, keep the better fits
   int search_orientations = 8;      // root orientations tried by the global search, >= 1
   int min_cameras = 2;              // cameras that must see the actor for a time step to be tracked
 
@@ -62,7 +63,8 @@ struct FrameObservation {
   std::vector<cv::Mat> gray;          // CV_8UC1 images for optical flow (may be empty)
   std::vector<PointTarget> keypoints; // joints (skeleton indices) onto pixels, weight = confidence
   std::vector<MarkerTarget> markers;  // joints onto 3D positions
-  int CamerasSeeing() const;
+  int CamerasSeeing() const;      // cameras with a mask or keypoints
+  int CamerasWithMasks() const;
 };
 
 struct FrameFit {
@@ -70,7 +72,7 @@ struct FrameFit {
   Pose pose;
   double energy = 0;       // final cost (0.5 x sum of squared residuals)
   std::vector<double> iou;  // per camera: the model's silhouette over the mask (-1 = left out)
-  double mean_iou = 0;     // over the cameras used
+  double mean_iou = 0;     // over the cameras used; without any mask, KeypointAgreement instead
   int iterations = 0;      // Levenberg-Marquardt iterations, all outer iterations
   std::map<std::string, double> term_costs;  // final cost per term
 };
@@ -101,6 +103,11 @@ class FrameTracker {
   // Silhouette IoU of `pose` per camera (-1 where the camera is left out) and their mean.
   std::vector<double> SilhouetteIou(const FrameObservation& observation, const Pose& pose,
                                     double* mean) const;
+
+  // How well `pose`'s joints project onto the keypoints: the confidence-weighted mean of
+  // exp(-d^2 / (2 sigma^2)) over the keypoints of at least min_keypoint_confidence (d = pixel
+  // distance, sigma = keypoint_sigma_px), in [0, 1]; -1 without such keypoints.
+  double KeypointAgreement(const FrameObservation& observation, const Pose& pose) const;
 
  private:
   // Rim vertices per camera and outline matches at the current pose.

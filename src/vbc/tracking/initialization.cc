@@ -164,8 +164,10 @@ std::vector<double> SearchLimbs(const FrameTracker& tracker, const FrameObservat
   const Actor& actor = tracker.actor();
   const PoseParameterization& param = tracker.parameterization();
   using C = CanonicalJoint;
-  const std::pair<C, C> limbs[] = {{C::kLeftShoulder, C::kLeftElbow}, {C::kRightShoulder, C::kRightElbow},
-                                   {C::kLeftHip, C::kLeftKnee}, {C::kRightHip, C::kRightKnee}};
+  const std::tuple<C, C, C> limbs[] = {{C::kLeftShoulder, C::kLeftElbow, C::kLeftWrist},
+                                       {C::kRightShoulder, C::kRightElbow, C::kRightWrist},
+                                       {C::kLeftHip, C::kLeftKnee, C::kLeftAnkle},
+                                       {C::kRightHip, C::kRightKnee, C::kRightAnkle}};
   auto iou_of = [&](const std::vector<double>& candidate) {
     double mean = 0;
     tracker.SilhouetteIou(observation, PoseFromParameters(param, candidate.data(), tracker.base()), &mean);
@@ -174,12 +176,15 @@ std::vector<double> SearchLimbs(const FrameTracker& tracker, const FrameObservat
   double best_iou = iou_of(x);
   std::vector<double> neutral(x.size(), 0.0);
   SetArmsHanging(tracker, &neutral);
-  for (const auto& [root_joint, mid_joint] : limbs) {
+  for (const auto& [root_joint, mid_joint, end_joint] : limbs) {
     const int root = param.block_of_joint[actor.canonical_joints[static_cast<int>(root_joint)]];
     const int mid = param.block_of_joint[actor.canonical_joints[static_cast<int>(mid_joint)]];
     if (root < 0 || mid < 0) continue;
     const bool leg = root_joint == C::kLeftHip || root_joint == C::kRightHip;
     const int ro = PoseParameterization::RotationOffset(root), mo = PoseParameterization::RotationOffset(mid);
+    // A hand's rotation fitted to a wrong forearm turns the hand to where the forearm should be;
+    // with the forearm moved it is meaningless, so arm candidates start with the wrist at rest.
+    const int end = leg ? -1 : param.block_of_joint[actor.canonical_joints[static_cast<int>(end_joint)]];
     // Swing forward and back (about X) and out (about Z); bend the knee back, the elbow either way.
     const std::vector<Vec3d> swings = {Vec3d::Zero(), Vec3d(0.6, 0, 0), Vec3d(-0.6, 0, 0), Vec3d(1.2, 0, 0),
                                        Vec3d(-1.2, 0, 0), Vec3d(0, 0, 0.5), Vec3d(0, 0, -0.5)};
@@ -193,12 +198,19 @@ std::vector<double> SearchLimbs(const FrameTracker& tracker, const FrameObservat
     const bool has_clavicle = clavicle >= 0 && param.limit_names[clavicle] == "clavicle";
     const int clavicle_offset = has_clavicle ? PoseParameterization::RotationOffset(clavicle) : -1;
     const std::vector<double> start = x;
-    std::vector<std::pair<double, std::vector<double>>> scored = {{best_iou, x}};
+    // Arm candidates by silhouette IoU, each with the index of its bend.
+    struct Candidate {
+      double iou;
+      size_t bend;
+      std::vector<double> x;
+    };
+    std::vector<Candidate> scored = {{best_iou, 0, x}};
     // Swings from where the limb is and from the rest pose (a limb far off is not found from
     // where it is).
     for (int from_rest = 0; from_rest < 2; ++from_rest)
     for (const Vec3d& swing : swings) {
-      for (double bend : bends) {
+      for (size_t b = 0; b < bends.size(); ++b) {
+        const double bend = bends[b];
         if (!from_rest && swing.isZero() && std::isnan(bend)) continue;
         std::vector<double> candidate = start;
         for (int i = 0; i < 3; ++i) candidate[ro + i] = (from_rest ? neutral[ro + i] : start[ro + i]) + swing[i];
@@ -206,23 +218,47 @@ std::vector<double> SearchLimbs(const FrameTracker& tracker, const FrameObservat
           candidate[mo] = bend;
           candidate[mo + 1] = candidate[mo + 2] = 0;
         }
+        if (end >= 0) {
+          for (int i = 0; i < 3; ++i) candidate[PoseParameterization::RotationOffset(end) + i] = 0;
+        }
         ClampToLimits(param, &candidate);
         const double iou = iou_of(candidate);
-        if (!leg) scored.emplace_back(iou, candidate);
+        if (!leg) scored.push_back({iou, b, candidate});
         if (iou > best_iou) {
           best_iou = iou;
           x = candidate;
         }
       }
     }
-    // An arm's best few candidates each fitted briefly: the IoU of a candidate before its fit
-    // says little about where its fit ends (a folded elbow scores well).
+    // An arm's best candidates of each bend fitted briefly: the IoU of a candidate before its
+    // fit says little about where its fit ends (a folded elbow scores well), and across bends
+    // least of all.
     const int refine = tracker.options().limb_refine_candidates;
     if (!leg && refine > 0) {
-      std::sort(scored.begin(), scored.end(), [](const auto& a, const auto& b) { return a.first > b.first; });
+      auto by_iou = [](const Candidate& a, const Candidate& b) { return a.iou > b.iou; };
+      std::sort(scored.begin(), scored.end(), by_iou);
+      // The best candidates twisted about the upper arm's own axis too: the twist keeps the
+      // elbow where it is and turns the forearm's plane, which the swings do not reach.
+      const int mid_joint_index = actor.canonical_joints[static_cast<int>(mid_joint)];
+      const int root_joint_index = actor.canonical_joints[static_cast<int>(root_joint)];
+      const std::vector<Rigid3d> rest = RestWorldFromJoint(actor.skeleton);
+      const Vec3d bone = param.frames[root].transpose() *
+                         (rest[mid_joint_index].translation() - rest[root_joint_index].translation()).normalized();
+      const size_t twisted = std::min<size_t>(5, scored.size());
+      for (size_t i = 0; i < twisted; ++i) {
+        for (double twist : {-1.2, -0.6, 0.6, 1.2}) {
+          std::vector<double> candidate = scored[i].x;
+          SetVector(RotationOfVector(&candidate[ro]) * Eigen::AngleAxisd(twist, bone).toRotationMatrix(), &candidate[ro]);
+          ClampToLimits(param, &candidate);
+          scored.push_back({iou_of(candidate), scored[i].bend, candidate});
+        }
+      }
+      std::sort(scored.begin(), scored.end(), by_iou);
+      std::vector<int> fitted_of_bend(bends.size(), 0);
       double best_fitted = -1;
-      for (int i = 0; i < refine && i < static_cast<int>(scored.size()); ++i) {
-        const FrameFit fit = tracker.Fit(observation, scored[i].second, nullptr, {}, 1, FitStage::kAll);
+      for (const Candidate& c : scored) {
+        if (fitted_of_bend[c.bend]++ >= refine) continue;
+        const FrameFit fit = tracker.Fit(observation, c.x, nullptr, {}, 1, FitStage::kAll);
         if (fit.mean_iou > best_fitted) {
           best_fitted = fit.mean_iou;
           x = fit.x;

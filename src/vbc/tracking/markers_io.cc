@@ -169,7 +169,6 @@ std::vector<MarkerJoint> CanonicalMarkerMap(const std::vector<std::string>& name
     add(J::kPelvis, {find("RHip"), find("LHip")});
   }
   add(J::kNeck, {find("Neck")});
-  add(J::kHead, {find("Head")});
   add(J::kLeftShoulder, {find("LShoulder")});
   add(J::kLeftElbow, {find("LElbow")});
   add(J::kLeftWrist, {find("LWrist")});

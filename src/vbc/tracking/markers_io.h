@@ -47,9 +47,10 @@ struct MarkerJoint {
   std::vector<int> markers;  // indices into MarkerTrack::names, averaged
 };
 // Canonical joints found among Pose2Sim/OpenSim marker names (case-insensitive): RHip LHip RKnee
-// LKnee RAnkle LAnkle RShoulder LShoulder RElbow LElbow RWrist LWrist Neck Head; pelvis = a marker
+// LKnee RAnkle LAnkle RShoulder LShoulder RElbow LElbow RWrist LWrist Neck; pelvis = a marker
 // named Hip, Pelvis or MidHip when present, else the mid of RHip and LHip. Joints without
-// markers are left out (chest always).
+// markers are left out: the chest always, and the head (Pose2Sim's Head marker is BODY_25B's
+// HeadTop, the top of the skull, about 19 cm above the head joint on the Pose2Sim demo).
 std::vector<MarkerJoint> CanonicalMarkerMap(const std::vector<std::string>& names);
 
 // One row's canonical joints (metres, the file's axes); NaN for joints not in the map or with a

@@ -65,7 +65,7 @@ TEST(MarkersIo, MarkerMapPrefersAMidHipMarker) {
   };
   EXPECT_EQ(find(CanonicalJoint::kPelvis), std::vector<int>{2});
   EXPECT_EQ(find(CanonicalJoint::kNeck), std::vector<int>{3});
-  EXPECT_EQ(find(CanonicalJoint::kHead), std::vector<int>{4});
+  EXPECT_TRUE(find(CanonicalJoint::kHead).empty());  // a Head marker is the top of the skull
   EXPECT_EQ(find(CanonicalJoint::kRightWrist), std::vector<int>{5});
   EXPECT_TRUE(find(CanonicalJoint::kLeftWrist).empty());
   EXPECT_TRUE(find(CanonicalJoint::kChest).empty());

@@ -18,100 +18,166 @@ const char* FrameStatusName(FrameStatus status) {
     case FrameStatus::kLimbsSearched: return "limbs_searched";
     case FrameStatus::kInitialized: return "initialized";
     case FrameStatus::kReinitialized: return "reinitialized";
+    case FrameStatus::kRevised: return "revised";
     case FrameStatus::kUnobserved: return "unobserved";
   }
   return "?";
 }
 
 namespace {
+
 double Median(std::vector<double> v) {
   if (v.empty()) return 0;
   std::nth_element(v.begin(), v.begin() + v.size() / 2, v.end());
   return v[v.size() / 2];
 }
+
+// What a pass carries from one time step to the next.
+struct PassState {
+  std::optional<std::vector<double>> last, before_last;  // for the constant-velocity prediction
+  std::optional<FrameObservation> last_observation;     // for the optical flow
+  Pose last_pose;
+  std::vector<double> recent_iou;  // the last frames' silhouette IoU
+
+  void Reset() {
+    last.reset();
+    before_last.reset();
+    last_observation.reset();
+  }
+  // `frame` becomes the previous time step of the next one.
+  void Advance(const TrackedFrame& frame, FrameObservation observation) {
+    recent_iou.push_back(frame.fit.mean_iou);
+    if (recent_iou.size() > 15) recent_iou.erase(recent_iou.begin());
+    const bool continuous = frame.status != FrameStatus::kInitialized && frame.status != FrameStatus::kReinitialized;
+    before_last = continuous ? last : std::nullopt;
+    last = frame.fit.x;
+    last_pose = frame.fit.pose;
+    last_observation = std::move(observation);
+  }
+};
+
+// Not enough cameras: report it and hold the last pose.
+TrackedFrame Unobserved(const FrameTracker& tracker, int frame, const FrameObservation& observation,
+                        const PassState& state) {
+  TrackedFrame out;
+  out.frame = frame;
+  out.cameras_used = observation.CamerasSeeing();
+  out.status = FrameStatus::kUnobserved;
+  out.note = fmt::format("{} of {} cameras see the actor (at least {} needed)", out.cameras_used,
+                         observation.masks.size(), tracker.options().min_cameras);
+  if (state.last) {
+    out.fit.x = *state.last;
+    out.fit.pose = state.last_pose;
+  } else {
+    out.fit.x = ParametersFromPose(tracker.parameterization(), tracker.base());
+    out.fit.pose = tracker.base();
+  }
+  return out;
+}
+
+// One observed time step, from the pass's previous one (or a global search at its start).
+TrackedFrame Step(const FrameTracker& tracker, int frame, const FrameObservation& observation,
+                  const PassState& state) {
+  const TrackerOptions& options = tracker.options();
+  TrackedFrame out;
+  out.frame = frame;
+  out.cameras_used = observation.CamerasSeeing();
+  if (!state.last) {
+    out.status = FrameStatus::kInitialized;
+    const FrameFit coarse = GlobalSearch(tracker, observation, {}, 2);
+    out.fit = tracker.Fit(observation, coarse.x, nullptr, {});
+    return out;
+  }
+  std::vector<double> prediction = *state.last;
+  if (state.before_last) {
+    for (size_t i = 0; i < prediction.size(); ++i) prediction[i] += (*state.last)[i] - (*state.before_last)[i];
+  }
+  const std::vector<PointTarget> flow = FlowTargets(tracker, state.last_pose, *state.last_observation, observation);
+  out.flow_targets = static_cast<int>(flow.size());
+  out.fit = tracker.Fit(observation, prediction, &prediction, flow);
+  out.status = FrameStatus::kTracked;
+  // The limb search and the recovery judge by silhouettes (without masks mean_iou is the
+  // keypoints' agreement, which the keypoint term already optimizes).
+  const bool silhouettes = observation.CamerasWithMasks() > 0;
+  const double usual = Median(state.recent_iou);
+  if (!silhouettes) return out;
+  if (out.fit.mean_iou < options.limb_search_iou || (state.recent_iou.size() >= 5 && out.fit.mean_iou < usual - 0.03)) {
+    // A limb left where the silhouettes cannot pull it from (inside the body's outline).
+    FrameFit refit = tracker.Fit(observation, SearchLimbs(tracker, observation, out.fit.x), &prediction, flow);
+    if (refit.mean_iou > out.fit.mean_iou + 1e-4) {
+      out.note = fmt::format("silhouette IoU {:.3f}: limbs searched, {:.3f}", out.fit.mean_iou, refit.mean_iou);
+      out.fit = std::move(refit);
+      out.status = FrameStatus::kLimbsSearched;
+    }
+  }
+  if (out.fit.mean_iou < options.recover_iou) {
+    // Lost: search wider, from the previous pose too, and keep what fits best.
+    const double lost_iou = out.fit.mean_iou;
+    const FrameFit coarse = GlobalSearch(tracker, observation, {*state.last, prediction}, 2);
+    FrameFit refit = tracker.Fit(observation, coarse.x, nullptr, flow);
+    if (refit.mean_iou > out.fit.mean_iou) {
+      out.fit = std::move(refit);
+      out.status = FrameStatus::kReinitialized;
+      out.note = fmt::format("silhouette IoU {:.3f} below {:.3f}: re-initialized to {:.3f}", lost_iou,
+                             options.recover_iou, out.fit.mean_iou);
+    }
+  }
+  return out;
+}
+
 }  // namespace
 
 std::vector<TrackedFrame> TrackSequence(const FrameTracker& tracker, int num_frames,
                                         const ObservationSource& source,
                                         const std::function<void(const TrackedFrame&)>& on_frame) {
-  const TrackerOptions& options = tracker.options();
   std::vector<TrackedFrame> frames;
   frames.reserve(num_frames);
-  // The last two tracked parameter vectors (for the prediction) and the last observation.
-  std::optional<std::vector<double>> last, before_last;
-  std::optional<FrameObservation> last_observation;
-  Pose last_pose;
-  std::vector<double> recent_iou;  // the last frames' silhouette IoU
+  // Forward.
+  PassState forward;
   for (int f = 0; f < num_frames; ++f) {
     Timer timer;
-    TrackedFrame out;
-    out.frame = f;
     FrameObservation observation = source(f);
-    out.cameras_used = observation.CamerasSeeing();
-    if (out.cameras_used < options.min_cameras) {
-      // Not enough to track: report it, hold the last pose, and start afresh afterwards.
-      out.status = FrameStatus::kUnobserved;
-      out.note = fmt::format("{} of {} cameras see the actor (at least {} needed)", out.cameras_used,
-                             observation.masks.size(), options.min_cameras);
-      if (last) {
-        out.fit.x = *last;
-        out.fit.pose = last_pose;
-      } else {
-        out.fit.x = ParametersFromPose(tracker.parameterization(), tracker.base());
-        out.fit.pose = tracker.base();
-      }
-      last.reset();
-      before_last.reset();
-      last_observation.reset();
-    } else if (!last) {
-      out.status = FrameStatus::kInitialized;
-      const FrameFit coarse = GlobalSearch(tracker, observation, {}, 2);
-      out.fit = tracker.Fit(observation, coarse.x, nullptr, {});
+    TrackedFrame out;
+    if (observation.CamerasSeeing() < tracker.options().min_cameras) {
+      out = Unobserved(tracker, f, observation, forward);
+      forward.Reset();
     } else {
-      std::vector<double> prediction = *last;
-      if (before_last) {
-        for (size_t i = 0; i < prediction.size(); ++i) prediction[i] += (*last)[i] - (*before_last)[i];
-      }
-      const std::vector<PointTarget> flow = FlowTargets(tracker, last_pose, *last_observation, observation);
-      out.flow_targets = static_cast<int>(flow.size());
-      out.fit = tracker.Fit(observation, prediction, &prediction, flow);
-      out.status = FrameStatus::kTracked;
-      const double usual = Median(recent_iou);
-      if (out.fit.mean_iou < options.limb_search_iou || (recent_iou.size() >= 5 && out.fit.mean_iou < usual - 0.03)) {
-        // A limb left where the silhouettes cannot pull it from (inside the body's outline).
-        FrameFit refit = tracker.Fit(observation, SearchLimbs(tracker, observation, out.fit.x), &prediction, flow);
-        if (refit.mean_iou > out.fit.mean_iou + 1e-4) {
-          out.note = fmt::format("silhouette IoU {:.3f}: limbs searched, {:.3f}", out.fit.mean_iou, refit.mean_iou);
-          out.fit = std::move(refit);
-          out.status = FrameStatus::kLimbsSearched;
-        }
-      }
-      if (out.fit.mean_iou < options.recover_iou) {
-        // Lost: search wider, from the previous pose too, and keep what fits best.
-        const double lost_iou = out.fit.mean_iou;
-        const FrameFit coarse = GlobalSearch(tracker, observation, {*last, prediction}, 2);
-        FrameFit refit = tracker.Fit(observation, coarse.x, nullptr, flow);
-        if (refit.mean_iou > out.fit.mean_iou) {
-          out.fit = std::move(refit);
-          out.status = FrameStatus::kReinitialized;
-          out.note = fmt::format("silhouette IoU {:.3f} below {:.3f}: re-initialized to {:.3f}", lost_iou,
-                                 options.recover_iou, out.fit.mean_iou);
-        }
-      }
-    }
-    if (out.status != FrameStatus::kUnobserved) {
+      out = Step(tracker, f, observation, forward);
       out.confidence = out.fit.mean_iou;
-      recent_iou.push_back(out.fit.mean_iou);
-      if (recent_iou.size() > 15) recent_iou.erase(recent_iou.begin());
-      const bool continuous = out.status == FrameStatus::kTracked || out.status == FrameStatus::kLimbsSearched;
-      before_last = continuous ? last : std::nullopt;
-      last = out.fit.x;
-      last_pose = out.fit.pose;
-      last_observation = std::move(observation);
+      forward.Advance(out, std::move(observation));
     }
     out.seconds = timer.ElapsedSeconds();
     if (on_frame) on_frame(out);
     frames.push_back(std::move(out));
+  }
+  if (!tracker.options().backward_pass) return frames;
+
+  // Backward, from the last time step: each time step fitted again from the one after it, and
+  // the better of the two fits kept (a limb a later time step shows plainly carries back to the
+  // time steps where the silhouettes left it ambiguous).
+  PassState backward;
+  for (int f = num_frames - 1; f >= 0; --f) {
+    Timer timer;
+    TrackedFrame& kept = frames[f];
+    if (kept.status == FrameStatus::kUnobserved) {
+      backward.Reset();
+    } else if (!backward.last) {
+      backward.Advance(kept, source(f));
+    } else {
+      FrameObservation observation = source(f);
+      TrackedFrame again = Step(tracker, f, observation, backward);
+      if (again.fit.mean_iou > kept.fit.mean_iou + 1e-3) {
+        again.note = fmt::format("silhouette IoU {:.3f} ({}) -> {:.3f} fitted from the next time step",
+                                 kept.fit.mean_iou, FrameStatusName(kept.status), again.fit.mean_iou);
+        again.status = FrameStatus::kRevised;
+        again.confidence = again.fit.mean_iou;
+        again.seconds = kept.seconds;
+        kept = std::move(again);
+      }
+      backward.Advance(kept, std::move(observation));
+    }
+    kept.seconds += timer.ElapsedSeconds();
+    if (on_frame) on_frame(kept);
   }
   return frames;
 }

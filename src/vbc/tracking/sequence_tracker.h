@@ -2,7 +2,9 @@
 // global search; each next one from a constant-velocity prediction, with the previous frame's
 // surface points followed by optical flow. A time step whose silhouettes fit worse than usual
 // (TrackerOptions::limb_search_iou) searches its limbs again; one whose silhouettes no longer fit
-// (recover_iou) is re-initialized by the global search instead of drifting on.
+// (recover_iou) is re-initialized by the global search instead of drifting on. Then, unless
+// TrackerOptions::backward_pass is off, the sequence is fitted again from its last time step
+// backwards, each time step from the one after it, keeping the better fit of the two.
 #pragma once
 
 #include <functional>
@@ -18,6 +20,7 @@ enum class FrameStatus {
   kLimbsSearched,  // fitted from the previous time step after a search of the limbs
   kInitialized,    // first time step (or after unobserved ones): global search
   kReinitialized,  // the prediction lost the actor; recovered by the wider search
+  kRevised,        // the backward pass, fitting it from the next time step, fitted it better
   kUnobserved,     // fewer than TrackerOptions::min_cameras cameras see the actor: not tracked
 };
 const char* FrameStatusName(FrameStatus status);
@@ -35,7 +38,8 @@ struct TrackedFrame {
 
 using ObservationSource = std::function<FrameObservation(int frame)>;
 
-// Tracks frames 0..num_frames-1; `on_frame` (may be empty) is called after each.
+// Tracks frames 0..num_frames-1; `on_frame` (may be empty) is called after each frame of each
+// pass (num_frames times, twice with the backward pass), with the frame as it stands.
 std::vector<TrackedFrame> TrackSequence(const FrameTracker& tracker, int num_frames,
                                         const ObservationSource& source,
                                         const std::function<void(const TrackedFrame&)>& on_frame);

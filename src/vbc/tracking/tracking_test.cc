@@ -99,6 +99,17 @@ TEST(FrameTracker, ModelSilhouetteMatchesTheRasterizersMask) {
   EXPECT_GT(mean, 0.96);
 }
 
+// `truth`'s parameters, the root moved up to 4 cm and every rotation turned up to `rotation_rad`
+// (uniform, seeded).
+std::vector<double> Perturbed(const PoseParameterization& param, const Pose& truth, double rotation_rad, unsigned seed) {
+  std::vector<double> x = ParametersFromPose(param, truth);
+  std::mt19937 rng(seed);
+  std::uniform_real_distribution<double> u(-1, 1);
+  for (int i = 0; i < 3; ++i) x[i] += 0.04 * u(rng);
+  for (size_t i = 3; i < x.size(); ++i) x[i] += rotation_rad * u(rng);
+  return x;
+}
+
 TEST(FrameTracker, RecoversAPerturbedPoseFromMasks) {
   REQUIRE_ACTOR();
   const std::vector<Camera> cameras = RingCameras(8, 320, 240);
@@ -110,11 +121,7 @@ TEST(FrameTracker, RecoversAPerturbedPoseFromMasks) {
     const Motion motion = BuiltinOnActor(actor, name);
     const Pose truth = motion.frames[motion.num_frames() / 3];
     const FrameObservation o = ObservationOf(RenderMasks(actor, cameras, truth), 4);
-    std::vector<double> x = ParametersFromPose(param, truth);
-    std::mt19937 rng(7);
-    std::uniform_real_distribution<double> u(-1, 1);
-    for (int i = 0; i < 3; ++i) x[i] += 0.04 * u(rng);
-    for (size_t i = 3; i < x.size(); ++i) x[i] += 0.12 * u(rng);
+    const std::vector<double> x = Perturbed(param, truth, 0.12, 7);
     const double before = MeanJointErrorCm(actor, truth, PoseFromParameters(param, x.data(), truth));
     const FrameFit fit = tracker.Fit(o, x, nullptr, {});
     double worst = 0;
@@ -124,6 +131,51 @@ TEST(FrameTracker, RecoversAPerturbedPoseFromMasks) {
     EXPECT_LT(worst, 5.0) << name;
     EXPECT_EQ(CountLimitViolations(param, fit.pose, 1e-9), 0) << name;
   }
+}
+
+// Keypoints alone (a capture without masks): the canonical joints of a pose, projected.
+FrameObservation KeypointsOf(const Actor& actor, const std::vector<Camera>& cameras, const Pose& pose, const Vec2d& offset) {
+  FrameObservation o;
+  o.masks.resize(cameras.size());
+  o.gray.resize(cameras.size());
+  const std::vector<Rigid3d> world = ForwardKinematics(actor.skeleton, pose);
+  for (size_t c = 0; c < cameras.size(); ++c) {
+    for (int j : actor.canonical_joints) {
+      Vec2d pixel;
+      if (cameras[c].Project(world[j].translation(), &pixel)) o.keypoints.push_back({static_cast<int>(c), true, j, pixel + offset, 0.9});
+    }
+  }
+  return o;
+}
+
+TEST(FrameTracker, KeypointsAloneJudgeAndPlaceAPose) {
+  REQUIRE_ACTOR();
+  const std::vector<Camera> cameras = RingCameras(4, 320, 240);
+  TrackerOptions options;
+  options.flow_points_per_camera = 0;
+  const FrameTracker tracker(options, actor, cameras);
+  const Motion motion = BuiltinOnActor(actor, "punch");
+  const Pose truth = motion.frames[motion.num_frames() / 3];
+  // Known answers: exact keypoints agree 1, keypoints one sigma off exp(-1/2), none -1.
+  EXPECT_NEAR(tracker.KeypointAgreement(KeypointsOf(actor, cameras, truth, Vec2d::Zero()), truth), 1, 1e-9);
+  const Vec2d sigma_off(options.keypoint_sigma_px * 0.6, options.keypoint_sigma_px * 0.8);
+  EXPECT_NEAR(tracker.KeypointAgreement(KeypointsOf(actor, cameras, truth, sigma_off), truth), std::exp(-0.5), 1e-9);
+  FrameObservation none;
+  none.masks.resize(cameras.size());
+  EXPECT_EQ(tracker.KeypointAgreement(none, truth), -1);
+  // Without masks the fit follows the keypoints, and mean_iou reports their agreement.
+  const FrameObservation o = KeypointsOf(actor, cameras, truth, Vec2d::Zero());
+  EXPECT_EQ(o.CamerasWithMasks(), 0);
+  EXPECT_EQ(o.CamerasSeeing(), 4);
+  const PoseParameterization& param = tracker.parameterization();
+  const std::vector<double> x = Perturbed(param, truth, 0.1, 3);
+  const double before = MeanJointErrorCm(actor, truth, PoseFromParameters(param, x.data(), truth));
+  const FrameFit fit = tracker.Fit(o, x, nullptr, {});
+  const double after = MeanJointErrorCm(actor, truth, fit.pose);
+  EXPECT_LT(after, 0.5 * before);
+  EXPECT_LT(after, 2.0);
+  EXPECT_GT(fit.mean_iou, 0.9);
+  EXPECT_NEAR(fit.mean_iou, tracker.KeypointAgreement(o, fit.pose), 1e-12);
 }
 
 TEST(FrameTracker, JointLimitsHoldWhenStartedOutsideThem) {
@@ -165,7 +217,9 @@ TEST(SequenceTracker, FindsTheActorAndReportsAFrameWithoutMasks) {
   };
   const std::vector<TrackedFrame> frames = TrackSequence(tracker, n, source, {});
   ASSERT_EQ(frames.size(), static_cast<size_t>(n));
-  EXPECT_EQ(frames[0].status, FrameStatus::kInitialized);
+  // Initialized by the global search, unless the backward pass fitted it better from frame 1.
+  EXPECT_TRUE(frames[0].status == FrameStatus::kInitialized || frames[0].status == FrameStatus::kRevised)
+      << FrameStatusName(frames[0].status);
   EXPECT_EQ(frames[blank].status, FrameStatus::kUnobserved);
   EXPECT_EQ(frames[blank].confidence, 0);
   EXPECT_NE(frames[blank].note.find("0 of 8 cameras"), std::string::npos) << frames[blank].note;
@@ -184,6 +238,24 @@ TEST(SequenceTracker, FindsTheActorAndReportsAFrameWithoutMasks) {
       EXPECT_LT(100 * (a[j].translation() - b[j].translation()).norm(), 4.0) << "frame " << f << " " << CanonicalJointName(c);
     }
     EXPECT_GT(frames[f].confidence, 0.85) << f;
+  }
+
+  // The backward pass keeps a frame's forward fit unless it fits better (the forward pass is the
+  // same computation with or without it), and says so.
+  TrackerOptions forward_only = options;
+  forward_only.backward_pass = false;
+  const std::vector<TrackedFrame> forward = TrackSequence(FrameTracker(forward_only, actor, cameras), n, source, {});
+  int calls = 0;
+  const std::vector<TrackedFrame> both = TrackSequence(tracker, n, source, [&](const TrackedFrame&) { ++calls; });
+  EXPECT_EQ(calls, 2 * n);
+  for (int f = 0; f < n; ++f) {
+    EXPECT_GE(both[f].confidence, forward[f].confidence - 1e-9) << f;
+    if (both[f].status == FrameStatus::kRevised) {
+      EXPECT_GT(both[f].confidence, forward[f].confidence) << f;
+      EXPECT_NE(both[f].note.find("from the next time step"), std::string::npos) << both[f].note;
+    } else {
+      EXPECT_EQ(both[f].status, forward[f].status) << f;
+    }
   }
 }
 
