@@ -10,6 +10,8 @@
 // (the solver evaluates each term once per iteration), reports residuals. BM_MaskField: the
 // distance fields of one camera's mask. BM_FlowTargets: the appearance term's targets of one time
 // step (all cameras). BM_GlobalSearch: the first frame's search (8 orientations, limbs).
+// BM_TrackSequence/<backward>: TrackSequence on all 16 frames, without or with the backward pass;
+// reports s_per_step (a time step after the first, both passes) and s_first_frame.
 // BM_ActorFitStep/<refit>: actor fitting's unit of work, one candidate shape of the shape step
 // (the template shaped, its poses moved onto it, refitted briefly when refit = 1, and the
 // silhouette IoU of 4 time steps x 8 cameras read); a shape step is about 150 of these.
@@ -109,6 +111,32 @@ void BM_TrackTimeStep(benchmark::State& state) {
 BENCHMARK(BM_TrackTimeStep)->Unit(benchmark::kMillisecond)->Iterations(12)->UseRealTime();
 
 // One term's evaluation with Jacobian at frame 5's true pose.
+void BM_TrackSequence(benchmark::State& state) {
+  ThreadLimit limit(kThreads);
+  Setup& s = GetSetup();
+  // The whole of TrackSequence on the 16 frames: the first frame's global search, the forward
+  // pass, and (Arg 1) the backward pass; s_per_step = a later time step's both passes.
+  TrackerOptions options = s.tracker->options();
+  options.backward_pass = state.range(0) != 0;
+  const FrameTracker tracker(options, *s.actor, s.cameras);
+  double per_step = 0, first = 0;
+  int revised = 0;
+  for (auto _ : state) {
+    const std::vector<TrackedFrame> frames = TrackSequence(tracker, kFrames, [&](int f) { return s.observations[f]; }, {});
+    first = frames[0].seconds;
+    per_step = 0;
+    revised = 0;
+    for (int f = 1; f < kFrames; ++f) {
+      per_step += frames[f].seconds / (kFrames - 1);
+      revised += frames[f].status == FrameStatus::kRevised;
+    }
+  }
+  state.counters["s_per_step"] = per_step;
+  state.counters["s_first_frame"] = first;
+  state.counters["revised"] = revised;
+}
+BENCHMARK(BM_TrackSequence)->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond)->Iterations(1)->UseRealTime();
+
 void BM_Term(benchmark::State& state) {
   ThreadLimit limit(kThreads);
   Setup& s = GetSetup();
