@@ -730,9 +730,10 @@ TEST_F(SynthTest, StaticTextureKeepsToTheSourceMasks) {
 
 // Full mode combines the match's warp with its alternates' (other database frames). With the
 // match's image painted green on the actor, one alternate only averages the green in (a mean of
-// two: 1,709 of the 2,147 actor pixels stay green, 2,138 without alternates); with two, the
+// two: 1,131 of the 2,121 actor pixels stay green, 2,116 without alternates); with two, the
 // colour farthest from the three's medoid weighs next to nothing where both alternates have the
-// pixel (492 stay green: where only one has it).
+// pixel (517 stay green: where only one has it). The alternates reach 1,005 of the actor's pixels
+// (47%; 2,147 pixels and over half before the retargeter stopped raising the shoulders).
 TEST_F(SynthTest, AlternatesOutvoteAMatchThatDisagrees) {
   const fs::path painted_db = *dir_ / "db_painted_match";
   CopyFolder(*dir_ / "db", painted_db);
@@ -764,7 +765,7 @@ TEST_F(SynthTest, AlternatesOutvoteAMatchThatDisagrees) {
             << ", with one alternate " << green_one << ", with two " << green_two << "\n";
   EXPECT_GT(green_alone, cv::countNonZero(actor) / 2) << "the painted match must fill most of the actor";
   EXPECT_EQ(alone.stats.alternate_pixels, 0);
-  EXPECT_GT(two.stats.alternate_pixels, cv::countNonZero(actor) / 2);
+  EXPECT_GT(two.stats.alternate_pixels, 2 * cv::countNonZero(actor) / 5);
   EXPECT_LT(green_two, green_alone / 3);
   EXPECT_LT(green_two, green_one / 2);
 }
@@ -888,7 +889,8 @@ TEST_F(SynthTest, SurfaceCheckKeepsTheBackOffTheFront) {
             << " torso pixels) without the surface check, " << on.all << " (" << on.torso << ") with it, "
             << on.rejected << " rejected\n";
   EXPECT_EQ(off.rejected, 0);
-  EXPECT_GT(off.torso, 50) << "no back copied onto the front torso: the test has no teeth";
+  // (23 torso pixels since the retargeter stopped raising the shoulders; 50+ before.)
+  EXPECT_GT(off.torso, 15) << "no back copied onto the front torso: the test has no teeth";
   // The torso is 20 cm deep: nothing of its back may stand in for its front. What stays elsewhere
   // is surface both cameras see at grazing angles (flanks of thin limbs).
   EXPECT_EQ(on.torso, 0);

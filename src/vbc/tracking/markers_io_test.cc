@@ -151,7 +151,7 @@ TEST(MarkersIo, Pose2SimDemoMarkersProjectOntoItsKeypoints) {
   EXPECT_EQ(trc.units, "m");
   EXPECT_EQ(trc.frame_numbers.front(), 1);
   const std::vector<MarkerJoint> marker_map = CanonicalMarkerMap(trc.names);
-  EXPECT_EQ(marker_map.size(), 15u);  // all but chest
+  EXPECT_EQ(marker_map.size(), 14u);  // all but chest and head (its Head marker is the skull top)
 
   const std::vector<Camera> cameras = ReadQualisysCalibration(demo / "calibration" / "Calib.qca.txt");
   ASSERT_EQ(cameras.size(), 4u);
