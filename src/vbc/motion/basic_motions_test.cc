@@ -261,7 +261,7 @@ TEST(BasicMotions, RetargetOntoSyntheticActorKeepsFeetOnTheFloor) {
     EXPECT_EQ(summary.mapped.size(), 31u);
     // Actor legs 0.82 m, built-in legs 0.82 m / 0.0564.
     EXPECT_NEAR(summary.scale, kUnit, 0.005);
-    EXPECT_NEAR(summary.floor_offset, 0.0, 0.03);
+    EXPECT_NEAR(summary.floor_offset, 0.0, 0.035);  // the rigs' pelvis heights differ by 3 cm
     double lowest = 1e9;
     for (int f = 0; f < out.num_frames(); ++f) {
       const auto p = JointPositionsAtFrame(out, f);

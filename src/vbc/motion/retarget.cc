@@ -105,8 +105,10 @@ double LegLength(const std::vector<Vec3d>& rest, const std::map<std::string, int
   return 0.5 * sum;
 }
 
-bool IsClavicleHubName(const std::string& hub) {
-  return hub == "LeftShoulder" || hub == "RightShoulder";
+// Links whose rest direction is the rig's convention, not the body's: the clavicles and the
+// pelvis-to-hip links of CMU-style skeletons.
+bool IsRigLinkHubName(const std::string& hub) {
+  return hub == "LeftShoulder" || hub == "RightShoulder" || hub == "LHipJoint" || hub == "RHipJoint";
 }
 
 bool IsDescendant(const Skeleton& s, int joint, int ancestor) {
@@ -204,19 +206,20 @@ Motion RetargetMotion(const RetargetOptions& options, const Motion& source, cons
       has_align[j] = true;
     }
   }
-  // Clavicles keep their rest direction relative to the trunk: where a rig roots its clavicle
-  // (at the chest joint, steeply up and out, as CMU and the built-in skeleton do, or beside the
-  // neck, level) is the rig's convention, not the body's, and aligning the bone's direction would
-  // raise or drop the other rig's shoulders by the difference (the sample actor's by 14 cm, to the
-  // ears, from the built-in motions). The arms' own alignment still turns the upper arms.
+  // Clavicles and hip links keep their rest direction relative to the trunk: where a rig roots
+  // its clavicle (at the chest joint, steeply up and out, as CMU and the built-in skeleton do, or
+  // beside the neck, level) or how its pelvis reaches the hips is the rig's convention, not the
+  // body's, and aligning the bone's direction would move the other rig's shoulders or hips by the
+  // difference (the sample actor's shoulders by 14 cm, to the ears, from the built-in motions).
+  // The limbs' own alignment still turns the upper arms and thighs.
   for (int j = 0; j < nt; ++j) {
     auto hub = actor_to_hub.find(ts.joint_names[j]);
-    if (hub == actor_to_hub.end() || !IsClavicleHubName(hub->second)) continue;
+    if (hub == actor_to_hub.end() || !IsRigLinkHubName(hub->second)) continue;
     has_align[j] = false;
     align[j] = Quatd::Identity();
   }
-  // Mapped joints without mapped descendants (and clavicles) inherit from the nearest aligned
-  // ancestor.
+  // Mapped joints without mapped descendants (and the rig links) inherit from the nearest
+  // aligned ancestor.
   for (int j = 0; j < nt; ++j) {
     if (src_of[j] < 0 || has_align[j]) continue;
     for (int p = ts.parents[j]; p >= 0; p = ts.parents[p]) {

@@ -10,10 +10,11 @@
 //     branch onto the source's rest directions between the corresponding joints (Kabsch,
 //     BestRotation); zero-length directions are skipped in favour of deeper descendants. Joints
 //     without mapped descendants inherit A of their nearest mapped ancestor, and so do the
-//     clavicles (hub LeftShoulder, RightShoulder): their rest direction is a rig convention
-//     (rooted at the chest joint and steep, or beside the neck and level), so they move from
-//     their own rest as the source's move from theirs, and the shoulders stay at the actor's
-//     rest height above the chest instead of rising or sinking by the rigs' difference.
+//     clavicles and hip links (hub LeftShoulder, RightShoulder, LHipJoint, RHipJoint): their
+//     rest direction is a rig convention (a clavicle rooted at the chest joint and steep, or
+//     beside the neck and level), so they move from their own rest as the source's move from
+//     theirs, and the shoulders and hips stay where the actor's rest has them relative to the
+//     trunk instead of moving by the rigs' difference.
 //  3. Per frame: D_s = Rs_world(t) * Rs_rest_world^-1 and the actor's joint world rotation is
 //     D_s * A_j * Rt_rest_world(j). Unmapped actor joints follow their parent rigidly (rest local
 //     rotation). Joint rotations only: the actor's bone lengths never change.

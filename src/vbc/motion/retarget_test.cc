@@ -90,7 +90,7 @@ TEST(Retarget, Cmu0101OntoSyntheticAPoseActor) {
   EXPECT_EQ(summary.ToJson()["frames"], out.num_frames());
 }
 
-TEST(Retarget, ShouldersStayAtTheActorsRestHeightWhateverTheSourcesClavicles) {
+TEST(Retarget, ShouldersAndHipsStayWhereTheActorsRestHasThemWhateverTheSourcesLinks) {
   // The built-in skeleton roots its clavicles at the chest joint, 48 degrees up; the synthetic
   // actor's are level beside the neck. Aligning the clavicle bones' directions would lift the
   // actor's shoulders about 11 cm toward its ears; their motion from rest is transferred instead.
@@ -116,6 +116,17 @@ TEST(Retarget, ShouldersStayAtTheActorsRestHeightWhateverTheSourcesClavicles) {
     EXPECT_LT(worst_height, 0.03);
     EXPECT_LT(worst_width, 0.03);
   }
+  // The hip joints stay where the actor's rest pelvis has them (the pelvis is rigid).
+  const int hips = s.FindJoint("Hips"), left_hip = s.FindJoint("LeftUpLeg");
+  const Vec3d rest_hip = RestWorldFromJoint(s)[hips].inverse() * rest[left_hip];
+  const Motion walk = RetargetMotion({}, MakeBasicMotion("walk", {}), actor);
+  double worst_hip = 0;
+  for (int f = 0; f < walk.num_frames(); ++f) {
+    const std::vector<Rigid3d> world = ForwardKinematics(s, walk.frames[f]);
+    const Vec3d hip = world[hips].inverse() * world[left_hip].translation();
+    worst_hip = std::max(worst_hip, (hip - rest_hip).norm());
+  }
+  EXPECT_LT(worst_hip, 0.01);
 }
 
 TEST(Retarget, IdentityWhenSourceIsTheActorItself) {
