@@ -2,14 +2,16 @@
 //
 // Setup (once, about 20 s): the sample actor filmed by the small8 rig (8 cameras, 640x480, 30 fps)
 // performing builtin:walk, 16 frames, untracked (`vbc studio capture --untracked`); every frame's
-// masks and grey images read as `vbc track` reads them.
+// masks, grey and colour images read as `vbc track` reads them.
 //
 // BM_TrackTimeStep: one time step tracked from the previous one (prediction, optical-flow targets,
-// correspondences, Levenberg-Marquardt), as TrackSequence runs it after the first frame; reports
-// s_per_step. BM_Term/<name>: one evaluation of an energy term with its Jacobian at a tracked pose
-// (the solver evaluates each term once per iteration), reports residuals. BM_MaskField: the
-// distance fields of one camera's mask. BM_FlowTargets: the appearance term's targets of one time
-// step (all cameras). BM_GlobalSearch: the first frame's search (8 orientations, limbs).
+// the colour model followed to the previous time step, correspondences, Levenberg-Marquardt), as
+// TrackSequence runs it after the first frame; reports s_per_step. BM_Term/<name>: one evaluation
+// of an energy term with its Jacobian at a tracked pose (the solver evaluates each term once per
+// iteration), reports residuals. BM_MaskField: the distance fields of one camera's mask.
+// BM_FlowTargets: the optical-flow targets of one time step (all cameras). BM_SurfaceColours: the
+// colour model's observation of one time step (all cameras). BM_GlobalSearch: the first frame's
+// search (8 orientations, limbs).
 // BM_TrackSequence/<backward>: TrackSequence on all 16 frames, without or with the backward pass;
 // reports s_per_step (a time step after the first, both passes) and s_first_frame.
 // BM_ActorFitStep/<refit>: actor fitting's unit of work, one candidate shape of the shape step
@@ -29,7 +31,10 @@
 #include "vbc/tracking/actor_fit.h"
 #include "vbc/tracking/flow_targets.h"
 #include "vbc/tracking/initialization.h"
+#include "vbc/pipeline/track_inputs.h"
 #include "vbc/tracking/sequence_tracker.h"
+#include "vbc/tracking/surface_colours.h"
+#include "vbc/tracking/visibility.h"
 #include "vbc/util/parallel.h"
 #include "vbc/util/timer.h"
 
@@ -66,17 +71,9 @@ Setup& GetSetup() {
     s->cameras = db.Cameras();
     s->tracker = std::make_unique<FrameTracker>(TrackerOptions{}, *s->actor, s->cameras);
     const int id = db.Sequences().front().id;
+    for (int c = 0; c < db.NumCameras(); ++c) s->masks0.push_back(db.ReadMask(id, 0, c));
     for (int f = 0; f < kFrames; ++f) {
-      FrameObservation o;
-      for (int c = 0; c < db.NumCameras(); ++c) {
-        const cv::Mat mask = db.ReadMask(id, f, c);
-        if (f == 0) s->masks0.push_back(mask);
-        o.masks.push_back(MakeMaskField(mask, s->tracker->options().contour_stride_px));
-        cv::Mat gray;
-        cv::cvtColor(db.ReadImage(id, f, c), gray, cv::COLOR_BGR2GRAY);
-        o.gray.push_back(gray);
-      }
-      s->observations.push_back(std::move(o));
+      s->observations.push_back(ReadTrackObservation(db, id, f, s->tracker->options()));
       s->true_poses.push_back(db.LoadFramePose(id, f, PoseKind::kTrue)->pose);
     }
     fs::remove_all(dir);
@@ -102,7 +99,8 @@ void BM_TrackTimeStep(benchmark::State& state) {
     for (size_t k = 0; k < b.size(); ++k) prediction[k] += b[k] - a[k];
     Timer timer;
     const std::vector<PointTarget> flow = FlowTargets(tracker, s.true_poses[f - 1], s.observations[f - 1], s.observations[f]);
-    const FrameFit fit = tracker.Fit(s.observations[f], prediction, &prediction, flow);
+    const SurfaceColours colours = ObserveSurfaceColours(tracker, s.observations[f - 1], s.true_poses[f - 1], tracker.options().colour_max_change);
+    const FrameFit fit = tracker.Fit(s.observations[f], prediction, &prediction, flow, 0, FitStage::kAll, &colours);
     seconds += timer.ElapsedSeconds();
     benchmark::DoNotOptimize(fit.energy);
   }
@@ -173,6 +171,21 @@ void BM_Term(benchmark::State& state) {
     }
     term = std::make_unique<PointTerm>(context, keypoints, 1.0, 6.0, 18.0, "keypoints");
     state.SetLabel("keypoints (16 joints x 8 cameras)");
+  } else if (which == 5) {
+    // The vertices the cameras see, each with the colour frame 4 showed it in.
+    const TrackerOptions& options = tracker.options();
+    const SurfaceColours colours = ObserveSurfaceColours(tracker, s.observations[f - 1], s.true_poses[f - 1], options.colour_max_change);
+    std::vector<Vec3f> positions;
+    SkinMesh(s.actor->mesh.positions, {}, s.actor->weights, SkinningTransforms(s.actor->skeleton, s.true_poses[f]), &positions, nullptr);
+    std::vector<ColourSample> samples;
+    std::vector<const cv::Mat*> images;
+    for (int c = 0; c < static_cast<int>(s.cameras.size()); ++c) {
+      const RasterBuffers buffers = RasterizeDepth(s.cameras[c], positions, s.actor->mesh.faces);
+      for (const ColourSample& v : tracker.VisibleColourSamples(c, positions, buffers, colours)) samples.push_back(v);
+      images.push_back(&s.observations[f].colour[c]);
+    }
+    term = std::make_unique<ColourTerm>(context, images, samples, 1.0, options.colour_sigma, options.colour_huber);
+    state.SetLabel("colour");
   } else {
     std::vector<MarkerTarget> markers;
     for (int j = 0; j < kNumCanonicalJoints; ++j) markers.push_back({s.actor->canonical_joints[j], Vec3d::Zero(), 1.0});
@@ -189,7 +202,7 @@ void BM_Term(benchmark::State& state) {
   }
   state.counters["residuals"] = term->num_residuals();
 }
-BENCHMARK(BM_Term)->DenseRange(0, 4)->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK(BM_Term)->DenseRange(0, 5)->Unit(benchmark::kMillisecond)->UseRealTime();
 
 void BM_MaskField(benchmark::State& state) {
   Setup& s = GetSetup();
@@ -210,6 +223,17 @@ void BM_FlowTargets(benchmark::State& state) {
   }
 }
 BENCHMARK(BM_FlowTargets)->Unit(benchmark::kMillisecond)->UseRealTime();
+
+void BM_SurfaceColours(benchmark::State& state) {
+  ThreadLimit limit(kThreads);
+  Setup& s = GetSetup();
+  for (auto _ : state) {
+    const SurfaceColours colours = ObserveSurfaceColours(*s.tracker, s.observations[5], s.true_poses[5], s.tracker->options().colour_max_change);
+    benchmark::DoNotOptimize(colours.colour.data());
+    state.counters["known"] = colours.NumKnown();
+  }
+}
+BENCHMARK(BM_SurfaceColours)->Unit(benchmark::kMillisecond)->UseRealTime();
 
 void BM_GlobalSearch(benchmark::State& state) {
   ThreadLimit limit(kThreads);

@@ -9,6 +9,7 @@
 #include "vbc/pipeline/track_database.h"
 #include "vbc/tracking/keypoints_io.h"
 #include "vbc/tracking/markers_io.h"
+#include "vbc/tracking/surface_colours.h"
 #include "vbc/util/exception.h"
 #include "vbc/util/logging.h"
 #include "vbc/util/parallel.h"
@@ -81,6 +82,7 @@ FrameObservation ReadTrackObservation(const Database& db, int sequence_id, int f
   FrameObservation observation;
   observation.masks.resize(num_cameras);
   observation.gray.resize(num_cameras);
+  observation.colour.resize(num_cameras);
   std::atomic<int> full{0};
   ParallelFor(num_cameras, [&](int64_t c) {
     const cv::Mat mask = db.ReadMask(sequence_id, frame, static_cast<int>(c));
@@ -91,8 +93,11 @@ FrameObservation ReadTrackObservation(const Database& db, int sequence_id, int f
       ++full;
     }
     observation.masks[c] = std::move(field);
-    if (options.flow_points_per_camera > 0) {
-      cv::cvtColor(db.ReadImage(sequence_id, frame, static_cast<int>(c)), observation.gray[c], cv::COLOR_BGR2GRAY);
+    const bool flow = options.flow_points_per_camera > 0, colour = options.colour_weight > 0 && !observation.masks[c].empty();
+    if (flow || colour) {
+      const cv::Mat image = db.ReadImage(sequence_id, frame, static_cast<int>(c));
+      if (flow) cv::cvtColor(image, observation.gray[c], cv::COLOR_BGR2GRAY);
+      if (colour) observation.colour[c] = ColourImage(image, options.colour_blur_px);
     }
   });
   if (unsegmented != nullptr) *unsegmented = full.load();

@@ -12,7 +12,8 @@ set(VBC_TRACKING_IO_TESTS
 # The tracker.
 set(VBC_TRACKING_SRCS
   pose_parameters.cc articulated_model.cc projection.cc mask_field.cc
-  silhouette_terms.cc point_terms.cc collision_term.cc frame_tracker.cc initialization.cc flow_targets.cc
+  silhouette_terms.cc point_terms.cc collision_term.cc colour_term.cc frame_tracker.cc initialization.cc
+  flow_targets.cc surface_colours.cc visibility.cc
   sequence_tracker.cc
 )
 
@@ -21,7 +22,7 @@ set(VBC_ACTOR_FIT_SRCS
   actor_shape.cc actor_fit.cc
 )
 set(VBC_TRACKING_TESTS
-  tracking_test.cc actor_shape_test.cc
+  tracking_test.cc actor_shape_test.cc surface_colours_test.cc
 )
 
 vbc_add_library(NAME vbc_tracking

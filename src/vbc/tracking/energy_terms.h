@@ -14,6 +14,9 @@
 //                  surface points (vertices) between consecutive frames (the appearance term).
 //  MarkerTerm      joints to 3D markers (m).
 //  PriorTerm       the parameters to a prediction (constant velocity), per-parameter sigmas.
+//  ColourTerm      visible sampled vertices onto their reference colour (surface_colours.h):
+//                  the image's colour where a vertex projects, against the colour the sequence
+//                  has seen it with (residual: colour difference / sigma, per channel).
 //  CollisionTerm   arm vertices out of the trunk: a capsule inside the trunk (pelvis to neck)
 //                  that hands and forearms must not enter (silhouettes cannot tell an arm folded
 //                  into the body from one hanging beside it). Residual: depth inside, m.
@@ -143,6 +146,27 @@ class PriorTerm : public ModelTerm {
  private:
   std::vector<double> prediction_, sigma_;
   double weight_ = 1;
+};
+
+// A vertex a camera sees at the outer iteration's pose, with the colour it should have there.
+struct ColourSample {
+  int camera = 0;
+  int vertex = 0;
+  Vec3f reference = Vec3f::Zero();
+};
+
+class ColourTerm : public ModelTerm {
+ public:
+  // `images[c]`: CV_32FC3 colour image of camera c (surface_colours.h ColourImage).
+  ColourTerm(const TermContext& context, std::vector<const cv::Mat*> images,
+             std::vector<ColourSample> samples, double weight, double sigma, double huber);
+  bool Evaluate(double const* const* parameters, double* residuals,
+                double** jacobians) const override;
+
+ private:
+  std::vector<const cv::Mat*> images_;
+  std::vector<ColourSample> samples_;
+  double scale_ = 1, sigma_ = 1, huber_ = 1;
 };
 
 class CollisionTerm : public ModelTerm {

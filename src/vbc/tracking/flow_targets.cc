@@ -5,6 +5,7 @@
 #include <opencv2/video/tracking.hpp>
 
 #include "vbc/raster/rasterizer.h"
+#include "vbc/tracking/visibility.h"
 #include "vbc/util/parallel.h"
 
 namespace vbc {
@@ -26,21 +27,14 @@ std::vector<PointTarget> FlowTargets(const FrameTracker& tracker, const Pose& pr
     const cv::Mat& b = current.gray[c];
     if (a.empty() || b.empty() || previous.masks[c].empty() || current.masks[c].empty()) return;
     const Camera& camera = cameras[c];
-    RasterOptions raster;
-    raster.compute_labels = false;
-    raster.compute_coverage = false;
-    RasterBuffers buffers;
-    Rasterize(raster, camera, positions, actor.mesh.faces, {}, &buffers);
+    const RasterBuffers buffers = RasterizeDepth(camera, positions, actor.mesh.faces);
     // Visible sample vertices well inside the previous mask (outlines mix actor and background).
     std::vector<int> vertices;
     std::vector<cv::Point2f> from;
     for (int v : tracker.sample_vertices()) {
       Vec2d pixel;
-      double depth = 0;
-      if (!camera.Project(positions[v].cast<double>(), &pixel, &depth)) continue;
-      const int x = static_cast<int>(std::lround(pixel.x())), y = static_cast<int>(std::lround(pixel.y()));
-      if (x < 0 || y < 0 || x >= buffers.width || y >= buffers.height) continue;
-      if (std::abs(buffers.depth[buffers.Index(x, y)] - depth) > 0.01) continue;
+      int x = 0, y = 0;
+      if (!VisibleInBuffers(camera, buffers, positions[v], &pixel, &x, &y)) continue;
       if (previous.masks[c].signed_distance.at<float>(y, x) > -3) continue;
       vertices.push_back(v);
       from.emplace_back(static_cast<float>(pixel.x()), static_cast<float>(pixel.y()));

@@ -9,6 +9,8 @@
 #include <opencv2/imgproc.hpp>
 
 #include "vbc/raster/rasterizer.h"
+#include "vbc/tracking/surface_colours.h"
+#include "vbc/tracking/visibility.h"
 #include "vbc/util/exception.h"
 #include "vbc/util/parallel.h"
 
@@ -27,6 +29,13 @@ void TrackerOptions::Check() const {
   non_negative(keypoint_weight, "keypoint_weight");
   non_negative(marker_weight, "marker_weight");
   non_negative(flow_weight, "flow_weight");
+  non_negative(colour_weight, "colour_weight");
+  non_negative(limb_search_drop, "limb_search_drop");
+  positive(colour_sigma, "colour_sigma");
+  positive(colour_huber, "colour_huber");
+  non_negative(colour_blur_px, "colour_blur_px");
+  positive(colour_max_change, "colour_max_change");
+  if (!(colour_rate > 0 && colour_rate <= 1)) VBC_THROW_INPUT("tracker option colour_rate = {} must be in (0, 1]", colour_rate);
   non_negative(prior_weight, "prior_weight");
   non_negative(pose_prior_weight, "pose_prior_weight");
   non_negative(collision_weight, "collision_weight");
@@ -147,11 +156,7 @@ std::vector<double> FrameTracker::SilhouetteIou(const FrameObservation& observat
   ParallelFor(num_cameras, [&](int64_t c) {
     const MaskField& field = observation.masks[c];
     if (field.empty()) return;
-    RasterOptions raster;
-    raster.compute_labels = false;
-    raster.compute_coverage = false;
-    RasterBuffers buffers;
-    Rasterize(raster, (*cameras_)[c], positions, actor_->mesh.faces, {}, &buffers);
+    const RasterBuffers buffers = RasterizeDepth((*cameras_)[c], positions, actor_->mesh.faces);
     int both = 0, model_area = 0;
     for (int y = 0; y < buffers.height; ++y) {
       const float* outside = field.outside.ptr<float>(y);
@@ -175,21 +180,22 @@ std::vector<double> FrameTracker::SilhouetteIou(const FrameObservation& observat
 
 void FrameTracker::FindCorrespondences(const FrameObservation& observation, const Pose& pose,
                                        std::vector<RimVertex>* rim,
-                                       std::vector<OutlineMatch>* matches) const {
+                                       std::vector<OutlineMatch>* matches,
+                                       const SurfaceColours* colours,
+                                       std::vector<ColourSample>* visible) const {
   std::vector<Vec3f> positions;
   SkinMesh(actor_->mesh.positions, {}, actor_->weights, SkinningTransforms(actor_->skeleton, pose), &positions, nullptr);
   const int num_cameras = static_cast<int>(cameras_->size());
   std::vector<std::vector<RimVertex>> rim_per(num_cameras);
   std::vector<std::vector<OutlineMatch>> matches_per(num_cameras);
+  std::vector<std::vector<ColourSample>> visible_per(num_cameras);
   ParallelFor(num_cameras, [&](int64_t c) {
     const MaskField& field = observation.masks[c];
     if (field.empty()) return;
     const Camera& camera = (*cameras_)[c];
-    RasterOptions raster;
-    raster.compute_labels = false;
-    raster.compute_coverage = false;
-    RasterBuffers buffers;
-    Rasterize(raster, camera, positions, actor_->mesh.faces, {}, &buffers);
+    const RasterBuffers buffers = RasterizeDepth(camera, positions, actor_->mesh.faces);
+    if (colours != nullptr && visible != nullptr && c < static_cast<int64_t>(observation.colour.size()) && !observation.colour[c].empty())
+      visible_per[c] = VisibleColourSamples(static_cast<int>(c), positions, buffers, *colours);
     cv::Mat silhouette(buffers.height, buffers.width, CV_8UC1);
     for (int i = 0; i < buffers.width * buffers.height; ++i) silhouette.data[i] = buffers.face_id[i] >= 0 ? 255 : 0;
     std::vector<std::vector<cv::Point>> contours;
@@ -235,16 +241,34 @@ void FrameTracker::FindCorrespondences(const FrameObservation& observation, cons
   });
   rim->clear();
   matches->clear();
+  if (visible != nullptr) visible->clear();
   for (int c = 0; c < num_cameras; ++c) {
     rim->insert(rim->end(), rim_per[c].begin(), rim_per[c].end());
     matches->insert(matches->end(), matches_per[c].begin(), matches_per[c].end());
+    if (visible != nullptr) visible->insert(visible->end(), visible_per[c].begin(), visible_per[c].end());
   }
+}
+
+std::vector<ColourSample> FrameTracker::VisibleColourSamples(int camera_index, const std::vector<Vec3f>& positions,
+                                                             const RasterBuffers& buffers,
+                                                             const SurfaceColours& colours) const {
+  const Camera& camera = (*cameras_)[camera_index];
+  std::vector<ColourSample> visible;
+  for (size_t i = 0; i < samples_.size() && i < colours.known.size(); ++i) {
+    if (!colours.known[i]) continue;
+    const int v = samples_[i];
+    Vec2d pixel;
+    int x = 0, y = 0;
+    if (!VisibleInBuffers(camera, buffers, positions[v], &pixel, &x, &y)) continue;
+    visible.push_back({camera_index, v, colours.colour[i]});
+  }
+  return visible;
 }
 
 FrameFit FrameTracker::Fit(const FrameObservation& observation, std::vector<double> x0,
                            const std::vector<double>* prediction,
                            const std::vector<PointTarget>& flow, int outer_iterations,
-                           FitStage stage) const {
+                           FitStage stage, const SurfaceColours* colours) const {
   const int np = param_.num_parameters();
   VBC_CHECK_EQ(static_cast<int>(x0.size()), np);
   VBC_CHECK_EQ(observation.masks.size(), cameras_->size());
@@ -298,14 +322,22 @@ FrameFit FrameTracker::Fit(const FrameObservation& observation, std::vector<doub
   FrameFit fit;
   std::vector<double> x = x0;
   std::unique_ptr<ContourTerm> contour;
+  std::unique_ptr<ColourTerm> colour;
+  const bool use_colour = colours != nullptr && !colours->empty() && options_.colour_weight > 0;
+  std::vector<const cv::Mat*> images(cameras_->size(), nullptr);
+  for (size_t c = 0; c < images.size() && c < observation.colour.size(); ++c) images[c] = &observation.colour[c];
   for (int outer = 0; outer < outer_iterations; ++outer) {
     const Pose pose = PoseFromParameters(param_, x.data(), base_);
     std::vector<RimVertex> rim;
     std::vector<OutlineMatch> matches;
-    FindCorrespondences(observation, pose, &rim, &matches);
+    std::vector<ColourSample> visible;
+    FindCorrespondences(observation, pose, &rim, &matches, use_colour ? colours : nullptr, &visible);
     contour.reset();
     if (!rim.empty() && (options_.rim_weight > 0 || options_.cover_weight > 0))
       contour = std::make_unique<ContourTerm>(context, fields, std::move(rim), std::move(matches), options_.rim_weight, options_.cover_weight, options_.huber_px);
+    colour.reset();
+    if (!visible.empty())
+      colour = std::make_unique<ColourTerm>(context, images, std::move(visible), options_.colour_weight, options_.colour_sigma, options_.colour_huber);
 
     ceres::Problem::Options problem_options;
     problem_options.cost_function_ownership = ceres::DO_NOT_TAKE_OWNERSHIP;
@@ -314,6 +346,7 @@ FrameFit FrameTracker::Fit(const FrameObservation& observation, std::vector<doub
       if (term->num_residuals() > 0) problem.AddResidualBlock(term.get(), nullptr, x.data());
     }
     if (contour && contour->num_residuals() > 0) problem.AddResidualBlock(contour.get(), nullptr, x.data());
+    if (colour && colour->num_residuals() > 0) problem.AddResidualBlock(colour.get(), nullptr, x.data());
     if (problem.NumResidualBlocks() == 0) break;
     if (!constant.empty()) problem.SetManifold(x.data(), new ceres::SubsetManifold(np, constant));
     for (size_t k = 0; k < param_.free_joints.size(); ++k) {
@@ -353,6 +386,7 @@ FrameFit FrameTracker::Fit(const FrameObservation& observation, std::vector<doub
   };
   for (const auto& term : fixed_terms) fit.term_costs[term->name()] += cost_of(*term);
   if (contour) fit.term_costs[contour->name()] += cost_of(*contour);
+  if (colour) fit.term_costs[colour->name()] += cost_of(*colour);
   fit.x = x;
   fit.pose = PoseFromParameters(param_, x.data(), base_);
   fit.iou = SilhouetteIou(observation, fit.pose, &fit.mean_iou);

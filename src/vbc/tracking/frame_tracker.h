@@ -26,11 +26,17 @@ struct TrackerOptions {
   double keypoint_weight = 0.5;    // joints onto 2D keypoints (when given)
   double marker_weight = 1.0;      // joints onto 3D markers (when given)
   double flow_weight = 0.3;        // surface points onto their optical flow (appearance)
+  double colour_weight = 1.0;      // visible surface points onto their reference colour (appearance)
   double prior_weight = 0.3;       // constant-velocity prior
   double collision_weight = 1.0;   // hands and forearms kept out of the trunk
   double pose_prior_weight = 0.3;  // joint rotations toward the rest pose, per joint's stiffness
                                    // (spine and neck chains, wrists and toes stiff, limbs loose)
   double huber_px = 3;             // robust cost's threshold for pixel residuals, > 0
+  double colour_sigma = 0.05;      // colour difference (of 1 = white) one unit of the colour term
+  double colour_huber = 2;         // robust cost's threshold for colour residuals, in colour_sigma
+  double colour_blur_px = 2;       // Gaussian blur of the images the colour term samples, px
+  double colour_rate = 0.2;        // how fast the reference colours follow the fitted frames, (0, 1]
+  double colour_max_change = 0.15; // a vertex whose colour changes more is not followed (a misfit)
   double keypoint_sigma_px = 6;    // keypoint uncertainty at confidence 1, px
   double min_keypoint_confidence = 0.3;  // keypoints below are ignored, [0, 1]
   double marker_sigma_m = 0.03;    // marker-to-joint uncertainty (markers are not joint centres), m
@@ -43,9 +49,10 @@ struct TrackerOptions {
   int outer_iterations = 4;         // correspondence updates per time step, >= 1
   int solver_iterations = 12;       // Levenberg-Marquardt iterations per outer iteration, >= 1
   int flow_points_per_camera = 120; // surface points followed by optical flow per camera (0 = off)
-  double limb_search_iou = 0.9;     // below this mean silhouette IoU (or 0.03 below the sequence's
-                                    // running median) the limbs are searched again (a limb the
-                                    // fit left hidden in the body's silhouette); [0, 1]
+  double limb_search_iou = 0.9;     // below this mean silhouette IoU (or limb_search_drop below
+                                    // the sequence's running median) the limbs are searched again
+                                    // (a limb the fit left hidden in the body's silhouette); [0, 1]
+  double limb_search_drop = 0.015;  // see limb_search_iou, >= 0
   int limb_refine_candidates = 1;   // per elbow bend, an arm's best candidates of the limb search fitted briefly
                                     // each, the best fit kept (0 = the best candidate by IoU)
   double recover_iou = 0.75;        // a time step with a lower mean silhouette IoU is re-initialized
@@ -61,6 +68,7 @@ struct TrackerOptions {
 struct FrameObservation {
   std::vector<MaskField> masks;       // empty field: the camera sees nothing (left out)
   std::vector<cv::Mat> gray;          // CV_8UC1 images for optical flow (may be empty)
+  std::vector<cv::Mat> colour;        // CV_32FC3 images for the colour term (ColourImage; may be empty)
   std::vector<PointTarget> keypoints; // joints (skeleton indices) onto pixels, weight = confidence
   std::vector<MarkerTarget> markers;  // joints onto 3D positions
   int CamerasSeeing() const;      // cameras with a mask or keypoints
@@ -76,6 +84,9 @@ struct FrameFit {
   int iterations = 0;      // Levenberg-Marquardt iterations, all outer iterations
   std::map<std::string, double> term_costs;  // final cost per term
 };
+
+struct SurfaceColours;
+struct RasterBuffers;
 
 // Which joints a fit moves: coarse to fine, as a search from far away needs (the body's place and
 // orientation first, then the trunk and the limbs' roots, then everything).
@@ -95,10 +106,12 @@ class FrameTracker {
   const Pose& base() const { return base_; }
 
   // Fits from `x0`; `prediction` (may be null) feeds the temporal prior; `flow` are the
-  // appearance term's targets (vertices). `outer_iterations` 0 = the options'.
+  // optical-flow targets (vertices); `colours` (may be null) the colour term's reference.
+  // `outer_iterations` 0 = the options'.
   FrameFit Fit(const FrameObservation& observation, std::vector<double> x0,
                const std::vector<double>* prediction, const std::vector<PointTarget>& flow,
-               int outer_iterations = 0, FitStage stage = FitStage::kAll) const;
+               int outer_iterations = 0, FitStage stage = FitStage::kAll,
+               const SurfaceColours* colours = nullptr) const;
 
   // Silhouette IoU of `pose` per camera (-1 where the camera is left out) and their mean.
   std::vector<double> SilhouetteIou(const FrameObservation& observation, const Pose& pose,
@@ -109,10 +122,18 @@ class FrameTracker {
   // distance, sigma = keypoint_sigma_px), in [0, 1]; -1 without such keypoints.
   double KeypointAgreement(const FrameObservation& observation, const Pose& pose) const;
 
+  // The known sample vertices camera `camera_index` sees (depth test against `buffers`).
+  std::vector<ColourSample> VisibleColourSamples(int camera_index, const std::vector<Vec3f>& positions,
+                                                 const RasterBuffers& buffers,
+                                                 const SurfaceColours& colours) const;
+
  private:
-  // Rim vertices per camera and outline matches at the current pose.
+  // Rim vertices per camera and outline matches at the current pose; with `colours`, also the
+  // known sample vertices each camera with a colour image sees (`visible`).
   void FindCorrespondences(const FrameObservation& observation, const Pose& pose,
-                           std::vector<RimVertex>* rim, std::vector<OutlineMatch>* matches) const;
+                           std::vector<RimVertex>* rim, std::vector<OutlineMatch>* matches,
+                           const SurfaceColours* colours = nullptr,
+                           std::vector<ColourSample>* visible = nullptr) const;
 
   TrackerOptions options_;
   const Actor* actor_;

@@ -8,6 +8,7 @@
 
 #include "vbc/tracking/flow_targets.h"
 #include "vbc/tracking/initialization.h"
+#include "vbc/tracking/surface_colours.h"
 #include "vbc/util/timer.h"
 
 namespace vbc {
@@ -38,14 +39,19 @@ struct PassState {
   std::optional<FrameObservation> last_observation;     // for the optical flow
   Pose last_pose;
   std::vector<double> recent_iou;  // the last frames' silhouette IoU
+  SurfaceColours colours;          // the colour term's reference, kept over re-initializations
 
   void Reset() {
     last.reset();
     before_last.reset();
     last_observation.reset();
   }
-  // `frame` becomes the previous time step of the next one.
-  void Advance(const TrackedFrame& frame, FrameObservation observation) {
+  // `frame` becomes the previous time step of the next one, and its colours are followed.
+  void Advance(const FrameTracker& tracker, const TrackedFrame& frame, FrameObservation observation) {
+    const TrackerOptions& options = tracker.options();
+    if (options.colour_weight > 0 && !observation.colour.empty())
+      UpdateSurfaceColours(ObserveSurfaceColours(tracker, observation, frame.fit.pose, options.colour_max_change), options.colour_rate,
+                           options.colour_max_change, &colours);
     recent_iou.push_back(frame.fit.mean_iou);
     if (recent_iou.size() > 15) recent_iou.erase(recent_iou.begin());
     const bool continuous = frame.status != FrameStatus::kInitialized && frame.status != FrameStatus::kReinitialized;
@@ -94,16 +100,18 @@ TrackedFrame Step(const FrameTracker& tracker, int frame, const FrameObservation
   }
   const std::vector<PointTarget> flow = FlowTargets(tracker, state.last_pose, *state.last_observation, observation);
   out.flow_targets = static_cast<int>(flow.size());
-  out.fit = tracker.Fit(observation, prediction, &prediction, flow);
+  const SurfaceColours* colours = state.colours.empty() ? nullptr : &state.colours;
+  out.fit = tracker.Fit(observation, prediction, &prediction, flow, 0, FitStage::kAll, colours);
   out.status = FrameStatus::kTracked;
   // The limb search and the recovery judge by silhouettes (without masks mean_iou is the
   // keypoints' agreement, which the keypoint term already optimizes).
   const bool silhouettes = observation.CamerasWithMasks() > 0;
   const double usual = Median(state.recent_iou);
   if (!silhouettes) return out;
-  if (out.fit.mean_iou < options.limb_search_iou || (state.recent_iou.size() >= 5 && out.fit.mean_iou < usual - 0.03)) {
+  if (out.fit.mean_iou < options.limb_search_iou || (state.recent_iou.size() >= 5 && out.fit.mean_iou < usual - options.limb_search_drop)) {
     // A limb left where the silhouettes cannot pull it from (inside the body's outline).
-    FrameFit refit = tracker.Fit(observation, SearchLimbs(tracker, observation, out.fit.x), &prediction, flow);
+    FrameFit refit = tracker.Fit(observation, SearchLimbs(tracker, observation, out.fit.x), &prediction, flow, 0,
+                                 FitStage::kAll, colours);
     if (refit.mean_iou > out.fit.mean_iou + 1e-4) {
       out.note = fmt::format("silhouette IoU {:.3f}: limbs searched, {:.3f}", out.fit.mean_iou, refit.mean_iou);
       out.fit = std::move(refit);
@@ -114,7 +122,7 @@ TrackedFrame Step(const FrameTracker& tracker, int frame, const FrameObservation
     // Lost: search wider, from the previous pose too, and keep what fits best.
     const double lost_iou = out.fit.mean_iou;
     const FrameFit coarse = GlobalSearch(tracker, observation, {*state.last, prediction}, 2);
-    FrameFit refit = tracker.Fit(observation, coarse.x, nullptr, flow);
+    FrameFit refit = tracker.Fit(observation, coarse.x, nullptr, flow, 0, FitStage::kAll, colours);
     if (refit.mean_iou > out.fit.mean_iou) {
       out.fit = std::move(refit);
       out.status = FrameStatus::kReinitialized;
@@ -144,7 +152,7 @@ std::vector<TrackedFrame> TrackSequence(const FrameTracker& tracker, int num_fra
     } else {
       out = Step(tracker, f, observation, forward);
       out.confidence = out.fit.mean_iou;
-      forward.Advance(out, std::move(observation));
+      forward.Advance(tracker, out, std::move(observation));
     }
     out.seconds = timer.ElapsedSeconds();
     if (on_frame) on_frame(out);
@@ -156,13 +164,14 @@ std::vector<TrackedFrame> TrackSequence(const FrameTracker& tracker, int num_fra
   // the better of the two fits kept (a limb a later time step shows plainly carries back to the
   // time steps where the silhouettes left it ambiguous).
   PassState backward;
+  backward.colours = forward.colours;  // what the forward pass has seen of the surface
   for (int f = num_frames - 1; f >= 0; --f) {
     Timer timer;
     TrackedFrame& kept = frames[f];
     if (kept.status == FrameStatus::kUnobserved) {
       backward.Reset();
     } else if (!backward.last) {
-      backward.Advance(kept, source(f));
+      backward.Advance(tracker, kept, source(f));
     } else {
       FrameObservation observation = source(f);
       TrackedFrame again = Step(tracker, f, observation, backward);
@@ -174,7 +183,7 @@ std::vector<TrackedFrame> TrackSequence(const FrameTracker& tracker, int num_fra
         again.seconds = kept.seconds;
         kept = std::move(again);
       }
-      backward.Advance(kept, std::move(observation));
+      backward.Advance(tracker, kept, std::move(observation));
     }
     kept.seconds += timer.ElapsedSeconds();
     if (on_frame) on_frame(kept);
