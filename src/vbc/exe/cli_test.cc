@@ -45,13 +45,14 @@ struct CommandResult {
   std::string out, err;
 };
 
-// Runs `vbc <args>` (args already shell-quoted where needed), capturing stdout and stderr.
-CommandResult Vbc(const std::string& args) {
+// Runs `vbc --log-level <log_level> <args>` (args already shell-quoted where needed), capturing
+// stdout and stderr.
+CommandResult Vbc(const std::string& args, const std::string& log_level = "warn") {
   static int counter = 0;
   const fs::path dir = testing::TempDir("cli_runs");
   const fs::path out = dir / ("out" + std::to_string(counter) + ".txt");
   const fs::path err = dir / ("err" + std::to_string(counter++) + ".txt");
-  const std::string command = Quote(VBC_EXE) + " --log-level warn " + args + " >" + Quote(out.string()) +
+  const std::string command = Quote(VBC_EXE) + " --log-level " + log_level + " " + args + " >" + Quote(out.string()) +
                               " 2>" + Quote(err.string());
   const int status = std::system(command.c_str());
   CommandResult run;
@@ -312,6 +313,19 @@ TEST_F(CliWithCapture, RetrieveWritesPlanAndTimelineThatPlanShowReads) {
   EXPECT_TRUE(PngSize(shown, &shown_width, &shown_height)) << shown;
   EXPECT_EQ(shown_width, width);
   EXPECT_EQ(shown_height, height);
+}
+
+// Log lines go to stderr: what a command prints on stdout (here: nothing; elsewhere `--json`)
+// stays parseable when the log level lets info lines through.
+TEST_F(CliWithCapture, InfoLogLinesGoToStderrNotStdout) {
+  const fs::path poses = dir_ / "true_poses.json";
+  const CommandResult run = Vbc("db poses " + Quote(DbPath().string()) + " --which true -o " + Quote(poses.string()), "info");
+  ASSERT_EQ(run.exit_code, 0) << run.err;
+  EXPECT_EQ(run.out, "");
+  EXPECT_NE(run.err.find("info wrote"), std::string::npos) << run.err;
+  const CommandResult info = Vbc("db info " + Quote(DbPath().string()) + " --json", "info");
+  ASSERT_EQ(info.exit_code, 0) << info.err;
+  EXPECT_NO_THROW((void)json::parse(info.out)) << info.out;
 }
 
 TEST_F(CliWithCapture, RetrieveOnFolderWithoutCatalog) {

@@ -511,6 +511,7 @@ int main(int argc, char** argv) {
   }
 
   try {
+    LogToStderr();
     SetLogLevel(log_level);
     spdlog::set_pattern("[%H:%M:%S] %^%l%$ %v");
     ThreadLimit thread_limit(threads);

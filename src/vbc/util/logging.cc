@@ -1,5 +1,7 @@
 #include "vbc/util/logging.h"
 
+#include <spdlog/sinks/stdout_color_sinks.h>
+
 #include "vbc/util/exception.h"
 
 namespace vbc {
@@ -11,6 +13,12 @@ void SetLogLevel(const std::string& level) {
                     level);
   }
   spdlog::set_level(parsed);
+}
+
+void LogToStderr() {
+  auto logger = spdlog::stderr_color_mt("vbc");
+  logger->set_level(spdlog::default_logger()->level());
+  spdlog::set_default_logger(logger);
 }
 
 }  // namespace vbc

@@ -10,6 +10,10 @@ namespace vbc {
 // Sets the level from a name: trace, debug, info, warn, error, off. Throws InputError otherwise.
 void SetLogLevel(const std::string& level);
 
+// Log lines go to stderr (spdlog's default is stdout), so that a command's output on stdout
+// (`--json` summaries, tables) stays what it says it is.
+void LogToStderr();
+
 }  // namespace vbc
 
 #define VBC_LOG_DEBUG(...) spdlog::debug(__VA_ARGS__)
