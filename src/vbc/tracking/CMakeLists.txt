@@ -13,7 +13,7 @@ set(VBC_TRACKING_IO_TESTS
 set(VBC_TRACKING_SRCS
   pose_parameters.cc articulated_model.cc projection.cc mask_field.cc
   silhouette_terms.cc point_terms.cc collision_term.cc colour_term.cc frame_tracker.cc initialization.cc
-  flow_targets.cc surface_colours.cc visibility.cc
+  limb_search.cc flow_targets.cc surface_colours.cc visibility.cc
   sequence_tracker.cc
 )
 

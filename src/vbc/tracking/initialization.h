@@ -7,6 +7,7 @@
 #include <vector>
 
 #include "vbc/tracking/frame_tracker.h"
+#include "vbc/tracking/limb_search.h"
 
 namespace vbc {
 
@@ -14,9 +15,6 @@ namespace vbc {
 // fewer than two cameras that see the actor.
 std::optional<Vec3d> VisualHullCentre(const FrameObservation& observation,
                                       const std::vector<Camera>& cameras);
-
-// Sets the shoulders so that the upper arms hang (slightly out), whatever the actor's rest pose.
-void SetArmsHanging(const FrameTracker& tracker, std::vector<double>* x);
 
 // Parameters of the rest pose with hanging arms, turned by `yaw_rad` about +Y with the rest mesh's
 // centroid at `centre`.
@@ -32,12 +30,6 @@ std::optional<std::vector<double>> RootFromJoints(const FrameTracker& tracker,
 std::vector<std::pair<int, Vec3d>> TriangulateKeypoints(const FrameObservation& observation,
                                                         const std::vector<Camera>& cameras,
                                                         double min_confidence);
-
-// Each limb in turn (arms, legs) tries a set of rotations of its root (shoulder, hip) and bends
-// of its middle joint (elbow, knee) and keeps the one whose silhouettes fit best (IoU): a
-// discrete search that a local fit started far from the limb's pose needs.
-std::vector<double> SearchLimbs(const FrameTracker& tracker, const FrameObservation& observation,
-                                std::vector<double> x);
 
 // The global search: every start fitted with `outer_iterations`, the best by silhouette IoU.
 // `extra_starts` are tried too (e.g. the previous pose when recovering).
