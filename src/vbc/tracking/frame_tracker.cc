@@ -265,6 +265,97 @@ std::vector<ColourSample> FrameTracker::VisibleColourSamples(int camera_index, c
   return visible;
 }
 
+std::vector<std::unique_ptr<ModelTerm>> FrameTracker::FixedTerms(const TermContext& context,
+                                                                  const FrameObservation& observation,
+                                                                  const std::vector<const MaskField*>& fields,
+                                                                  const std::vector<double>* prediction,
+                                                                  const std::vector<PointTarget>& flow) const {
+  const int np = param_.num_parameters();
+  std::vector<std::unique_ptr<ModelTerm>> terms;
+  if (options_.silhouette_weight > 0)
+    terms.push_back(std::make_unique<SilhouetteTerm>(context, fields, samples_, options_.silhouette_weight, options_.huber_px));
+  std::vector<PointTarget> keypoints;
+  for (const PointTarget& k : observation.keypoints) {
+    if (k.weight >= options_.min_keypoint_confidence) keypoints.push_back(k);
+  }
+  if (!keypoints.empty() && options_.keypoint_weight > 0)
+    terms.push_back(std::make_unique<PointTerm>(context, keypoints, options_.keypoint_weight, options_.keypoint_sigma_px, 3 * options_.keypoint_sigma_px, "keypoints"));
+  if (!observation.markers.empty() && options_.marker_weight > 0)
+    terms.push_back(std::make_unique<MarkerTerm>(context, observation.markers, options_.marker_weight, options_.marker_sigma_m, 3 * options_.marker_sigma_m));
+  if (!flow.empty() && options_.flow_weight > 0)
+    terms.push_back(std::make_unique<PointTerm>(context, flow, options_.flow_weight, 1.0, options_.huber_px, "flow"));
+  if (options_.collision_weight > 0 && !arm_samples_.empty() && trunk_radius_m_ > 0)
+    terms.push_back(std::make_unique<CollisionTerm>(context, arm_samples_, trunk_from_, trunk_to_, trunk_radius_m_, options_.collision_weight));
+  if (options_.pose_prior_weight > 0) {
+    std::vector<double> sigma(np, 1e9);
+    for (size_t k = 0; k < param_.free_joints.size(); ++k) {
+      const double s = RestPriorSigma(param_.limit_names[k]);
+      for (int i = 0; i < 3; ++i) sigma[PoseParameterization::RotationOffset(static_cast<int>(k)) + i] = s;
+    }
+    terms.push_back(std::make_unique<PriorTerm>(context, std::vector<double>(np, 0.0), sigma, options_.pose_prior_weight / np, "pose_prior"));
+  }
+  if (prediction != nullptr && options_.prior_weight > 0) {
+    std::vector<double> sigma(np, options_.prior_rotation_sigma_rad);
+    for (int i = 0; i < 3; ++i) sigma[i] = options_.prior_translation_sigma_m;
+    terms.push_back(std::make_unique<PriorTerm>(context, *prediction, sigma, options_.prior_weight / np));
+  }
+  return terms;
+}
+
+std::vector<int> FrameTracker::ConstantCoordinates(FitStage stage) const {
+  std::vector<int> constant;
+  if (stage == FitStage::kAll) return constant;
+  for (size_t k = 0; k < param_.free_joints.size(); ++k) {
+    const std::string& row = param_.limit_names[k];
+    const bool moves = row == "free" || (stage == FitStage::kTrunk && (row == "spine" || row == "neck" || row == "clavicle" || row == "shoulder" || row == "hip"));
+    if (moves) continue;
+    for (int i = 0; i < 3; ++i) constant.push_back(PoseParameterization::RotationOffset(static_cast<int>(k)) + i);
+  }
+  return constant;
+}
+
+bool FrameTracker::Solve(const std::vector<ModelTerm*>& terms, const std::vector<int>& constant,
+                         std::vector<double>* x, ceres::Solver::Summary* summary) const {
+  const int np = param_.num_parameters();
+  ceres::Problem::Options problem_options;
+  problem_options.cost_function_ownership = ceres::DO_NOT_TAKE_OWNERSHIP;
+  ceres::Problem problem(problem_options);
+  for (ModelTerm* term : terms) {
+    if (term->num_residuals() > 0) problem.AddResidualBlock(term, nullptr, x->data());
+  }
+  if (problem.NumResidualBlocks() == 0) return false;
+  if (!constant.empty()) problem.SetManifold(x->data(), new ceres::SubsetManifold(np, constant));
+  for (size_t k = 0; k < param_.free_joints.size(); ++k) {
+    const int offset = PoseParameterization::RotationOffset(static_cast<int>(k));
+    for (int i = 0; i < 3; ++i) {
+      if (param_.limits[k].lower[i] > -9) problem.SetParameterLowerBound(x->data(), offset + i, param_.limits[k].lower[i]);
+      if (param_.limits[k].upper[i] < 9) problem.SetParameterUpperBound(x->data(), offset + i, param_.limits[k].upper[i]);
+    }
+  }
+  ceres::Solver::Options solver_options;
+  solver_options.linear_solver_type = ceres::DENSE_NORMAL_CHOLESKY;
+  solver_options.max_num_iterations = options_.solver_iterations;
+  solver_options.logging_type = ceres::SILENT;
+  solver_options.minimizer_progress_to_stdout = false;
+  solver_options.num_threads = 1;  // the terms parallelize themselves
+  solver_options.function_tolerance = 1e-5;
+  solver_options.parameter_tolerance = 1e-6;
+  ceres::Solve(solver_options, &problem, summary);
+  return true;
+}
+
+namespace {
+// 0.5 x the sum of a term's squared residuals at `x`.
+double CostOf(const ModelTerm& term, const std::vector<double>& x) {
+  std::vector<double> r(term.num_residuals());
+  const double* params[] = {x.data()};
+  term.Evaluate(params, r.data(), nullptr);
+  double c = 0;
+  for (double v : r) c += 0.5 * v * v;
+  return c;
+}
+}  // namespace
+
 FrameFit FrameTracker::Fit(const FrameObservation& observation, std::vector<double> x0,
                            const std::vector<double>* prediction,
                            const std::vector<PointTarget>& flow, int outer_iterations,
@@ -277,61 +368,25 @@ FrameFit FrameTracker::Fit(const FrameObservation& observation, std::vector<doub
   const TermContext context{&model_, &base_, cameras_};
   std::vector<const MaskField*> fields;
   for (const MaskField& m : observation.masks) fields.push_back(m.empty() ? nullptr : &m);
+  std::vector<const cv::Mat*> images(cameras_->size(), nullptr);
+  for (size_t c = 0; c < images.size() && c < observation.colour.size(); ++c) images[c] = &observation.colour[c];
+  const bool use_colour = colours != nullptr && !colours->empty() && options_.colour_weight > 0;
 
-  // Terms that keep their correspondences for the whole time step.
-  std::vector<std::unique_ptr<ModelTerm>> fixed_terms;
-  if (options_.silhouette_weight > 0)
-    fixed_terms.push_back(std::make_unique<SilhouetteTerm>(context, fields, samples_, options_.silhouette_weight, options_.huber_px));
-  std::vector<PointTarget> keypoints;
-  for (const PointTarget& k : observation.keypoints) {
-    if (k.weight >= options_.min_keypoint_confidence) keypoints.push_back(k);
-  }
-  if (!keypoints.empty() && options_.keypoint_weight > 0)
-    fixed_terms.push_back(std::make_unique<PointTerm>(context, keypoints, options_.keypoint_weight, options_.keypoint_sigma_px, 3 * options_.keypoint_sigma_px, "keypoints"));
-  if (!observation.markers.empty() && options_.marker_weight > 0)
-    fixed_terms.push_back(std::make_unique<MarkerTerm>(context, observation.markers, options_.marker_weight, options_.marker_sigma_m, 3 * options_.marker_sigma_m));
-  if (!flow.empty() && options_.flow_weight > 0)
-    fixed_terms.push_back(std::make_unique<PointTerm>(context, flow, options_.flow_weight, 1.0, options_.huber_px, "flow"));
-  if (options_.collision_weight > 0 && !arm_samples_.empty() && trunk_radius_m_ > 0)
-    fixed_terms.push_back(std::make_unique<CollisionTerm>(context, arm_samples_, trunk_from_, trunk_to_, trunk_radius_m_, options_.collision_weight));
-  if (options_.pose_prior_weight > 0) {
-    std::vector<double> sigma(np, 1e9);
-    for (size_t k = 0; k < param_.free_joints.size(); ++k) {
-      const double s = RestPriorSigma(param_.limit_names[k]);
-      for (int i = 0; i < 3; ++i) sigma[PoseParameterization::RotationOffset(static_cast<int>(k)) + i] = s;
-    }
-    fixed_terms.push_back(std::make_unique<PriorTerm>(context, std::vector<double>(np, 0.0), sigma, options_.pose_prior_weight / np, "pose_prior"));
-  }
-  if (prediction != nullptr && options_.prior_weight > 0) {
-    std::vector<double> sigma(np, options_.prior_rotation_sigma_rad);
-    for (int i = 0; i < 3; ++i) sigma[i] = options_.prior_translation_sigma_m;
-    fixed_terms.push_back(std::make_unique<PriorTerm>(context, *prediction, sigma, options_.prior_weight / np));
-  }
-
-  // Coordinates a coarse stage keeps.
-  std::vector<int> constant;
-  if (stage != FitStage::kAll) {
-    for (size_t k = 0; k < param_.free_joints.size(); ++k) {
-      const std::string& row = param_.limit_names[k];
-      const bool moves = row == "free" || (stage == FitStage::kTrunk && (row == "spine" || row == "neck" || row == "clavicle" || row == "shoulder" || row == "hip"));
-      if (moves) continue;
-      for (int i = 0; i < 3; ++i) constant.push_back(PoseParameterization::RotationOffset(static_cast<int>(k)) + i);
-    }
-  }
+  // Terms that keep their correspondences for the whole time step; coordinates a coarse stage keeps.
+  const std::vector<std::unique_ptr<ModelTerm>> fixed_terms = FixedTerms(context, observation, fields, prediction, flow);
+  const std::vector<int> constant = ConstantCoordinates(stage);
 
   FrameFit fit;
   std::vector<double> x = x0;
   std::unique_ptr<ContourTerm> contour;
   std::unique_ptr<ColourTerm> colour;
-  const bool use_colour = colours != nullptr && !colours->empty() && options_.colour_weight > 0;
-  std::vector<const cv::Mat*> images(cameras_->size(), nullptr);
-  for (size_t c = 0; c < images.size() && c < observation.colour.size(); ++c) images[c] = &observation.colour[c];
   for (int outer = 0; outer < outer_iterations; ++outer) {
-    const Pose pose = PoseFromParameters(param_, x.data(), base_);
+    // Correspondences at the current pose: outlines both ways, the vertices each camera sees.
     std::vector<RimVertex> rim;
     std::vector<OutlineMatch> matches;
     std::vector<ColourSample> visible;
-    FindCorrespondences(observation, pose, &rim, &matches, use_colour ? colours : nullptr, &visible);
+    FindCorrespondences(observation, PoseFromParameters(param_, x.data(), base_), &rim, &matches,
+                        use_colour ? colours : nullptr, &visible);
     contour.reset();
     if (!rim.empty() && (options_.rim_weight > 0 || options_.cover_weight > 0))
       contour = std::make_unique<ContourTerm>(context, fields, std::move(rim), std::move(matches), options_.rim_weight, options_.cover_weight, options_.huber_px);
@@ -339,34 +394,13 @@ FrameFit FrameTracker::Fit(const FrameObservation& observation, std::vector<doub
     if (!visible.empty())
       colour = std::make_unique<ColourTerm>(context, images, std::move(visible), options_.colour_weight, options_.colour_sigma, options_.colour_huber);
 
-    ceres::Problem::Options problem_options;
-    problem_options.cost_function_ownership = ceres::DO_NOT_TAKE_OWNERSHIP;
-    ceres::Problem problem(problem_options);
-    for (const auto& term : fixed_terms) {
-      if (term->num_residuals() > 0) problem.AddResidualBlock(term.get(), nullptr, x.data());
-    }
-    if (contour && contour->num_residuals() > 0) problem.AddResidualBlock(contour.get(), nullptr, x.data());
-    if (colour && colour->num_residuals() > 0) problem.AddResidualBlock(colour.get(), nullptr, x.data());
-    if (problem.NumResidualBlocks() == 0) break;
-    if (!constant.empty()) problem.SetManifold(x.data(), new ceres::SubsetManifold(np, constant));
-    for (size_t k = 0; k < param_.free_joints.size(); ++k) {
-      const int offset = PoseParameterization::RotationOffset(static_cast<int>(k));
-      for (int i = 0; i < 3; ++i) {
-        if (param_.limits[k].lower[i] > -9) problem.SetParameterLowerBound(x.data(), offset + i, param_.limits[k].lower[i]);
-        if (param_.limits[k].upper[i] < 9) problem.SetParameterUpperBound(x.data(), offset + i, param_.limits[k].upper[i]);
-      }
-    }
-    ceres::Solver::Options solver_options;
-    solver_options.linear_solver_type = ceres::DENSE_NORMAL_CHOLESKY;
-    solver_options.max_num_iterations = options_.solver_iterations;
-    solver_options.logging_type = ceres::SILENT;
-    solver_options.minimizer_progress_to_stdout = false;
-    solver_options.num_threads = 1;  // the terms parallelize themselves
-    solver_options.function_tolerance = 1e-5;
-    solver_options.parameter_tolerance = 1e-6;
-    ceres::Solver::Summary summary;
+    std::vector<ModelTerm*> terms;
+    for (const auto& term : fixed_terms) terms.push_back(term.get());
+    if (contour) terms.push_back(contour.get());
+    if (colour) terms.push_back(colour.get());
     const std::vector<double> before = x;
-    ceres::Solve(solver_options, &problem, &summary);
+    ceres::Solver::Summary summary;
+    if (!Solve(terms, constant, &x, &summary)) break;
     fit.iterations += static_cast<int>(summary.iterations.size()) - 1;
     fit.energy = summary.final_cost;
     // Converged: the correspondences would not change.
@@ -375,18 +409,9 @@ FrameFit FrameTracker::Fit(const FrameObservation& observation, std::vector<doub
     if (change < 1e-4) break;
   }
 
-  // Per-term costs at the solution.
-  auto cost_of = [&](const ModelTerm& term) {
-    std::vector<double> r(term.num_residuals());
-    const double* params[] = {x.data()};
-    term.Evaluate(params, r.data(), nullptr);
-    double c = 0;
-    for (double v : r) c += 0.5 * v * v;
-    return c;
-  };
-  for (const auto& term : fixed_terms) fit.term_costs[term->name()] += cost_of(*term);
-  if (contour) fit.term_costs[contour->name()] += cost_of(*contour);
-  if (colour) fit.term_costs[colour->name()] += cost_of(*colour);
+  for (const auto& term : fixed_terms) fit.term_costs[term->name()] += CostOf(*term, x);
+  if (contour) fit.term_costs[contour->name()] += CostOf(*contour, x);
+  if (colour) fit.term_costs[colour->name()] += CostOf(*colour, x);
   fit.x = x;
   fit.pose = PoseFromParameters(param_, x.data(), base_);
   fit.iou = SilhouetteIou(observation, fit.pose, &fit.mean_iou);

@@ -4,6 +4,7 @@
 #pragma once
 
 #include <map>
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -128,6 +129,18 @@ class FrameTracker {
                                                  const SurfaceColours& colours) const;
 
  private:
+  // The terms whose correspondences hold for a whole time step (silhouette, keypoints, markers,
+  // flow, collision, the priors).
+  std::vector<std::unique_ptr<ModelTerm>> FixedTerms(const TermContext& context, const FrameObservation& observation,
+                                                     const std::vector<const MaskField*>& fields,
+                                                     const std::vector<double>* prediction,
+                                                     const std::vector<PointTarget>& flow) const;
+  // The rotation coordinates `stage` keeps constant.
+  std::vector<int> ConstantCoordinates(FitStage stage) const;
+  // Levenberg-Marquardt on `terms` from `*x` within the joint limits; false without residuals.
+  bool Solve(const std::vector<ModelTerm*>& terms, const std::vector<int>& constant,
+             std::vector<double>* x, ceres::Solver::Summary* summary) const;
+
   // Rim vertices per camera and outline matches at the current pose; with `colours`, also the
   // known sample vertices each camera with a colour image sees (`visible`).
   void FindCorrespondences(const FrameObservation& observation, const Pose& pose,
