@@ -242,9 +242,9 @@ class Database {
   // Sequences tracked by `vbc track`, with their summaries.
   std::vector<std::pair<int, Json>> TrackedSequences() const;
   std::vector<FrameTrackingRecord> LoadFrameTracking(int sequence_id) const;
-  // Drops every tracked pose (from a capture or a tracking) with its retrieval data: the database
-  // becomes untracked. True poses stay.
-  void ClearTrackedPoses();
+  // Drops the tracked poses (from a capture or a tracking) with their retrieval data, of the
+  // sequences `sequence_ids` (empty: all): the database becomes untracked. True poses stay.
+  void ClearTrackedPoses(const std::vector<int>& sequence_ids = {});
   // The 16 canonical joints of a pose (without its full skeleton pose, so true poses read even
   // after a tracking with another skeleton); nullopt when not stored.
   std::optional<JointArrayF> LoadFrameJoints(int sequence_id, int frame, PoseKind kind) const;

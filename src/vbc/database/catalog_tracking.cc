@@ -2,6 +2,8 @@
 #include <algorithm>
 #include <cmath>
 
+#include <fmt/format.h>
+
 #include "vbc/database/catalog.h"
 #include "vbc/database/catalog_impl.h"
 #include "vbc/util/exception.h"
@@ -154,17 +156,19 @@ std::vector<FrameTrackingRecord> Database::LoadFrameTracking(int sequence_id) co
   return out;
 }
 
-void Database::ClearTrackedPoses() {
+void Database::ClearTrackedPoses(const std::vector<int>& sequence_ids) {
   std::lock_guard lock(impl_->mutex);
   Impl& impl = *impl_;
   impl.RequireWritable();
   SqliteConnection& sql = *impl.sql;
   sql.Exec(kTrackingSchema);
+  // The rows of the chosen sequences (ids are integers: formatted into the statement).
+  const std::string where = sequence_ids.empty() ? "" : fmt::format(" WHERE sequence_id IN ({})", fmt::join(sequence_ids, ", "));
   SqliteTransaction transaction(&sql);
-  sql.Exec("UPDATE frames SET joints = NULL, pose = NULL");
-  sql.Exec("UPDATE frame_views SET registered_joints = NULL, registered_camera_center = NULL, visibility = NULL");
-  sql.Exec("DELETE FROM tracking_frames");
-  sql.Exec("DELETE FROM tracking_sequences");
+  sql.Exec("UPDATE frames SET joints = NULL, pose = NULL" + where);
+  sql.Exec("UPDATE frame_views SET registered_joints = NULL, registered_camera_center = NULL, visibility = NULL" + where);
+  sql.Exec("DELETE FROM tracking_frames" + where);
+  sql.Exec("DELETE FROM tracking_sequences" + where);
   PutMeta(sql, "tracked", false);
   transaction.Commit();
   impl.tracked = false;

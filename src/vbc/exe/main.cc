@@ -308,7 +308,7 @@ int main(int argc, char** argv) {
   track_cmd->add_option("--keypoint-model", track_options.keypoint_model, "Keypoint layout: auto, body_25, body_25b, coco")->capture_default_str();
   track_cmd->add_option("--markers", track_options.markers_file, "3D markers (OpenSim/Pose2Sim .trc)")->check(CLI::ExistingFile);
   track_cmd->add_option("--markers-up", track_options.markers_up, "Up axis of the TRC relative to the calibration: auto, y, z")->capture_default_str();
-  track_cmd->add_flag("--replace", track_options.replace, "Replace the tracked poses the database already has");
+  track_cmd->add_flag("--replace", track_options.replace, "Replace the tracked poses the database already has (with --sequences: of those sequences only)");
   track_cmd->add_option("--outer-iterations", track_options.tracker.outer_iterations, "Correspondence updates per time step")->capture_default_str();
   track_cmd->add_option("--flow-points", track_options.tracker.flow_points_per_camera, "Surface points followed by optical flow per camera (0 = no appearance term)")->capture_default_str();
   track_cmd->add_option("--recover-iou", track_options.tracker.recover_iou, "Re-initialize a time step whose mean silhouette IoU falls below this")->capture_default_str();

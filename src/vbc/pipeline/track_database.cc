@@ -81,26 +81,37 @@ TrackDatabaseSummary TrackDatabase(const TrackDatabaseOptions& options, const fs
   const std::vector<Camera>& cameras = db.Cameras();
 
   // What to track, and what the database already has.
+  const std::vector<SequenceInfo> all = db.Sequences();
+  if (all.empty()) throw InputError(folder.string(), "", "database has no sequences");
+  std::vector<std::string> names;
+  std::vector<int> chosen;  // the ids --sequences names
+  for (const SequenceInfo& s : all) names.push_back(s.name);
+  for (const std::string& wanted : options.sequences) {
+    const auto it = std::find(names.begin(), names.end(), wanted);
+    if (it == names.end())
+      throw InputError(folder.string(), "", fmt::format("--sequences: no sequence '{}' (the database has: {})", wanted, fmt::join(names, ", ")));
+    chosen.push_back(all[it - names.begin()].id);
+  }
   std::set<int> done;
   for (const auto& [id, s] : db.TrackedSequences()) done.insert(id);
+  const bool from_capture = db.tracked() && done.empty();  // poses a capture stored, not a tracking
   if (db.tracked() || !done.empty()) {
-    if (options.replace) {
+    if (options.replace && chosen.empty()) {
       VBC_LOG_INFO("{}: replacing its tracked poses (--replace)", folder.string());
       db.ClearTrackedPoses();
       done.clear();
-    } else if (done.empty()) {
+    } else if (options.replace && from_capture) {
+      throw InputError(folder.string(), "", "its tracked poses come from its capture: --replace replaces them all (without --sequences)");
+    } else if (options.replace) {
+      // Only the sequences asked for; the others keep their tracked poses.
+      VBC_LOG_INFO("{}: replacing the tracked poses of {} (--replace)", folder.string(), fmt::join(options.sequences, ", "));
+      db.ClearTrackedPoses(chosen);
+      for (int id : chosen) done.erase(id);
+    } else if (from_capture) {
       throw InputError(folder.string(), "", "already has tracked poses (from its capture); --replace replaces them");
     }
   }
   std::vector<SequenceInfo> todo;
-  const std::vector<SequenceInfo> all = db.Sequences();
-  if (all.empty()) throw InputError(folder.string(), "", "database has no sequences");
-  std::vector<std::string> names;
-  for (const SequenceInfo& s : all) names.push_back(s.name);
-  for (const std::string& wanted : options.sequences) {
-    if (std::find(names.begin(), names.end(), wanted) == names.end())
-      throw InputError(folder.string(), "", fmt::format("--sequences: no sequence '{}' (the database has: {})", wanted, fmt::join(names, ", ")));
-  }
   for (const SequenceInfo& s : all) {
     if (!options.sequences.empty() && std::find(options.sequences.begin(), options.sequences.end(), s.name) == options.sequences.end()) continue;
     if (done.count(s.id)) {

@@ -100,6 +100,28 @@ TEST_F(TrackDatabaseTest, ResumesPerSequenceAndReplacesOnlyWhenAsked) {
   replace.replace = true;
   EXPECT_EQ(TrackDatabase(replace, db_folder).sequences.size(), 2u);
   EXPECT_TRUE(Database::Open(db_folder).tracked());
+  // --replace with --sequences replaces those only: the other sequence's poses stay as they are.
+  auto walk_joints = [&] {
+    const Database db = Database::Open(db_folder);
+    const int walk = db.Sequences().front().id;
+    std::vector<float> joints;
+    for (int f = 0; f < db.FrameCount(walk); ++f) {
+      const std::optional<JointArrayF> j = db.LoadFrameJoints(walk, f, PoseKind::kTracked);
+      if (!j) return std::vector<float>{};
+      for (const auto& p : *j) joints.insert(joints.end(), {p.x(), p.y(), p.z()});
+    }
+    return joints;
+  };
+  const std::vector<float> before = walk_joints();
+  ASSERT_FALSE(before.empty());
+  TrackDatabaseOptions replace_wave = replace;
+  replace_wave.sequences = {"wave_dir000"};
+  const TrackDatabaseSummary c = TrackDatabase(replace_wave, db_folder);
+  ASSERT_EQ(c.sequences.size(), 1u);
+  EXPECT_EQ(c.sequences[0].name, "wave_dir000");
+  EXPECT_TRUE(c.database_tracked);
+  EXPECT_EQ(walk_joints(), before);
+  EXPECT_EQ(Database::Open(db_folder).TrackedSequences().size(), 2u);
 }
 
 TEST_F(TrackDatabaseTest, APosedCaptureIsReplacedOnlyWithReplace) {
@@ -109,6 +131,12 @@ TEST_F(TrackDatabaseTest, APosedCaptureIsReplacedOnlyWithReplace) {
   EXPECT_NE(message.find("--replace"), std::string::npos) << message;
   TrackDatabaseOptions replace = Quiet();
   replace.replace = true;
+  // A capture's poses are replaced all together or not at all.
+  TrackDatabaseOptions some = replace;
+  some.sequences = {"wave_dir000"};
+  const std::string partial = testing::InputErrorMessage([&] { TrackDatabase(some, db_folder); });
+  EXPECT_NE(partial.find("come from its capture"), std::string::npos) << partial;
+  EXPECT_TRUE(Database::Open(db_folder).tracked());
   EXPECT_EQ(TrackDatabase(replace, db_folder).sequences.size(), 1u);
 }
 
