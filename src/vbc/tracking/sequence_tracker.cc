@@ -133,6 +133,23 @@ TrackedFrame Step(const FrameTracker& tracker, int frame, const FrameObservation
   return out;
 }
 
+// The backward pass's first time step (the forward pass's last, or the last before a gap) has
+// no later one to be fitted from: its limbs are searched again, with the colours the forward
+// pass has learned, and the better fit kept.
+void SearchLastFrameAgain(const FrameTracker& tracker, const FrameObservation& observation,
+                          const PassState& state, TrackedFrame* kept) {
+  if (observation.CamerasWithMasks() == 0) return;
+  const SurfaceColours* colours = state.colours.empty() ? nullptr : &state.colours;
+  FrameFit refit = tracker.Fit(observation, SearchLimbs(tracker, observation, kept->fit.x), nullptr, {}, 0,
+                               FitStage::kAll, colours);
+  if (refit.mean_iou <= kept->fit.mean_iou + 1e-3) return;
+  kept->note = fmt::format("silhouette IoU {:.3f} ({}) -> {:.3f}: limbs searched again at the end of the pass",
+                           kept->fit.mean_iou, FrameStatusName(kept->status), refit.mean_iou);
+  kept->fit = std::move(refit);
+  kept->status = FrameStatus::kRevised;
+  kept->confidence = kept->fit.mean_iou;
+}
+
 }  // namespace
 
 std::vector<TrackedFrame> TrackSequence(const FrameTracker& tracker, int num_frames,
@@ -171,7 +188,9 @@ std::vector<TrackedFrame> TrackSequence(const FrameTracker& tracker, int num_fra
     if (kept.status == FrameStatus::kUnobserved) {
       backward.Reset();
     } else if (!backward.last) {
-      backward.Advance(tracker, kept, source(f));
+      FrameObservation observation = source(f);
+      SearchLastFrameAgain(tracker, observation, backward, &kept);
+      backward.Advance(tracker, kept, std::move(observation));
     } else {
       FrameObservation observation = source(f);
       TrackedFrame again = Step(tracker, f, observation, backward);
