@@ -103,7 +103,17 @@ TrackDatabaseSummary TrackDatabase(const TrackDatabaseOptions& options, const fs
     } else if (options.replace && from_capture) {
       throw InputError(folder.string(), "", "its tracked poses come from its capture: --replace replaces them all (without --sequences)");
     } else if (options.replace) {
-      // Only the sequences asked for; the others keep their tracked poses.
+      // Only the sequences asked for; the others keep their tracked poses, so they must share
+      // the tracking actor (checked before anything is cleared).
+      const bool others_stay = std::any_of(done.begin(), done.end(), [&](int id) {
+        return std::find(chosen.begin(), chosen.end(), id) == chosen.end();
+      });
+      if (others_stay && (actor.skeleton.joint_names != db.skeleton_joint_names() || actor.mesh.num_faces() != db.num_facets()))
+        throw InputError(folder.string(), "", fmt::format(
+            "--replace --sequences: the other sequences are tracked with another actor ({} joints, {} facets; {} has {} "
+            "joints, {} facets): replace them all (--replace without --sequences)",
+            db.skeleton_joint_names().size(), db.num_facets(), actor_path.string(), actor.skeleton.joint_names.size(),
+            actor.mesh.num_faces()));
       VBC_LOG_INFO("{}: replacing the tracked poses of {} (--replace)", folder.string(), fmt::join(options.sequences, ", "));
       db.ClearTrackedPoses(chosen);
       for (int id : chosen) done.erase(id);

@@ -122,6 +122,17 @@ TEST_F(TrackDatabaseTest, ResumesPerSequenceAndReplacesOnlyWhenAsked) {
   EXPECT_TRUE(c.database_tracked);
   EXPECT_EQ(walk_joints(), before);
   EXPECT_EQ(Database::Open(db_folder).TrackedSequences().size(), 2u);
+  // With another actor (another skeleton), replacing one sequence would mix two skeletons: refused
+  // before anything is cleared.
+  const fs::path other = testing::SharedDataDir() / "actors/mh-male-casual/actor.glb";
+  if (fs::exists(other)) {
+    TrackDatabaseOptions other_actor = replace_wave;
+    other_actor.actor_file = other;
+    const std::string message = testing::InputErrorMessage([&] { TrackDatabase(other_actor, db_folder); });
+    EXPECT_NE(message.find("tracked with another actor"), std::string::npos) << message;
+    EXPECT_EQ(walk_joints(), before);
+    EXPECT_TRUE(Database::Open(db_folder).tracked());
+  }
 }
 
 TEST_F(TrackDatabaseTest, APosedCaptureIsReplacedOnlyWithReplace) {
