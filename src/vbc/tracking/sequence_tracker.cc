@@ -100,7 +100,7 @@ TrackedFrame Step(const FrameTracker& tracker, int frame, const FrameObservation
   }
   const std::vector<PointTarget> flow = FlowTargets(tracker, state.last_pose, *state.last_observation, observation);
   out.flow_targets = static_cast<int>(flow.size());
-  const SurfaceColours* colours = state.colours.empty() ? nullptr : &state.colours;
+  const SurfaceColours* colours = &state.colours;  // Fit leaves an empty model out
   out.fit = tracker.Fit(observation, prediction, &prediction, flow, 0, FitStage::kAll, colours);
   out.status = FrameStatus::kTracked;
   // The limb search and the recovery judge by silhouettes (without masks mean_iou is the
@@ -139,9 +139,8 @@ TrackedFrame Step(const FrameTracker& tracker, int frame, const FrameObservation
 void SearchLastFrameAgain(const FrameTracker& tracker, const FrameObservation& observation,
                           const PassState& state, TrackedFrame* kept) {
   if (observation.CamerasWithMasks() == 0) return;
-  const SurfaceColours* colours = state.colours.empty() ? nullptr : &state.colours;
   FrameFit refit = tracker.Fit(observation, SearchLimbs(tracker, observation, kept->fit.x), nullptr, {}, 0,
-                               FitStage::kAll, colours);
+                               FitStage::kAll, &state.colours);
   if (refit.mean_iou <= kept->fit.mean_iou + 1e-3) return;
   kept->note = fmt::format("silhouette IoU {:.3f} ({}) -> {:.3f}: limbs searched again at the end of the pass",
                            kept->fit.mean_iou, FrameStatusName(kept->status), refit.mean_iou);
