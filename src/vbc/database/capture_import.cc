@@ -12,6 +12,7 @@
 #include "vbc/camera/world_axes.h"
 #include "vbc/camera/qualisys_io.h"
 #include "vbc/database/catalog.h"
+#include "vbc/database/plate_files.h"
 #include "vbc/util/exception.h"
 #include "vbc/util/strings.h"
 
@@ -19,12 +20,6 @@ namespace vbc {
 namespace fs = std::filesystem;
 
 namespace {
-
-bool IsImageFile(const fs::path& p) {
-  const std::string ext = ToLower(p.extension().string());
-  return ext == ".png" || ext == ".jpg" || ext == ".jpeg" || ext == ".bmp" || ext == ".tif" ||
-         ext == ".tiff";
-}
 
 // One camera's frames, from an image folder or a video (read sequentially).
 class FrameSource {

@@ -22,6 +22,10 @@
 //                                                        retrieval data (registration.h); NULL when
 //                                                        untracked; visibility NULL when
 //                                                        num_facets = 0
+//   segmentation_sequences(sequence_id INTEGER PRIMARY KEY, summary TEXT)
+//                                                        how `vbc db segment` made the masks
+//                                                        (absent until a database is segmented)
+// Background plates are files (plates/<camera>.png, image_store.h), optional.
 //
 // Writing. One frame (all its views) is one transaction (or a caller's Transaction batches many).
 // Its files are written atomically before the rows that reference them are committed, so a crash
@@ -248,6 +252,20 @@ class Database {
   // The 16 canonical joints of a pose (without its full skeleton pose, so true poses read even
   // after a tracking with another skeleton); nullopt when not stored.
   std::optional<JointArrayF> LoadFrameJoints(int sequence_id, int frame, PoseKind kind) const;
+
+  // ---- Masks and background plates (vbc db segment; catalog_masks.cc) ----
+  // Replaces the mask of a stored frame-view (CV_8UC1, the camera's size, values 0/255) atomically;
+  // its reference does not change. InputError when the frame-view does not exist or the mask's
+  // size or type is wrong.
+  void WriteMask(int sequence_id, int frame, int camera, const cv::Mat& mask);
+  // Stores camera `camera`'s clean background plate (CV_8UC3, the camera's size).
+  void WritePlate(int camera, const cv::Mat& plate);
+  // The camera's stored plate, or an empty Mat when there is none.
+  cv::Mat ReadPlate(int camera) const;
+  // Records how a sequence's masks were made (table segmentation_sequences), replacing an
+  // earlier record; and all records, by sequence id.
+  void WriteSegmentation(int sequence_id, const Json& summary);
+  std::vector<std::pair<int, Json>> Segmentations() const;
 
   // Pixels of a frame-view (BGR CV_8UC3 / CV_8UC1, the camera's size). Missing or undecodable
   // files throw InputError naming the file.

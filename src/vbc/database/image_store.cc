@@ -149,6 +149,10 @@ std::string ImageStore::MaskRef(const std::string& sequence, const std::string& 
   return fmt::format("masks/{}/{}/{}", sequence, camera, FrameFileName(frame, "png"));
 }
 
+std::string ImageStore::PlateRef(const std::string& camera) {
+  return fmt::format("plates/{}.png", camera);
+}
+
 bool ImageStore::IsVideoRef(const std::string& ref) {
   return ref.size() > 4 && ref.compare(ref.size() - 4, 4, ".mp4") == 0;
 }
@@ -206,6 +210,16 @@ std::string ImageStore::WriteMask(const std::string& sequence, const std::string
   std::vector<uchar> bytes;
   if (!cv::imencode(".png", mask, bytes, PngParams(options_.png_compression)))
     throw InputError(ref, "", "OpenCV cannot encode the mask");
+  WriteFileAtomically(ref, bytes);
+  return ref;
+}
+
+std::string ImageStore::WritePlate(const std::string& camera, const cv::Mat& plate) {
+  VBC_CHECK(plate.type() == CV_8UC3 && !plate.empty());
+  const std::string ref = PlateRef(camera);
+  std::vector<uchar> bytes;
+  if (!cv::imencode(".png", plate, bytes, PngParams(options_.png_compression)))
+    throw InputError(ref, "", "OpenCV cannot encode the plate");
   WriteFileAtomically(ref, bytes);
   return ref;
 }
@@ -323,6 +337,17 @@ cv::Mat ImageStore::ReadMask(const std::string& ref, int width, int height) cons
   return mask;
 }
 
+cv::Mat ImageStore::ReadPlate(const std::string& camera, int width, int height) const {
+  const fs::path path = root_ / PlateRef(camera);
+  std::error_code ec;
+  if (!fs::exists(path, ec)) return cv::Mat();
+  if (!fs::is_regular_file(path, ec)) throw InputError(path.string(), "", "plate is not a regular file");
+  cv::Mat plate = cv::imread(path.string(), cv::IMREAD_COLOR);
+  if (plate.empty()) throw InputError(path.string(), "", "cannot be decoded as an image");
+  CheckSize(plate, width, height, path.string());
+  return plate;
+}
+
 cv::Mat ImageStore::DecodeVideoFrame(const std::string& ref, int frame) const {
   return frame_cache_->GetOrMake({ref, frame}, [&] { return DecodeVideoFrameNow(ref, frame); },
                                  [](const cv::Mat&) { return size_t{1}; })->clone();
@@ -385,7 +410,7 @@ cv::Mat ImageStore::DecodeVideoFrameNow(const std::string& ref, int frame) const
 int ImageStore::RemoveTemporaryFiles() const {
   int removed = 0;
   std::vector<fs::path> temporary;  // collected first: no removal while iterating
-  for (const char* top : {"images", "masks", "videos"}) {
+  for (const char* top : {"images", "masks", "plates", "videos"}) {
     std::error_code ec;
     const fs::path folder = root_ / top;
     if (!fs::is_directory(folder, ec)) continue;

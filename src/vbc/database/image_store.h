@@ -6,6 +6,8 @@
 //   videos/<sequence>/<camera>.mp4               colour, one H.264 video per camera and sequence;
 //                                                video frame i is database frame i
 //   masks/<sequence>/<camera>/<frame:06d>.png    foreground mask, 8-bit, always PNG (lossless)
+//   plates/<camera>.png                          clean background plate (the empty set), colour,
+//                                                PNG; optional (a studio's, or a user's)
 // Colour images are 8-bit BGR (OpenCV order), masks 8-bit single channel (0 background, 255 actor).
 //
 // Files are written atomically (temporary file beside them, then rename). Videos are written to
@@ -86,6 +88,7 @@ class ImageStore {
   std::string ImageRef(const std::string& sequence, const std::string& camera, int frame) const;
   static std::string MaskRef(const std::string& sequence, const std::string& camera, int frame);
   static bool IsVideoRef(const std::string& ref);
+  static std::string PlateRef(const std::string& camera);
 
   // Writes a colour image (CV_8UC3) and returns its reference. For mp4 the frame is appended to the
   // sequence's partial video: frames of a (sequence, camera) must come in order 0, 1, 2, ...
@@ -95,6 +98,8 @@ class ImageStore {
   // Writes a mask (CV_8UC1) as PNG and returns its reference.
   std::string WriteMask(const std::string& sequence, const std::string& camera, int frame,
                         const cv::Mat& mask);
+  // Writes a camera's background plate (CV_8UC3) as PNG and returns its reference.
+  std::string WritePlate(const std::string& camera, const cv::Mat& plate);
   // mp4: closes the videos of `sequence` and renames them to their final names; checks that each
   // holds `num_frames` frames. No-op for png/jpeg.
   void FinishVideos(const std::string& sequence, int num_frames);
@@ -106,9 +111,12 @@ class ImageStore {
   // the end of a video) throw InputError naming the file.
   cv::Mat ReadImage(const std::string& ref, int frame, int width = 0, int height = 0) const;
   cv::Mat ReadMask(const std::string& ref, int width = 0, int height = 0) const;
+  // A camera's plate (CV_8UC3), or an empty Mat when the database has none for it. A plate that
+  // exists but cannot be decoded or has another size than width x height throws InputError.
+  cv::Mat ReadPlate(const std::string& camera, int width = 0, int height = 0) const;
 
   // Removes leftover temporary files (names starting with '.' and containing ".tmp") under
-  // images/, masks/ and videos/; returns how many were removed. Call only when no other process
+  // images/, masks/, plates/ and videos/; returns how many were removed. Call only when no other process
   // writes this folder.
   int RemoveTemporaryFiles() const;
 

@@ -33,6 +33,7 @@
 #include "vbc/pipeline/fit_actor.h"
 #include "vbc/pipeline/track_database.h"
 #include "vbc/pipeline/tracking_check.h"
+#include "vbc/pipeline/segment_database.h"
 #include "vbc/pipeline/tracking_overlay.h"
 #include "vbc/query/query.h"
 #include "vbc/report/report.h"
@@ -266,6 +267,19 @@ int main(int argc, char** argv) {
   db_import->add_option("--format", import_format, "Image storage: png, jpeg or mp4")->capture_default_str();
   db_import->add_option("--world-up", import_capture.world_up, "The calibration's up axis (+x ... -z), turned onto vbc's +Y; auto = the cameras' image-up, keep = no change")->capture_default_str();
   db_import->add_option("-o,--output", out_file, "Database folder to create")->required();
+  CLI::App* db_segment = db_cmd->add_subcommand(
+      "segment", "Foreground masks from background plates (given, stored, or a temporal median), refined by the tracked mesh when the database is tracked; replaces the masks");
+  SegmentDatabaseOptions segment_options;
+  std::string segment_prior = "auto";
+  db_segment->add_option("database", db_dir, "Database folder")->required()->check(CLI::ExistingDirectory);
+  db_segment->add_option("--background", segment_options.background, "Clean plates: <camera>.png per camera, or a folder <camera>/ of plate images (stored into the database)")->check(CLI::ExistingDirectory);
+  db_segment->add_option("--sequences", segment_options.sequences, "Sequences to segment (default all)");
+  db_segment->add_option("--prior", segment_prior, "The tracked mesh as shape prior: auto (when tracked), on, off")->capture_default_str();
+  db_segment->add_option("--actor", segment_options.actor_file, "Actor of the tracked poses (default: DB/actor.glb)")->check(CLI::ExistingFile);
+  db_segment->add_option("--median-frames", segment_options.median_frames, "Frames per camera in the temporal median plate (without plates)")->capture_default_str();
+  db_segment->add_option("--threshold", segment_options.segmentation.subtraction.threshold_sigmas, "Foreground when this many noise sigmas from the plate")->capture_default_str();
+  db_segment->add_flag("!--no-shadows", segment_options.segmentation.subtraction.suppress_shadows, "Do not recognize cast shadows (every change is foreground)");
+  db_segment->add_flag("--json", json, "Print the summary as JSON");
   CLI::App* db_poses = db_cmd->add_subcommand("poses", "Export a database's stored poses: canonical joints as JSON, or one sequence as BVH");
   PoseExportOptions pose_export;
   std::string pose_which = "tracked";
@@ -621,6 +635,14 @@ int main(int argc, char** argv) {
     } else if (*db_check) {
       const TrackingCheck check = CheckTracking(check_options, db_dir);
       PrintJsonOrText(json, check.ToJson(), check.ToText());
+    } else if (*db_segment) {
+      segment_options.prior = PriorModeFromName(segment_prior);
+      const SegmentDatabaseSummary summary = SegmentDatabase(segment_options, db_dir);
+      if (json) {
+        std::cout << summary.ToJson().dump(2) << "\n";
+      } else {
+        std::cout << summary.ToText();
+      }
     } else if (*db_overlay) {
       overlay_options.frames = overlay_frames;
       for (const fs::path& p : WriteTrackingOverlays(overlay_options, db_dir, out_file)) std::cout << p.string() << "\n";

@@ -138,6 +138,22 @@ uint64_t HashName(const std::string& s) {
 
 }  // namespace
 
+// The studio films its empty set once per camera, as a real studio shoots clean plates for
+// background subtraction (`vbc db segment`): same camera response and sensor noise as the frames.
+void WriteMissingPlates(const StudioOptions& studio, const Actor& actor,
+                        const std::vector<Camera>& cameras,
+                        const std::vector<CameraResponse>& responses, Database* db) {
+  StudioOptions empty_set = studio;
+  empty_set.hide_actor = true;
+  const StudioRenderer renderer(empty_set, actor);
+  const Pose rest = RestPose(actor.skeleton);
+  for (size_t c = 0; c < cameras.size(); ++c) {
+    if (!db->ReadPlate(static_cast<int>(c)).empty()) continue;
+    const uint64_t key = HashName("plate") ^ (static_cast<uint64_t>(c) << 48);
+    db->WritePlate(static_cast<int>(c), renderer.Render(rest, cameras[c], responses[c], key).image);
+  }
+}
+
 CaptureSummary CaptureDatabase(const CaptureOptions& options, const Actor& actor, const fs::path& folder) {
   options.Check();
   Timer timer;
@@ -239,6 +255,7 @@ CaptureSummary CaptureDatabase(const CaptureOptions& options, const Actor& actor
   const StudioRenderer renderer(options.studio, actor);
   std::vector<CameraResponse> responses;
   for (size_t c = 0; c < cameras.size(); ++c) responses.push_back(MakeCameraResponse(options.studio, static_cast<int>(c)));
+  WriteMissingPlates(options.studio, actor, cameras, responses, &*db);
   double error_sum = 0;
 
   for (const PlannedSequence& s : plan) {

@@ -8,6 +8,7 @@
 #include "vbc/actor/actor_gltf.h"
 #include "vbc/database/catalog.h"
 #include "vbc/motion/resample.h"
+#include "vbc/pipeline/silhouette.h"
 #include "vbc/raster/rasterizer.h"
 #include "vbc/util/atomic_file.h"
 #include "vbc/util/exception.h"
@@ -21,15 +22,7 @@ void OverlayOptions::Check() const {
 
 cv::Mat DrawPoseOverlay(const Actor& actor, const Camera& camera, const cv::Mat& image, const Pose& pose,
                         cv::Rect* box) {
-  std::vector<Vec3f> positions;
-  SkinMesh(actor.mesh.positions, {}, actor.weights, SkinningTransforms(actor.skeleton, pose), &positions, nullptr);
-  RasterOptions raster;
-  raster.compute_coverage = false;
-  raster.compute_labels = false;
-  RasterBuffers buffers;
-  Rasterize(raster, camera, positions, actor.mesh.faces, {}, &buffers);
-  cv::Mat silhouette(buffers.height, buffers.width, CV_8UC1);
-  for (int i = 0; i < buffers.width * buffers.height; ++i) silhouette.data[i] = buffers.face_id[i] >= 0 ? 255 : 0;
+  const cv::Mat silhouette = RenderSilhouette(actor, camera, pose);
   if (box != nullptr) *box = cv::boundingRect(silhouette);
   cv::Mat out = image.clone();
   cv::Mat tint(out.size(), CV_8UC3, cv::Scalar(255, 160, 0));

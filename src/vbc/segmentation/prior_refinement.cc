@@ -1,0 +1,87 @@
+#include "vbc/segmentation/prior_refinement.h"
+
+#include <algorithm>
+#include <cmath>
+
+#include <fmt/format.h>
+#include <opencv2/imgproc.hpp>
+
+#include "vbc/util/exception.h"
+
+namespace vbc {
+
+void PriorRefinementOptions::Check() const {
+  auto bad = [](const char* field, double value, const char* rule) {
+    throw InputError("", fmt::format("PriorRefinementOptions::{}", field), fmt::format("{} must be {}", value, rule));
+  };
+  if (!(outer_band > 0 && outer_band < 1)) bad("outer_band", outer_band, "in (0, 1)");
+  if (!(inner_band >= 0 && inner_band < 1)) bad("inner_band", inner_band, "in [0, 1)");
+  if (!(certain_sigmas > 0)) bad("certain_sigmas", certain_sigmas, "> 0");
+  if (iterations < 1) bad("iterations", iterations, ">= 1");
+}
+
+namespace {
+
+cv::Mat Disc(int radius) {
+  return cv::getStructuringElement(cv::MORPH_ELLIPSE, cv::Size(2 * radius + 1, 2 * radius + 1));
+}
+
+}  // namespace
+
+cv::Mat RefineWithPrior(const PriorRefinementOptions& options, const cv::Mat& image,
+                        const SubtractionResult& subtraction, const cv::Mat& foreground,
+                        const cv::Mat& prior) {
+  options.Check();
+  VBC_CHECK(image.type() == CV_8UC3 && foreground.type() == CV_8UC1 && prior.type() == CV_8UC1);
+  VBC_CHECK(image.size() == foreground.size() && image.size() == prior.size());
+  VBC_CHECK(subtraction.shadow.size() == image.size() && subtraction.distance.size() == image.size());
+  cv::Mat refined = cv::Mat::zeros(image.size(), CV_8UC1);
+  const cv::Rect box = cv::boundingRect(prior);
+  if (box.area() == 0) return refined;
+
+  // Bands in pixels, from the projection's height.
+  const int outer_px = std::max(2, static_cast<int>(std::lround(options.outer_band * box.height)));
+  const int inner_px = static_cast<int>(std::lround(options.inner_band * box.height));
+  const cv::Rect roi = cv::Rect(box.x - outer_px - 2, box.y - outer_px - 2, box.width + 2 * outer_px + 4,
+                                box.height + 2 * outer_px + 4) & cv::Rect(0, 0, image.cols, image.rows);
+  const cv::Mat prior_roi = prior(roi), moved_roi = foreground(roi), shadow_roi = subtraction.shadow(roi);
+  const cv::Mat distance_roi = subtraction.distance(roi);
+  cv::Mat near, deep;
+  cv::dilate(prior_roi, near, Disc(outer_px));
+  if (inner_px > 0) {
+    cv::erode(prior_roi, deep, Disc(inner_px));
+  } else {
+    deep = prior_roi.clone();
+  }
+
+  // The trimap GrabCut starts from.
+  cv::Mat labels(roi.size(), CV_8UC1, cv::Scalar(cv::GC_BGD));
+  for (int y = 0; y < roi.height; ++y) {
+    for (int x = 0; x < roi.width; ++x) {
+      if (!near.at<uint8_t>(y, x)) continue;
+      const bool moved = moved_roi.at<uint8_t>(y, x) != 0;
+      const bool certain = moved && distance_roi.at<float>(y, x) >= options.certain_sigmas;
+      uint8_t& label = labels.at<uint8_t>(y, x);
+      if (deep.at<uint8_t>(y, x)) {
+        label = cv::GC_FGD;
+      } else if (moved) {
+        label = certain ? cv::GC_FGD : cv::GC_PR_FGD;
+      } else {
+        label = shadow_roi.at<uint8_t>(y, x) ? cv::GC_PR_BGD : cv::GC_BGD;
+      }
+    }
+  }
+  // GrabCut needs both models: without a certain or probable background pixel there is nothing
+  // to learn one from (the ROI is the whole image and the prior fills it).
+  const bool has_fg = cv::countNonZero((labels == cv::GC_FGD) | (labels == cv::GC_PR_FGD)) > 0;
+  const bool has_bg = cv::countNonZero((labels == cv::GC_BGD) | (labels == cv::GC_PR_BGD)) > 0;
+  if (has_fg && has_bg) {
+    cv::Mat bgd_model, fgd_model;
+    cv::grabCut(image(roi), labels, cv::Rect(), bgd_model, fgd_model, options.iterations, cv::GC_INIT_WITH_MASK);
+  }
+  const cv::Mat actor = (labels == cv::GC_FGD) | (labels == cv::GC_PR_FGD);
+  actor.copyTo(refined(roi));
+  return refined;
+}
+
+}  // namespace vbc

@@ -1,0 +1,42 @@
+// Segmentation guided by a shape prior: the tracked mesh projected into the camera. Far from the
+// projection nothing is the actor (a passer-by, a moving chair, a shadow the subtraction kept);
+// deep inside it everything is, even where the actor's colour happens to be the background's.
+// In the band around the projection's edge GrabCut (Rother, Kolmogorov and Blake 2004, OpenCV's
+// cv::grabCut) decides from colour models of actor and background what the subtraction could
+// not: a pixel that moved is probably the actor, a cast shadow probably not (dark shoes look like
+// one), and a pixel that is the plate's colour is background whatever the colour models say
+// (GrabCut's smoothness would otherwise close the gap between two legs). Band widths are
+// fractions of the prior's height, so the same options serve a 250-pixel studio actor and a 900-pixel one in a 1080p video.
+#pragma once
+
+#include <opencv2/core.hpp>
+
+#include "vbc/segmentation/background_subtraction.h"
+
+namespace vbc {
+
+struct PriorRefinementOptions {
+  // Pixels farther than this outside the projection are background, as a fraction of the
+  // projection's bounding-box height, (0, 1).
+  double outer_band = 0.05;
+  // Pixels deeper than this inside the projection are the actor, as a fraction of the
+  // projection's height (the tracking's error should stay below it), [0, 1).
+  double inner_band = 0.015;
+  // Pixels this many noise sigmas from the plate inside the outer band are certainly the actor
+  // (not left to the colour models), > 0.
+  double certain_sigmas = 12.0;
+  // GrabCut iterations, >= 1.
+  int iterations = 3;
+
+  // Throws InputError naming the field, the value and the broken rule.
+  void Check() const;
+};
+
+// `image` CV_8UC3; `subtraction` its background subtraction; `foreground` CV_8UC1 0/255 (the
+// subtraction's foreground, cleaned); `prior` CV_8UC1 0/255 (the projected mesh), all one size.
+// Returns the refined 0/255 mask; an empty prior gives an empty mask.
+cv::Mat RefineWithPrior(const PriorRefinementOptions& options, const cv::Mat& image,
+                        const SubtractionResult& subtraction, const cv::Mat& foreground,
+                        const cv::Mat& prior);
+
+}  // namespace vbc

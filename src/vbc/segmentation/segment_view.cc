@@ -1,0 +1,34 @@
+#include "vbc/segmentation/segment_view.h"
+
+#include <opencv2/core.hpp>
+
+#include "vbc/util/exception.h"
+
+namespace vbc {
+
+void SegmentationOptions::Check() const {
+  subtraction.Check();
+  cleanup.Check();
+  prior.Check();
+}
+
+ViewSegmentation SegmentView(const SegmentationOptions& options, const cv::Mat& image,
+                             const cv::Mat& plate, const cv::Mat& prior) {
+  options.Check();
+  if (!prior.empty() && (prior.type() != CV_8UC1 || prior.size() != image.size()))
+    throw InputError("", "segmentation prior", "must be an 8-bit single-channel mask of the image's size");
+  ViewSegmentation out;
+  const SubtractionResult subtraction = SubtractBackground(options.subtraction, image, plate);
+  out.noise_sigma = subtraction.noise_sigma;
+  out.shadow_pixels = cv::countNonZero(subtraction.shadow);
+  cv::Mat mask = CleanMask(options.cleanup, subtraction.foreground);
+  if (!prior.empty()) {
+    mask = RefineWithPrior(options.prior, image, subtraction, mask, prior);
+    mask = CleanMask(options.cleanup, mask);
+    out.used_prior = true;
+  }
+  out.mask = mask;
+  return out;
+}
+
+}  // namespace vbc
