@@ -20,7 +20,7 @@
 #include "vbc/database/catalog.h"
 #include "vbc/pipeline/capture.h"
 #include "vbc/pipeline/silhouette.h"
-#include "vbc/segmentation/background_plate.h"
+#include "vbc/database/plate_files.h"
 #include "vbc/segmentation/segment_view.h"
 #include "vbc/util/parallel.h"
 

@@ -6,5 +6,5 @@ vbc_add_library(NAME vbc_database
 
 vbc_add_test(NAME database_test
   SRCS registration_test.cc image_store_test.cc catalog_test.cc db_info_test.cc
-       capture_import_test.cc
+       capture_import_test.cc plate_files_test.cc
   DEPS vbc_database)

@@ -1,7 +1,12 @@
-// Background plates as users keep them: a folder with one image per camera (<camera>.png, .jpg,
-// .jpeg, .bmp, .tif, .tiff) or one folder per camera (<camera>/) holding a few plate images, whose
-// per-pixel median is the plate (segmentation/background_plate.h: it removes a passer-by and
-// most of the sensor noise).
+// Background plates: a camera's view of the empty set, for background subtraction. A studio
+// shoots them (`vbc studio capture` stores one per camera, a user gives them with --background);
+// without one, the temporal median of frames spread over the capture stands in: wherever the actor
+// moves on, the median is the background (Piccardi 2004, "Background subtraction techniques: a
+// review").
+//
+// As users keep them: a folder with one image per camera (<camera>.png, .jpg, .jpeg, .bmp, .tif,
+// .tiff) or one folder per camera (<camera>/) holding a few plate images, whose per-pixel median is
+// the plate (it removes a passer-by and most of the sensor noise).
 #pragma once
 
 #include <filesystem>
@@ -13,12 +18,20 @@
 
 namespace vbc {
 
+// Per-pixel, per-channel median of `frames` (all CV_8UC3 of one size, at least one). For an even
+// count the lower of the two middle values. Throws InputError when the frames disagree in size or
+// type.
+cv::Mat MedianPlate(const std::vector<cv::Mat>& frames);
+
+// Up to `count` frame indices spread evenly over [0, num_frames), ascending, distinct.
+std::vector<int> SpreadFrames(int num_frames, int count);
+
 // Whether the extension is an image format vbc reads (case-insensitive).
 bool IsImageFile(const std::filesystem::path& path);
 
-// The plate images of each camera, in camera order (one, or a folder's), each CV_8UC3 of the
-// camera's size. InputError naming the file when a camera has no plate, a plate cannot be
+// One plate per camera, in camera order (its image, or the median of its folder's), each CV_8UC3
+// of the camera's size. InputError naming the file when a camera has no plate, a plate cannot be
 // decoded, or its size is not the camera's.
-std::vector<std::vector<cv::Mat>> ReadPlateFolder(const std::filesystem::path& folder, const std::vector<Camera>& cameras);
+std::vector<cv::Mat> ReadPlateFolder(const std::filesystem::path& folder, const std::vector<Camera>& cameras);
 
 }  // namespace vbc

@@ -11,7 +11,6 @@
 #include "vbc/database/catalog.h"
 #include "vbc/database/plate_files.h"
 #include "vbc/pipeline/silhouette.h"
-#include "vbc/segmentation/background_plate.h"
 #include "vbc/util/exception.h"
 #include "vbc/util/logging.h"
 #include "vbc/util/parallel.h"
@@ -95,11 +94,8 @@ std::vector<cv::Mat> Plates(const SegmentDatabaseOptions& options, const std::ve
   const int num_cameras = db->NumCameras();
   std::vector<cv::Mat> plates(num_cameras);
   if (!options.background.empty()) {
-    const std::vector<std::vector<cv::Mat>> given = ReadPlateFolder(options.background, db->Cameras());
-    for (int c = 0; c < num_cameras; ++c) {
-      plates[c] = MedianPlate(given[c]);
-      db->WritePlate(c, plates[c]);
-    }
+    plates = ReadPlateFolder(options.background, db->Cameras());
+    for (int c = 0; c < num_cameras; ++c) db->WritePlate(c, plates[c]);
     *source = "given";
     return plates;
   }

@@ -1,7 +1,7 @@
 # Segmentation (DESIGN.md §10 item 2): foreground masks from background plates, refined by the
 # projected tracked mesh.
 vbc_add_library(NAME vbc_segmentation
-  SRCS background_plate.cc background_subtraction.cc mask_cleanup.cc
+  SRCS background_subtraction.cc mask_cleanup.cc
        prior_refinement.cc segment_view.cc
   DEPS vbc_util ${OpenCV_LIBS})
 

@@ -6,7 +6,6 @@
 
 #include <opencv2/imgproc.hpp>
 
-#include "vbc/segmentation/background_plate.h"
 #include "vbc/segmentation/background_subtraction.h"
 #include "vbc/segmentation/mask_cleanup.h"
 #include "vbc/segmentation/prior_refinement.h"
@@ -78,38 +77,6 @@ Scene MakeScene(unsigned seed) {
   s.image = AddNoise(image, 2.0, seed);
   s.plate = AddNoise(s.plate, 2.0, seed + 1000);
   return s;
-}
-
-TEST(MedianPlate, IsThePerPixelMedianAndIgnoresAnActorPassingThrough) {
-  const cv::Mat backdrop = Backdrop();
-  std::vector<cv::Mat> frames;
-  for (int i = 0; i < 5; ++i) {
-    cv::Mat f = backdrop.clone();
-    // A square that is somewhere else in every frame.
-    cv::rectangle(f, cv::Rect(20 + 60 * i, 100, 40, 40), cv::Scalar(0, 255, 0), cv::FILLED);
-    frames.push_back(f);
-  }
-  const cv::Mat plate = MedianPlate(frames);
-  EXPECT_EQ(cv::norm(plate, backdrop, cv::NORM_INF), 0.0);
-  // Known answer of the lower middle for an even count: {1, 5, 9, 200} -> 5.
-  std::vector<cv::Mat> four;
-  for (int v : {200, 1, 9, 5}) four.push_back(cv::Mat(2, 2, CV_8UC3, cv::Scalar(v, v, v)));
-  EXPECT_EQ(MedianPlate(four).at<cv::Vec3b>(1, 1), cv::Vec3b(5, 5, 5));
-  four.push_back(cv::Mat(3, 2, CV_8UC3));
-  EXPECT_THROW(MedianPlate(four), InputError);
-  EXPECT_THROW(MedianPlate({}), InputError);
-}
-
-TEST(SpreadFrames, AreDistinctAscendingAndSpanTheRange) {
-  EXPECT_EQ(SpreadFrames(10, 3), (std::vector<int>{0, 4, 9}));
-  EXPECT_EQ(SpreadFrames(3, 31), (std::vector<int>{0, 1, 2}));
-  EXPECT_EQ(SpreadFrames(7, 1), (std::vector<int>{3}));
-  EXPECT_TRUE(SpreadFrames(0, 5).empty());
-  const std::vector<int> many = SpreadFrames(1000, 31);
-  EXPECT_EQ(many.size(), 31u);
-  EXPECT_EQ(many.front(), 0);
-  EXPECT_EQ(many.back(), 999);
-  EXPECT_TRUE(std::is_sorted(many.begin(), many.end()));
 }
 
 TEST(BackgroundSubtraction, FindsTheActorSuppressesTheShadowAndEstimatesTheNoise) {
