@@ -12,6 +12,7 @@
 #include "vbc/camera/world_axes.h"
 #include "vbc/camera/qualisys_io.h"
 #include "vbc/database/catalog.h"
+#include "vbc/database/import_sources.h"
 #include "vbc/database/plate_files.h"
 #include "vbc/util/exception.h"
 #include "vbc/util/strings.h"
@@ -20,85 +21,6 @@ namespace vbc {
 namespace fs = std::filesystem;
 
 namespace {
-
-// One camera's frames, from an image folder or a video (read sequentially).
-class FrameSource {
- public:
-  FrameSource(std::string camera, fs::path path) : camera_(std::move(camera)), path_(std::move(path)) {
-    if (fs::is_directory(path_)) {
-      for (const auto& entry : fs::directory_iterator(path_))
-        if (entry.is_regular_file() && IsImageFile(entry.path())) files_.push_back(entry.path());
-      std::sort(files_.begin(), files_.end());
-      if (files_.empty())
-        throw InputError(path_.string(), fmt::format("camera '{}'", camera_), "no image files");
-      cv::Mat first = cv::imread(files_[0].string(), cv::IMREAD_COLOR);
-      if (first.empty())
-        throw InputError(files_[0].string(), fmt::format("camera '{}'", camera_), "cannot decode image");
-      size_ = first.size();
-      count_ = static_cast<int>(files_.size());
-    } else {
-      video_ = std::make_unique<cv::VideoCapture>(path_.string());
-      if (!video_->isOpened())
-        throw InputError(path_.string(), fmt::format("camera '{}'", camera_), "cannot open video");
-      size_ = cv::Size(static_cast<int>(video_->get(cv::CAP_PROP_FRAME_WIDTH)),
-                       static_cast<int>(video_->get(cv::CAP_PROP_FRAME_HEIGHT)));
-      count_ = static_cast<int>(video_->get(cv::CAP_PROP_FRAME_COUNT));
-      fps_ = video_->get(cv::CAP_PROP_FPS);
-    }
-  }
-  const std::string& camera() const { return camera_; }
-  const fs::path& path() const { return path_; }
-  cv::Size size() const { return size_; }
-  int count() const { return count_; }  // video: the container's frame count (may be inexact)
-  double fps() const { return fps_; }
-  bool is_video() const { return video_ != nullptr; }
-
-  // Frame `index` (ascending calls only for videos); empty when the source has no such frame.
-  cv::Mat Read(int index) {
-    cv::Mat image;
-    if (!video_) {
-      if (index < 0 || index >= count_) return image;
-      image = cv::imread(files_[index].string(), cv::IMREAD_COLOR);
-      if (image.empty())
-        throw InputError(files_[index].string(), fmt::format("camera '{}'", camera_),
-                         "cannot decode image");
-      return image;
-    }
-    while (next_ < index) {
-      if (!video_->grab()) return image;
-      ++next_;
-    }
-    if (!video_->read(image)) return cv::Mat();
-    ++next_;
-    return image;
-  }
-
- private:
-  std::string camera_;
-  fs::path path_;
-  std::vector<fs::path> files_;
-  std::unique_ptr<cv::VideoCapture> video_;
-  cv::Size size_;
-  int count_ = 0;
-  double fps_ = 0;
-  int next_ = 0;
-};
-
-fs::path FindSource(const ImportOptions& options, const std::string& camera) {
-  if (auto it = options.videos.find(camera); it != options.videos.end()) return it->second;
-  if (options.images.empty())
-    throw InputError("import", fmt::format("camera '{}'", camera),
-                     "no source: neither an images folder nor a video for it");
-  const fs::path folder = options.images / camera;
-  if (fs::is_directory(folder)) return folder;
-  for (const char* ext : {".mp4", ".avi", ".mov", ".mkv", ".MP4"}) {
-    const fs::path video = options.images / (camera + ext);
-    if (fs::is_regular_file(video)) return video;
-  }
-  throw InputError(options.images.string(), fmt::format("camera '{}'", camera),
-                   fmt::format("no image folder '{}/' or video '{}.mp4' for the camera", camera,
-                               camera));
-}
 
 // The rotation that puts the calibration's up onto +Y (applied to `cameras`), with a note.
 Mat3d TurnWorldUp(const ImportOptions& options, std::vector<Camera>* cameras, std::vector<std::string>* notes) {
@@ -178,7 +100,7 @@ ImportSummary ImportCapture(const ImportOptions& options, const fs::path& out_db
   summary.sequence = options.sequence;
   std::vector<FrameSource> sources;
   for (Camera& camera : cameras) {
-    sources.emplace_back(camera.name, FindSource(options, camera.name));
+    sources.emplace_back(camera.name, FindSource(options.videos, options.images, camera.name));
     const FrameSource& s = sources.back();
     const cv::Size size = s.size();
     if (size.width != camera.width || size.height != camera.height) {
