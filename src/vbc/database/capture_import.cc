@@ -14,6 +14,7 @@
 #include "vbc/database/catalog.h"
 #include "vbc/database/import_sources.h"
 #include "vbc/database/plate_files.h"
+#include "vbc/database/plate_files.h"
 #include "vbc/util/exception.h"
 #include "vbc/util/strings.h"
 
@@ -57,6 +58,76 @@ std::vector<double> RowMajor(const Mat3d& m) {
   return v;
 }
 
+// Frame `f` of the import (source frame first + f) of one camera's source, of the camera's size.
+cv::Mat ReadFrame(FrameSource* source, const Camera& camera, int first, int f) {
+  cv::Mat image = source->Read(first + f);
+  if (image.empty())
+    throw InputError(source->path().string(), fmt::format("camera '{}'", camera.name),
+                     fmt::format("missing frames: frame {} (source frame {}) is absent; the camera has {} frames", f,
+                                 first + f, source->is_video() ? f : source->count()));
+  if (image.cols != camera.width || image.rows != camera.height)
+    throw InputError(source->path().string(), fmt::format("camera '{}'", camera.name),
+                     fmt::format("frame {} is {}x{}, expected {}x{}", first + f, image.cols, image.rows, camera.width,
+                                 camera.height));
+  return image;
+}
+
+// What differs between two calibrations of a camera ("" when they agree to 1e-6).
+std::string CalibrationDifference(const Camera& stored, const Camera& given) {
+  auto near = [](double a, double b) { return std::abs(a - b) <= 1e-6 * std::max(1.0, std::max(std::abs(a), std::abs(b))); };
+  if (stored.width != given.width || stored.height != given.height)
+    return fmt::format("image size {}x{}, the database's {}x{}", given.width, given.height, stored.width, stored.height);
+  if (!near(stored.fx, given.fx) || !near(stored.fy, given.fy) || !near(stored.cx, given.cx) || !near(stored.cy, given.cy))
+    return fmt::format("intrinsics fx {} fy {} cx {} cy {}, the database's {} {} {} {}", given.fx, given.fy, given.cx,
+                       given.cy, stored.fx, stored.fy, stored.cx, stored.cy);
+  for (int i = 0; i < 5; ++i)
+    if (!near(stored.dist[i], given.dist[i])) return fmt::format("distortion coefficient {} is {}, the database's {}", i, given.dist[i], stored.dist[i]);
+  const Mat4d a = stored.cam_from_world.matrix(), b = given.cam_from_world.matrix();
+  for (int i = 0; i < 3; ++i)
+    for (int j = 0; j < 4; ++j)
+      if (!near(a(i, j), b(i, j))) return "extrinsics (rotation or position)";
+  return "";
+}
+
+// Refuses to add a sequence to a database whose calibration or image format is another, that is
+// tracked, or that holds the sequence complete already.
+void CheckCanAddTo(const fs::path& folder, const std::vector<Camera>& cameras, const std::string& sequence,
+                   ImageFormat format) {
+  const Database db = Database::Open(folder, /*read_only=*/true);
+  if (db.image_options().format != format)
+    throw InputError(folder.string(), "", fmt::format("stores its images as {}, the import asks for {}: give --format {}",
+                                                      ImageFormatName(db.image_options().format), ImageFormatName(format),
+                                                      ImageFormatName(db.image_options().format)));
+  const std::vector<Camera>& stored = db.Cameras();
+  if (stored.size() != cameras.size())
+    throw InputError(folder.string(), "", fmt::format("holds a database of {} cameras, the calibration has {}: import into another folder",
+                                                      stored.size(), cameras.size()));
+  for (size_t c = 0; c < cameras.size(); ++c) {
+    if (stored[c].name != cameras[c].name)
+      throw InputError(folder.string(), fmt::format("camera {}", c),
+                       fmt::format("is '{}' in the database, '{}' in the calibration", stored[c].name, cameras[c].name));
+    const std::string difference = CalibrationDifference(stored[c], cameras[c]);
+    if (!difference.empty())
+      throw InputError(folder.string(), fmt::format("camera '{}'", cameras[c].name),
+                       "the calibration differs from the database's: " + difference);
+  }
+  if (db.tracked() || !db.TrackedSequences().empty())
+    throw InputError(folder.string(), "", "holds tracked poses: import every sequence before tracking (then vbc track)");
+  if (const std::optional<int> id = db.FindSequence(sequence); id && db.Sequence(*id).complete)
+    throw InputError(folder.string(), fmt::format("sequence '{}'", sequence), "is already imported: choose another --sequence");
+}
+
+DatabaseCreateOptions CreateOptions(const ImportOptions& options, const std::vector<Camera>& cameras, const Json& provenance) {
+  DatabaseCreateOptions create;
+  create.cameras = cameras;
+  create.actor_name = options.actor_name;
+  create.tracked = false;
+  create.num_facets = 0;
+  create.images = options.store;
+  create.provenance = Json{{"import", provenance}};
+  return create;
+}
+
 }  // namespace
 
 void ImportOptions::Check() const {
@@ -74,8 +145,9 @@ void ImportOptions::Check() const {
 }
 
 Json ImportSummary::ToJson() const {
-  return Json{{"sequence", sequence},      {"cameras", num_cameras}, {"frames", num_frames},
-              {"images", images_written}, {"fps", fps},             {"notes", notes}};
+  return Json{{"sequence", sequence}, {"cameras", num_cameras}, {"frames", num_frames},
+              {"images", images_written}, {"fps", fps}, {"added", added},
+              {"masks", masks}, {"plates", plates}, {"notes", notes}};
 }
 
 std::vector<Camera> ReadAnyCalibration(const fs::path& path) {
@@ -133,46 +205,54 @@ ImportSummary ImportCapture(const ImportOptions& options, const fs::path& out_db
                      fmt::format("no frames from first_frame {} ({} available)", options.first_frame,
                                  available));
 
-  DatabaseCreateOptions create;
-  create.cameras = cameras;
-  create.actor_name = options.actor_name;
-  create.tracked = false;
-  create.num_facets = 0;
-  create.images = options.store;
-  create.provenance = Json{{"import", {{"calibration", options.calibration.string()},
-                                       {"images", options.images.string()},
-                                       {"first_frame", options.first_frame},
-                                       {"masks", "all 255 (no segmentation)"},
-                                       {"world_from_calibration", RowMajor(world_from_calibration)},
-                                       {"notes", summary.notes}}}};
+  // Everything else the import reads, checked before anything is written: the user's masks
+  // (their sizes), the plates, and the database it adds to.
+  std::vector<FrameSource> mask_sources;
+  if (!options.masks.empty()) {
+    for (const Camera& camera : cameras) {
+      mask_sources.emplace_back(camera.name, FindSource({}, options.masks, camera.name));
+      const cv::Size size = mask_sources.back().size();
+      if (size.width != camera.width || size.height != camera.height)
+        throw InputError(mask_sources.back().path().string(), fmt::format("camera '{}' masks", camera.name),
+                         fmt::format("are {}x{}, the camera's images {}x{}", size.width, size.height, camera.width, camera.height));
+    }
+  }
+  const std::vector<cv::Mat> plates = options.background.empty() ? std::vector<cv::Mat>() : ReadPlateFolder(options.background, cameras);
+  const bool existed = fs::exists(out_db / kCatalogFileName);
+  if (existed) CheckCanAddTo(out_db, cameras, options.sequence, options.store.format);
+
   std::string motion_source = "import:" + (options.images.empty() ? options.calibration.parent_path().string()
                                                                    : options.images.string());
-  const bool existed = fs::exists(out_db / kCatalogFileName);
+  const Json provenance = {{"calibration", options.calibration.string()},
+                           {"images", options.images.string()},
+                           {"first_frame", options.first_frame},
+                           {"masks", options.masks.empty() ? "all 255 (no segmentation)" : options.masks.string()},
+                           {"background", options.background.string()},
+                           {"world_from_calibration", RowMajor(world_from_calibration)},
+                           {"notes", summary.notes}};
   try {
-    Database db = Database::Create(out_db, create);
+    Database db = existed ? Database::Open(out_db, /*read_only=*/false) : Database::Create(out_db, CreateOptions(options, cameras, provenance));
+    for (size_t c = 0; c < plates.size(); ++c) db.WritePlate(static_cast<int>(c), plates[c]);
     SequenceInfo info;
     info.name = options.sequence;
     info.motion_source = motion_source;
     info.num_frames = num_frames;
     info.fps = fps;
+    info.provenance = Json{{"import", provenance}};
     const int sequence_id = db.FindOrAddSequence(info);
     for (int f = 0; f < num_frames; ++f) {
       FrameInput input;
       input.frame = f;
       input.views.resize(cameras.size());
       for (size_t c = 0; c < cameras.size(); ++c) {
-        cv::Mat image = sources[c].Read(options.first_frame + f);
-        if (image.empty())
-          throw InputError(sources[c].path().string(), fmt::format("camera '{}'", cameras[c].name),
-                           fmt::format("missing frames: frame {} (source frame {}) is absent; the "
-                                       "camera has {} frames",
-                                       f, options.first_frame + f, sources[c].is_video() ? f : sources[c].count()));
-        if (image.cols != cameras[c].width || image.rows != cameras[c].height)
-          throw InputError(sources[c].path().string(), fmt::format("camera '{}'", cameras[c].name),
-                           fmt::format("frame {} is {}x{}, expected {}x{}", options.first_frame + f,
-                                       image.cols, image.rows, cameras[c].width, cameras[c].height));
-        input.views[c].image = image;
-        input.views[c].mask = cv::Mat(image.size(), CV_8UC1, cv::Scalar(255));
+        input.views[c].image = ReadFrame(&sources[c], cameras[c], options.first_frame, f);
+        if (mask_sources.empty()) {
+          input.views[c].mask = cv::Mat(input.views[c].image.size(), CV_8UC1, cv::Scalar(255));
+        } else {
+          cv::Mat grey;
+          cv::cvtColor(ReadFrame(&mask_sources[c], cameras[c], options.first_frame, f), grey, cv::COLOR_BGR2GRAY);
+          input.views[c].mask = grey > 127;
+        }
       }
       db.WriteFrame(sequence_id, input);
       summary.images_written += static_cast<int64_t>(cameras.size());
@@ -188,6 +268,9 @@ ImportSummary ImportCapture(const ImportOptions& options, const fs::path& out_db
     }
     throw;
   }
+  summary.added = existed;
+  summary.masks = !mask_sources.empty();
+  summary.plates = !plates.empty();
   summary.num_cameras = static_cast<int>(cameras.size());
   summary.num_frames = num_frames;
   summary.fps = fps;

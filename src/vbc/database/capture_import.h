@@ -1,14 +1,22 @@
 #pragma once
 
 // Import of a real multi-view capture (calibration + one image folder or one video per camera)
-// into an UNTRACKED vbc database: no poses, no registration, num_facets 0. No segmentation is
-// available for real footage, so every mask is all 255 (the whole image is "foreground");
-// consumers that need silhouettes must compute them. Pose import is not implemented yet.
+// into an UNTRACKED vbc database: no poses, no registration, num_facets 0. Without masks of the
+// user's (`masks`) every mask is all 255 (the whole image is "foreground") until `vbc db segment`
+// makes them; clean plates (`background`) are stored with it (plates/, plate_files.h).
+//
+// A studio's capture is one import per basic motion: importing into a database that exists adds
+// the sequence, provided the calibration (after the same world turn and size tolerance) is the
+// database's, camera for camera (InputError naming the camera and what differs otherwise), the
+// database is not tracked yet, and it has no complete sequence of that name. An interrupted
+// import is redone by running it again.
 //
 // Layout of the sources, for each calibrated camera NAME:
 //   - images/NAME/ holding the frames as .png/.jpg/.jpeg/.bmp/.tif, taken in file-name order
 //     (frame i = i-th file), or
-//   - images/NAME.mp4 (or .avi/.mov/.mkv), or an explicit per-camera path in `videos`.
+//   - images/NAME.mp4 (or .avi/.mov/.mkv), or an explicit per-camera path in `videos`;
+//   - masks/NAME/ (or masks/NAME.mp4) likewise, grey > 127 is the actor, the images' size;
+//   - background/NAME.png (or a folder background/NAME/ of plates, their median).
 // Every frame of the range must exist for every camera; otherwise InputError
 // "camera 'NAME': missing frames: frame K ...". Image sizes must equal the calibration's;
 // a source smaller than the calibration by at most `size_tolerance_px` per axis is accepted by
@@ -36,6 +44,10 @@ struct ImportOptions {
   std::filesystem::path calibration;
   // Folder with one subfolder of images, or one video <camera>.<ext>, per camera.
   std::filesystem::path images;
+  // The user's masks: one subfolder of masks, or one mask video, per camera (empty = none).
+  std::filesystem::path masks;
+  // Clean background plates: <camera>.png, or a folder <camera>/ of plates (empty = none).
+  std::filesystem::path background;
   // Explicit per-camera videos (camera name -> file); overrides `images` for those cameras.
   std::map<std::string, std::filesystem::path> videos;
   std::string sequence = "import";
@@ -59,6 +71,9 @@ struct ImportSummary {
   int num_frames = 0;
   int64_t images_written = 0;
   double fps = 0;
+  bool added = false;              // added to an existing database
+  bool masks = false;              // the user's masks imported (else all 255)
+  bool plates = false;             // clean plates stored
   std::vector<std::string> notes;  // adjustments made (size tolerance), for the user
   Json ToJson() const;
 };
@@ -66,10 +81,11 @@ struct ImportSummary {
 // Reads the calibration by extension (see ImportOptions::calibration).
 std::vector<Camera> ReadAnyCalibration(const std::filesystem::path& path);
 
-// Creates `out_db` (must not already hold a database) and imports the capture into one complete
-// sequence, its world turned +Y up (ImportOptions::world_up; the rotation is stored in the
-// provenance as "world_from_calibration"). InputError on bad input; a failed import leaves no
-// catalog behind.
+// Creates `out_db`, or adds to the database it holds (see above), and imports the capture into one
+// complete sequence, its world turned +Y up (ImportOptions::world_up; the rotation is stored in
+// the provenance as "world_from_calibration"). InputError on bad input, found before anything is
+// written where it can be (sizes, sources, plates, the calibration against the database's); a
+// failed import into a new folder leaves no catalog behind.
 ImportSummary ImportCapture(const ImportOptions& options, const std::filesystem::path& out_db);
 
 }  // namespace vbc

@@ -78,6 +78,115 @@ TEST(CaptureImport, ImageFoldersRoundTrip) {
   }
 }
 
+// Writes <root>/masks/<camera>/NNNN.png (a disc at a frame-dependent place) and
+// <root>/plates/<camera>.png.
+void WriteMasksAndPlates(const fs::path& root, const std::vector<Camera>& cameras, int frames) {
+  for (size_t c = 0; c < cameras.size(); ++c) {
+    fs::create_directories(root / "masks" / cameras[c].name);
+    for (int f = 0; f < frames; ++f) {
+      cv::Mat mask = cv::Mat::zeros(cameras[c].height, cameras[c].width, CV_8UC1);
+      cv::circle(mask, cv::Point(10 + 3 * f, 12), 6, cv::Scalar(200), cv::FILLED);  // grey > 127
+      cv::imwrite((root / "masks" / cameras[c].name / fmt::format("{:04d}.png", f)).string(), mask);
+    }
+    fs::create_directories(root / "plates");
+    cv::imwrite((root / "plates" / (cameras[c].name + ".png")).string(),
+                NoiseImage(cameras[c].width, cameras[c].height, 7000 + static_cast<int>(c)));
+  }
+}
+
+TEST(CaptureImport, MasksAndPlatesAreStoredAndSequencesAddUp) {
+  const fs::path root = testing::TempDir("import_masks_src");
+  const std::vector<Camera> cameras = WriteCapture(root, 4);
+  WriteMasksAndPlates(root, cameras, 4);
+  const fs::path out = testing::FreshDatabaseDir("import_masks_db");
+  ImportOptions options;
+  options.calibration = root / "cameras.json";
+  options.images = root / "images";
+  options.masks = root / "masks";
+  options.background = root / "plates";
+  options.sequence = "walk";
+  const ImportSummary first = ImportCapture(options, out);
+  EXPECT_FALSE(first.added);
+  EXPECT_TRUE(first.masks);
+  EXPECT_TRUE(first.plates);
+  {
+    const Database db = Database::Open(out);
+    const int id = db.Sequences()[0].id;
+    for (size_t c = 0; c < cameras.size(); ++c) {
+      // Masks binarized (grey 200 -> 255), frame for frame; plates as given.
+      cv::Mat expected = cv::Mat::zeros(cameras[c].height, cameras[c].width, CV_8UC1);
+      cv::circle(expected, cv::Point(10 + 3 * 2, 12), 6, cv::Scalar(255), cv::FILLED);
+      EXPECT_EQ(cv::countNonZero(db.ReadMask(id, 2, static_cast<int>(c)) != expected), 0) << c;
+      const cv::Mat plate = cv::imread((root / "plates" / (cameras[c].name + ".png")).string());
+      EXPECT_EQ(cv::norm(db.ReadPlate(static_cast<int>(c)), plate, cv::NORM_INF), 0.0) << c;
+    }
+  }
+  // A second basic motion with the same calibration adds a sequence.
+  options.sequence = "kick";
+  options.masks.clear();
+  options.num_frames = 2;
+  const ImportSummary second = ImportCapture(options, out);
+  EXPECT_TRUE(second.added);
+  EXPECT_FALSE(second.masks);
+  {
+    const Database db = Database::Open(out);
+    ASSERT_EQ(db.Sequences().size(), 2u);
+    EXPECT_EQ(db.Sequences()[1].name, "kick");
+    EXPECT_EQ(db.Sequences()[1].num_frames, 2);
+    EXPECT_EQ(cv::countNonZero(db.ReadMask(db.Sequences()[1].id, 0, 0)), cameras[0].width * cameras[0].height);
+    EXPECT_TRUE(VerifyDatabase(out).ok());
+  }
+  // The same sequence again is refused; so is another calibration, and another image format.
+  EXPECT_THROW(ImportCapture(options, out), InputError);
+  options.sequence = "jump";
+  std::vector<Camera> moved = cameras;
+  moved[1].fx *= 1.01;
+  WriteCamerasJson(root / "moved.json", moved);
+  ImportOptions other = options;
+  other.calibration = root / "moved.json";
+  try {
+    ImportCapture(other, out);
+    FAIL() << "another calibration was accepted";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find(cameras[1].name), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("intrinsics"), std::string::npos) << e.what();
+  }
+  other = options;
+  other.store.format = ImageFormat::kJpeg;
+  EXPECT_THROW(ImportCapture(other, out), InputError);
+  EXPECT_EQ(Database::Open(out).Sequences().size(), 2u);
+}
+
+TEST(CaptureImport, BadMasksAndPlatesAreRefusedBeforeAnythingIsWritten) {
+  const fs::path root = testing::TempDir("import_badmasks_src");
+  const std::vector<Camera> cameras = WriteCapture(root, 3);
+  WriteMasksAndPlates(root, cameras, 3);
+  const fs::path out = testing::FreshDatabaseDir("import_badmasks_db");
+  ImportOptions options;
+  options.calibration = root / "cameras.json";
+  options.images = root / "images";
+  options.background = root / "plates";
+  // A plate of the wrong size.
+  cv::imwrite((root / "plates" / (cameras[0].name + ".png")).string(), NoiseImage(8, 6, 1));
+  EXPECT_THROW(ImportCapture(options, out), InputError);
+  EXPECT_FALSE(fs::exists(out / kCatalogFileName));
+  // Masks for fewer frames than the images: the error names the mask folder and the frame.
+  options.background.clear();
+  options.masks = root / "masks";
+  fs::remove(root / "masks" / cameras[2].name / "0002.png");
+  try {
+    ImportCapture(options, out);
+    FAIL() << "masks for fewer frames were accepted";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("masks"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("frame 2"), std::string::npos) << e.what();
+  }
+  EXPECT_FALSE(fs::exists(out / kCatalogFileName));
+  // Masks of another size.
+  cv::imwrite((root / "masks" / cameras[1].name / "0000.png"), cv::Mat::zeros(5, 5, CV_8UC1));
+  EXPECT_THROW(ImportCapture(options, out), InputError);
+}
+
 TEST(CaptureImport, WorldUpGivenKeptOrRefused) {
   const fs::path root = testing::TempDir("import_up_src");
   const std::vector<Camera> cameras = WriteCapture(root, 2);

@@ -259,6 +259,8 @@ int main(int argc, char** argv) {
   std::string import_format = "png";
   db_import->add_option("--calibration", import_capture.calibration, "cameras.json, EasyMocap folder/intri.yml, or Qualisys .qca.txt")->required()->check(CLI::ExistingPath);
   db_import->add_option("--images", import_capture.images, "Folder with one image folder or video (<camera>.mp4) per camera")->required()->check(CLI::ExistingDirectory);
+  db_import->add_option("--masks", import_capture.masks, "Folder with one mask folder or video per camera (default: all 255 until vbc db segment)")->check(CLI::ExistingDirectory);
+  db_import->add_option("--background", import_capture.background, "Clean plates: <camera>.png per camera, or a folder <camera>/ of plates")->check(CLI::ExistingDirectory);
   db_import->add_option("--sequence", import_capture.sequence, "Sequence name")->capture_default_str();
   db_import->add_option("--first-frame", import_capture.first_frame, "First frame to import")->capture_default_str();
   db_import->add_option("--num-frames", import_capture.num_frames, "Frames to import (-1 = all)")->capture_default_str();
@@ -266,7 +268,7 @@ int main(int argc, char** argv) {
   db_import->add_option("--size-tolerance", import_capture.size_tolerance_px, "Accept sources up to N px smaller than the calibration (cropped)")->capture_default_str();
   db_import->add_option("--format", import_format, "Image storage: png, jpeg or mp4")->capture_default_str();
   db_import->add_option("--world-up", import_capture.world_up, "The calibration's up axis (+x ... -z), turned onto vbc's +Y; auto = the cameras' image-up, keep = no change")->capture_default_str();
-  db_import->add_option("-o,--output", out_file, "Database folder to create")->required();
+  db_import->add_option("-o,--output", out_file, "Database folder to create, or to add the sequence to (same calibration)")->required();
   CLI::App* db_segment = db_cmd->add_subcommand(
       "segment", "Foreground masks from background plates (given, stored, or a temporal median), refined by the tracked mesh when the database is tracked; replaces the masks");
   SegmentDatabaseOptions segment_options;
