@@ -21,6 +21,7 @@
 #include "vbc/motion/resample.h"
 #include "vbc/motion/retarget.h"
 #include "vbc/database/capture_import.h"
+#include "vbc/database/db_export.h"
 #include "vbc/database/catalog.h"
 #include "vbc/database/db_info.h"
 #include "vbc/demo/compare_video.h"
@@ -282,6 +283,12 @@ int main(int argc, char** argv) {
   db_segment->add_option("--threshold", segment_options.segmentation.subtraction.threshold_sigmas, "Foreground when this many noise sigmas from the plate")->capture_default_str();
   db_segment->add_flag("!--no-shadows", segment_options.segmentation.subtraction.suppress_shadows, "Do not recognize cast shadows (every change is foreground)");
   db_segment->add_flag("--json", json, "Print the summary as JSON");
+  CLI::App* db_export = db_cmd->add_subcommand(
+      "export", "Write a database out as plain files: EasyMocap calibration, images and masks per sequence and camera, plates, and the vbc db import commands that read it back");
+  ExportOptions export_options;
+  db_export->add_option("database", db_dir, "Database folder")->required()->check(CLI::ExistingDirectory);
+  db_export->add_option("--sequences", export_options.sequences, "Sequences to export (default all)");
+  db_export->add_option("-o,--output", out_file, "Output folder (must not exist yet)")->required();
   CLI::App* db_poses = db_cmd->add_subcommand("poses", "Export a database's stored poses: canonical joints as JSON, or one sequence as BVH");
   PoseExportOptions pose_export;
   std::string pose_which = "tracked";
@@ -637,6 +644,8 @@ int main(int argc, char** argv) {
     } else if (*db_check) {
       const TrackingCheck check = CheckTracking(check_options, db_dir);
       PrintJsonOrText(json, check.ToJson(), check.ToText());
+    } else if (*db_export) {
+      std::cout << ExportDatabase(export_options, db_dir, out_file).ToJson().dump(2) << "\n";
     } else if (*db_segment) {
       segment_options.prior = PriorModeFromName(segment_prior);
       const SegmentDatabaseSummary summary = SegmentDatabase(segment_options, db_dir);
