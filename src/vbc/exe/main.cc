@@ -26,6 +26,7 @@
 #include "vbc/database/db_info.h"
 #include "vbc/demo/compare_video.h"
 #include "vbc/demo/demo.h"
+#include "vbc/demo/holdout.h"
 #include "vbc/eval/evaluate.h"
 #include "vbc/pipeline/capture.h"
 #include "vbc/pipeline/ground_truth.h"
@@ -437,14 +438,24 @@ int main(int argc, char** argv) {
   std::vector<std::string> result_specs;
   std::string truth_dir;
   EvalOptions eval_options;
-  eval_cmd->add_option("--result", result_specs, "name=FOLDER (or FOLDER); repeat to compare modes")->required();
-  eval_cmd->add_option("--truth", truth_dir, "Ground-truth folder (vbc studio render)")->required()->check(CLI::ExistingDirectory);
+  eval_cmd->require_subcommand(0, 1);
+  eval_cmd->add_option("--result", result_specs, "name=FOLDER (or FOLDER); repeat to compare modes (required)");
+  eval_cmd->add_option("--truth", truth_dir, "Ground-truth folder (vbc studio render) (required)")->check(CLI::ExistingDirectory);
   eval_cmd->add_option("--dilation", eval_options.metrics.region_dilation_px, "Actor region: union of masks dilated by this many pixels")->capture_default_str();
   eval_cmd->add_option("--psnr-cap", eval_options.metrics.psnr_cap_db, "PSNR reported for identical frames, dB")->capture_default_str();
   eval_cmd->add_option("--zone-rim", eval_options.metrics.zone_rim_px,
                        "tDE by zone: the rim is this many pixels inside the truth mask's edge (summary.json tde_zones)")
       ->capture_default_str();
-  eval_cmd->add_option("-o,--output", out_file, "Output folder: per-frame CSV, summary.json, metrics.png")->required();
+  eval_cmd->add_option("-o,--output", out_file, "Output folder: per-frame CSV, summary.json, metrics.png (required)");
+  CLI::App* holdout_cmd = eval_cmd->add_subcommand(
+      "holdout", "Judge vbc on a camera it never saw: the database's own tracked poses synthesized from camera C's calibration without C's images (full, static, best-frame), compared with C's images");
+  HoldoutOptions holdout_options;
+  holdout_cmd->add_option("--db", holdout_options.database, "Database folder (tracked)")->required()->check(CLI::ExistingDirectory);
+  holdout_cmd->add_option("--camera", holdout_options.camera, "The held-out camera's name")->required();
+  holdout_cmd->add_option("--sequence", holdout_options.sequence, "The query's sequence (default: the first)");
+  holdout_cmd->add_option("--frames", holdout_options.frames, "Query frames a:b of the sequence (default: the held-out frames, else all)");
+  holdout_cmd->add_option("--holdout-frames", holdout_options.holdout_frames, "Time steps a:b removed from the database for every camera (novel pose)");
+  holdout_cmd->add_option("-o,--output", holdout_options.output, "Output folder: source_db/, truth/, plan.json, full/ static/ best-frame/, eval/, report.html, summary.json")->required();
 
   // ---- vbc report
   CLI::App* report_cmd = app.add_subcommand(
@@ -715,7 +726,12 @@ int main(int argc, char** argv) {
       VBC_LOG_INFO("wrote {} frames ({}) to {} ({:.1f} ms/frame)", summary["frames"].get<int>(),
                    summary["mode"].get<std::string>(), synth_options.output.string(),
                    summary["ms_per_frame"].get<double>());
+    } else if (*holdout_cmd) {
+      holdout_options.threads = threads;
+      RunHoldout(holdout_options);
     } else if (*eval_cmd) {
+      if (result_specs.empty() || truth_dir.empty() || out_file.empty())
+        throw InputError("", "vbc eval", "--result, --truth and -o are required (or vbc eval holdout ...)");
       const EvalSummary summary = RunEvalCommand(eval_options, result_specs, truth_dir, out_file);
       std::cout << EvalSummaryText(summary);
     } else if (*report_cmd) {

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 
+#include "vbc/camera/calibration_io.h"
 #include "vbc/motion/joint_map.h"
 #include "vbc/motion/motion_import.h"
 #include "vbc/motion/resample.h"
@@ -16,6 +17,13 @@ void Query::Check(const std::string& source) const {
   if (motion_file.empty()) throw InputError(source, "motion.file", "is empty");
   if (!(fps > 0) || !std::isfinite(fps)) throw InputError(source, "fps", fmt::format("{} must be > 0", fps));
   if (width <= 0 || height <= 0) throw InputError(source, "size", fmt::format("{}x{} must be positive", width, height));
+  if (camera) {
+    camera->Check(source);
+    if (camera->width != width || camera->height != height)
+      throw InputError(source, "camera", fmt::format("is {}x{}, the query {}x{}", camera->width, camera->height, width, height));
+    if (camera->HasDistortion())
+      throw InputError(source, "camera", "has lens distortion: give it undistorted (targets are undistorted images)");
+  }
 }
 
 Json Query::ToJson() const {
@@ -27,6 +35,7 @@ Json Query::ToJson() const {
   j["width"] = width;
   j["height"] = height;
   j["camera_path"] = camera_path.ToJson();
+  if (camera) j["camera"] = CameraToJson(*camera);
   j["provenance"] = provenance;
   return j;
 }
@@ -47,6 +56,7 @@ Query Query::FromJson(const Json& json, const std::string& source) {
   q.width = GetJsonField<int>(json, "width", source);
   q.height = GetJsonField<int>(json, "height", source);
   q.camera_path = CameraPath::FromJson(GetJsonField<Json>(json, "camera_path", source), source);
+  if (json.contains("camera")) q.camera = CameraFromJson(json.at("camera"), source + ": camera", 0);
   q.provenance = json.value("provenance", Json::object());
   q.Check(source);
   return q;
@@ -91,9 +101,13 @@ QueryEvaluation EvaluateQuery(const Query& query, const Actor& actor, const fs::
     f.index = i;
     f.time_s = i / query.fps;
     f.pose = out.motion.frames[i];
-    f.camera = query.camera_path.CameraAt(f.time_s, query.width, query.height, fmt::format("target_{:06d}", i));
+    if (query.camera) {
+      f.camera = *query.camera;
+    } else {
+      f.camera = query.camera_path.CameraAt(f.time_s, query.width, query.height, fmt::format("target_{:06d}", i));
+    }
   }
-  out.camera_path_held = n > 0 && out.frames.back().time_s > query.camera_path.EndTime() + 1e-9 &&
+  out.camera_path_held = !query.camera && n > 0 && out.frames.back().time_s > query.camera_path.EndTime() + 1e-9 &&
                          query.camera_path.preset() != CameraPathPreset::kFixed;
   return out;
 }

@@ -8,12 +8,16 @@
 //    "fps": 45,                       (target frame rate; the motion is resampled to it)
 //    "width": 640, "height": 480,     (output resolution)
 //    "camera_path": { ...CameraPath JSON (camera/camera_path.h)... },
+//    "camera": { ...a calibrated camera (CameraToJson) ... }   (optional: a real camera, e.g. one
+//                held out of a database, seen from at every frame instead of the path; its size
+//                is the query's and it has no lens distortion: targets are undistorted images),
 //    "provenance": {"actor": "...", "camera_preset": "orbit", "created_by": "vbc query create"}}
 // Target frame i is at time i / fps from the first selected motion frame. A camera path shorter
 // than the motion holds its last pose (CameraPath::Evaluate clamps), and the summary says so.
 #pragma once
 
 #include <filesystem>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -33,9 +37,12 @@ struct Query {
   int width = 640;                       // > 0
   int height = 480;                      // > 0
   CameraPath camera_path = CameraPath::Fixed({});
+  // A calibrated camera used for every frame instead of camera_path (see above).
+  std::optional<Camera> camera;
   Json provenance = Json::object();
 
-  // Throws InputError (naming `source`) on a non-positive size or fps.
+  // Throws InputError (naming `source`) on a non-positive size or fps, or a camera whose size is
+  // not the query's or that has lens distortion.
   void Check(const std::string& source) const;
   Json ToJson() const;
   static Query FromJson(const Json& json, const std::string& source);
