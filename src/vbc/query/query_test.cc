@@ -85,6 +85,35 @@ TEST_F(QueryTest, ShortCameraPathHoldsItsEnd) {
   EXPECT_NEAR((eval.frames[60].camera.CenterInWorld() - eval.frames[89].camera.CenterInWorld()).norm(), 0, 1e-9);
 }
 
+TEST_F(QueryTest, ACalibratedCameraIsSeenFromAtEveryFrame) {
+  QueryCreateOptions options;
+  options.frames = "0:10";
+  options.width = 320;
+  options.height = 240;
+  Query q = CreateQuery(options, *actor_, kBoxing, "orbit");
+  Camera camera = LookAtCamera("held_out", Vec3d(0.5, 1.2, 3.5), Vec3d(0, 1, 0), Vec3d::UnitY(), 45, 320, 240);
+  camera.cx += 7;  // a real camera's principal point is off the centre
+  q.camera = camera;
+  const fs::path path = testing::TempDir("query_camera") / "q.json";
+  WriteQuery(path, q);
+  const Query back = ReadQuery(path);
+  ASSERT_TRUE(back.camera.has_value());
+  EXPECT_EQ(back.ToJson(), q.ToJson());
+  const QueryEvaluation eval = EvaluateQuery(back, *actor_);
+  for (const QueryFrame& f : eval.frames) {
+    EXPECT_NEAR(f.camera.cx, camera.cx, 1e-9);
+    EXPECT_LT((f.camera.CenterInWorld() - camera.CenterInWorld()).norm(), 1e-9);
+  }
+  EXPECT_FALSE(eval.camera_path_held);
+  // Its size must be the query's, and it must be undistorted.
+  Query other = q;
+  other.width = 640;
+  EXPECT_THROW(other.Check("q"), InputError);
+  other = q;
+  other.camera->dist[0] = 0.1;
+  EXPECT_THROW(other.Check("q"), InputError);
+}
+
 TEST(Query, BadFilesNameTheProblem) {
   const fs::path dir = testing::TempDir("query_bad");
   WriteJsonFile(dir / "other.json", Json{{"format", "something"}});
