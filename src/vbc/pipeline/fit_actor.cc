@@ -118,7 +118,7 @@ FitActorSummary FitActor(const FitActorOptions& options, const Actor& template_a
   summary.template_name = template_actor.name;
   const ActorShaper shaper(template_actor, source);
   const Database db = Database::Open(folder, /*read_only=*/true);
-  const std::vector<Camera>& cameras = db.Cameras();
+  const std::vector<Camera> cameras = TrackingCameras(db.Cameras(), options.fit.tracker.image_scale);
   ChosenFrames chosen = ChooseFrames(options, db);
   summary.frames = chosen.names;
 
@@ -129,6 +129,7 @@ FitActorSummary FitActor(const FitActorOptions& options, const Actor& template_a
     track.keypoints_dir = options.keypoints_dir;
     track.keypoint_model = options.keypoint_model;
     track.sequences = options.sequences;
+    track.tracker.image_scale = options.fit.tracker.image_scale;
     const TrackInputs inputs = LoadTrackInputs(track, template_actor, db);
     const FrameTracker tracker(options.fit.tracker, template_actor, cameras);
     std::vector<std::vector<std::pair<int, Vec3d>>> joints;

@@ -142,7 +142,8 @@ TrackDatabaseSummary TrackDatabase(const TrackDatabaseOptions& options, const fs
   // The user's 2D keypoints and 3D markers.
   const TrackInputs inputs = LoadTrackInputs(options, actor, db);
 
-  FrameTracker tracker(options.tracker, actor, cameras);
+  const std::vector<Camera> tracking_cameras = TrackingCameras(cameras, options.tracker.image_scale);
+  FrameTracker tracker(options.tracker, actor, tracking_cameras);  // keeps a reference to them
   int total = 0;
   for (const SequenceInfo& s : todo) total += s.num_frames * (options.tracker.backward_pass ? 2 : 1);
   ProgressOptions progress_options;

@@ -47,6 +47,25 @@ class TrackDatabaseTest : public ::testing::Test {
 };
 Actor* TrackDatabaseTest::actor_ = nullptr;
 
+TEST_F(TrackDatabaseTest, TracksFromImagesAndKeypointsAtHalfTheirSize) {
+  const fs::path db_folder = Capture("half_scale", {"builtin:punch"});
+  TrackDatabaseOptions o = Quiet();
+  o.tracker.image_scale = 0.5;
+  const TrackDatabaseSummary summary = TrackDatabase(o, db_folder);
+  EXPECT_TRUE(summary.database_tracked);
+  EXPECT_GT(summary.sequences[0].mean_confidence, 0.75);
+  // The trunk is found at half the resolution (120x90 images) too.
+  const TrackingErrorSummary errors = TrackingErrors(db_folder);
+  EXPECT_LT(errors.sequences[0].per_joint_mean_cm[static_cast<int>(CanonicalJoint::kPelvis)], 5.0);
+  EXPECT_LT(errors.sequences[0].per_joint_mean_cm[static_cast<int>(CanonicalJoint::kChest)], 5.0);
+  // The cameras the tracker sees, and a scale out of range.
+  const std::vector<Camera> half = TrackingCameras(Database::Open(db_folder).Cameras(), 0.5);
+  EXPECT_EQ(half[0].width, 120);
+  EXPECT_EQ(half[0].height, 90);
+  o.tracker.image_scale = 0;
+  EXPECT_THROW(o.tracker.Check(), InputError);
+}
+
 TEST_F(TrackDatabaseTest, TracksAnUntrackedCaptureForRetrievalAndLeavesOutACameraThatSeesNothing) {
   const fs::path db_folder = Capture("basic", {"builtin:punch"});
   OverwriteMasks(db_folder, 4, 0);  // camera c4 never sees the actor

@@ -76,16 +76,40 @@ UpAxis DetectMarkersUp(const MarkerTrack& track, const std::vector<Camera>& came
 
 }  // namespace
 
+std::vector<Camera> TrackingCameras(const std::vector<Camera>& cameras, double image_scale) {
+  std::vector<Camera> scaled = cameras;
+  if (image_scale == 1.0) return scaled;
+  for (Camera& c : scaled) {
+    ScaleCameraImage(std::max(1, static_cast<int>(std::lround(c.width * image_scale))),
+                     std::max(1, static_cast<int>(std::lround(c.height * image_scale))), &c);
+  }
+  return scaled;
+}
+
+namespace {
+
+// A database image or mask at the tracking cameras' size (area-averaged; masks thresholded).
+cv::Mat AtTrackingSize(const cv::Mat& image, const Camera& camera, bool is_mask) {
+  if (image.cols == camera.width && image.rows == camera.height) return image;
+  cv::Mat out;
+  cv::resize(image, out, cv::Size(camera.width, camera.height), 0, 0, cv::INTER_AREA);
+  if (is_mask) out = out > 127;
+  return out;
+}
+
+}  // namespace
+
 FrameObservation ReadTrackObservation(const Database& db, int sequence_id, int frame,
                                       const TrackerOptions& options, int* unsegmented) {
   const int num_cameras = db.NumCameras();
+  const std::vector<Camera> cameras = TrackingCameras(db.Cameras(), options.image_scale);
   FrameObservation observation;
   observation.masks.resize(num_cameras);
   observation.gray.resize(num_cameras);
   observation.colour.resize(num_cameras);
   std::atomic<int> full{0};
   ParallelFor(num_cameras, [&](int64_t c) {
-    const cv::Mat mask = db.ReadMask(sequence_id, frame, static_cast<int>(c));
+    const cv::Mat mask = AtTrackingSize(db.ReadMask(sequence_id, frame, static_cast<int>(c)), cameras[c], true);
     MaskField field = MakeMaskField(mask, options.contour_stride_px);
     // A mask covering (nearly) the whole image is no segmentation (e.g. an import without masks).
     if (field.area > 0.9 * mask.total()) {
@@ -95,7 +119,7 @@ FrameObservation ReadTrackObservation(const Database& db, int sequence_id, int f
     observation.masks[c] = std::move(field);
     const bool flow = options.flow_points_per_camera > 0, colour = options.colour_weight > 0 && !observation.masks[c].empty();
     if (flow || colour) {
-      const cv::Mat image = db.ReadImage(sequence_id, frame, static_cast<int>(c));
+      const cv::Mat image = AtTrackingSize(db.ReadImage(sequence_id, frame, static_cast<int>(c)), cameras[c], false);
       if (flow) cv::cvtColor(image, observation.gray[c], cv::COLOR_BGR2GRAY);
       if (colour) observation.colour[c] = ColourImage(image, options.colour_blur_px);
     }
@@ -135,6 +159,7 @@ TrackInputs LoadTrackInputs(const TrackDatabaseOptions& options, const Actor& ac
   TrackInputs inputs;
   if (options.keypoints_dir.empty() && options.markers_file.empty()) return inputs;
   const std::vector<Camera>& cameras = db.Cameras();
+  const std::vector<Camera> tracking = TrackingCameras(cameras, options.tracker.image_scale);
   const std::string database = db.folder().string();
   // Keypoint and marker files number the frames of one take: the database's one sequence.
   std::vector<SequenceInfo> sequences = db.Sequences();
@@ -169,7 +194,10 @@ TrackInputs LoadTrackInputs(const TrackDatabaseOptions& options, const Actor& ac
           TrackInputs::Person p;
           for (int j = 0; j < kNumCanonicalJoints; ++j) {
             if (!(joints.confidence[j] > 0)) continue;
-            p.joints.push_back({static_cast<int>(c), true, actor.canonical_joints[j], joints.pixel[j], joints.confidence[j]});
+            // Keypoints are pixels of the full-size image: onto the tracking cameras' pixels.
+            const Vec2d pixel((joints.pixel[j].x() - cameras[c].cx) / cameras[c].fx * tracking[c].fx + tracking[c].cx,
+                              (joints.pixel[j].y() - cameras[c].cy) / cameras[c].fy * tracking[c].fy + tracking[c].cy);
+            p.joints.push_back({static_cast<int>(c), true, actor.canonical_joints[j], pixel, joints.confidence[j]});
           }
           if (!p.joints.empty()) per_camera[c].push_back(std::move(p));
         }

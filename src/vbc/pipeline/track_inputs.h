@@ -29,7 +29,11 @@ struct TrackInputs {
   void AddTo(const FrameTracker& tracker, int frame, FrameObservation* observation) const;
 };
 
-// One time step of a sequence as the tracker reads it: every camera's mask as distance fields
+// The cameras as the tracker sees them: each scaled to `image_scale` of its size
+// (TrackerOptions::image_scale; the same cameras at 1).
+std::vector<Camera> TrackingCameras(const std::vector<Camera>& cameras, double image_scale);
+
+// One time step of a sequence as the tracker reads it (at TrackerOptions::image_scale): every camera's mask as distance fields
 // (a mask covering nearly the whole image is no segmentation and is left out, as an empty one)
 // and, when the options follow optical flow, its grey image. `unsegmented` (may be null) counts
 // the masks left out for covering the image.

@@ -56,6 +56,7 @@ void TrackerOptions::Check() const {
   if (!(limb_search_iou >= 0 && limb_search_iou <= 1)) VBC_THROW_INPUT("tracker option limb_search_iou = {} must be in [0, 1]", limb_search_iou);
   if (limb_refine_candidates < 0) VBC_THROW_INPUT("tracker option limb_refine_candidates = {} must be >= 0", limb_refine_candidates);
   if (!(recover_iou >= 0 && recover_iou <= 1)) VBC_THROW_INPUT("tracker option recover_iou = {} must be in [0, 1]", recover_iou);
+  if (!(image_scale > 0 && image_scale <= 1)) VBC_THROW_INPUT("tracker option image_scale = {} must be in (0, 1]", image_scale);
   if (search_orientations < 1) VBC_THROW_INPUT("tracker option search_orientations = {} must be >= 1", search_orientations);
   if (min_cameras < 1) VBC_THROW_INPUT("tracker option min_cameras = {} must be >= 1", min_cameras);
 }

@@ -60,6 +60,10 @@ struct TrackerOptions {
   bool backward_pass = true;        // fit the sequence again from its end, keep the better fits
   int search_orientations = 8;      // root orientations tried by the global search, >= 1
   int min_cameras = 2;              // cameras that must see the actor for a time step to be tracked
+  // Images, masks and keypoints are read at this scale of the cameras' size (the cameras scaled
+  // with them), (0, 1]: large footage (1080p and up) tracks at a fraction of the cost. Pixel
+  // options (huber_px, colour_blur_px, ...) are in the scaled images' pixels.
+  double image_scale = 1.0;
 
   // Throws InputError naming the field, the value and the rule.
   void Check() const;
