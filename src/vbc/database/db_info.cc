@@ -46,6 +46,10 @@ Json DatabaseInfoJson(const Database& db) {
   info["actor"] = db.actor_name();
   info["skeleton_joints"] = db.skeleton_joint_names().size();
   info["provenance"] = db.provenance();
+  int plates = 0;
+  for (const Camera& camera : db.Cameras()) plates += fs::exists(db.folder() / ImageStore::PlateRef(camera.name));
+  info["plates"] = plates;
+  info["segmented_sequences"] = db.Segmentations().size();
   info["sequence_list"] = list;
   return info;
 }
@@ -56,7 +60,8 @@ std::string DatabaseInfoText(const Database& db) {
       "database {} (format version {})\n"
       "  actor: {} ({} skeleton joints), {}{}\n"
       "  cameras: {} ({}x{}): {}\n"
-      "  sequences: {} ({} complete), frames: {}, images: {} ({}), facets: {}\n",
+      "  sequences: {} ({} complete), frames: {}, images: {} ({}), facets: {}\n"
+      "  background plates: {} of {} cameras; sequences segmented (vbc db segment): {}\n",
       info["path"].get<std::string>(), info["format_version"].get<int>(),
       info["actor"].get<std::string>(), info["skeleton_joints"].get<size_t>(),
       db.tracked() ? "tracked" : "untracked", db.HasTruePoses() ? ", true poses kept" : "",
@@ -68,7 +73,8 @@ std::string DatabaseInfoText(const Database& db) {
       }(),
       info["sequences"].get<size_t>(), info["complete_sequences"].get<int>(),
       info["frames"].get<int64_t>(), info["images"].get<int64_t>(),
-      info["image_format"].get<std::string>(), db.num_facets());
+      info["image_format"].get<std::string>(), db.num_facets(), info["plates"].get<int>(), db.NumCameras(),
+      info["segmented_sequences"].get<size_t>());
   for (const Json& s : info["sequence_list"]) {
     text += fmt::format("  {:>3} {:<24} {:>4}/{:<4} frames {:>5.1f} fps {:>6.1f} deg  {}{}\n",
                         s["id"].get<int>(), s["name"].get<std::string>(),
@@ -245,6 +251,12 @@ VerifyReport VerifyDatabase(const fs::path& folder, const VerifyOptions& options
         });
       }
     }
+  }
+
+  // Background plates (optional): decodable, the camera's size.
+  for (int c = 0; c < num_cameras; ++c) {
+    const fs::path plate = db.folder() / ImageStore::PlateRef(db.Cameras()[c].name);
+    if (fs::exists(plate)) v.CheckFile(plate, [&] { db.ReadPlate(c); });
   }
 
   // Rows that belong to no frame.

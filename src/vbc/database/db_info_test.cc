@@ -96,6 +96,20 @@ TEST(DbInfoTest, MissingAndUndecodableImagesAreReportedAndThrow) {
   }
 }
 
+TEST(DbInfoTest, VerifyChecksThePlates) {
+  const fs::path dir = MakeDatabase("db_verify_plates");
+  {
+    Database db = Database::Open(dir, /*read_only=*/false);
+    for (int c = 0; c < db.NumCameras(); ++c)
+      db.WritePlate(c, cv::Mat(db.Cameras()[c].height, db.Cameras()[c].width, CV_8UC3, cv::Scalar(1, 2, 3)));
+  }
+  EXPECT_TRUE(VerifyDatabase(dir).ok());
+  cv::imwrite((dir / "plates/c1.png").string(), cv::Mat(5, 7, CV_8UC3, cv::Scalar::all(9)));
+  const VerifyReport report = VerifyDatabase(dir);
+  EXPECT_EQ(report.num_problems, 1) << report.ToText();
+  EXPECT_TRUE(HasProblem(report, "plates/c1.png", "")) << report.ToText();
+}
+
 TEST(DbInfoTest, VerifyFindsWrongSizesBrokenBlobsAndNaN) {
   const fs::path dir = MakeDatabase("db_verify_blobs");
   {
