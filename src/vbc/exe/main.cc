@@ -316,7 +316,7 @@ int main(int argc, char** argv) {
   db_check->add_option("--keypoints", check_options.keypoints_dir, "OpenPose-style 2D keypoint JSON, one folder per camera")->check(CLI::ExistingDirectory);
   db_check->add_option("--keypoint-model", check_options.keypoint_model, "Keypoint layout: auto, body_25, body_25b, coco")->capture_default_str();
   db_check->add_option("--min-confidence", check_options.min_keypoint_confidence, "Keypoints below this confidence are not counted")->capture_default_str();
-  db_check->add_option("--markers", check_options.markers_file, "3D markers (OpenSim/Pose2Sim .trc)")->check(CLI::ExistingFile);
+  db_check->add_option("--markers", check_options.markers_file, "3D markers: OpenSim/Pose2Sim .trc, an EasyMocap keypoints3d/ folder, or vbc poses .json (vbc db poses)")->check(CLI::ExistingPath);
   db_check->add_option("--markers-up", check_options.markers_up, "Up axis of the TRC relative to the calibration: auto, y, z")->capture_default_str();
   db_check->add_flag("--json", json, "Print a JSON object instead of text");
 
@@ -331,7 +331,7 @@ int main(int argc, char** argv) {
   track_cmd->add_option("--sequences", track_options.sequences, "Sequences to track (default all not tracked yet)");
   track_cmd->add_option("--keypoints", track_options.keypoints_dir, "OpenPose-style 2D keypoint JSON, one folder per camera")->check(CLI::ExistingDirectory);
   track_cmd->add_option("--keypoint-model", track_options.keypoint_model, "Keypoint layout: auto, body_25, body_25b, coco")->capture_default_str();
-  track_cmd->add_option("--markers", track_options.markers_file, "3D markers (OpenSim/Pose2Sim .trc)")->check(CLI::ExistingFile);
+  track_cmd->add_option("--markers", track_options.markers_file, "3D markers: OpenSim/Pose2Sim .trc, an EasyMocap keypoints3d/ folder, or vbc poses .json (vbc db poses)")->check(CLI::ExistingPath);
   track_cmd->add_option("--markers-up", track_options.markers_up, "Up axis of the TRC relative to the calibration: auto, y, z")->capture_default_str();
   track_cmd->add_flag("--replace", track_options.replace, "Replace the tracked poses the database already has (with --sequences: of those sequences only)");
   track_cmd->add_option("--outer-iterations", track_options.tracker.outer_iterations, "Correspondence updates per time step")->capture_default_str();

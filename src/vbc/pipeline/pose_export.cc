@@ -1,5 +1,7 @@
 #include "vbc/pipeline/pose_export.h"
 
+#include <limits>
+
 #include <fmt/format.h>
 
 #include "vbc/actor/actor_gltf.h"
@@ -94,6 +96,39 @@ Json DatabasePosesJson(const Database& db, PoseKind which, const std::string& se
     j["sequences"].push_back(std::move(s));
   }
   return j;
+}
+
+std::vector<std::array<Vec3d, kNumCanonicalJoints>> ReadPosesJson(const fs::path& file, const std::string& sequence) {
+  const Json json = ReadJsonFile(file);
+  const std::string source = file.string();
+  if (!json.is_object() || !json.contains("sequences") || !json["sequences"].is_array())
+    throw InputError(source, "", "not a vbc poses file (expected \"sequences\": [...], as vbc db poses writes)");
+  const Json* chosen = nullptr;
+  std::vector<std::string> names;
+  for (const Json& s : json["sequences"]) {
+    names.push_back(s.value("name", ""));
+    if (s.value("name", "") == sequence) chosen = &s;
+  }
+  if (chosen == nullptr && json["sequences"].size() == 1) chosen = &json["sequences"][0];
+  if (chosen == nullptr)
+    throw InputError(source, "", fmt::format("no sequence '{}' (the file has: {})", sequence, fmt::join(names, ", ")));
+  std::vector<std::array<Vec3d, kNumCanonicalJoints>> rows;
+  std::array<Vec3d, kNumCanonicalJoints> missing;
+  missing.fill(Vec3d::Constant(std::numeric_limits<double>::quiet_NaN()));
+  for (const Json& frame : chosen->value("frames", Json::array())) {
+    const int f = frame.value("frame", -1);
+    const Json joints = frame.value("canonical_joints", Json());
+    if (f < 0 || f > 10000000 || !joints.is_array() || joints.size() != kNumCanonicalJoints)
+      throw InputError(source, fmt::format("frame {}", f), fmt::format("expected a frame number and {} canonical joints", kNumCanonicalJoints));
+    if (static_cast<int>(rows.size()) <= f) rows.resize(f + 1, missing);
+    for (int j = 0; j < kNumCanonicalJoints; ++j) {
+      const Json& p = joints[j];
+      if (!p.is_array() || p.size() != 3 || !p[0].is_number() || !p[1].is_number() || !p[2].is_number())
+        throw InputError(source, fmt::format("frame {} joint {}", f, j), "expected [x, y, z]");
+      rows[f][j] = Vec3d(p[0].get<double>(), p[1].get<double>(), p[2].get<double>());
+    }
+  }
+  return rows;
 }
 
 Motion SequencePosesMotion(const Database& db, PoseKind which, int sequence_id, const Skeleton& skeleton) {

@@ -52,6 +52,13 @@ struct PoseExportSummary {
 // The poses JSON of the database (see above).
 Json DatabasePosesJson(const Database& db, PoseKind which, const std::string& sequence);
 
+// Reads the poses JSON back (a tracking input, `vbc track --markers FILE.json`): the canonical
+// joints of sequence `sequence` (or of the file's only sequence when it holds one), indexed by
+// frame, NaN for frames the file does not hold. InputError naming the file for a malformed file,
+// a wrong joint count, or an unknown sequence (listing the file's).
+std::vector<std::array<Vec3d, kNumCanonicalJoints>> ReadPosesJson(const std::filesystem::path& file,
+                                                                  const std::string& sequence);
+
 // One sequence's stored full poses as a motion on `skeleton` (metres, the sequence's fps).
 Motion SequencePosesMotion(const Database& db, PoseKind which, int sequence_id, const Skeleton& skeleton);
 

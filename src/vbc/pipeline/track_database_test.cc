@@ -13,6 +13,7 @@
 #include "vbc/database/catalog.h"
 #include "vbc/pipeline/capture.h"
 #include "vbc/pipeline/pipeline_test_util.h"
+#include "vbc/pipeline/pose_export.h"
 #include "vbc/pipeline/track_inputs.h"
 #include "vbc/tracking/pose_parameters.h"
 #include "vbc/util/test_paths.h"
@@ -46,6 +47,34 @@ class TrackDatabaseTest : public ::testing::Test {
   static Actor* actor_;
 };
 Actor* TrackDatabaseTest::actor_ = nullptr;
+
+TEST_F(TrackDatabaseTest, TracksFromAnotherToolsPosesGivenAsMarkers) {
+  // vbc's own poses JSON (here the studio's true joints, as another tool would give them) as the
+  // marker term's targets, without any segmentation: the markers alone place the body.
+  const fs::path db_folder = Capture("json_markers", {"builtin:punch"});
+  PoseExportOptions export_options;
+  export_options.which = PoseKind::kTrue;
+  const fs::path poses = db_folder.parent_path() / "true_poses.json";
+  ExportDatabasePoses(export_options, db_folder, poses);
+  OverwriteMasks(db_folder, -1, 255);  // no segmentation
+  TrackDatabaseOptions o = Quiet();
+  o.markers_file = poses;
+  const TrackDatabaseSummary summary = TrackDatabase(o, db_folder);
+  EXPECT_TRUE(summary.database_tracked);
+  const TrackingErrorSummary errors = TrackingErrors(db_folder);
+  for (CanonicalJoint j : {CanonicalJoint::kPelvis, CanonicalJoint::kLeftKnee, CanonicalJoint::kRightElbow})
+    EXPECT_LT(errors.sequences[0].per_joint_mean_cm[static_cast<int>(j)], 3.0) << static_cast<int>(j);
+  // A poses file of another sequence is refused, naming the sequences it has.
+  Json other = ReadJsonFile(poses);
+  other["sequences"].push_back(other["sequences"][0]);
+  other["sequences"][0]["name"] = "a";
+  other["sequences"][1]["name"] = "b";
+  WriteJsonFile(poses, other);
+  TrackDatabaseOptions again = Quiet();
+  again.markers_file = poses;
+  again.replace = true;
+  EXPECT_THROW(TrackDatabase(again, db_folder), InputError);
+}
 
 TEST_F(TrackDatabaseTest, TracksFromImagesAndKeypointsAtHalfTheirSize) {
   const fs::path db_folder = Capture("half_scale", {"builtin:punch"});

@@ -1,12 +1,16 @@
 #include "vbc/pipeline/track_inputs.h"
 
 #include <atomic>
+#include <algorithm>
 #include <cmath>
+#include <limits>
 
 #include <opencv2/imgproc.hpp>
 
 #include "vbc/database/catalog.h"
 #include "vbc/pipeline/track_database.h"
+#include "vbc/pipeline/pose_export.h"
+#include "vbc/tracking/keypoints3d_io.h"
 #include "vbc/tracking/keypoints_io.h"
 #include "vbc/tracking/markers_io.h"
 #include "vbc/tracking/surface_colours.h"
@@ -226,6 +230,29 @@ TrackInputs LoadTrackInputs(const TrackDatabaseOptions& options, const Actor& ac
 
 std::vector<CanonicalJointPositions> ReadMarkersInDatabaseWorld(const std::filesystem::path& trc_file,
                                                                 const std::string& markers_up, const Database& db) {
+  // vbc's own poses: already in the database's world.
+  if (fs::is_regular_file(trc_file) && trc_file.extension() == ".json") {
+    const std::vector<SequenceInfo> sequences = db.Sequences();
+    return ReadPosesJson(trc_file, sequences.size() == 1 ? sequences[0].name : "");
+  }
+  // EasyMocap's keypoints3d/: the calibration's world; one person (id 0, else the first).
+  if (fs::is_directory(trc_file)) {
+    const Keypoints3dFrames read = ReadKeypoints3dFolder(trc_file);
+    const std::vector<KeypointJoint> map = CanonicalKeypointMap(read.model);
+    const Mat3d world_from_calibration = WorldFromCalibration(db);
+    std::vector<CanonicalJointPositions> rows;
+    CanonicalJointPositions missing;
+    missing.fill(Vec3d::Constant(std::numeric_limits<double>::quiet_NaN()));
+    for (const auto& [frame, people] : read.frames) {
+      if (static_cast<int>(rows.size()) <= frame) rows.resize(frame + 1, missing);
+      if (people.empty()) continue;
+      const auto it = std::find_if(people.begin(), people.end(), [](const Person3d& p) { return p.id == 0; });
+      const auto joints = CanonicalJointsOfPerson3d(it != people.end() ? *it : people.front(), map, 0.05);
+      for (int j = 0; j < kNumCanonicalJoints; ++j)
+        if (joints[j].allFinite()) rows[frame][j] = world_from_calibration * joints[j];
+    }
+    return rows;
+  }
   const MarkerTrack track = ReadTrc(trc_file);
   const std::vector<MarkerJoint> map = CanonicalMarkerMap(track.names);
   if (map.empty()) throw InputError(trc_file.string(), "", "no marker names a joint vbc knows (RHip, LKnee, ...)");

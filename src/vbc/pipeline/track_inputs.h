@@ -40,10 +40,15 @@ std::vector<Camera> TrackingCameras(const std::vector<Camera>& cameras, double i
 FrameObservation ReadTrackObservation(const Database& database, int sequence_id, int frame,
                                       const TrackerOptions& options, int* unsegmented = nullptr);
 
-// A TRC file's rows as canonical joints in the database's world (metres; NaN where a marker is
-// missing): the TRC's Y-up axes undone for the calibration's up (`markers_up` auto, y or z; auto
-// = the one under which more markers project into the images), then the turn `vbc db import`
-// gave the calibration's world (meta.provenance import.world_from_calibration).
+// Another tool's 3D poses as canonical joints in the database's world, indexed by frame (metres;
+// NaN where a marker is missing):
+//  - a TRC file: the TRC's Y-up axes undone for the calibration's up (`markers_up` auto, y or z;
+//    auto = the one under which more markers project into the images), then the turn `vbc db
+//    import` gave the calibration's world (meta.provenance import.world_from_calibration);
+//  - an EasyMocap keypoints3d/ folder (tracking/keypoints3d_io.h): the person with id 0 (else the
+//    first), in the calibration's world, turned likewise;
+//  - a vbc poses .json (`vbc db poses`, pipeline/pose_export.h): already the database's world;
+//    the sequence of the database's name when it has one, else the file's only one.
 std::vector<CanonicalJointPositions> ReadMarkersInDatabaseWorld(const std::filesystem::path& trc_file,
                                                                 const std::string& markers_up,
                                                                 const Database& database);

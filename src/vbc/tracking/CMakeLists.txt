@@ -3,10 +3,10 @@
 
 # Readers of other tools' poses: OpenPose-style keypoint JSON, OpenSim/Pose2Sim TRC markers.
 set(VBC_TRACKING_IO_SRCS
-  keypoints_io.cc markers_io.cc
+  keypoints_io.cc keypoints3d_io.cc markers_io.cc
 )
 set(VBC_TRACKING_IO_TESTS
-  keypoints_io_test.cc markers_io_test.cc
+  keypoints_io_test.cc keypoints3d_io_test.cc markers_io_test.cc
 )
 
 # The tracker.

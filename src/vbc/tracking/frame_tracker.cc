@@ -56,6 +56,7 @@ void TrackerOptions::Check() const {
   if (!(limb_search_iou >= 0 && limb_search_iou <= 1)) VBC_THROW_INPUT("tracker option limb_search_iou = {} must be in [0, 1]", limb_search_iou);
   if (limb_refine_candidates < 0) VBC_THROW_INPUT("tracker option limb_refine_candidates = {} must be >= 0", limb_refine_candidates);
   if (!(recover_iou >= 0 && recover_iou <= 1)) VBC_THROW_INPUT("tracker option recover_iou = {} must be in [0, 1]", recover_iou);
+  if (min_markers < 1) VBC_THROW_INPUT("tracker option min_markers = {} must be >= 1", min_markers);
   if (!(image_scale > 0 && image_scale <= 1)) VBC_THROW_INPUT("tracker option image_scale = {} must be in (0, 1]", image_scale);
   if (search_orientations < 1) VBC_THROW_INPUT("tracker option search_orientations = {} must be >= 1", search_orientations);
   if (min_cameras < 1) VBC_THROW_INPUT("tracker option min_cameras = {} must be >= 1", min_cameras);
@@ -416,7 +417,10 @@ FrameFit FrameTracker::Fit(const FrameObservation& observation, std::vector<doub
   fit.x = x;
   fit.pose = PoseFromParameters(param_, x.data(), base_);
   fit.iou = SilhouetteIou(observation, fit.pose, &fit.mean_iou);
-  if (observation.CamerasWithMasks() == 0) fit.mean_iou = std::max(0.0, KeypointAgreement(observation, fit.pose));
+  if (observation.CamerasWithMasks() == 0) {
+    const double keypoints = KeypointAgreement(observation, fit.pose);
+    fit.mean_iou = std::max(0.0, keypoints >= 0 ? keypoints : MarkerAgreement(observation, fit.pose));
+  }
   return fit;
 }
 
@@ -434,6 +438,24 @@ double FrameTracker::KeypointAgreement(const FrameObservation& observation, cons
     weight += k.weight;
   }
   return weight > 0 ? sum / weight : -1;
+}
+
+double FrameTracker::MarkerAgreement(const FrameObservation& observation, const Pose& pose) const {
+  const std::vector<Rigid3d> world = ForwardKinematics(actor_->skeleton, pose);
+  const double sigma = options_.marker_sigma_m;
+  double sum = 0, weight = 0;
+  for (const MarkerTarget& m : observation.markers) {
+    if (m.joint < 0 || m.joint >= static_cast<int>(world.size())) continue;
+    const double d2 = (world[m.joint].translation() - m.position).squaredNorm();
+    sum += m.weight * std::exp(-d2 / (2 * sigma * sigma));
+    weight += m.weight;
+  }
+  return weight > 0 ? sum / weight : -1;
+}
+
+bool FrameTracker::Observes(const FrameObservation& observation) const {
+  return observation.CamerasSeeing() >= options_.min_cameras ||
+         static_cast<int>(observation.markers.size()) >= options_.min_markers;
 }
 
 }  // namespace vbc

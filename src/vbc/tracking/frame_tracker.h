@@ -60,6 +60,7 @@ struct TrackerOptions {
   bool backward_pass = true;        // fit the sequence again from its end, keep the better fits
   int search_orientations = 8;      // root orientations tried by the global search, >= 1
   int min_cameras = 2;              // cameras that must see the actor for a time step to be tracked
+  int min_markers = 4;              // ... or 3D markers it must have (tracked from them alone), >= 1
   // Images, masks and keypoints are read at this scale of the cameras' size (the cameras scaled
   // with them), (0, 1]: large footage (1080p and up) tracks at a fraction of the cost. Pixel
   // options (huber_px, colour_blur_px, ...) are in the scaled images' pixels.
@@ -86,6 +87,7 @@ struct FrameFit {
   double energy = 0;       // final cost (0.5 x sum of squared residuals)
   std::vector<double> iou;  // per camera: the model's silhouette over the mask (-1 = left out)
   double mean_iou = 0;     // over the cameras used; without any mask, KeypointAgreement instead
+                           // (without keypoints either, MarkerAgreement)
   int iterations = 0;      // Levenberg-Marquardt iterations, all outer iterations
   std::map<std::string, double> term_costs;  // final cost per term
 };
@@ -126,6 +128,12 @@ class FrameTracker {
   // exp(-d^2 / (2 sigma^2)) over the keypoints of at least min_keypoint_confidence (d = pixel
   // distance, sigma = keypoint_sigma_px), in [0, 1]; -1 without such keypoints.
   double KeypointAgreement(const FrameObservation& observation, const Pose& pose) const;
+  // The same for 3D markers: the weighted mean of exp(-d^2 / (2 sigma^2)), d the joint's distance
+  // to its marker, sigma = marker_sigma_m; -1 without markers.
+  double MarkerAgreement(const FrameObservation& observation, const Pose& pose) const;
+  // Whether the time step can be tracked: min_cameras cameras see the actor (masks or keypoints),
+  // or it has min_markers markers.
+  bool Observes(const FrameObservation& observation) const;
 
   // The known sample vertices camera `camera_index` sees (depth test against `buffers`).
   std::vector<ColourSample> VisibleColourSamples(int camera_index, const std::vector<Vec3f>& positions,

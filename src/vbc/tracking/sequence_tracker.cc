@@ -162,7 +162,7 @@ std::vector<TrackedFrame> TrackSequence(const FrameTracker& tracker, int num_fra
     Timer timer;
     FrameObservation observation = source(f);
     TrackedFrame out;
-    if (observation.CamerasSeeing() < tracker.options().min_cameras) {
+    if (!tracker.Observes(observation)) {
       out = Unobserved(tracker, f, observation, forward);
       forward.Reset();
     } else {
