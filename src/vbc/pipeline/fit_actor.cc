@@ -5,6 +5,7 @@
 #include "vbc/actor/actor_gltf.h"
 #include "vbc/database/catalog.h"
 #include "vbc/pipeline/track_database.h"
+#include "vbc/pipeline/stored_keypoints.h"
 #include "vbc/pipeline/track_inputs.h"
 #include "vbc/tracking/initialization.h"
 #include "vbc/util/exception.h"
@@ -124,7 +125,11 @@ FitActorSummary FitActor(const FitActorOptions& options, const Actor& template_a
 
   // The user's keypoints: onto the time steps, and the limbs' lengths from their triangulation.
   ActorShape initial;
-  if (!options.keypoints_dir.empty()) {
+  const std::vector<SequenceInfo> sequences = db.Sequences();
+  const bool stored = options.keypoints_dir.empty() && options.sequences.size() <= 1 &&
+                      !StoredKeypoints(folder, options.sequences.empty() ? (sequences.size() == 1 ? sequences[0].name : "")
+                                                                         : options.sequences[0]).empty();
+  if (!options.keypoints_dir.empty() || stored) {  // given, or kept in the database
     TrackDatabaseOptions track;
     track.keypoints_dir = options.keypoints_dir;
     track.keypoint_model = options.keypoint_model;

@@ -5,6 +5,8 @@
 
 #include <gtest/gtest.h>
 
+#include <fstream>
+
 #include <opencv2/imgcodecs.hpp>
 
 #include "vbc/actor/actor_gltf.h"
@@ -14,6 +16,7 @@
 #include "vbc/pipeline/capture.h"
 #include "vbc/pipeline/pipeline_test_util.h"
 #include "vbc/pipeline/pose_export.h"
+#include "vbc/pipeline/stored_keypoints.h"
 #include "vbc/pipeline/track_inputs.h"
 #include "vbc/tracking/pose_parameters.h"
 #include "vbc/util/test_paths.h"
@@ -47,6 +50,39 @@ class TrackDatabaseTest : public ::testing::Test {
   static Actor* actor_;
 };
 Actor* TrackDatabaseTest::actor_ = nullptr;
+
+TEST_F(TrackDatabaseTest, KeypointsKeptInTheDatabaseAreCheckedAndUsedByDefault) {
+  const fs::path db_folder = Capture("stored_keypoints", {"builtin:punch"});
+  // An OpenPose-style folder (Pose2Sim naming) with one BODY_25 person per frame and camera.
+  const fs::path dir = db_folder.parent_path() / "pose";
+  fs::remove_all(dir);
+  std::string points;
+  for (int k = 0; k < 25; ++k) points += fmt::format("{}{}, {}, 0.8", k ? ", " : "", 100 + k, 80 + k);
+  for (int c = 0; c < 6; ++c) {
+    fs::create_directories(dir / fmt::format("c{}_json", c));
+    for (int f = 0; f < 3; ++f)
+      std::ofstream(dir / fmt::format("c{}_json", c) / fmt::format("c{}.{:04d}.json", c, f))
+          << "{\"people\": [{\"pose_keypoints_2d\": [" << points << "]}]}";
+  }
+  StoreKeypoints(dir, "punch_dir000", db_folder);
+  const fs::path kept = StoredKeypoints(db_folder, "punch_dir000");
+  ASSERT_FALSE(kept.empty());
+  EXPECT_TRUE(fs::exists(kept / "c3_json" / "c3.0002.json"));
+  // Without --keypoints the tracker reads the kept ones.
+  const Database db = Database::Open(db_folder);
+  const TrackInputs inputs = LoadTrackInputs(Quiet(), *actor_, db);
+  EXPECT_EQ(inputs.keypoints.size(), 3u);
+  // Keypoints for fewer frames than the images: the error names the camera and the frame.
+  fs::remove(dir / "c1_json" / "c1.0002.json");
+  try {
+    StoreKeypoints(dir, "punch_dir000", db_folder);
+    FAIL() << "keypoints for fewer frames were accepted";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("c1"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("frame 2"), std::string::npos) << e.what();
+  }
+  EXPECT_TRUE(fs::exists(kept / "c1_json" / "c1.0002.json"));  // the kept copy is untouched
+}
 
 TEST_F(TrackDatabaseTest, TracksFromAnotherToolsPosesGivenAsMarkers) {
   // vbc's own poses JSON (here the studio's true joints, as another tool would give them) as the

@@ -10,6 +10,7 @@
 #include "vbc/database/catalog.h"
 #include "vbc/pipeline/track_database.h"
 #include "vbc/pipeline/pose_export.h"
+#include "vbc/pipeline/stored_keypoints.h"
 #include "vbc/tracking/keypoints3d_io.h"
 #include "vbc/tracking/keypoints_io.h"
 #include "vbc/tracking/markers_io.h"
@@ -161,7 +162,6 @@ void TrackInputs::AddTo(const FrameTracker& tracker, int frame, FrameObservation
 TrackInputs LoadTrackInputs(const TrackDatabaseOptions& options, const Actor& actor,
                             const Database& db) {
   TrackInputs inputs;
-  if (options.keypoints_dir.empty() && options.markers_file.empty()) return inputs;
   const std::vector<Camera>& cameras = db.Cameras();
   const std::vector<Camera> tracking = TrackingCameras(cameras, options.tracker.image_scale);
   const std::string database = db.folder().string();
@@ -172,18 +172,26 @@ TrackInputs LoadTrackInputs(const TrackDatabaseOptions& options, const Actor& ac
       return std::find(options.sequences.begin(), options.sequences.end(), s.name) == options.sequences.end();
     });
   }
+  // Without --keypoints, the keypoints the database keeps for its one sequence (vbc db import
+  // --keypoints).
+  fs::path keypoints_dir = options.keypoints_dir;
+  if (keypoints_dir.empty() && options.markers_file.empty()) {
+    if (sequences.size() != 1) return inputs;
+    keypoints_dir = StoredKeypoints(db.folder(), sequences.front().name);
+    if (keypoints_dir.empty()) return inputs;
+    VBC_LOG_INFO("{}: the keypoints it keeps for '{}'", database, sequences.front().name);
+  }
   if (sequences.size() != 1)
     throw InputError(database, "", fmt::format("--keypoints/--markers number the frames of one take, but {} sequences are to be tracked: choose one with --sequences", sequences.size()));
   const SequenceInfo& sequence = sequences.front();
   int first_frame = 0;
-  const Json& provenance = db.provenance();
-  if (provenance.contains("import") && provenance["import"].contains("first_frame"))
-    first_frame = provenance["import"]["first_frame"].get<int>();
+  const Json provenance = sequence.provenance.contains("import") ? sequence.provenance["import"] : db.provenance().value("import", Json::object());
+  if (provenance.contains("first_frame")) first_frame = provenance["first_frame"].get<int>();
 
-  if (!options.keypoints_dir.empty()) {
+  if (!keypoints_dir.empty()) {
     std::vector<std::string> names;
     for (const Camera& c : cameras) names.push_back(c.name);
-    const KeypointFrames read = ReadKeypointFolder(options.keypoints_dir, names, KeypointModelFromString(options.keypoint_model));
+    const KeypointFrames read = ReadKeypointFolder(keypoints_dir, names, KeypointModelFromString(options.keypoint_model));
     const std::vector<KeypointJoint> map = CanonicalKeypointMap(read.model);
     int files = 0;
     for (int f = 0; f < sequence.num_frames; ++f) {
@@ -210,8 +218,8 @@ TrackInputs LoadTrackInputs(const TrackDatabaseOptions& options, const Actor& ac
       if (any) inputs.keypoints[f] = std::move(per_camera);
     }
     if (files == 0)
-      throw InputError(options.keypoints_dir.string(), "", fmt::format("no keypoint file for frames {}..{} of sequence '{}'", first_frame, first_frame + sequence.num_frames - 1, sequence.name));
-    VBC_LOG_INFO("{}: {} keypoints ({} frame files for sequence '{}')", options.keypoints_dir.string(), KeypointModelToString(read.model), files, sequence.name);
+      throw InputError(keypoints_dir.string(), "", fmt::format("no keypoint file for frames {}..{} of sequence '{}'", first_frame, first_frame + sequence.num_frames - 1, sequence.name));
+    VBC_LOG_INFO("{}: {} keypoints ({} frame files for sequence '{}')", keypoints_dir.string(), KeypointModelToString(read.model), files, sequence.name);
   }
 
   if (!options.markers_file.empty()) {
