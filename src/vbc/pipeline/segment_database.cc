@@ -10,6 +10,7 @@
 #include "vbc/actor/actor_gltf.h"
 #include "vbc/database/catalog.h"
 #include "vbc/database/plate_files.h"
+#include "vbc/pipeline/shadow_light.h"
 #include "vbc/pipeline/silhouette.h"
 #include "vbc/util/exception.h"
 #include "vbc/util/logging.h"
@@ -60,6 +61,11 @@ std::string SegmentDatabaseSummary::ToText() const {
     if (!q.cameras_without_actor.empty())
       s += fmt::format("    no actor found in camera(s) {}\n", fmt::join(q.cameras_without_actor, ", "));
   }
+  if (main_light.contains("direction")) {
+    const std::vector<double> d = main_light["direction"].get<std::vector<double>>();
+    s += fmt::format("main light (from the actor's shadows): toward ({:.3f}, {:.3f}, {:.3f}), {} time steps, spread {:.1f} deg\n",
+                     d[0], d[1], d[2], main_light["time_steps"].get<int>(), main_light["spread_deg"].get<double>());
+  }
   s += fmt::format("segmented {} sequence(s) in {:.1f} s\n", sequences.size(), seconds);
   return s;
 }
@@ -67,7 +73,7 @@ std::string SegmentDatabaseSummary::ToText() const {
 nlohmann::json SegmentDatabaseSummary::ToJson() const {
   nlohmann::json seqs = nlohmann::json::array();
   for (const SequenceSegmentSummary& q : sequences) seqs.push_back(q.ToJson());
-  return {{"plates", plates}, {"sequences", seqs}, {"seconds", seconds}};
+  return {{"plates", plates}, {"sequences", seqs}, {"main_light", main_light}, {"seconds", seconds}};
 }
 
 namespace {
@@ -176,6 +182,7 @@ SegmentDatabaseSummary SegmentDatabase(const SegmentDatabaseOptions& options, co
   progress_options.quiet = options.quiet;
   ProgressBar progress("segment", total, progress_options);
 
+  ShadowLightEstimator light;  // the main light, from the shadows the tracked actor casts
   for (const SequenceInfo& s : sequences) {
     Timer sequence_timer;
     SequenceSegmentSummary q;
@@ -188,11 +195,17 @@ SegmentDatabaseSummary SegmentDatabase(const SegmentDatabaseOptions& options, co
     ParallelFor(s.num_frames, [&](int64_t frame) {
       const int f = static_cast<int>(frame);
       std::optional<FramePose> pose;
-      if (use_prior) pose = db.LoadFramePose(s.id, f, PoseKind::kTracked);
+      std::vector<Vec3f> vertices;
+      if (use_prior) {
+        pose = db.LoadFramePose(s.id, f, PoseKind::kTracked);
+        vertices = PosedVertices(*actor, pose->pose);
+      }
+      std::vector<cv::Mat> shadows(num_cameras);
       for (int c = 0; c < num_cameras; ++c) {
         const cv::Mat image = db.ReadImage(s.id, f, c);
-        const cv::Mat prior = pose ? RenderSilhouette(*actor, cameras[c], pose->pose) : cv::Mat();
-        const ViewSegmentation view = SegmentView(segmentation, image, plates[c], prior);
+        const cv::Mat prior = pose ? RenderSilhouette(*actor, cameras[c], vertices) : cv::Mat();
+        ViewSegmentation view = SegmentView(segmentation, image, plates[c], prior);
+        shadows[c] = std::move(view.shadow);
         const cv::Mat old = db.ReadMask(s.id, f, c);
         db.WriteMask(s.id, f, c, view.mask);
         const int pixels = cv::countNonZero(view.mask);
@@ -202,6 +215,7 @@ SegmentDatabaseSummary SegmentDatabase(const SegmentDatabaseOptions& options, co
         change += Iou(old, view.mask);
         if (pixels > 0) ++frames_with_actor[c];
       }
+      if (use_prior) light.Add(vertices, cameras, shadows);
       progress.Advance();
     });
     const double views = static_cast<double>(s.num_frames) * num_cameras;
@@ -215,6 +229,18 @@ SegmentDatabaseSummary SegmentDatabase(const SegmentDatabaseOptions& options, co
     summary.sequences.push_back(std::move(q));
   }
   progress.Finish();
+  if (use_prior) {
+    Json estimate;
+    light.Estimate(&estimate);
+    summary.main_light = estimate;
+    for (const SequenceInfo& s : sequences) {
+      for (auto& [id, record] : db.Segmentations()) {
+        if (id != s.id) continue;
+        record["main_light"] = estimate;
+        db.WriteSegmentation(id, record);
+      }
+    }
+  }
   summary.seconds = timer.ElapsedSeconds();
   return summary;
 }

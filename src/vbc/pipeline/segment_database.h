@@ -59,6 +59,9 @@ struct SequenceSegmentSummary {
 struct SegmentDatabaseSummary {
   std::string plates;  // "given", "stored" or "median"
   std::vector<SequenceSegmentSummary> sequences;
+  // With the prior: the main light's direction estimated from the actor's shadows
+  // (shadow_light.h: direction, time_steps, spread_deg, floor_y), also in each sequence's record.
+  nlohmann::json main_light = nlohmann::json::object();
   double seconds = 0;
   std::string ToText() const;
   nlohmann::json ToJson() const;

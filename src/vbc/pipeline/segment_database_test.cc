@@ -11,6 +11,7 @@
 #include "vbc/database/catalog.h"
 #include "vbc/database/db_info.h"
 #include "vbc/pipeline/pipeline_test_util.h"
+#include "vbc/studio/appearance.h"
 
 namespace vbc {
 namespace {
@@ -79,12 +80,18 @@ TEST_F(SegmentDatabaseTest, MasksFromTheStudioPlatesMatchTheExactMasksAndThePrio
   const double iou_refined = MeanIou(Masks(db_folder), exact);
   EXPECT_GT(iou_refined, 0.92);
   EXPECT_GE(iou_refined, iou_plain - 0.005);
+  // The main light, from the shadows the tracked actor casts: the studio's key light.
+  ASSERT_TRUE(refined.main_light.contains("direction"));
+  const std::vector<double> d = refined.main_light["direction"].get<std::vector<double>>();
+  const Vec3d key = StudioOptions{}.key.direction_to_light.cast<double>().normalized();
+  EXPECT_LT(std::acos(std::clamp(Vec3d(d[0], d[1], d[2]).dot(key), -1.0, 1.0)) * 180 / M_PI, 8.0);
   // The record of how the masks were made, and a database that still verifies.
   const Database db = Database::Open(db_folder);
   const auto records = db.Segmentations();
   ASSERT_EQ(records.size(), 1u);
   EXPECT_EQ(records[0].second["plates"], "stored");
   EXPECT_TRUE(records[0].second["summary"]["used_prior"].get<bool>());
+  EXPECT_TRUE(records[0].second.contains("main_light"));
   EXPECT_TRUE(VerifyDatabase(db_folder, VerifyOptions{}).ok());
 }
 

@@ -5,9 +5,17 @@
 
 namespace vbc {
 
-cv::Mat RenderSilhouette(const Actor& actor, const Camera& camera, const Pose& pose) {
+std::vector<Vec3f> PosedVertices(const Actor& actor, const Pose& pose) {
   std::vector<Vec3f> positions;
   SkinMesh(actor.mesh.positions, {}, actor.weights, SkinningTransforms(actor.skeleton, pose), &positions, nullptr);
+  return positions;
+}
+
+cv::Mat RenderSilhouette(const Actor& actor, const Camera& camera, const Pose& pose) {
+  return RenderSilhouette(actor, camera, PosedVertices(actor, pose));
+}
+
+cv::Mat RenderSilhouette(const Actor& actor, const Camera& camera, const std::vector<Vec3f>& positions) {
   RasterOptions raster;
   raster.compute_coverage = false;
   raster.compute_labels = false;

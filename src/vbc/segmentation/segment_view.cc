@@ -28,6 +28,7 @@ ViewSegmentation SegmentView(const SegmentationOptions& options, const cv::Mat& 
     out.used_prior = true;
   }
   out.mask = mask;
+  out.shadow = subtraction.shadow & ~mask;
   return out;
 }
 

@@ -27,6 +27,7 @@ struct ViewSegmentation {
   cv::Mat mask;             // CV_8UC1, 0 background, 255 actor
   double noise_sigma = 0;   // of the image against its plate, 8-bit levels
   int shadow_pixels = 0;    // pixels recognized as cast shadow
+  cv::Mat shadow;           // CV_8UC1, 255 where a cast shadow lies outside the mask
   bool used_prior = false;  // step 3 ran
 };
 
