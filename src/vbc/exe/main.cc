@@ -421,7 +421,7 @@ int main(int argc, char** argv) {
     c->add_option("--alpha-band", so.alpha_band_px, "Alpha from the warped source masks within N px outside the target silhouette where they reach beyond the source's mesh (hair, loose cloth the mesh lacks), the query mesh's coverage elsewhere (0 = coverage only)")->capture_default_str();
     c->add_option("--alpha-band-inside", so.alpha_band_inside_px, "Alpha from the warped source masks also within N px inside the silhouette (0 = opaque inside; the paper's band: 3)")->capture_default_str();
     c->add_option("--shadow-lights", so.shadow_lights, "Lights of the ground shadows (0 = none)")->capture_default_str();
-    c->add_option("--shadow-light", shadow_light, "World direction x y z toward the main light of the shadows (default: the virtual studio's key light)")->expected(3);
+    c->add_option("--shadow-light", shadow_light, "World direction x y z toward the main light of the shadows (default: the one vbc db segment estimated from the database's shadows, else the virtual studio's key light)")->expected(3);
     c->add_option("--shadow-spread", so.shadow_spread_deg, "Half-angle of the cone of shadow lights around it, degrees")->capture_default_str();
     c->add_option("--source-cache-mb", so.source_cache_mb, "Decoded source views kept for reuse, MiB (0 = none; 4.4 MiB per 640x480 view; pixels do not depend on it)")->capture_default_str();
     c->add_flag("--debug", so.debug_layers, "Also write debug/ layers (sources, holes, ignored source pixels)");
@@ -719,7 +719,10 @@ int main(int argc, char** argv) {
       synth_options.synth.head_source = !no_head;
       synth_options.synth.relight = !no_relight;
       synth_options.synth.lighting_per_part = !no_part_lighting;
-      if (shadow_light.size() == 3) synth_options.synth.shadow_light_dir = Vec3d(shadow_light[0], shadow_light[1], shadow_light[2]);
+      if (shadow_light.size() == 3) {
+        synth_options.synth.shadow_light_dir = Vec3d(shadow_light[0], shadow_light[1], shadow_light[2]);
+        synth_options.shadow_light_given = true;
+      }
       if (*run_cmd) {
         RetrieveCommandOptions r;
         r.database = run_db;

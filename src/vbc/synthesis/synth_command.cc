@@ -112,6 +112,19 @@ class Background {
   cv::Mat image_;
 };
 
+// The main light `vbc db segment` estimated from the database's shadows (its segmentation
+// records), when it did.
+std::optional<Vec3d> EstimatedMainLight(const Database& database) {
+  for (const auto& [id, record] : database.Segmentations()) {
+    if (!record.contains("main_light") || !record["main_light"].contains("direction")) continue;
+    const Json& d = record["main_light"]["direction"];
+    if (!d.is_array() || d.size() != 3) continue;
+    const Vec3d v(d[0].get<double>(), d[1].get<double>(), d[2].get<double>());
+    if (v.allFinite() && v.y() > 0.1 * v.norm()) return v.normalized();
+  }
+  return std::nullopt;
+}
+
 }  // namespace
 
 Json RunSynth(const SynthCommandOptions& options) {
@@ -132,6 +145,13 @@ Json RunSynth(const SynthCommandOptions& options) {
   const QueryEvaluation evaluation = EvaluateQuery(query, actor, query_file.parent_path());
 
   SynthOptions synth = options.synth;
+  if (!options.shadow_light_given) {
+    if (const std::optional<Vec3d> light = EstimatedMainLight(database)) {
+      synth.shadow_light_dir = *light;
+      VBC_LOG_INFO("{}: the main light estimated from its shadows, toward ({:.3f}, {:.3f}, {:.3f})", db_folder.string(),
+                   light->x(), light->y(), light->z());
+    }
+  }
   Background background(options.background, cv::Size(query.width, query.height), &synth);
   const Synthesizer synthesizer(synth, database, actor, plan, evaluation, query_file, options.plan.string());
   const int n = synthesizer.num_frames();

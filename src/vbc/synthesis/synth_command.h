@@ -25,6 +25,10 @@ struct SynthCommandOptions {
   std::string background;
   std::string frames;  // "a:b:step" of the target frames; empty = all
   SynthOptions synth;
+  // synth.shadow_light_dir was given by the user; otherwise the main light `vbc db segment`
+  // estimated from the database's shadows is used when the database has one (else the option's
+  // default).
+  bool shadow_light_given = false;
   int threads = 0;
   bool write_video = true;
   bool quiet = false;
