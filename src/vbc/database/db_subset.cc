@@ -115,6 +115,9 @@ SubsetSummary WriteDatabaseSubset(const SubsetOptions& options, const fs::path& 
     }
     transaction.Commit();
     out.MarkSequenceComplete(id);
+    // How its masks were made (and the main light estimated from them) travels with them.
+    for (const auto& [source_id, record] : db.Segmentations())
+      if (source_id == p.source.id) out.WriteSegmentation(id, record);
     ++summary.sequences;
     summary.frames += info.num_frames;
   }
