@@ -552,6 +552,7 @@ Json SynthOptions::ToJson() const {
           {"alpha_band_inside_px", alpha_band_inside_px},
           {"shadow_lights", shadow_lights},
           {"shadow_light_dir", {shadow_light_dir.x(), shadow_light_dir.y(), shadow_light_dir.z()}},
+          {"floor_y", floor_y},
           {"shadow_spread_deg", shadow_spread_deg},
           {"shadow_strength", shadow_strength},
           {"background_color", {background_color[0], background_color[1], background_color[2]}},
@@ -1122,9 +1123,10 @@ struct Synthesizer::Impl {
       const Vec3f toward_floor = (-toward_light).cast<float>();
       for (size_t i = 0; i < flat.size(); ++i) {
         const Vec3f& p = posed[i];
-        const float s = std::max(0.0f, p.y()) / -toward_floor.y();
+        const float floor = static_cast<float>(options.floor_y);
+        const float s = std::max(0.0f, p.y() - floor) / -toward_floor.y();
         flat[i] = p + s * toward_floor;
-        flat[i].y() = 0.001f;
+        flat[i].y() = floor + 0.001f;
       }
       Rasterize(raster, camera, flat, caster.faces, {}, &buffers);
       // Only the box the flattened caster projects into can be covered.

@@ -180,6 +180,9 @@ struct SynthOptions {
   // over which the shadow lights spread (degrees, [0, 60]; a soft area light).
   Vec3d shadow_light_dir = Vec3d(0.55, 0.75, 0.60);
   double shadow_spread_deg = 2;   // wider spreads show the 8 lights as separate shadows
+  // Height of the floor the ground shadows fall on, world metres (the studio's floor is at 0; a
+  // segmented database's estimate is used by vbc synth when given none).
+  double floor_y = 0;
   cv::Vec3b background_color = {118, 120, 122};  // BGR, when there is no background plate
   bool debug_layers = false;         // per-pixel source ids, holes, ignored source pixels
   // Decoded and rendered source views kept for reuse, in MiB (0 = none): a plan holds a database

@@ -114,13 +114,18 @@ class Background {
 
 // The main light `vbc db segment` estimated from the database's shadows (its segmentation
 // records), when it did.
-std::optional<Vec3d> EstimatedMainLight(const Database& database) {
+struct MainLight {
+  Vec3d to_light;
+  double floor_y = 0;
+};
+std::optional<MainLight> EstimatedMainLight(const Database& database) {
   for (const auto& [id, record] : database.Segmentations()) {
     if (!record.contains("main_light") || !record["main_light"].contains("direction")) continue;
     const Json& d = record["main_light"]["direction"];
     if (!d.is_array() || d.size() != 3) continue;
     const Vec3d v(d[0].get<double>(), d[1].get<double>(), d[2].get<double>());
-    if (v.allFinite() && v.y() > 0.1 * v.norm()) return v.normalized();
+    const double floor_y = record["main_light"].value("floor_y", 0.0);
+    if (v.allFinite() && v.y() > 0.1 * v.norm() && std::isfinite(floor_y)) return MainLight{v.normalized(), floor_y};
   }
   return std::nullopt;
 }
@@ -146,10 +151,11 @@ Json RunSynth(const SynthCommandOptions& options) {
 
   SynthOptions synth = options.synth;
   if (!options.shadow_light_given) {
-    if (const std::optional<Vec3d> light = EstimatedMainLight(database)) {
-      synth.shadow_light_dir = *light;
-      VBC_LOG_INFO("{}: the main light estimated from its shadows, toward ({:.3f}, {:.3f}, {:.3f})", db_folder.string(),
-                   light->x(), light->y(), light->z());
+    if (const std::optional<MainLight> light = EstimatedMainLight(database)) {
+      synth.shadow_light_dir = light->to_light;
+      synth.floor_y = light->floor_y;
+      VBC_LOG_INFO("{}: the main light estimated from its shadows, toward ({:.3f}, {:.3f}, {:.3f}), floor at y = {:.3f} m",
+                   db_folder.string(), light->to_light.x(), light->to_light.y(), light->to_light.z(), light->floor_y);
     }
   }
   Background background(options.background, cv::Size(query.width, query.height), &synth);

@@ -25,9 +25,9 @@ struct SynthCommandOptions {
   std::string background;
   std::string frames;  // "a:b:step" of the target frames; empty = all
   SynthOptions synth;
-  // synth.shadow_light_dir was given by the user; otherwise the main light `vbc db segment`
-  // estimated from the database's shadows is used when the database has one (else the option's
-  // default).
+  // synth.shadow_light_dir was given by the user; otherwise the main light and the floor height
+  // `vbc db segment` estimated from the database's shadows are used when the database has them
+  // (else the options' defaults).
   bool shadow_light_given = false;
   int threads = 0;
   bool write_video = true;
