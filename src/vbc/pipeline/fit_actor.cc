@@ -125,11 +125,12 @@ FitActorSummary FitActor(const FitActorOptions& options, const Actor& template_a
 
   // The user's keypoints: onto the time steps, and the limbs' lengths from their triangulation.
   ActorShape initial;
+  // Kept in the database (vbc db import --keypoints) for the one sequence fitted to.
   const std::vector<SequenceInfo> sequences = db.Sequences();
-  const bool stored = options.keypoints_dir.empty() && options.sequences.size() <= 1 &&
-                      !StoredKeypoints(folder, options.sequences.empty() ? (sequences.size() == 1 ? sequences[0].name : "")
-                                                                         : options.sequences[0]).empty();
-  if (!options.keypoints_dir.empty() || stored) {  // given, or kept in the database
+  const std::string only = options.sequences.size() == 1 ? options.sequences[0]
+                           : options.sequences.empty() && sequences.size() == 1 ? sequences[0].name : "";
+  const bool stored = options.keypoints_dir.empty() && !StoredKeypoints(folder, only).empty();
+  if (!options.keypoints_dir.empty() || stored) {
     TrackDatabaseOptions track;
     track.keypoints_dir = options.keypoints_dir;
     track.keypoint_model = options.keypoint_model;

@@ -3,7 +3,6 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
-#include <map>
 
 namespace vbc {
 
@@ -21,10 +20,15 @@ void ShadowLightEstimator::Add(const std::vector<Vec3f>& vertices, const std::ve
   // Shadow pixels onto the plane through the lowest vertex (the floor is settled in Estimate,
   // from all time steps; here each pixel's cell on this step's plane).
   const double floor = step.lowest_y;
-  std::map<std::pair<int, int>, int> votes;  // cell -> cameras
+  // A dense grid of the floor cells within reach (cells are floor(world / cell_m), as in world
+  // coordinates): per cell, the cameras that see it in shadow.
+  const int x0 = static_cast<int>(std::floor((step.centroid.x() - options_.reach_m) / options_.cell_m));
+  const int z0 = static_cast<int>(std::floor((step.centroid.z() - options_.reach_m) / options_.cell_m));
+  const int side = static_cast<int>(std::ceil(2 * options_.reach_m / options_.cell_m)) + 2;
+  std::vector<uint8_t> votes(static_cast<size_t>(side) * side, 0);
+  std::vector<int> seen(votes.size(), -1);  // the last camera that voted for the cell
   for (size_t c = 0; c < cameras.size() && c < shadows.size(); ++c) {
     if (shadows[c].empty()) continue;
-    std::map<std::pair<int, int>, bool> seen;
     const Camera& camera = cameras[c];
     const Vec3d origin = camera.CenterInWorld();
     for (int y = 0; y < shadows[c].rows; ++y) {
@@ -37,18 +41,22 @@ void ShadowLightEstimator::Add(const std::vector<Vec3f>& vertices, const std::ve
         if (t <= 0) continue;
         const Vec3d p = origin + t * d;
         if (std::hypot(p.x() - step.centroid.x(), p.z() - step.centroid.z()) > options_.reach_m) continue;
-        const auto cell = std::make_pair(static_cast<int>(std::floor(p.x() / options_.cell_m)),
-                                         static_cast<int>(std::floor(p.z() / options_.cell_m)));
-        if (!seen[cell]) {
-          seen[cell] = true;
-          ++votes[cell];
+        const int ix = static_cast<int>(std::floor(p.x() / options_.cell_m)) - x0;
+        const int iz = static_cast<int>(std::floor(p.z() / options_.cell_m)) - z0;
+        if (ix < 0 || iz < 0 || ix >= side || iz >= side) continue;
+        const size_t cell = static_cast<size_t>(iz) * side + ix;
+        if (seen[cell] != static_cast<int>(c)) {
+          seen[cell] = static_cast<int>(c);
+          votes[cell] = static_cast<uint8_t>(std::min(255, votes[cell] + 1));
         }
       }
     }
   }
-  for (const auto& [cell, n] : votes) {
-    if (n >= options_.min_cameras_per_cell)
-      step.shadow_xz.emplace_back((cell.first + 0.5) * options_.cell_m, (cell.second + 0.5) * options_.cell_m);
+  for (int iz = 0; iz < side; ++iz) {
+    for (int ix = 0; ix < side; ++ix) {
+      if (votes[static_cast<size_t>(iz) * side + ix] >= options_.min_cameras_per_cell)
+        step.shadow_xz.emplace_back((x0 + ix + 0.5) * options_.cell_m, (z0 + iz + 0.5) * options_.cell_m);
+    }
   }
   std::lock_guard lock(mutex_);
   steps_.push_back(std::move(step));

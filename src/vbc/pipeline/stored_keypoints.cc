@@ -60,6 +60,7 @@ void StoreKeypoints(const fs::path& keypoints_dir, const std::string& sequence, 
 }
 
 fs::path StoredKeypoints(const fs::path& database_folder, const std::string& sequence) {
+  if (sequence.empty()) return {};
   const fs::path folder = Folder(database_folder, sequence);
   std::error_code ec;
   return fs::is_directory(folder, ec) ? folder : fs::path();
