@@ -8,6 +8,7 @@
 #include "vbc/actor/sample_actor.h"
 #include "vbc/database/catalog.h"
 #include "vbc/demo/compare_video.h"
+#include "vbc/demo/three_modes.h"
 #include "vbc/eval/evaluate.h"
 #include "vbc/pipeline/capture.h"
 #include "vbc/pipeline/ground_truth.h"
@@ -125,23 +126,14 @@ Json RunDemo(const DemoOptions& o) {
   }
 
   // 6. Synthesis in the three modes.
-  const std::vector<std::pair<std::string, SynthMode>> modes = {
-      {"full", SynthMode::kFull}, {"static", SynthMode::kStatic}, {"best-frame", SynthMode::kBestFrame}};
   Step(o, 6, "synthesis (paper §6): full, static, best-frame");
+  const ThreeModesResult synthesized =
+      SynthesizeThreeModes(out / "plan.json", (out / "ground_truth" / "backdrop").string(), out, o.threads, o.quiet);
   Json synth_ms;
-  for (const auto& [name, mode] : modes) {
-    timer.Restart();
-    fs::remove_all(out / name);
-    SynthCommandOptions synth;
-    synth.plan = out / "plan.json";
-    synth.output = out / name;
-    synth.background = (out / "ground_truth" / "backdrop").string();
-    synth.synth.mode = mode;
-    synth.threads = o.threads;
-    synth.quiet = o.quiet;
-    const Json s = RunSynth(synth);
+  for (const auto& [name, folder] : synthesized.results) {
+    const Json& s = synthesized.synth_summaries.at(name);
     synth_ms[name] = s.at("ms_per_frame");
-    seconds["synth_" + name] = timer.ElapsedSeconds();
+    seconds["synth_" + name] = synthesized.seconds.at("synth_" + name);
     if (!o.quiet) std::printf("    %s: %.1f ms per frame\n", name.c_str(), s.at("ms_per_frame").get<double>());
   }
 
@@ -150,8 +142,7 @@ Json RunDemo(const DemoOptions& o) {
   timer.Restart();
   EvalOptions eval_options;
   eval_options.progress.quiet = o.quiet;
-  std::vector<std::pair<std::string, fs::path>> results;
-  for (const auto& m : modes) results.emplace_back(m.first, out / m.first);
+  const std::vector<std::pair<std::string, fs::path>>& results = synthesized.results;
   const EvalSummary eval = Evaluate(eval_options, results, out / "ground_truth", out / "eval");
   seconds["eval"] = timer.ElapsedSeconds();
 
@@ -163,7 +154,7 @@ Json RunDemo(const DemoOptions& o) {
   compare.fps = query.fps;
   compare.quiet = o.quiet;
   std::vector<std::pair<std::string, fs::path>> tiles = {{"truth", out / "ground_truth"}};
-  for (const auto& m : modes) tiles.emplace_back(m.first, out / m.first);
+  for (const auto& m : results) tiles.emplace_back(m);
   WriteCompareVideo(compare, tiles, out / "compare.mp4");
   ReportOptions report_options;
   report_options.title = "vbc demo: the sample actor boxing, from an orbiting camera";

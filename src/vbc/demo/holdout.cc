@@ -12,6 +12,7 @@
 #include "vbc/database/catalog.h"
 #include "vbc/database/db_subset.h"
 #include "vbc/database/plate_files.h"
+#include "vbc/demo/three_modes.h"
 #include "vbc/eval/evaluate.h"
 #include "vbc/eval/frame_sequence.h"
 #include "vbc/motion/bvh_export.h"
@@ -20,7 +21,6 @@
 #include "vbc/query/query.h"
 #include "vbc/report/report.h"
 #include "vbc/retrieval/retrieve.h"
-#include "vbc/synthesis/synth_command.h"
 #include "vbc/util/atomic_file.h"
 #include "vbc/util/exception.h"
 #include "vbc/util/timer.h"
@@ -192,28 +192,14 @@ Json RunHoldout(const HoldoutOptions& o) {
   seconds["retrieve"] = timer.ElapsedSeconds();
 
   // 5. Synthesis in the three modes.
-  const std::vector<std::pair<std::string, SynthMode>> modes = {
-      {"full", SynthMode::kFull}, {"static", SynthMode::kStatic}, {"best-frame", SynthMode::kBestFrame}};
-  for (const auto& [name, mode] : modes) {
-    timer.Restart();
-    fs::remove_all(out / name);
-    SynthCommandOptions synth;
-    synth.plan = out / "plan.json";
-    synth.output = out / name;
-    synth.background = (truth / "backdrop").string();
-    synth.synth.mode = mode;
-    synth.threads = o.threads;
-    synth.quiet = o.quiet;
-    RunSynth(synth);
-    seconds["synth_" + name] = timer.ElapsedSeconds();
-  }
+  const ThreeModesResult synthesized = SynthesizeThreeModes(out / "plan.json", (truth / "backdrop").string(), out, o.threads, o.quiet);
+  seconds.update(synthesized.seconds);
 
   // 6. Evaluation against C's images, 7. the report and the summary.
   timer.Restart();
   EvalOptions eval_options;
   eval_options.progress.quiet = o.quiet;
-  std::vector<std::pair<std::string, fs::path>> results;
-  for (const auto& m : modes) results.emplace_back(m.first, out / m.first);
+  const std::vector<std::pair<std::string, fs::path>>& results = synthesized.results;
   const EvalSummary eval = Evaluate(eval_options, results, truth, out / "eval");
   Json metrics = EvalSummaryJson(eval_options, eval).at("modes");
   for (const auto& [name, folder] : results) metrics[name]["alpha_iou"] = AlphaIou(folder, truth);
