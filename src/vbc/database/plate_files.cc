@@ -23,9 +23,7 @@ cv::Mat ReadPlateImage(const fs::path& file, const Camera& camera) {
   return image;
 }
 
-}  // namespace
-
-cv::Mat MedianPlate(const std::vector<cv::Mat>& frames) {
+void CheckMedianFrames(const std::vector<cv::Mat>& frames) {
   if (frames.empty()) throw InputError("", "", "a median plate needs at least one frame");
   const cv::Mat& first = frames.front();
   for (size_t i = 0; i < frames.size(); ++i) {
@@ -33,6 +31,13 @@ cv::Mat MedianPlate(const std::vector<cv::Mat>& frames) {
       throw InputError("", fmt::format("frame {} of the median", i),
                        fmt::format("must be an 8-bit colour image of {}x{}", first.cols, first.rows));
   }
+}
+
+}  // namespace
+
+cv::Mat MedianPlate(const std::vector<cv::Mat>& frames) {
+  CheckMedianFrames(frames);
+  const cv::Mat& first = frames.front();
   cv::Mat plate(first.size(), CV_8UC3);
   const int n = static_cast<int>(frames.size());
   const int middle = (n - 1) / 2;
@@ -45,6 +50,48 @@ cv::Mat MedianPlate(const std::vector<cv::Mat>& frames) {
       out[x] = values[middle];
     }
   });
+  return plate;
+}
+
+cv::Mat MedianPlateExcluding(const std::vector<cv::Mat>& frames, const std::vector<cv::Mat>& excluded, int min_free,
+                             cv::Mat* fallback) {
+  CheckMedianFrames(frames);
+  const cv::Mat& first = frames.front();
+  if (excluded.size() != frames.size())
+    throw InputError("", "", fmt::format("a median plate of {} frames was given {} exclusion masks", frames.size(), excluded.size()));
+  for (size_t i = 0; i < excluded.size(); ++i) {
+    if (excluded[i].type() != CV_8UC1 || excluded[i].size() != first.size())
+      throw InputError("", fmt::format("exclusion mask {} of the median", i),
+                       fmt::format("must be an 8-bit grey image of {}x{}", first.cols, first.rows));
+  }
+  const int n = static_cast<int>(frames.size());
+  min_free = std::clamp(min_free, 1, n);
+  cv::Mat plate(first.size(), CV_8UC3);
+  cv::Mat used_all(first.size(), CV_8UC1, cv::Scalar(0));
+  ParallelFor(first.rows, [&](int64_t row) {
+    const int y = static_cast<int>(row);
+    std::vector<int> free_frames;
+    std::vector<uint8_t> values;
+    uint8_t* out = plate.ptr<uint8_t>(y);
+    for (int x = 0; x < first.cols; ++x) {
+      free_frames.clear();
+      for (int i = 0; i < n; ++i)
+        if (excluded[i].ptr<uint8_t>(y)[x] == 0) free_frames.push_back(i);
+      if (static_cast<int>(free_frames.size()) < min_free) {
+        free_frames.resize(n);
+        for (int i = 0; i < n; ++i) free_frames[i] = i;
+        used_all.ptr<uint8_t>(y)[x] = 255;
+      }
+      const int m = static_cast<int>(free_frames.size());
+      values.resize(m);
+      for (int k = 0; k < 3; ++k) {
+        for (int i = 0; i < m; ++i) values[i] = frames[free_frames[i]].ptr<uint8_t>(y)[3 * x + k];
+        std::nth_element(values.begin(), values.begin() + (m - 1) / 2, values.end());
+        out[3 * x + k] = values[(m - 1) / 2];
+      }
+    }
+  });
+  if (fallback != nullptr) *fallback = used_all;
   return plate;
 }
 

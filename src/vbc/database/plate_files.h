@@ -23,6 +23,14 @@ namespace vbc {
 // type.
 cv::Mat MedianPlate(const std::vector<cv::Mat>& frames);
 
+// The median of the background behind an actor who stays in place (balancing, talking): per
+// pixel, the median of the frames where `excluded` (per frame, CV_8UC1 of the frames' size, 255 =
+// a person's region, e.g. drawn from 2D keypoints) is 0 there. Where fewer than `min_free` frames
+// are free, the median of all frames stands in, and `fallback` (may be null) is 255 there.
+// InputError when the sizes or types disagree.
+cv::Mat MedianPlateExcluding(const std::vector<cv::Mat>& frames, const std::vector<cv::Mat>& excluded, int min_free,
+                             cv::Mat* fallback = nullptr);
+
 // Up to `count` frame indices spread evenly over [0, num_frames), ascending, distinct.
 std::vector<int> SpreadFrames(int num_frames, int count);
 

@@ -17,12 +17,12 @@
 
 namespace vbc::testing {
 
-// A 6-camera ring at 240x180 filming `motions` with `actor`, 3 frames each, untracked (or
-// tracked, the stored poses the true ones plus `noise_m` of tracking noise); returns the database
-// folder.
+// A 6-camera ring at 240x180 filming `motions` with `actor`, `frames` frames each (CaptureOptions'
+// syntax), untracked (or tracked, the stored poses the true ones plus `noise_m` of tracking
+// noise); returns the database folder.
 inline std::filesystem::path CaptureSmallDatabase(const Actor& actor, const std::string& name,
                                                   std::vector<std::string> motions, bool untracked = true,
-                                                  double noise_m = 0.01) {
+                                                  double noise_m = 0.01, const std::string& frames = "3") {
   namespace fs = std::filesystem;
   const fs::path dir = TempDir(name);
   fs::remove_all(dir);
@@ -37,7 +37,7 @@ inline std::filesystem::path CaptureSmallDatabase(const Actor& actor, const std:
   CaptureOptions o;
   o.rig = (dir / "rig.json").string();
   o.motions = std::move(motions);
-  o.frames = "3";
+  o.frames = frames;
   o.fps = 30;
   o.untracked = untracked;
   o.noise.mean_joint_error_m = noise_m;

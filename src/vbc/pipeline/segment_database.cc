@@ -1,6 +1,7 @@
 #include "vbc/pipeline/segment_database.h"
 
 #include <algorithm>
+#include <map>
 #include <atomic>
 #include <mutex>
 #include <optional>
@@ -10,6 +11,7 @@
 #include "vbc/actor/actor_gltf.h"
 #include "vbc/database/catalog.h"
 #include "vbc/database/plate_files.h"
+#include "vbc/pipeline/keypoint_regions.h"
 #include "vbc/pipeline/shadow_light.h"
 #include "vbc/pipeline/silhouette.h"
 #include "vbc/util/exception.h"
@@ -45,6 +47,7 @@ nlohmann::json SequenceSegmentSummary::ToJson() const {
   return {{"name", name},
           {"frames", frames},
           {"used_prior", used_prior},
+          {"prior", prior},
           {"mean_foreground", mean_foreground},
           {"mean_noise_sigma", mean_noise_sigma},
           {"mean_change_iou", mean_change_iou},
@@ -55,8 +58,8 @@ nlohmann::json SequenceSegmentSummary::ToJson() const {
 std::string SegmentDatabaseSummary::ToText() const {
   std::string s = fmt::format("plates: {}\n", plates);
   for (const SequenceSegmentSummary& q : sequences) {
-    s += fmt::format("  {:<28} {:>4} frames  prior {:<3}  foreground {:5.2f}%  noise {:.1f}  IoU with the old masks {:.3f}\n",
-                     q.name, q.frames, q.used_prior ? "yes" : "no", 100 * q.mean_foreground, q.mean_noise_sigma,
+    s += fmt::format("  {:<28} {:>4} frames  prior {:<9}  foreground {:5.2f}%  noise {:.1f}  IoU with the old masks {:.3f}\n",
+                     q.name, q.frames, q.prior, 100 * q.mean_foreground, q.mean_noise_sigma,
                      q.mean_change_iou);
     if (!q.cameras_without_actor.empty())
       s += fmt::format("    no actor found in camera(s) {}\n", fmt::join(q.cameras_without_actor, ", "));
@@ -94,9 +97,12 @@ std::vector<SequenceInfo> ChosenSequences(const Database& db, const std::vector<
   return chosen;
 }
 
-// Plates per camera: given (and stored), stored, or the temporal median over `sequences`.
+// Plates per camera: given (and stored), stored, or the temporal median over `sequences` (the
+// people left out when `regions` has every sequence's keypoints; `unknown` then gets, per camera,
+// where the plate could not see past them).
 std::vector<cv::Mat> Plates(const SegmentDatabaseOptions& options, const std::vector<SequenceInfo>& sequences,
-                            Database* db, std::string* source) {
+                            const std::map<int, KeypointRegions>& regions, Database* db, std::string* source,
+                            std::vector<cv::Mat>* unknown) {
   const int num_cameras = db->NumCameras();
   std::vector<cv::Mat> plates(num_cameras);
   if (!options.background.empty()) {
@@ -121,15 +127,29 @@ std::vector<cv::Mat> Plates(const SegmentDatabaseOptions& options, const std::ve
   if (frames.size() < 3)
     throw InputError(db->folder().string(), "", fmt::format("{} frame(s) are too few for a median plate: give clean plates (--background)", frames.size()));
   const std::vector<int> picks = SpreadFrames(static_cast<int>(frames.size()), options.median_frames);
-  VBC_LOG_INFO("no background plates: the median of {} frames per camera stands in", picks.size());
+  // With the people's keypoints, each frame's median sample is taken only outside them.
+  const bool exclude = regions.size() == sequences.size();
+  VBC_LOG_INFO("no background plates: the median of {} frames per camera stands in{}", picks.size(),
+               exclude ? ", each frame's people (from the keypoints the database keeps) left out" : "");
+  const int min_free = std::max(3, static_cast<int>(picks.size()) / 8);
+  unknown->assign(num_cameras, cv::Mat());
   for (int c = 0; c < num_cameras; ++c) {
-    std::vector<cv::Mat> images(picks.size());
+    std::vector<cv::Mat> images(picks.size()), excluded(exclude ? picks.size() : 0);
     ParallelFor(static_cast<int64_t>(picks.size()), [&](int64_t i) {
-      images[i] = db->ReadImage(frames[picks[i]].first, frames[picks[i]].second, c);
+      const auto& [sequence, frame] = frames[picks[i]];
+      images[i] = db->ReadImage(sequence, frame, c);
+      if (exclude) excluded[i] = regions.at(sequence).People(frame, c);
     });
-    plates[c] = MedianPlate(images);
+    if (!exclude) {
+      plates[c] = MedianPlate(images);
+      continue;
+    }
+    cv::Mat& fallback = (*unknown)[c];
+    plates[c] = MedianPlateExcluding(images, excluded, min_free, &fallback);
+    VBC_LOG_INFO("camera {}: {:.2f}% of the plate behind the people in all but {} of {} frames (the plain median there)",
+                 db->Cameras()[c].name, 100.0 * cv::countNonZero(fallback) / fallback.total(), min_free - 1, picks.size());
   }
-  *source = "median";
+  *source = exclude ? "median-keypoints" : "median";
   return plates;
 }
 
@@ -170,10 +190,18 @@ SegmentDatabaseSummary SegmentDatabase(const SegmentDatabaseOptions& options, co
                                                             actor->skeleton.joint_names.size(), db.skeleton_joint_names().size()));
   }
 
-  const std::vector<cv::Mat> plates = Plates(options, sequences, &db, &summary.plates);
+  // The keypoints the database keeps (sequence id -> them): the people left out of a median
+  // plate, and the actor's region as prior before any tracking.
+  std::map<int, KeypointRegions> regions;
+  if (options.prior != PriorMode::kOff || (options.background.empty() && db.ReadPlate(0).empty())) {
+    for (const SequenceInfo& s : sequences)
+      if (std::optional<KeypointRegions> r = KeypointRegions::Load(db, s)) regions.emplace(s.id, std::move(*r));
+  }
+  std::vector<cv::Mat> unknown_plate(db.NumCameras());
+  const std::vector<cv::Mat> plates = Plates(options, sequences, regions, &db, &summary.plates, &unknown_plate);
   SegmentationOptions segmentation = options.segmentation;
   // A median plate keeps the actor's shadow where he stood longest.
-  if (summary.plates == "median") segmentation.subtraction.suppress_highlights = true;
+  if (summary.plates != "given" && summary.plates != "stored") segmentation.subtraction.suppress_highlights = true;
   const std::vector<Camera>& cameras = db.Cameras();
   const int num_cameras = db.NumCameras();
   int64_t total = 0;
@@ -188,7 +216,10 @@ SegmentDatabaseSummary SegmentDatabase(const SegmentDatabaseOptions& options, co
     SequenceSegmentSummary q;
     q.name = s.name;
     q.frames = s.num_frames;
-    q.used_prior = use_prior;
+    const KeypointRegions* keypoints = nullptr;
+    if (!use_prior && options.prior == PriorMode::kAuto && regions.count(s.id)) keypoints = &regions.at(s.id);
+    q.used_prior = use_prior || keypoints != nullptr;
+    q.prior = use_prior ? "mesh" : keypoints != nullptr ? "keypoints" : "none";
     std::mutex mutex;
     double foreground = 0, noise = 0, change = 0;
     std::vector<int> frames_with_actor(num_cameras, 0);
@@ -203,8 +234,13 @@ SegmentDatabaseSummary SegmentDatabase(const SegmentDatabaseOptions& options, co
       std::vector<cv::Mat> shadows(num_cameras);
       for (int c = 0; c < num_cameras; ++c) {
         const cv::Mat image = db.ReadImage(s.id, f, c);
-        const cv::Mat prior = pose ? RenderSilhouette(*actor, cameras[c], vertices) : cv::Mat();
-        ViewSegmentation view = SegmentView(segmentation, image, plates[c], prior);
+        ViewSegmentation view;
+        if (pose) {
+          view = SegmentView(segmentation, image, plates[c], RenderSilhouette(*actor, cameras[c], vertices));
+        } else {
+          const std::optional<ShapePrior> prior = keypoints ? keypoints->ActorPrior(f, c, unknown_plate[c]) : std::nullopt;
+          view = SegmentView(segmentation, image, plates[c], prior ? &*prior : nullptr);
+        }
         shadows[c] = std::move(view.shadow);
         const cv::Mat old = db.ReadMask(s.id, f, c);
         db.WriteMask(s.id, f, c, view.mask);

@@ -6,6 +6,9 @@
 // of frames spread over the sequences segmented. When the database holds tracked poses, the
 // tracked mesh projected into each camera is the shape prior (segment_view.h step 3), so that
 // segment -> track -> segment -> track converges; the summary reports how much the masks changed.
+// Before any tracking, a sequence whose 2D keypoints the database keeps (vbc db import
+// --keypoints) gets the keypoints' region of the actor as prior, and its median plate leaves the
+// people out (keypoint_regions.h).
 // Each mask is written atomically; the per-sequence record (segmentation_sequences) is written
 // once the sequence is done, so a killed run is redone by running it again.
 #pragma once
@@ -32,8 +35,9 @@ struct SegmentDatabaseOptions {
   std::filesystem::path background;
   // Sequences to segment (names); empty = all.
   std::vector<std::string> sequences;
-  // The tracked mesh as shape prior: auto = when every frame segmented has a tracked pose, on =
-  // required (InputError otherwise), off = never.
+  // The tracked mesh as shape prior: auto = when every frame segmented has a tracked pose (else
+  // the kept keypoints' region, when there are keypoints), on = required (InputError otherwise),
+  // off = never (neither).
   PriorMode prior = PriorMode::kAuto;
   // The actor the tracked poses belong to (.glb); empty = the database's actor.glb.
   std::filesystem::path actor_file;
@@ -48,6 +52,7 @@ struct SequenceSegmentSummary {
   std::string name;
   int frames = 0;
   bool used_prior = false;
+  std::string prior = "none";      // "mesh", "keypoints" (views without keypoints: none) or "none"
   double mean_foreground = 0;      // mean fraction of an image that is foreground
   double mean_noise_sigma = 0;     // of the images against their plates, 8-bit levels
   double mean_change_iou = 0;      // IoU of each new mask with the mask it replaced
@@ -57,7 +62,7 @@ struct SequenceSegmentSummary {
 };
 
 struct SegmentDatabaseSummary {
-  std::string plates;  // "given", "stored" or "median"
+  std::string plates;  // "given", "stored", "median" or "median-keypoints" (the people left out)
   std::vector<SequenceSegmentSummary> sequences;
   // With the prior: the main light's direction estimated from the actor's shadows
   // (shadow_light.h: direction, time_steps, spread_deg, floor_y), also in each sequence's record.

@@ -5,12 +5,16 @@
 
 #include <gtest/gtest.h>
 
+#include <fstream>
+
+#include <fmt/format.h>
 #include <opencv2/imgcodecs.hpp>
 
 #include "vbc/actor/sample_actor.h"
 #include "vbc/database/catalog.h"
 #include "vbc/database/db_info.h"
 #include "vbc/pipeline/pipeline_test_util.h"
+#include "vbc/pipeline/stored_keypoints.h"
 #include "vbc/studio/appearance.h"
 
 namespace vbc {
@@ -129,6 +133,62 @@ TEST_F(SegmentDatabaseTest, WithoutPlatesATemporalMedianOfAMovingActorStandsIn) 
   ASSERT_GT(findable, 1000);
   EXPECT_GT(static_cast<double>(found) / findable, 0.6);
   EXPECT_LT(static_cast<double>(false_positive) / outside, 0.002);
+}
+
+// An actor who stays in one place (punching) is in most frames of a temporal median. With his
+// 2D keypoints kept in the database (here his true joints projected, in COCO's order, and a
+// second, less confident "person" far to the side) the median leaves the people out and his keypoints' region is
+// the prior: the masks come much closer to the exact ones.
+TEST_F(SegmentDatabaseTest, KeptKeypointsLeaveTheActorOutOfTheMedianAndGuideTheMasks) {
+  const fs::path db_folder = testing::CaptureSmallDatabase(*actor_, "segment_keypoints", {"builtin:punch"}, true, 0.01, "12");
+  const std::vector<cv::Mat> exact = Masks(db_folder);
+  fs::remove_all(db_folder / "plates");
+  SegmentDatabaseOptions o = Quiet();
+  o.median_frames = 12;
+  const SegmentDatabaseSummary plain = SegmentDatabase(o, db_folder);
+  EXPECT_EQ(plain.plates, "median");
+  EXPECT_EQ(plain.sequences[0].prior, "none");
+  const double plain_iou = MeanIou(Masks(db_folder), exact);
+
+  using C = CanonicalJoint;
+  // COCO-18 points 1..13 from canonical joints (0 = nose from the head joint; eyes, ears missing).
+  const C coco[14] = {C::kHead, C::kNeck, C::kRightShoulder, C::kRightElbow, C::kRightWrist, C::kLeftShoulder, C::kLeftElbow,
+                      C::kLeftWrist, C::kRightHip, C::kRightKnee, C::kRightAnkle, C::kLeftHip, C::kLeftKnee, C::kLeftAnkle};
+  const fs::path dir = db_folder.parent_path() / "pose";
+  fs::remove_all(dir);
+  {
+    const Database db = Database::Open(db_folder);
+    const SequenceInfo s = db.Sequences()[0];
+    for (int c = 0; c < db.NumCameras(); ++c) {
+      fs::create_directories(dir / db.Cameras()[c].name);
+      for (int f = 0; f < s.num_frames; ++f) {
+        const JointArrayF joints = *db.LoadFrameJoints(s.id, f, PoseKind::kTrue);
+        std::string actor, other;
+        for (int k = 0; k < 18; ++k) {
+          Vec2d p(0, 0);
+          double confidence = 0;
+          if (k < 14 && db.Cameras()[c].Project(joints[static_cast<int>(coco[k])].cast<double>(), &p)) confidence = 0.9;
+          actor += fmt::format("{}{:.2f}, {:.2f}, {}", k ? ", " : "", p.x(), p.y(), confidence);
+          other += fmt::format("{}{:.2f}, {:.2f}, {}", k ? ", " : "", confidence > 0 ? p.x() * 0.3 + 2 : 0, p.y(), confidence * 0.7);
+        }
+        std::ofstream(dir / db.Cameras()[c].name / fmt::format("{}_{:012d}_keypoints.json", db.Cameras()[c].name, f))
+            << "{\"people\": [{\"pose_keypoints_2d\": [" << other << "]}, {\"pose_keypoints_2d\": [" << actor << "]}]}";
+      }
+    }
+  }
+  StoreKeypoints(dir, "punch_dir000", db_folder);
+  const SegmentDatabaseSummary guided = SegmentDatabase(o, db_folder);
+  EXPECT_EQ(guided.plates, "median-keypoints");
+  EXPECT_EQ(guided.sequences[0].prior, "keypoints");
+  const double guided_iou = MeanIou(Masks(db_folder), exact);
+  EXPECT_GT(guided_iou, plain_iou + 0.1) << plain_iou;
+  EXPECT_GT(guided_iou, 0.8) << plain_iou;
+  std::printf("plain %.3f guided %.3f\n", plain_iou, guided_iou);
+  // --prior off: the plate still leaves the people out, the masks are the subtraction's.
+  o.prior = PriorMode::kOff;
+  const SegmentDatabaseSummary off = SegmentDatabase(o, db_folder);
+  EXPECT_EQ(off.plates, "median-keypoints");
+  EXPECT_EQ(off.sequences[0].prior, "none");
 }
 
 TEST_F(SegmentDatabaseTest, RejectsBadPlatesAndAPriorWithoutATracking) {

@@ -18,14 +18,18 @@ fs::path Folder(const fs::path& database_folder, const std::string& sequence) {
 
 }  // namespace
 
+int ImportFirstFrame(const Database& db, const SequenceInfo& sequence) {
+  const Json provenance = sequence.provenance.contains("import") ? sequence.provenance["import"]
+                                                                 : db.provenance().value("import", Json::object());
+  return provenance.contains("first_frame") ? provenance["first_frame"].get<int>() : 0;
+}
+
 void StoreKeypoints(const fs::path& keypoints_dir, const std::string& sequence, const fs::path& database_folder) {
   const Database db = Database::Open(database_folder, /*read_only=*/true);
   const std::optional<int> id = db.FindSequence(sequence);
   if (!id) throw InputError(database_folder.string(), "", fmt::format("no sequence '{}'", sequence));
   const SequenceInfo info = db.Sequence(*id);
-  int first_frame = 0;
-  const Json provenance = info.provenance.contains("import") ? info.provenance["import"] : db.provenance().value("import", Json::object());
-  if (provenance.contains("first_frame")) first_frame = provenance["first_frame"].get<int>();
+  const int first_frame = ImportFirstFrame(db, info);
   std::vector<std::string> names;
   for (const Camera& c : db.Cameras()) names.push_back(c.name);
   const KeypointFrames read = ReadKeypointFolder(keypoints_dir, names, KeypointModel::kAuto);

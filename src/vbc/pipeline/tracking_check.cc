@@ -8,6 +8,7 @@
 
 #include "vbc/body/body_parts.h"
 #include "vbc/database/catalog.h"
+#include "vbc/pipeline/stored_keypoints.h"
 #include "vbc/pipeline/track_inputs.h"
 #include "vbc/tracking/keypoints_io.h"
 #include "vbc/util/exception.h"
@@ -69,10 +70,7 @@ TrackingCheck CheckTracking(const TrackingCheckOptions& options, const fs::path&
   TrackingCheck check;
   check.sequence = sequence->name;
   // Keypoint and marker files number the frames of the take the sequence was imported from.
-  int first_frame = 0;
-  const Json& provenance = db.provenance();
-  if (provenance.contains("import") && provenance["import"].contains("first_frame"))
-    first_frame = provenance["import"]["first_frame"].get<int>();
+  const int first_frame = ImportFirstFrame(db, *sequence);
   std::vector<CanonicalJointPositions> tracked(sequence->num_frames);
   for (int f = 0; f < sequence->num_frames; ++f) {
     const auto joints = db.LoadFrameJoints(sequence->id, f, PoseKind::kTracked);

@@ -18,6 +18,7 @@ void PriorRefinementOptions::Check() const {
   if (!(inner_band >= 0 && inner_band < 1)) bad("inner_band", inner_band, "in [0, 1)");
   if (!(certain_sigmas > 0)) bad("certain_sigmas", certain_sigmas, "> 0");
   if (iterations < 1) bad("iterations", iterations, ">= 1");
+  if (max_grabcut_pixels < 1000) bad("max_grabcut_pixels", max_grabcut_pixels, ">= 1000");
 }
 
 namespace {
@@ -28,31 +29,44 @@ cv::Mat Disc(int radius) {
 
 }  // namespace
 
-cv::Mat RefineWithPrior(const PriorRefinementOptions& options, const cv::Mat& image,
-                        const SubtractionResult& subtraction, const cv::Mat& foreground,
-                        const cv::Mat& prior) {
+ShapePrior MeshShapePrior(const PriorRefinementOptions& options, const cv::Mat& projection) {
   options.Check();
-  VBC_CHECK(image.type() == CV_8UC3 && foreground.type() == CV_8UC1 && prior.type() == CV_8UC1);
-  VBC_CHECK(image.size() == foreground.size() && image.size() == prior.size());
-  VBC_CHECK(subtraction.shadow.size() == image.size() && subtraction.distance.size() == image.size());
-  cv::Mat refined = cv::Mat::zeros(image.size(), CV_8UC1);
-  const cv::Rect box = cv::boundingRect(prior);
-  if (box.area() == 0) return refined;
-
+  VBC_CHECK(projection.type() == CV_8UC1);
+  ShapePrior prior;
+  const cv::Rect box = cv::boundingRect(projection);
+  if (box.area() == 0) {
+    prior.sure = prior.possible = cv::Mat::zeros(projection.size(), CV_8UC1);
+    return prior;
+  }
   // Bands in pixels, from the projection's height.
   const int outer_px = std::max(2, static_cast<int>(std::lround(options.outer_band * box.height)));
   const int inner_px = static_cast<int>(std::lround(options.inner_band * box.height));
-  const cv::Rect roi = cv::Rect(box.x - outer_px - 2, box.y - outer_px - 2, box.width + 2 * outer_px + 4,
-                                box.height + 2 * outer_px + 4) & cv::Rect(0, 0, image.cols, image.rows);
-  const cv::Mat prior_roi = prior(roi), moved_roi = foreground(roi), shadow_roi = subtraction.shadow(roi);
-  const cv::Mat distance_roi = subtraction.distance(roi);
-  cv::Mat near, deep;
-  cv::dilate(prior_roi, near, Disc(outer_px));
+  cv::dilate(projection, prior.possible, Disc(outer_px));
   if (inner_px > 0) {
-    cv::erode(prior_roi, deep, Disc(inner_px));
+    cv::erode(projection, prior.sure, Disc(inner_px));
   } else {
-    deep = prior_roi.clone();
+    prior.sure = projection.clone();
   }
+  return prior;
+}
+
+cv::Mat RefineWithPrior(const PriorRefinementOptions& options, const cv::Mat& image,
+                        const SubtractionResult& subtraction, const cv::Mat& foreground,
+                        const ShapePrior& prior) {
+  options.Check();
+  VBC_CHECK(image.type() == CV_8UC3 && foreground.type() == CV_8UC1);
+  VBC_CHECK(prior.sure.type() == CV_8UC1 && prior.possible.type() == CV_8UC1);
+  VBC_CHECK(image.size() == foreground.size() && image.size() == prior.sure.size() && image.size() == prior.possible.size());
+  VBC_CHECK(prior.unknown_plate.empty() || (prior.unknown_plate.type() == CV_8UC1 && prior.unknown_plate.size() == image.size()));
+  VBC_CHECK(subtraction.shadow.size() == image.size() && subtraction.distance.size() == image.size());
+  cv::Mat refined = cv::Mat::zeros(image.size(), CV_8UC1);
+  const cv::Rect box = cv::boundingRect(prior.possible);
+  if (box.area() == 0) return refined;
+  const cv::Rect roi = cv::Rect(box.x - 2, box.y - 2, box.width + 4, box.height + 4) & cv::Rect(0, 0, image.cols, image.rows);
+  const cv::Mat moved_roi = foreground(roi), shadow_roi = subtraction.shadow(roi);
+  const cv::Mat distance_roi = subtraction.distance(roi);
+  const cv::Mat near = prior.possible(roi), deep = prior.sure(roi);
+  const cv::Mat unknown = prior.unknown_plate.empty() ? cv::Mat::zeros(roi.size(), CV_8UC1) : prior.unknown_plate(roi);
 
   // The trimap GrabCut starts from.
   cv::Mat labels(roi.size(), CV_8UC1, cv::Scalar(cv::GC_BGD));
@@ -64,6 +78,8 @@ cv::Mat RefineWithPrior(const PriorRefinementOptions& options, const cv::Mat& im
       uint8_t& label = labels.at<uint8_t>(y, x);
       if (deep.at<uint8_t>(y, x)) {
         label = cv::GC_FGD;
+      } else if (unknown.at<uint8_t>(y, x)) {
+        label = cv::GC_PR_FGD;  // the plate is no background here: moved or not says nothing
       } else if (moved) {
         label = certain ? cv::GC_FGD : cv::GC_PR_FGD;
       } else {
@@ -77,7 +93,26 @@ cv::Mat RefineWithPrior(const PriorRefinementOptions& options, const cv::Mat& im
   const bool has_bg = cv::countNonZero((labels == cv::GC_BGD) | (labels == cv::GC_PR_BGD)) > 0;
   if (has_fg && has_bg) {
     cv::Mat bgd_model, fgd_model;
-    cv::grabCut(image(roi), labels, cv::Rect(), bgd_model, fgd_model, options.iterations, cv::GC_INIT_WITH_MASK);
+    const double scale = std::sqrt(static_cast<double>(options.max_grabcut_pixels) / roi.area());
+    if (scale >= 1) {
+      cv::grabCut(image(roi), labels, cv::Rect(), bgd_model, fgd_model, options.iterations, cv::GC_INIT_WITH_MASK);
+    } else {
+      // GrabCut on a smaller copy; its answer, brought back up, decides the probable pixels, and
+      // the certain ones keep their full-resolution labels.
+      const cv::Size small(std::max(1, static_cast<int>(roi.width * scale)), std::max(1, static_cast<int>(roi.height * scale)));
+      cv::Mat small_image, small_labels;
+      cv::resize(image(roi), small_image, small, 0, 0, cv::INTER_AREA);
+      cv::resize(labels, small_labels, small, 0, 0, cv::INTER_NEAREST);
+      cv::grabCut(small_image, small_labels, cv::Rect(), bgd_model, fgd_model, options.iterations, cv::GC_INIT_WITH_MASK);
+      cv::Mat small_actor = (small_labels == cv::GC_FGD) | (small_labels == cv::GC_PR_FGD), actor;
+      cv::resize(small_actor, actor, roi.size(), 0, 0, cv::INTER_LINEAR);
+      for (int y = 0; y < roi.height; ++y) {
+        for (int x = 0; x < roi.width; ++x) {
+          uint8_t& label = labels.at<uint8_t>(y, x);
+          if (label == cv::GC_PR_FGD || label == cv::GC_PR_BGD) label = actor.at<uint8_t>(y, x) >= 128 ? cv::GC_PR_FGD : cv::GC_PR_BGD;
+        }
+      }
+    }
   }
   const cv::Mat actor = (labels == cv::GC_FGD) | (labels == cv::GC_PR_FGD);
   actor.copyTo(refined(roi));

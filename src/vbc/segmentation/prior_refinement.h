@@ -1,4 +1,5 @@
-// Segmentation guided by a shape prior: the tracked mesh projected into the camera. Far from the
+// Segmentation guided by a shape prior: the tracked mesh projected into the camera, or before
+// any tracking the region of the actor's 2D keypoints. Far from the
 // projection nothing is the actor (a passer-by, a moving chair, a shadow the subtraction kept);
 // deep inside it everything is, even where the actor's colour happens to be the background's.
 // In the band around the projection's edge GrabCut (Rother, Kolmogorov and Blake 2004, OpenCV's
@@ -27,16 +28,35 @@ struct PriorRefinementOptions {
   double certain_sigmas = 12.0;
   // GrabCut iterations, >= 1.
   int iterations = 3;
+  // GrabCut runs on a copy of the region around the prior shrunk to at most this many pixels (a
+  // studio's 640x480 region is smaller; a 1080p video's is not), and decides the probable pixels
+  // at full resolution from its answer scaled back up; >= 1000.
+  int max_grabcut_pixels = 250000;
 
   // Throws InputError naming the field, the value and the broken rule.
   void Check() const;
 };
 
+// Where the actor is before colours are looked at (all CV_8UC1 0/255 of the image's size).
+struct ShapePrior {
+  cv::Mat sure;           // certainly the actor
+  cv::Mat possible;       // may be the actor; everything outside is background
+  cv::Mat unknown_plate;  // empty, or 255 where the plate does not show the background (a median
+                          // plate behind an actor who never left): there the subtraction says
+                          // nothing (a pixel may match the plate and be the actor, or differ from
+                          // it and be the wall), and inside `possible` it is left to the colour
+                          // models, as probable actor
+};
+
+// The bands of a projected mesh (`projection` CV_8UC1 0/255): sure = deeper than inner_band
+// inside it, possible = up to outer_band outside it.
+ShapePrior MeshShapePrior(const PriorRefinementOptions& options, const cv::Mat& projection);
+
 // `image` CV_8UC3; `subtraction` its background subtraction; `foreground` CV_8UC1 0/255 (the
-// subtraction's foreground, cleaned); `prior` CV_8UC1 0/255 (the projected mesh), all one size.
-// Returns the refined 0/255 mask; an empty prior gives an empty mask.
+// subtraction's foreground, cleaned); the prior's masks, all one size. Returns the refined 0/255
+// mask; an empty `possible` gives an empty mask.
 cv::Mat RefineWithPrior(const PriorRefinementOptions& options, const cv::Mat& image,
                         const SubtractionResult& subtraction, const cv::Mat& foreground,
-                        const cv::Mat& prior);
+                        const ShapePrior& prior);
 
 }  // namespace vbc

@@ -31,8 +31,12 @@ struct ViewSegmentation {
   bool used_prior = false;  // step 3 ran
 };
 
-// `image`, `plate` CV_8UC3 of one size; `prior` CV_8UC1 0/255 of that size, or empty for none.
+// `image`, `plate` CV_8UC3 of one size; `prior` CV_8UC1 0/255 of that size (the projected
+// mesh), or empty for none.
 ViewSegmentation SegmentView(const SegmentationOptions& options, const cv::Mat& image,
                              const cv::Mat& plate, const cv::Mat& prior);
+// The same with a prior given as its bands (e.g. from 2D keypoints); null = none.
+ViewSegmentation SegmentView(const SegmentationOptions& options, const cv::Mat& image,
+                             const cv::Mat& plate, const ShapePrior* prior);
 
 }  // namespace vbc
