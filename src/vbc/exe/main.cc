@@ -150,7 +150,7 @@ int main(int argc, char** argv) {
   fit->add_option("--keypoints", fit_options.keypoints_dir, "OpenPose-style 2D keypoint JSON, one folder per camera (limb lengths start from their triangulation)")->check(CLI::ExistingDirectory);
   fit->add_option("--keypoint-model", fit_options.keypoint_model, "Keypoint layout: auto, body_25, body_25b, coco")->capture_default_str();
   fit->add_option("--rounds", fit_options.fit.rounds, "Pose and shape steps alternated")->capture_default_str();
-  fit->add_option("--image-scale", fit_options.fit.tracker.image_scale, "Fit on images, masks and keypoints scaled by this (0, 1]: 0.5 for 1080p footage")->capture_default_str();
+  fit->add_option("--image-scale", fit_options.fit.tracker.image_scale, "Fit on images, masks and keypoints scaled by this, [0, 1]; 0 = auto (the largest side at most 1024 px)")->capture_default_str();
   fit->add_flag("--json", json, "Print the summary as JSON");
 
   // ---- vbc motion ...
@@ -339,7 +339,7 @@ int main(int argc, char** argv) {
   track_cmd->add_flag("--replace", track_options.replace, "Replace the tracked poses the database already has (with --sequences: of those sequences only)");
   track_cmd->add_option("--outer-iterations", track_options.tracker.outer_iterations, "Correspondence updates per time step")->capture_default_str();
   track_cmd->add_option("--flow-points", track_options.tracker.flow_points_per_camera, "Surface points followed by optical flow per camera (0 = no appearance term)")->capture_default_str();
-  track_cmd->add_option("--image-scale", track_options.tracker.image_scale, "Track on images, masks and keypoints scaled by this (0, 1]: 0.5 for 1080p footage")->capture_default_str();
+  track_cmd->add_option("--image-scale", track_options.tracker.image_scale, "Track on images, masks and keypoints scaled by this, [0, 1]; 0 = auto (the largest side at most 1024 px)")->capture_default_str();
   track_cmd->add_option("--recover-iou", track_options.tracker.recover_iou, "Re-initialize a time step whose mean silhouette IoU falls below this")->capture_default_str();
   track_cmd->add_flag("--errors", track_errors, "Afterwards, print the joint error against the database's true poses (virtual studio)");
   track_cmd->add_flag("--json", json, "Print the summary as JSON");

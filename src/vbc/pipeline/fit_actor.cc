@@ -120,6 +120,9 @@ FitActorSummary FitActor(const FitActorOptions& options, const Actor& template_a
   const ActorShaper shaper(template_actor, source);
   const Database db = Database::Open(folder, /*read_only=*/true);
   const std::vector<Camera> cameras = TrackingCameras(db.Cameras(), options.fit.tracker.image_scale);
+  if (cameras.front().width != db.Cameras().front().width)
+    VBC_LOG_INFO("fitting at {:.3f} of the images' size ({}x{})", ResolvedImageScale(db.Cameras(), options.fit.tracker.image_scale),
+                 cameras.front().width, cameras.front().height);
   ChosenFrames chosen = ChooseFrames(options, db);
   summary.frames = chosen.names;
 

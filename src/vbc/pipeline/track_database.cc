@@ -143,6 +143,9 @@ TrackDatabaseSummary TrackDatabase(const TrackDatabaseOptions& options, const fs
   const TrackInputs inputs = LoadTrackInputs(options, actor, db);
 
   const std::vector<Camera> tracking_cameras = TrackingCameras(cameras, options.tracker.image_scale);
+  if (tracking_cameras.front().width != cameras.front().width)
+    VBC_LOG_INFO("tracking at {:.3f} of the images' size ({}x{})", ResolvedImageScale(cameras, options.tracker.image_scale),
+                 tracking_cameras.front().width, tracking_cameras.front().height);
   FrameTracker tracker(options.tracker, actor, tracking_cameras);  // keeps a reference to them
   int total = 0;
   for (const SequenceInfo& s : todo) total += s.num_frames * (options.tracker.backward_pass ? 2 : 1);

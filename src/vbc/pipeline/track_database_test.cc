@@ -127,8 +127,15 @@ TEST_F(TrackDatabaseTest, TracksFromImagesAndKeypointsAtHalfTheirSize) {
   const std::vector<Camera> half = TrackingCameras(Database::Open(db_folder).Cameras(), 0.5);
   EXPECT_EQ(half[0].width, 120);
   EXPECT_EQ(half[0].height, 90);
-  o.tracker.image_scale = 0;
+  o.tracker.image_scale = 1.5;
   EXPECT_THROW(o.tracker.Check(), InputError);
+  // Auto: full size for a studio's small images, a 1080p video's largest side brought to 1024.
+  EXPECT_EQ(ResolvedImageScale(half, 0), 1.0);
+  std::vector<Camera> hd = half;
+  ScaleCameraImage(1080, 1920, &hd[0]);
+  EXPECT_NEAR(ResolvedImageScale(hd, 0), 1024.0 / 1920, 1e-12);
+  EXPECT_EQ(TrackingCameras(hd, 0)[0].height, 1024);
+  EXPECT_EQ(ResolvedImageScale(hd, 0.25), 0.25);
 }
 
 TEST_F(TrackDatabaseTest, TracksAnUntrackedCaptureForRetrievalAndLeavesOutACameraThatSeesNothing) {

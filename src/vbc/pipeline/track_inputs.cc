@@ -81,7 +81,15 @@ UpAxis DetectMarkersUp(const MarkerTrack& track, const std::vector<Camera>& came
 
 }  // namespace
 
+double ResolvedImageScale(const std::vector<Camera>& cameras, double image_scale) {
+  if (image_scale > 0) return image_scale;
+  int side = 0;
+  for (const Camera& c : cameras) side = std::max({side, c.width, c.height});
+  return side > TrackerOptions::kAutoImageSide ? static_cast<double>(TrackerOptions::kAutoImageSide) / side : 1.0;
+}
+
 std::vector<Camera> TrackingCameras(const std::vector<Camera>& cameras, double image_scale) {
+  image_scale = ResolvedImageScale(cameras, image_scale);
   std::vector<Camera> scaled = cameras;
   if (image_scale == 1.0) return scaled;
   for (Camera& c : scaled) {
@@ -184,9 +192,7 @@ TrackInputs LoadTrackInputs(const TrackDatabaseOptions& options, const Actor& ac
   if (sequences.size() != 1)
     throw InputError(database, "", fmt::format("--keypoints/--markers number the frames of one take, but {} sequences are to be tracked: choose one with --sequences", sequences.size()));
   const SequenceInfo& sequence = sequences.front();
-  int first_frame = 0;
-  const Json provenance = sequence.provenance.contains("import") ? sequence.provenance["import"] : db.provenance().value("import", Json::object());
-  if (provenance.contains("first_frame")) first_frame = provenance["first_frame"].get<int>();
+  const int first_frame = ImportFirstFrame(db, sequence);
 
   if (!keypoints_dir.empty()) {
     std::vector<std::string> names;

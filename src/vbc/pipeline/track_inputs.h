@@ -29,8 +29,12 @@ struct TrackInputs {
   void AddTo(const FrameTracker& tracker, int frame, FrameObservation* observation) const;
 };
 
+// The scale TrackerOptions::image_scale means for these cameras: itself, or for 0 (auto) the
+// largest that keeps every camera's largest side within TrackerOptions::kAutoImageSide (at most 1).
+double ResolvedImageScale(const std::vector<Camera>& cameras, double image_scale);
+
 // The cameras as the tracker sees them: each scaled to `image_scale` of its size
-// (TrackerOptions::image_scale; the same cameras at 1).
+// (TrackerOptions::image_scale, resolved by ResolvedImageScale; the same cameras at 1).
 std::vector<Camera> TrackingCameras(const std::vector<Camera>& cameras, double image_scale);
 
 // One time step of a sequence as the tracker reads it (at TrackerOptions::image_scale): every camera's mask as distance fields

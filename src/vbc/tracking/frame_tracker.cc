@@ -31,6 +31,8 @@ void TrackerOptions::Check() const {
   non_negative(flow_weight, "flow_weight");
   non_negative(colour_weight, "colour_weight");
   non_negative(limb_search_drop, "limb_search_drop");
+  non_negative(limb_search_margin, "limb_search_margin");
+  non_negative(recover_margin, "recover_margin");
   positive(colour_sigma, "colour_sigma");
   positive(colour_huber, "colour_huber");
   non_negative(colour_blur_px, "colour_blur_px");
@@ -57,7 +59,7 @@ void TrackerOptions::Check() const {
   if (limb_refine_candidates < 0) VBC_THROW_INPUT("tracker option limb_refine_candidates = {} must be >= 0", limb_refine_candidates);
   if (!(recover_iou >= 0 && recover_iou <= 1)) VBC_THROW_INPUT("tracker option recover_iou = {} must be in [0, 1]", recover_iou);
   if (min_markers < 1) VBC_THROW_INPUT("tracker option min_markers = {} must be >= 1", min_markers);
-  if (!(image_scale > 0 && image_scale <= 1)) VBC_THROW_INPUT("tracker option image_scale = {} must be in (0, 1]", image_scale);
+  if (!(image_scale >= 0 && image_scale <= 1)) VBC_THROW_INPUT("tracker option image_scale = {} must be in [0, 1] (0 = auto)", image_scale);
   if (search_orientations < 1) VBC_THROW_INPUT("tracker option search_orientations = {} must be >= 1", search_orientations);
   if (min_cameras < 1) VBC_THROW_INPUT("tracker option min_cameras = {} must be >= 1", min_cameras);
 }

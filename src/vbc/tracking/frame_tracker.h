@@ -50,21 +50,30 @@ struct TrackerOptions {
   int outer_iterations = 4;         // correspondence updates per time step, >= 1
   int solver_iterations = 12;       // Levenberg-Marquardt iterations per outer iteration, >= 1
   int flow_points_per_camera = 120; // surface points followed by optical flow per camera (0 = off)
-  double limb_search_iou = 0.9;     // below this mean silhouette IoU (or limb_search_drop below
-                                    // the sequence's running median) the limbs are searched again
-                                    // (a limb the fit left hidden in the body's silhouette); [0, 1]
+  double limb_search_iou = 0.9;     // below this mean silhouette IoU (or limb_search_margin
+                                    // below the best running median of the sequence yet, when that
+                                    // is lower; or limb_search_drop below the running median) the
+                                    // limbs are searched again (a limb the fit left hidden in the
+                                    // body's silhouette); [0, 1]
+  double limb_search_margin = 0.06; // see limb_search_iou, >= 0
   double limb_search_drop = 0.015;  // see limb_search_iou, >= 0
   int limb_refine_candidates = 1;   // per elbow bend, an arm's best candidates of the limb search fitted briefly
                                     // each, the best fit kept (0 = the best candidate by IoU)
-  double recover_iou = 0.75;        // a time step with a lower mean silhouette IoU is re-initialized
+  double recover_iou = 0.75;        // a time step with a lower mean silhouette IoU (or lower than
+                                    // recover_margin below the sequence's best running median yet,
+                                    // when that is lower) is re-initialized
+  double recover_margin = 0.2;      // see recover_iou, >= 0
   bool backward_pass = true;        // fit the sequence again from its end, keep the better fits
   int search_orientations = 8;      // root orientations tried by the global search, >= 1
   int min_cameras = 2;              // cameras that must see the actor for a time step to be tracked
   int min_markers = 4;              // ... or 3D markers it must have (tracked from them alone), >= 1
   // Images, masks and keypoints are read at this scale of the cameras' size (the cameras scaled
-  // with them), (0, 1]: large footage (1080p and up) tracks at a fraction of the cost. Pixel
-  // options (huber_px, colour_blur_px, ...) are in the scaled images' pixels.
-  double image_scale = 1.0;
+  // with them), [0, 1]: large footage (1080p and up) tracks at a fraction of the cost. Pixel
+  // options (huber_px, colour_blur_px, ...) are in the scaled images' pixels. 0 = auto: the
+  // largest image side at most kAutoImageSide pixels (a studio's 640x480 at full size, 1080p at
+  // about half).
+  double image_scale = 0;
+  static constexpr int kAutoImageSide = 1024;
 
   // Throws InputError naming the field, the value and the rule.
   void Check() const;

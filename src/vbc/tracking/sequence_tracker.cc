@@ -39,6 +39,8 @@ struct PassState {
   std::optional<FrameObservation> last_observation;     // for the optical flow
   Pose last_pose;
   std::vector<double> recent_iou;  // the last frames' silhouette IoU
+  double reference_iou = -1;       // the best running median yet (the IoU this capture and
+                                   // actor allow), -1 before any observed time step
   SurfaceColours colours;          // the colour term's reference, kept over re-initializations
 
   void Reset() {
@@ -54,6 +56,7 @@ struct PassState {
                            options.colour_max_change, &colours);
     recent_iou.push_back(frame.fit.mean_iou);
     if (recent_iou.size() > 15) recent_iou.erase(recent_iou.begin());
+    if (observation.CamerasWithMasks() > 0) reference_iou = std::max(reference_iou, Median(recent_iou));
     const bool continuous = frame.status != FrameStatus::kInitialized && frame.status != FrameStatus::kReinitialized;
     before_last = continuous ? last : std::nullopt;
     last = frame.fit.x;
@@ -108,7 +111,13 @@ TrackedFrame Step(const FrameTracker& tracker, int frame, const FrameObservation
   const bool silhouettes = observation.CamerasWithMasks() > 0;
   const double usual = Median(state.recent_iou);
   if (!silhouettes) return out;
-  if (out.fit.mean_iou < options.limb_search_iou || (state.recent_iou.size() >= 5 && out.fit.mean_iou < usual - options.limb_search_drop)) {
+  // Thresholds below what this capture and actor allow (a template fitted to a real person's
+  // masks explains them less well than the studio's own actor does its renderings).
+  const double limb_search_iou = state.reference_iou < 0 ? options.limb_search_iou
+                                                         : std::min(options.limb_search_iou, state.reference_iou - options.limb_search_margin);
+  const double recover_iou = state.reference_iou < 0 ? options.recover_iou
+                                                     : std::min(options.recover_iou, state.reference_iou - options.recover_margin);
+  if (out.fit.mean_iou < limb_search_iou || (state.recent_iou.size() >= 5 && out.fit.mean_iou < usual - options.limb_search_drop)) {
     // A limb left where the silhouettes cannot pull it from (inside the body's outline).
     FrameFit refit = tracker.Fit(observation, SearchLimbs(tracker, observation, out.fit.x), &prediction, flow, 0,
                                  FitStage::kAll, colours);
@@ -118,7 +127,7 @@ TrackedFrame Step(const FrameTracker& tracker, int frame, const FrameObservation
       out.status = FrameStatus::kLimbsSearched;
     }
   }
-  if (out.fit.mean_iou < options.recover_iou) {
+  if (out.fit.mean_iou < recover_iou) {
     // Lost: search wider, from the previous pose too, and keep what fits best.
     const double lost_iou = out.fit.mean_iou;
     const FrameFit coarse = GlobalSearch(tracker, observation, {*state.last, prediction}, 2);
@@ -127,7 +136,7 @@ TrackedFrame Step(const FrameTracker& tracker, int frame, const FrameObservation
       out.fit = std::move(refit);
       out.status = FrameStatus::kReinitialized;
       out.note = fmt::format("silhouette IoU {:.3f} below {:.3f}: re-initialized to {:.3f}", lost_iou,
-                             options.recover_iou, out.fit.mean_iou);
+                             recover_iou, out.fit.mean_iou);
     }
   }
   return out;
@@ -181,6 +190,7 @@ std::vector<TrackedFrame> TrackSequence(const FrameTracker& tracker, int num_fra
   // time steps where the silhouettes left it ambiguous).
   PassState backward;
   backward.colours = forward.colours;  // what the forward pass has seen of the surface
+  backward.reference_iou = forward.reference_iou;
   for (int f = num_frames - 1; f >= 0; --f) {
     Timer timer;
     TrackedFrame& kept = frames[f];

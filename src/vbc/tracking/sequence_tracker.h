@@ -2,7 +2,10 @@
 // global search; each next one from a constant-velocity prediction, with the previous frame's
 // surface points followed by optical flow. A time step whose silhouettes fit worse than usual
 // (TrackerOptions::limb_search_iou) searches its limbs again; one whose silhouettes no longer fit
-// (recover_iou) is re-initialized by the global search instead of drifting on. Then, unless
+// (recover_iou) is re-initialized by the global search instead of drifting on. Both thresholds
+// come down with what the sequence shows it can reach (its best running median IoU, less a
+// margin): a template fitted to a real person explains his masks less well than the studio's
+// own actor does its renderings, and that is no reason to search every time step. Then, unless
 // TrackerOptions::backward_pass is off, the sequence is fitted again from its last time step
 // backwards, each time step from the one after it, keeping the better fit of the two.
 #pragma once

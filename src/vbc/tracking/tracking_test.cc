@@ -5,6 +5,7 @@
 
 #include <random>
 #include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
 
 #include "vbc/tracking/articulated_model.h"
 #include "vbc/tracking/frame_tracker.h"
@@ -256,6 +257,36 @@ TEST(SequenceTracker, FindsTheActorAndReportsAFrameWithoutMasks) {
     } else {
       EXPECT_EQ(both[f].status, forward[f].status) << f;
     }
+  }
+}
+
+// Masks the actor explains less well than his renderings (here dilated: a fitted template before a
+// real person's masks) lower the thresholds with them: the time steps are tracked, not each one
+// re-initialized by the global search because its IoU is below the studio's usual.
+TEST(SequenceTracker, ThresholdsFollowTheIouTheMasksAllow) {
+  REQUIRE_ACTOR();
+  const std::vector<Camera> cameras = RingCameras(6, 240, 180);
+  TrackerOptions options;
+  options.flow_points_per_camera = 0;
+  options.backward_pass = false;
+  const FrameTracker tracker(options, actor, cameras);
+  const Motion motion = BuiltinOnActor(actor, "walk");
+  const int n = 6;
+  const cv::Mat grow = cv::getStructuringElement(cv::MORPH_ELLIPSE, cv::Size(3, 3));
+  const ObservationSource source = [&](int f) {
+    std::vector<cv::Mat> masks = RenderMasks(actor, cameras, motion.frames[f]);
+    for (cv::Mat& m : masks) cv::dilate(m, m, grow);
+    return ObservationOf(masks, 4);
+  };
+  const std::vector<TrackedFrame> frames = TrackSequence(tracker, n, source, {});
+  ASSERT_EQ(frames.size(), static_cast<size_t>(n));
+  const int pelvis = actor.canonical_joints[static_cast<int>(CanonicalJoint::kPelvis)];
+  for (int f = 0; f < n; ++f) {
+    EXPECT_LT(frames[f].confidence, options.limb_search_iou) << f;  // below the studio's threshold
+    if (f > 0) EXPECT_EQ(frames[f].status, FrameStatus::kTracked) << f << ": " << frames[f].note;
+    const Vec3d a = ForwardKinematics(actor.skeleton, frames[f].fit.pose)[pelvis].translation();
+    const Vec3d b = ForwardKinematics(actor.skeleton, motion.frames[f])[pelvis].translation();
+    EXPECT_LT(100 * (a - b).norm(), 4.0) << f;
   }
 }
 
