@@ -54,6 +54,34 @@ TEST(MedianPlate, IsThePerPixelMedianAndIgnoresAnActorPassingThrough) {
   EXPECT_THROW(MedianPlate({}), InputError);
 }
 
+TEST(MedianPlateExcluding, RecoversTheBackgroundBehindAnActorWhoStaysInPlace) {
+  const cv::Mat backdrop = Backdrop();
+  // An actor who covers one place in 4 of 5 frames: the plain median keeps him.
+  std::vector<cv::Mat> frames, excluded;
+  const cv::Rect body(100, 80, 60, 100);
+  for (int i = 0; i < 5; ++i) {
+    cv::Mat f = backdrop.clone(), e(kHeight, kWidth, CV_8UC1, cv::Scalar(0));
+    const cv::Rect at = body + cv::Point(i == 4 ? 120 : 3 * i, 0);  // sways, then steps aside
+    cv::rectangle(f, at, cv::Scalar(0, 200, 255), cv::FILLED);
+    cv::rectangle(e, cv::Rect(at.x - 5, at.y - 5, at.width + 10, at.height + 10), cv::Scalar(255), cv::FILLED);
+    frames.push_back(f);
+    excluded.push_back(e);
+  }
+  EXPECT_GT(cv::norm(MedianPlate(frames)(body), backdrop(body), cv::NORM_INF), 100.0);
+  cv::Mat fallback;
+  const cv::Mat plate = MedianPlateExcluding(frames, excluded, 1, &fallback);
+  EXPECT_EQ(cv::norm(plate, backdrop, cv::NORM_INF), 0.0);
+  EXPECT_EQ(cv::countNonZero(fallback), 0);
+  // Asking for two free frames where only one is: the plain median there, and marked.
+  const cv::Mat strict = MedianPlateExcluding(frames, excluded, 2, &fallback);
+  EXPECT_GT(cv::countNonZero(fallback), 0);
+  EXPECT_EQ(cv::norm(strict, MedianPlate(frames), cv::NORM_INF, fallback), 0.0);
+  // Bad input: a mask count or size that is not the frames'.
+  EXPECT_THROW(MedianPlateExcluding(frames, {excluded[0]}, 1), InputError);
+  excluded[2] = cv::Mat(3, 3, CV_8UC1, cv::Scalar(0));
+  EXPECT_THROW(MedianPlateExcluding(frames, excluded, 1), InputError);
+}
+
 TEST(SpreadFrames, AreDistinctAscendingAndSpanTheRange) {
   EXPECT_EQ(SpreadFrames(10, 3), (std::vector<int>{0, 4, 9}));
   EXPECT_EQ(SpreadFrames(3, 31), (std::vector<int>{0, 1, 2}));

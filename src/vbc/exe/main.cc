@@ -276,13 +276,13 @@ int main(int argc, char** argv) {
   db_import->add_option("--world-up", import_capture.world_up, "The calibration's up axis (+x ... -z), turned onto vbc's +Y; auto = the cameras' image-up, keep = no change")->capture_default_str();
   db_import->add_option("-o,--output", out_file, "Database folder to create, or to add the sequence to (same calibration)")->required();
   CLI::App* db_segment = db_cmd->add_subcommand(
-      "segment", "Foreground masks from background plates (given, stored, or a temporal median), refined by the tracked mesh when the database is tracked; replaces the masks");
+      "segment", "Foreground masks from background plates (given, stored, or a temporal median that leaves out the people of the keypoints the database keeps), refined by the tracked mesh when the database is tracked, else by the actor's keypoints; replaces the masks");
   SegmentDatabaseOptions segment_options;
   std::string segment_prior = "auto";
   db_segment->add_option("database", db_dir, "Database folder")->required()->check(CLI::ExistingDirectory);
   db_segment->add_option("--background", segment_options.background, "Clean plates: <camera>.png per camera, or a folder <camera>/ of plate images (stored into the database)")->check(CLI::ExistingDirectory);
   db_segment->add_option("--sequences", segment_options.sequences, "Sequences to segment (default all)");
-  db_segment->add_option("--prior", segment_prior, "The tracked mesh as shape prior: auto (when tracked), on, off")->capture_default_str();
+  db_segment->add_option("--prior", segment_prior, "Shape prior: auto (the tracked mesh when tracked, else the kept keypoints' actor region), on (the tracked mesh, required), off (none)")->capture_default_str();
   db_segment->add_option("--actor", segment_options.actor_file, "Actor of the tracked poses (default: DB/actor.glb)")->check(CLI::ExistingFile);
   db_segment->add_option("--median-frames", segment_options.median_frames, "Frames per camera in the temporal median plate (without plates)")->capture_default_str();
   db_segment->add_option("--threshold", segment_options.segmentation.subtraction.threshold_sigmas, "Foreground when this many noise sigmas from the plate")->capture_default_str();
