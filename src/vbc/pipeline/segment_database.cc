@@ -7,6 +7,7 @@
 #include <optional>
 
 #include <fmt/format.h>
+#include <opencv2/photo.hpp>
 
 #include "vbc/actor/actor_gltf.h"
 #include "vbc/database/catalog.h"
@@ -146,7 +147,10 @@ std::vector<cv::Mat> Plates(const SegmentDatabaseOptions& options, const std::ve
     }
     cv::Mat& fallback = (*unknown)[c];
     plates[c] = MedianPlateExcluding(images, excluded, min_free, &fallback);
-    VBC_LOG_INFO("camera {}: {:.2f}% of the plate behind the people in all but {} of {} frames (the plain median there)",
+    // Where the people always were, the plain median is one of them: the background is guessed
+    // from around instead (a wall, a floor, a mat are mostly smooth).
+    if (cv::countNonZero(fallback) > 0) cv::inpaint(plates[c], fallback, plates[c], 5, cv::INPAINT_TELEA);
+    VBC_LOG_INFO("camera {}: {:.2f}% of the plate behind the people in all but {} of {} frames (filled in from around)",
                  db->Cameras()[c].name, 100.0 * cv::countNonZero(fallback) / fallback.total(), min_free - 1, picks.size());
   }
   *source = exclude ? "median-keypoints" : "median";

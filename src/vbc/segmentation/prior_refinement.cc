@@ -79,7 +79,7 @@ cv::Mat RefineWithPrior(const PriorRefinementOptions& options, const cv::Mat& im
       if (deep.at<uint8_t>(y, x)) {
         label = cv::GC_FGD;
       } else if (unknown.at<uint8_t>(y, x)) {
-        label = cv::GC_PR_FGD;  // the plate is no background here: moved or not says nothing
+        label = moved ? cv::GC_PR_FGD : cv::GC_PR_BGD;  // a guessed plate: probable at most
       } else if (moved) {
         label = certain ? cv::GC_FGD : cv::GC_PR_FGD;
       } else {

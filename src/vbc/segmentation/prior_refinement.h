@@ -41,11 +41,10 @@ struct PriorRefinementOptions {
 struct ShapePrior {
   cv::Mat sure;           // certainly the actor
   cv::Mat possible;       // may be the actor; everything outside is background
-  cv::Mat unknown_plate;  // empty, or 255 where the plate does not show the background (a median
-                          // plate behind an actor who never left): there the subtraction says
-                          // nothing (a pixel may match the plate and be the actor, or differ from
-                          // it and be the wall), and inside `possible` it is left to the colour
-                          // models, as probable actor
+  cv::Mat unknown_plate;  // empty, or 255 where the plate does not show the background but a
+                          // guess of it (a median plate behind an actor who never left, filled in
+                          // from around): there the subtraction's answer is only probable, and
+                          // the colour models decide
 };
 
 // The bands of a projected mesh (`projection` CV_8UC1 0/255): sure = deeper than inner_band
