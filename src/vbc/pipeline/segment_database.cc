@@ -240,7 +240,9 @@ SegmentDatabaseSummary SegmentDatabase(const SegmentDatabaseOptions& options, co
         const cv::Mat image = db.ReadImage(s.id, f, c);
         ViewSegmentation view;
         if (pose) {
-          view = SegmentView(segmentation, image, plates[c], RenderSilhouette(*actor, cameras[c], vertices));
+          ShapePrior prior = MeshShapePrior(segmentation.prior, RenderSilhouette(*actor, cameras[c], vertices));
+          prior.unknown_plate = unknown_plate[c];
+          view = SegmentView(segmentation, image, plates[c], &prior);
         } else {
           const std::optional<ShapePrior> prior = keypoints ? keypoints->ActorPrior(f, c, unknown_plate[c]) : std::nullopt;
           view = SegmentView(segmentation, image, plates[c], prior ? &*prior : nullptr);
