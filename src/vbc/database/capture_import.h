@@ -86,6 +86,11 @@ std::vector<Camera> ReadAnyCalibration(const std::filesystem::path& path);
 // the provenance as "world_from_calibration"). InputError on bad input, found before anything is
 // written where it can be (sizes, sources, plates, the calibration against the database's); a
 // failed import into a new folder leaves no catalog behind.
+// A whole capture in one folder: the names of `images`' subfolders that hold a source
+// (<camera>/ or <camera>.mp4) for at least one of `cameras`, sorted; each is one take (sequence).
+// Empty when `images` itself holds a camera's source (one take) or is no folder.
+std::vector<std::string> FindTakes(const std::filesystem::path& images, const std::vector<std::string>& cameras);
+
 ImportSummary ImportCapture(const ImportOptions& options, const std::filesystem::path& out_db);
 
 }  // namespace vbc

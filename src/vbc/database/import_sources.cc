@@ -54,21 +54,39 @@ cv::Mat FrameSource::Read(int index) {
   return image;
 }
 
-fs::path FindSource(const std::map<std::string, fs::path>& videos, const fs::path& images, const std::string& camera) {
-  if (auto it = videos.find(camera); it != videos.end()) return it->second;
-  if (images.empty())
-    throw InputError("import", fmt::format("camera '{}'", camera),
-                     "no source: neither an images folder nor a video for it");
+std::optional<fs::path> CameraSourceIn(const fs::path& images, const std::string& camera) {
   const fs::path folder = images / camera;
   if (fs::is_directory(folder)) return folder;
   for (const char* ext : {".mp4", ".avi", ".mov", ".mkv", ".MP4"}) {
     const fs::path video = images / (camera + ext);
     if (fs::is_regular_file(video)) return video;
   }
+  return std::nullopt;
+}
+
+fs::path FindSource(const std::map<std::string, fs::path>& videos, const fs::path& images, const std::string& camera) {
+  if (auto it = videos.find(camera); it != videos.end()) return it->second;
+  if (images.empty())
+    throw InputError("import", fmt::format("camera '{}'", camera),
+                     "no source: neither an images folder nor a video for it");
+  if (std::optional<fs::path> source = CameraSourceIn(images, camera)) return *source;
   throw InputError(images.string(), fmt::format("camera '{}'", camera),
                    fmt::format("no image folder '{}/' or video '{}.mp4' for the camera", camera,
                                camera));
 }
 
+std::vector<std::string> FindTakes(const fs::path& images, const std::vector<std::string>& cameras) {
+  std::vector<std::string> takes;
+  const auto has_any = [&](const fs::path& folder) {
+    return std::any_of(cameras.begin(), cameras.end(), [&](const std::string& c) { return CameraSourceIn(folder, c).has_value(); });
+  };
+  std::error_code ec;
+  if (!fs::is_directory(images, ec) || has_any(images)) return takes;
+  for (const auto& entry : fs::directory_iterator(images, ec)) {
+    if (entry.is_directory() && has_any(entry.path())) takes.push_back(entry.path().filename().string());
+  }
+  std::sort(takes.begin(), takes.end());
+  return takes;
+}
 
 }  // namespace vbc

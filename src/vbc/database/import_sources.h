@@ -5,6 +5,7 @@
 #include <filesystem>
 #include <map>
 #include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -41,6 +42,9 @@ class FrameSource {
 
 // The source of `camera`: its entry in `videos`, else images/<camera>/ or images/<camera>.mp4
 // (.avi, .mov, .mkv). InputError naming the folder and the camera when there is none.
+// images/<camera>/ or images/<camera>.mp4 (.avi, .mov, .mkv) when there is one.
+std::optional<std::filesystem::path> CameraSourceIn(const std::filesystem::path& images, const std::string& camera);
+
 std::filesystem::path FindSource(const std::map<std::string, std::filesystem::path>& videos,
                                  const std::filesystem::path& images, const std::string& camera);
 

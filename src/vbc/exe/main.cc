@@ -36,7 +36,7 @@
 #include "vbc/pipeline/track_database.h"
 #include "vbc/pipeline/tracking_check.h"
 #include "vbc/pipeline/segment_database.h"
-#include "vbc/pipeline/stored_keypoints.h"
+#include "vbc/pipeline/import_takes.h"
 #include "vbc/pipeline/tracking_overlay.h"
 #include "vbc/query/query.h"
 #include "vbc/report/report.h"
@@ -262,12 +262,12 @@ int main(int argc, char** argv) {
   ImportOptions import_capture;
   std::string import_format = "png";
   db_import->add_option("--calibration", import_capture.calibration, "cameras.json, EasyMocap folder/intri.yml, or Qualisys .qca.txt")->required()->check(CLI::ExistingPath);
-  db_import->add_option("--images", import_capture.images, "Folder with one image folder or video (<camera>.mp4) per camera")->required()->check(CLI::ExistingDirectory);
+  db_import->add_option("--images", import_capture.images, "Folder with one image folder or video (<camera>.mp4) per camera, or one such folder per take (each imported as the sequence of its name)")->required()->check(CLI::ExistingDirectory);
   db_import->add_option("--masks", import_capture.masks, "Folder with one mask folder or video per camera (default: all 255 until vbc db segment)")->check(CLI::ExistingDirectory);
   db_import->add_option("--background", import_capture.background, "Clean plates: <camera>.png per camera, or a folder <camera>/ of plates")->check(CLI::ExistingDirectory);
   std::string import_keypoints;
   db_import->add_option("--keypoints", import_keypoints, "OpenPose-style 2D keypoint JSON, one folder per camera: checked against the frames and kept in the database (vbc actor fit and vbc track use them)")->check(CLI::ExistingDirectory);
-  db_import->add_option("--sequence", import_capture.sequence, "Sequence name")->capture_default_str();
+  db_import->add_option("--sequence", import_capture.sequence, "Sequence name (one take; a folder of takes names them by their subfolders)")->capture_default_str();
   db_import->add_option("--first-frame", import_capture.first_frame, "First frame to import")->capture_default_str();
   db_import->add_option("--num-frames", import_capture.num_frames, "Frames to import (-1 = all)")->capture_default_str();
   db_import->add_option("--fps", import_capture.fps, "Frame rate (0 = the videos', 25 for image folders)")->capture_default_str();
@@ -650,18 +650,10 @@ int main(int argc, char** argv) {
       if (!report.ok()) return 1;
     } else if (*db_import) {
       import_capture.store.format = ImageFormatFromName(import_format);
-      const ImportSummary summary = ImportCapture(import_capture, out_file);
-      for (const std::string& note : summary.notes) VBC_LOG_WARN("{}", note);
-      Json j = summary.ToJson();
-      if (!import_keypoints.empty()) {
-        try {
-          StoreKeypoints(import_keypoints, import_capture.sequence, out_file);
-        } catch (const InputError& e) {
-          throw InputError(out_file, "--keypoints", fmt::format("the images were imported, the keypoints were not: {}", e.what()));
-        }
-        j["keypoints"] = StoredKeypoints(out_file, import_capture.sequence).string();
-      }
-      std::cout << j.dump(2) << "\n";
+      const ImportTakesSummary summary = ImportTakes(import_capture, import_keypoints, out_file);
+      for (const ImportSummary& take : summary.imported)
+        for (const std::string& note : take.notes) VBC_LOG_WARN("{}", note);
+      std::cout << summary.ToJson().dump(2) << "\n";
     } else if (*db_poses) {
       pose_export.which = PoseKindFromName(pose_which);
       const PoseExportSummary summary = ExportDatabasePoses(pose_export, db_dir, out_file);
