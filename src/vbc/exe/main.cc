@@ -336,6 +336,7 @@ int main(int argc, char** argv) {
   track_cmd->add_option("--keypoint-model", track_options.keypoint_model, "Keypoint layout: auto, body_25, body_25b, coco")->capture_default_str();
   track_cmd->add_option("--markers", track_options.markers_file, "3D markers: OpenSim/Pose2Sim .trc, an EasyMocap keypoints3d/ folder, or vbc poses .json (vbc db poses)")->check(CLI::ExistingPath);
   track_cmd->add_option("--markers-up", track_options.markers_up, "Up axis of the TRC relative to the calibration: auto, y, z")->capture_default_str();
+  track_cmd->add_flag("--markers-only", track_options.markers_only, "From the markers alone (masks, images, keypoints unread): another tool's poses fitted onto the actor as the database's tracked poses");
   track_cmd->add_flag("--replace", track_options.replace, "Replace the tracked poses the database already has (with --sequences: of those sequences only)");
   track_cmd->add_option("--outer-iterations", track_options.tracker.outer_iterations, "Correspondence updates per time step")->capture_default_str();
   track_cmd->add_option("--flow-points", track_options.tracker.flow_points_per_camera, "Surface points followed by optical flow per camera (0 = no appearance term)")->capture_default_str();

@@ -25,8 +25,9 @@ void TrackDatabaseOptions::Check() const {
     VBC_THROW_INPUT("--actor {}: no such file", actor_file.string());
   if (!keypoints_dir.empty() && !fs::is_directory(keypoints_dir))
     VBC_THROW_INPUT("--keypoints {}: no such folder", keypoints_dir.string());
-  if (!markers_file.empty() && !fs::is_regular_file(markers_file))
-    VBC_THROW_INPUT("--markers {}: no such file", markers_file.string());
+  if (!markers_file.empty() && !fs::exists(markers_file))
+    VBC_THROW_INPUT("--markers {}: no such file or folder", markers_file.string());
+  if (markers_only && markers_file.empty()) VBC_THROW_INPUT("--markers-only: no --markers given");
 }
 
 nlohmann::json SequenceTrackSummary::ToJson() const {
@@ -159,8 +160,16 @@ TrackDatabaseSummary TrackDatabase(const TrackDatabaseOptions& options, const fs
     Timer seq_timer;
     std::vector<int> frames_seen(cameras.size(), 0);
     const ObservationSource source = [&](int frame) {
-      FrameObservation observation = ReadTrackObservation(db, s.id, frame, options.tracker);
-      inputs.AddTo(tracker, frame, &observation);
+      FrameObservation observation;
+      if (options.markers_only) {
+        observation.masks.resize(cameras.size());
+        observation.gray.resize(cameras.size());
+        observation.colour.resize(cameras.size());
+        if (auto it = inputs.markers.find(frame); it != inputs.markers.end()) observation.markers = it->second;
+      } else {
+        observation = ReadTrackObservation(db, s.id, frame, options.tracker);
+        inputs.AddTo(tracker, frame, &observation);
+      }
       // A camera sees the actor in a frame when it has a mask or keypoints of it.
       std::vector<bool> sees(cameras.size(), false);
       for (size_t c = 0; c < cameras.size(); ++c) sees[c] = !observation.masks[c].empty();
@@ -209,7 +218,7 @@ TrackDatabaseSummary TrackDatabase(const TrackDatabaseOptions& options, const fs
     }
     q.mean_flow_targets = static_cast<int>(flow / std::max<size_t>(1, tracked.size()));
     for (size_t c = 0; c < cameras.size(); ++c) {
-      if (frames_seen[c] == 0) q.cameras_never_seeing.push_back(cameras[c].name);
+      if (frames_seen[c] == 0 && !options.markers_only) q.cameras_never_seeing.push_back(cameras[c].name);
     }
     q.seconds_per_frame = seq_timer.ElapsedSeconds() / std::max(1, s.num_frames);
     db.WriteTrackedSequence(s.id, frames, tracking_actor, q.ToJson());

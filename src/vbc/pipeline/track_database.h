@@ -27,6 +27,11 @@ struct TrackDatabaseOptions {
   // OpenSim/Pose2Sim TRC markers (empty = none); frame i of every sequence is the TRC's row i.
   std::filesystem::path markers_file;
   std::string markers_up = "auto";  // the TRC's up axis relative to the calibration: auto, y, z
+  // Track from the markers alone, the masks, images and keypoints left unread: another tool's
+  // poses (TRC, EasyMocap keypoints3d/, vbc poses .json) become the database's tracked poses,
+  // fitted onto the actor's skeleton within its joint limits (inverse kinematics). Needs
+  // markers_file.
+  bool markers_only = false;
   // Replace tracked poses the database already has (from its capture or an earlier tracking).
   bool replace = false;
   TrackerOptions tracker;

@@ -112,6 +112,44 @@ TEST_F(TrackDatabaseTest, TracksFromAnotherToolsPosesGivenAsMarkers) {
   EXPECT_THROW(TrackDatabase(again, db_folder), InputError);
 }
 
+// Another tool's poses as the database's tracked poses: an EasyMocap keypoints3d/ folder (here the
+// true joints in COCO's order) fitted onto the actor alone, the masks left unread.
+TEST_F(TrackDatabaseTest, AnotherToolsPosesBecomeTheTrackedPosesWithMarkersOnly) {
+  const fs::path db_folder = Capture("markers_only", {"builtin:punch"});
+  const fs::path dir = db_folder.parent_path() / "keypoints3d";
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  using C = CanonicalJoint;
+  const C coco[14] = {C::kHead, C::kNeck, C::kRightShoulder, C::kRightElbow, C::kRightWrist, C::kLeftShoulder, C::kLeftElbow,
+                      C::kLeftWrist, C::kRightHip, C::kRightKnee, C::kRightAnkle, C::kLeftHip, C::kLeftKnee, C::kLeftAnkle};
+  {
+    const Database db = Database::Open(db_folder);
+    const SequenceInfo s = db.Sequences()[0];
+    for (int f = 0; f < s.num_frames; ++f) {
+      const JointArrayF joints = *db.LoadFrameJoints(s.id, f, PoseKind::kTrue);
+      Json points = Json::array();
+      for (int k = 0; k < 18; ++k) {
+        const Vec3f p = k < 14 ? joints[static_cast<int>(coco[k])] : Vec3f::Zero();
+        points.push_back({p.x(), p.y(), p.z(), k < 14 ? 0.9 : 0.0});
+      }
+      WriteJsonFile(dir / fmt::format("{:06d}.json", f), Json::array({{{"id", 0}, {"keypoints3d", points}}}));
+    }
+  }
+  OverwriteMasks(db_folder, -1, 0);  // masks that would say nobody is there: unread
+  TrackDatabaseOptions o = Quiet();
+  o.markers_file = dir;
+  o.markers_only = true;
+  const TrackDatabaseSummary summary = TrackDatabase(o, db_folder);
+  EXPECT_TRUE(summary.database_tracked);
+  EXPECT_TRUE(summary.sequences[0].cameras_never_seeing.empty());  // not looked at
+  const TrackingErrorSummary errors = TrackingErrors(db_folder);
+  for (C j : {C::kPelvis, C::kLeftKnee, C::kRightElbow, C::kLeftWrist})
+    EXPECT_LT(errors.sequences[0].per_joint_mean_cm[static_cast<int>(j)], 3.0) << CanonicalJointName(j);
+  TrackDatabaseOptions without = Quiet();
+  without.markers_only = true;
+  EXPECT_THROW(without.Check(), InputError);
+}
+
 TEST_F(TrackDatabaseTest, TracksFromImagesAndKeypointsAtHalfTheirSize) {
   const fs::path db_folder = Capture("half_scale", {"builtin:punch"});
   TrackDatabaseOptions o = Quiet();
