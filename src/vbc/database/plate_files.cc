@@ -1,10 +1,12 @@
 #include "vbc/database/plate_files.h"
 
 #include <algorithm>
+#include <array>
 
 #include <fmt/format.h>
 #include <opencv2/imgcodecs.hpp>
 
+#include "vbc/database/catalog.h"
 #include "vbc/util/exception.h"
 #include "vbc/util/parallel.h"
 #include "vbc/util/strings.h"
@@ -104,6 +106,44 @@ std::vector<int> SpreadFrames(int num_frames, int count) {
     if (frames.empty() || frames.back() != f) frames.push_back(f);
   }
   return frames;
+}
+
+std::optional<cv::Vec3b> BackgroundColour(const Database& db) {
+  // Every 7th pixel of each view read, per channel.
+  std::array<std::vector<uint8_t>, 3> values;
+  const auto add = [&](const cv::Mat& image, const cv::Mat& mask) {
+    for (int y = 0; y < image.rows; y += 7) {
+      for (int x = 0; x < image.cols; x += 7) {
+        if (!mask.empty() && mask.at<uint8_t>(y, x) != 0) continue;
+        const cv::Vec3b p = image.at<cv::Vec3b>(y, x);
+        for (int k = 0; k < 3; ++k) values[k].push_back(p[k]);
+      }
+    }
+  };
+  for (int c = 0; c < db.NumCameras(); ++c) {
+    const cv::Mat plate = db.ReadPlate(c);
+    if (!plate.empty()) add(plate, cv::Mat());
+  }
+  if (values[0].empty()) {
+    // No plates: the images outside the masks, when the masks are a segmentation (not all 255).
+    std::vector<std::pair<int, int>> frames;
+    for (const SequenceInfo& s : db.Sequences())
+      for (int f : db.CompletedFrames(s.id)) frames.emplace_back(s.id, f);
+    for (int i : SpreadFrames(static_cast<int>(frames.size()), 4)) {
+      for (int c = 0; c < db.NumCameras(); ++c) {
+        const cv::Mat mask = db.ReadMask(frames[i].first, frames[i].second, c);
+        if (cv::countNonZero(mask) > 0.9 * mask.total()) continue;
+        add(db.ReadImage(frames[i].first, frames[i].second, c), mask);
+      }
+    }
+  }
+  if (values[0].empty()) return std::nullopt;
+  cv::Vec3b colour;
+  for (int k = 0; k < 3; ++k) {
+    std::nth_element(values[k].begin(), values[k].begin() + values[k].size() / 2, values[k].end());
+    colour[k] = values[k][values[k].size() / 2];
+  }
+  return colour;
 }
 
 bool IsImageFile(const fs::path& path) {

@@ -10,6 +10,7 @@
 #pragma once
 
 #include <filesystem>
+#include <optional>
 #include <vector>
 
 #include <opencv2/core.hpp>
@@ -33,6 +34,14 @@ cv::Mat MedianPlateExcluding(const std::vector<cv::Mat>& frames, const std::vect
 
 // Up to `count` frame indices spread evenly over [0, num_frames), ascending, distinct.
 std::vector<int> SpreadFrames(int num_frames, int count);
+
+class Database;
+
+// The colour of the database's background, for a synthesized video's backdrop when the user gives
+// none (a novel camera has no plate): the per-channel median of its plates' pixels, else of its
+// images' pixels outside the actor's masks (a few frame-views spread over the capture); nullopt
+// when it has neither plates nor segmented masks.
+std::optional<cv::Vec3b> BackgroundColour(const Database& database);
 
 // Whether the extension is an image format vbc reads (case-insensitive).
 bool IsImageFile(const std::filesystem::path& path);

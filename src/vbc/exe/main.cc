@@ -395,7 +395,7 @@ int main(int argc, char** argv) {
     SynthOptions& so = synth_options.synth;
     c->add_option("--mode", synth_mode, "full, static or best-frame")->capture_default_str();
     c->add_option("--frames", synth_options.frames, "Target frames a:b:step (default all); any range gives the same pixels");
-    c->add_option("--background", synth_options.background, "Background plate: image, folder of frame_XXXXXX.png (e.g. GT/backdrop), or #rrggbb");
+    c->add_option("--background", synth_options.background, "Background plate: image, folder of frame_XXXXXX.png (e.g. GT/backdrop), or #rrggbb (default: the colour of the database's plates, else of its images outside the masks)");
     c->add_option("--mls", mls_kind, "MLS variant: rigid, similarity or affine")->capture_default_str();
     c->add_option("--grid", so.mls.grid_step, "MLS grid spacing, pixels")->capture_default_str();
     c->add_option("--mls-alpha", so.mls.alpha, "MLS weight falloff: w = 1/|p - v|^(2 alpha)")->capture_default_str();

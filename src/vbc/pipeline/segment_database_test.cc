@@ -13,6 +13,7 @@
 #include "vbc/actor/sample_actor.h"
 #include "vbc/database/catalog.h"
 #include "vbc/database/db_info.h"
+#include "vbc/database/plate_files.h"
 #include "vbc/pipeline/pipeline_test_util.h"
 #include "vbc/pipeline/stored_keypoints.h"
 #include "vbc/studio/appearance.h"
@@ -102,7 +103,13 @@ TEST_F(SegmentDatabaseTest, MasksFromTheStudioPlatesMatchTheExactMasksAndThePrio
 TEST_F(SegmentDatabaseTest, WithoutPlatesATemporalMedianOfAMovingActorStandsIn) {
   const fs::path db_folder = testing::CaptureSmallDatabase(*actor_, "segment_median", {"builtin:walk", "builtin:kick"});
   const std::vector<cv::Mat> exact = Masks(db_folder);
+  // The backdrop colour a synthesis takes from the database: its plates', else its images' outside
+  // the masks (about the same), else none.
+  const std::optional<cv::Vec3b> from_plates = BackgroundColour(Database::Open(db_folder));
   fs::remove_all(db_folder / "plates");
+  const std::optional<cv::Vec3b> from_images = BackgroundColour(Database::Open(db_folder));
+  ASSERT_TRUE(from_plates && from_images);
+  EXPECT_LT(cv::norm(cv::Vec3d(*from_plates) - cv::Vec3d(*from_images)), 12.0);
   SegmentDatabaseOptions o = Quiet();
   o.median_frames = 6;
   const SegmentDatabaseSummary summary = SegmentDatabase(o, db_folder);
@@ -133,6 +140,9 @@ TEST_F(SegmentDatabaseTest, WithoutPlatesATemporalMedianOfAMovingActorStandsIn) 
   ASSERT_GT(findable, 1000);
   EXPECT_GT(static_cast<double>(found) / findable, 0.6);
   EXPECT_LT(static_cast<double>(false_positive) / outside, 0.002);
+  // Neither plates nor a segmentation: no colour to take.
+  testing::OverwriteMasks(db_folder, -1, 255);
+  EXPECT_FALSE(BackgroundColour(Database::Open(db_folder)).has_value());
 }
 
 // An actor who stays in one place (punching) is in most frames of a temporal median. With his

@@ -183,7 +183,8 @@ struct SynthOptions {
   // Height of the floor the ground shadows fall on, world metres (the studio's floor is at 0; a
   // segmented database's estimate is used by vbc synth when given none).
   double floor_y = 0;
-  cv::Vec3b background_color = {118, 120, 122};  // BGR, when there is no background plate
+  cv::Vec3b background_color = {118, 120, 122};  // BGR, when there is no background plate (vbc synth
+                                                 // sets the database's: BackgroundColour)
   bool debug_layers = false;         // per-pixel source ids, holes, ignored source pixels
   // Decoded and rendered source views kept for reuse, in MiB (0 = none): a plan holds a database
   // frame over several target frames, fills from the same cameras and colour-matches runs with

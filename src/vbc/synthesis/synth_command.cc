@@ -7,6 +7,7 @@
 
 #include "vbc/actor/actor_gltf.h"
 #include "vbc/database/image_store.h"
+#include "vbc/database/plate_files.h"
 #include "vbc/motion/resample.h"
 #include "vbc/retrieval/plan_io.h"
 #include "vbc/retrieval/retrieve.h"
@@ -156,6 +157,13 @@ Json RunSynth(const SynthCommandOptions& options) {
       synth.floor_y = light->floor_y;
       VBC_LOG_INFO("{}: the main light estimated from its shadows, toward ({:.3f}, {:.3f}, {:.3f}), floor at y = {:.3f} m",
                    db_folder.string(), light->to_light.x(), light->to_light.y(), light->to_light.z(), light->floor_y);
+    }
+  }
+  if (options.background.empty()) {
+    if (const std::optional<cv::Vec3b> colour = BackgroundColour(database)) {
+      synth.background_color = *colour;
+      VBC_LOG_INFO("{}: backdrop colour from its background (BGR {}, {}, {}); --background sets one", db_folder.string(),
+                   (*colour)[0], (*colour)[1], (*colour)[2]);
     }
   }
   Background background(options.background, cv::Size(query.width, query.height), &synth);
