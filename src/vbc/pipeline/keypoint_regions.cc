@@ -24,7 +24,16 @@ constexpr std::pair<C, C> kBones[] = {
     {C::kRightKnee, C::kRightAnkle}, {C::kLeftShoulder, C::kLeftHip}, {C::kRightShoulder, C::kRightHip},
 };
 
-cv::Point ToPoint(const Vec2d& p) { return cv::Point(static_cast<int>(std::lround(p.x())), static_cast<int>(std::lround(p.y()))); }
+// Keypoints far outside the image (a detector's stray point) are drawn at a bounded distance, and
+// radii stay within OpenCV's limits.
+constexpr double kMaxPixel = 1e5;
+cv::Point ToPoint(const Vec2d& p) {
+  return cv::Point(static_cast<int>(std::lround(std::clamp(p.x(), -kMaxPixel, kMaxPixel))),
+                   static_cast<int>(std::lround(std::clamp(p.y(), -kMaxPixel, kMaxPixel))));
+}
+int Radius(double fraction, double scale, const cv::Mat& image) {
+  return static_cast<int>(std::clamp(std::lround(fraction * scale), 0L, static_cast<long>(std::max(image.cols, image.rows))));
+}
 
 // A person's size in the image: the torso, else a third of the keypoints' box diagonal; 0 when
 // nothing is confident.
@@ -48,14 +57,14 @@ void DrawPerson(const KeypointRegionOptions& options, const PersonKeypoints& per
   const auto at = [&](C j) { return joints.pixel[static_cast<int>(j)]; };
   const double scale = PersonScale(options, person, joints);
   if (!(scale > 0)) return;
-  const int radius = std::max(1, static_cast<int>(std::lround(options.radius * scale)));
+  const int radius = std::max(1, Radius(options.radius, scale, *region));
   for (const auto& [a, b] : kBones) {
     if (has(a) && has(b)) cv::line(*region, ToPoint(at(a)), ToPoint(at(b)), cv::Scalar(255), 2 * radius, cv::LINE_8);
   }
   for (const Vec3d& p : person.points) {
     if (p.z() >= options.min_confidence) cv::circle(*region, ToPoint(p.head<2>()), radius, cv::Scalar(255), cv::FILLED);
   }
-  const int hand = std::max(1, static_cast<int>(std::lround(options.hand_radius * scale)));
+  const int hand = std::max(1, Radius(options.hand_radius, scale, *region));
   for (C wrist : {C::kLeftWrist, C::kRightWrist}) {
     if (has(wrist)) cv::circle(*region, ToPoint(at(wrist)), hand, cv::Scalar(255), cv::FILLED);
   }
@@ -68,7 +77,7 @@ void DrawSure(const KeypointRegionOptions& options, const PersonKeypoints& perso
   const auto has = [&](C j) { return joints.confidence[static_cast<int>(j)] >= options.sure_confidence; };
   const auto at = [&](C j) { return joints.pixel[static_cast<int>(j)]; };
   const double scale = PersonScale(options, person, joints);
-  const int radius = static_cast<int>(std::lround(options.sure_radius * scale));
+  const int radius = Radius(options.sure_radius, scale, *sure);
   if (radius < 1) return;
   for (const auto& [a, b] : kBones) {
     // The trunk's sides (shoulder to hip) are the body's outline, not inside it.
