@@ -47,6 +47,7 @@ ShapePrior MeshShapePrior(const PriorRefinementOptions& options, const cv::Mat& 
   } else {
     prior.sure = projection.clone();
   }
+  prior.likely = projection;
   return prior;
 }
 
@@ -67,6 +68,8 @@ cv::Mat RefineWithPrior(const PriorRefinementOptions& options, const cv::Mat& im
   const cv::Mat distance_roi = subtraction.distance(roi);
   const cv::Mat near = prior.possible(roi), deep = prior.sure(roi);
   const cv::Mat unknown = prior.unknown_plate.empty() ? cv::Mat::zeros(roi.size(), CV_8UC1) : prior.unknown_plate(roi);
+  VBC_CHECK(prior.likely.empty() || (prior.likely.type() == CV_8UC1 && prior.likely.size() == image.size()));
+  const cv::Mat likely = prior.likely.empty() ? cv::Mat() : prior.likely(roi);
 
   // The trimap GrabCut starts from.
   cv::Mat labels(roi.size(), CV_8UC1, cv::Scalar(cv::GC_BGD));
@@ -79,7 +82,9 @@ cv::Mat RefineWithPrior(const PriorRefinementOptions& options, const cv::Mat& im
       if (deep.at<uint8_t>(y, x)) {
         label = cv::GC_FGD;
       } else if (unknown.at<uint8_t>(y, x)) {
-        label = moved ? cv::GC_PR_FGD : cv::GC_PR_BGD;  // a guessed plate: probable at most
+        // A guessed plate: probable at most, and the prior's shape where it has one.
+        const bool actor = likely.empty() ? moved : likely.at<uint8_t>(y, x) != 0;
+        label = actor ? cv::GC_PR_FGD : cv::GC_PR_BGD;
       } else if (moved) {
         label = certain ? cv::GC_FGD : cv::GC_PR_FGD;
       } else {

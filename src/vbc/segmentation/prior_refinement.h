@@ -45,10 +45,13 @@ struct ShapePrior {
                           // guess of it (a median plate behind an actor who never left, filled in
                           // from around): there the subtraction's answer is only probable, and
                           // the colour models decide
+  cv::Mat likely;         // empty, or 255 where the prior's shape itself is (a projected mesh):
+                          // in `unknown_plate` pixels it, not the subtraction, starts the colour
+                          // models (inside it probable actor, outside probable background)
 };
 
 // The bands of a projected mesh (`projection` CV_8UC1 0/255): sure = deeper than inner_band
-// inside it, possible = up to outer_band outside it.
+// inside it, possible = up to outer_band outside it, likely = the projection.
 ShapePrior MeshShapePrior(const PriorRefinementOptions& options, const cv::Mat& projection);
 
 // `image` CV_8UC3; `subtraction` its background subtraction; `foreground` CV_8UC1 0/255 (the
