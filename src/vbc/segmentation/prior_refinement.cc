@@ -17,6 +17,7 @@ void PriorRefinementOptions::Check() const {
   if (!(outer_band > 0 && outer_band < 1)) bad("outer_band", outer_band, "in (0, 1)");
   if (!(inner_band >= 0 && inner_band < 1)) bad("inner_band", inner_band, "in [0, 1)");
   if (!(certain_sigmas > 0)) bad("certain_sigmas", certain_sigmas, "> 0");
+  if (!(certain_min_levels >= 0)) bad("certain_min_levels", certain_min_levels, ">= 0");
   if (iterations < 1) bad("iterations", iterations, ">= 1");
   if (max_grabcut_pixels < 1000) bad("max_grabcut_pixels", max_grabcut_pixels, ">= 1000");
 }
@@ -71,13 +72,16 @@ cv::Mat RefineWithPrior(const PriorRefinementOptions& options, const cv::Mat& im
   VBC_CHECK(prior.likely.empty() || (prior.likely.type() == CV_8UC1 && prior.likely.size() == image.size()));
   const cv::Mat likely = prior.likely.empty() ? cv::Mat() : prior.likely(roi);
 
+  // "Certain" in noise sigmas, at least certain_min_levels.
+  const double certain_sigmas =
+      std::max(options.certain_sigmas, subtraction.noise_sigma > 0 ? options.certain_min_levels / subtraction.noise_sigma : 0.0);
   // The trimap GrabCut starts from.
   cv::Mat labels(roi.size(), CV_8UC1, cv::Scalar(cv::GC_BGD));
   for (int y = 0; y < roi.height; ++y) {
     for (int x = 0; x < roi.width; ++x) {
       if (!near.at<uint8_t>(y, x)) continue;
       const bool moved = moved_roi.at<uint8_t>(y, x) != 0;
-      const bool certain = moved && distance_roi.at<float>(y, x) >= options.certain_sigmas;
+      const bool certain = moved && distance_roi.at<float>(y, x) >= certain_sigmas;
       uint8_t& label = labels.at<uint8_t>(y, x);
       if (deep.at<uint8_t>(y, x)) {
         label = cv::GC_FGD;

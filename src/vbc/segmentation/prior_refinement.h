@@ -26,6 +26,10 @@ struct PriorRefinementOptions {
   // Pixels this many noise sigmas from the plate inside the outer band are certainly the actor
   // (not left to the colour models), > 0.
   double certain_sigmas = 12.0;
+  // ... and at least this far from it in 8-bit RGB levels, >= 0: compressed footage looks almost
+  // noiseless (JPEG's sigma ~1 level), and a limb's soft shadow on a mat is then many "sigmas"
+  // away; the studio's noise (sigma ~2.3) already puts 12 sigmas above it.
+  double certain_min_levels = 25.0;
   // GrabCut iterations, >= 1.
   int iterations = 3;
   // GrabCut runs on a copy of the region around the prior shrunk to at most this many pixels (a
