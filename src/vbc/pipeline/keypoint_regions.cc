@@ -50,23 +50,32 @@ double PersonScale(const KeypointRegionOptions& options, const PersonKeypoints& 
   return lo.x() > hi.x() ? 0 : (hi - lo).norm() / 3;
 }
 
+// Capsules of `radius` along the bones whose two joints have at least `min_confidence`; the
+// trunk's sides (shoulder to hip) only when `trunk_sides` (they are the body's outline, not
+// inside it).
+void DrawBones(const CanonicalJointPixels& joints, double min_confidence, int radius, bool trunk_sides, cv::Mat* image) {
+  const auto has = [&](C j) { return joints.confidence[static_cast<int>(j)] >= min_confidence; };
+  const auto at = [&](C j) { return joints.pixel[static_cast<int>(j)]; };
+  for (const auto& [a, b] : kBones) {
+    const bool side = (a == C::kLeftShoulder || a == C::kRightShoulder) && (b == C::kLeftHip || b == C::kRightHip);
+    if ((trunk_sides || !side) && has(a) && has(b)) cv::line(*image, ToPoint(at(a)), ToPoint(at(b)), cv::Scalar(255), 2 * radius, cv::LINE_8);
+  }
+}
+
 void DrawPerson(const KeypointRegionOptions& options, const PersonKeypoints& person, const std::vector<KeypointJoint>& map,
                 cv::Mat* region) {
   const CanonicalJointPixels joints = CanonicalJointsOfPerson(person, map);
-  const auto has = [&](C j) { return joints.confidence[static_cast<int>(j)] >= options.min_confidence; };
-  const auto at = [&](C j) { return joints.pixel[static_cast<int>(j)]; };
   const double scale = PersonScale(options, person, joints);
   if (!(scale > 0)) return;
   const int radius = std::max(1, Radius(options.radius, scale, *region));
-  for (const auto& [a, b] : kBones) {
-    if (has(a) && has(b)) cv::line(*region, ToPoint(at(a)), ToPoint(at(b)), cv::Scalar(255), 2 * radius, cv::LINE_8);
-  }
+  DrawBones(joints, options.min_confidence, radius, /*trunk_sides=*/true, region);
   for (const Vec3d& p : person.points) {
     if (p.z() >= options.min_confidence) cv::circle(*region, ToPoint(p.head<2>()), radius, cv::Scalar(255), cv::FILLED);
   }
   const int hand = std::max(1, Radius(options.hand_radius, scale, *region));
   for (C wrist : {C::kLeftWrist, C::kRightWrist}) {
-    if (has(wrist)) cv::circle(*region, ToPoint(at(wrist)), hand, cv::Scalar(255), cv::FILLED);
+    if (joints.confidence[static_cast<int>(wrist)] >= options.min_confidence)
+      cv::circle(*region, ToPoint(joints.pixel[static_cast<int>(wrist)]), hand, cv::Scalar(255), cv::FILLED);
   }
 }
 
@@ -74,16 +83,8 @@ void DrawPerson(const KeypointRegionOptions& options, const PersonKeypoints& per
 void DrawSure(const KeypointRegionOptions& options, const PersonKeypoints& person, const std::vector<KeypointJoint>& map,
               cv::Mat* sure) {
   const CanonicalJointPixels joints = CanonicalJointsOfPerson(person, map);
-  const auto has = [&](C j) { return joints.confidence[static_cast<int>(j)] >= options.sure_confidence; };
-  const auto at = [&](C j) { return joints.pixel[static_cast<int>(j)]; };
-  const double scale = PersonScale(options, person, joints);
-  const int radius = Radius(options.sure_radius, scale, *sure);
-  if (radius < 1) return;
-  for (const auto& [a, b] : kBones) {
-    // The trunk's sides (shoulder to hip) are the body's outline, not inside it.
-    const bool side = (a == C::kLeftShoulder || a == C::kRightShoulder) && (b == C::kLeftHip || b == C::kRightHip);
-    if (!side && has(a) && has(b)) cv::line(*sure, ToPoint(at(a)), ToPoint(at(b)), cv::Scalar(255), 2 * radius, cv::LINE_8);
-  }
+  const int radius = Radius(options.sure_radius, PersonScale(options, person, joints), *sure);
+  if (radius >= 1) DrawBones(joints, options.sure_confidence, radius, /*trunk_sides=*/false, sure);
 }
 
 // Mean distance of two people's joints confident in both, px; infinity when they share none.
