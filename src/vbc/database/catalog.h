@@ -62,6 +62,10 @@ inline constexpr const char* kCatalogFileName = "catalog.sqlite";
 // The actor (template mesh, skeleton, weights) a tracked database was captured with, as .glb
 // (actor_gltf.h); written by `vbc studio capture`, read by retrieval.
 inline constexpr const char* kDatabaseActorFileName = "actor.glb";
+// When `vbc track` tracks with another actor (e.g. a template fitted by `vbc actor fit`), that
+// actor becomes actor.glb and the one the database was filmed with (whose skeleton its true poses
+// are of) is kept as this.
+inline constexpr const char* kDatabaseCapturedActorFileName = "actor_captured.glb";
 
 struct DatabaseCreateOptions {
   // Cameras of the rig, in index order; names unique and usable as folder names.

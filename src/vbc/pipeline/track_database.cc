@@ -226,7 +226,8 @@ TrackDatabaseSummary TrackDatabase(const TrackDatabaseOptions& options, const fs
         fs::absolute(options.actor_file) != fs::absolute(folder / kDatabaseActorFileName)) {
       // The database carries the actor it is tracked with; the one it was filmed with stays beside it.
       const fs::path stored = folder / kDatabaseActorFileName;
-      if (fs::exists(stored) && !fs::exists(folder / "actor_captured.glb")) fs::copy_file(stored, folder / "actor_captured.glb");
+      const fs::path captured = folder / kDatabaseCapturedActorFileName;
+      if (fs::exists(stored) && !fs::exists(captured)) fs::copy_file(stored, captured);
       SaveActorGlb(actor, stored);
     }
     actor_stored = true;

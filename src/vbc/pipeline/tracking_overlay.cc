@@ -47,6 +47,13 @@ std::vector<fs::path> WriteTrackingOverlays(const OverlayOptions& options, const
   options.Check();
   const Database db = Database::Open(database, /*read_only=*/true);
   const fs::path actor_path = database / kDatabaseActorFileName;
+  // True poses are of the filmed actor's skeleton, kept apart when the database was tracked with
+  // another actor (whose skeleton the catalog then holds).
+  if (options.true_pose && fs::exists(database / kDatabaseCapturedActorFileName))
+    throw InputError(database.string(), "--true",
+                     fmt::format("the database is tracked with another actor than it was filmed with ({}); its true "
+                                 "poses are of that actor's skeleton and cannot be drawn with the tracked one",
+                                 kDatabaseCapturedActorFileName));
   if (!fs::exists(actor_path)) throw InputError(database.string(), "", "has no actor.glb to draw");
   const Actor actor = LoadActor(actor_path);
   const std::vector<SequenceInfo> sequences = db.Sequences();
