@@ -8,6 +8,7 @@
 #include <Eigen/Dense>
 
 #include "vbc/util/exception.h"
+#include "vbc/util/logging.h"
 
 namespace vbc {
 
@@ -33,12 +34,27 @@ std::optional<Vec3d> VisualHullCentre(const FrameObservation& observation,
 }
 
 namespace {
+// The global search's coarse fits facing the other way than the best are fitted fully when their
+// IoU is at most this far below the best's.
+constexpr double kFacingAmbiguityIou = 0.03;
+
 // The rest surface's centroid over evenly spaced samples (as a mask's centroid weighs the body;
 // the mesh's own vertices crowd in the face and hands).
 Vec3d SurfaceCentroid(const FrameTracker& tracker) {
   Vec3d c = Vec3d::Zero();
   for (int v : tracker.sample_vertices()) c += tracker.actor().mesh.positions[v].cast<double>();
   return c / std::max<size_t>(1, tracker.sample_vertices().size());
+}
+
+// The direction the pelvis faces in `pose` (its rest forward, +Z, turned), on the ground plane.
+Vec3d Facing(const FrameTracker& tracker, const Pose& pose) {
+  const Actor& actor = tracker.actor();
+  const int pelvis = actor.canonical_joints[static_cast<int>(CanonicalJoint::kPelvis)];
+  const Eigen::Matrix3d rest = RestWorldFromJoint(actor.skeleton)[pelvis].linear();
+  const Eigen::Matrix3d posed = ForwardKinematics(actor.skeleton, pose)[pelvis].linear();
+  Vec3d forward = posed * rest.transpose() * Vec3d::UnitZ();
+  forward.y() = 0;
+  return forward;
 }
 }  // namespace
 
@@ -138,16 +154,38 @@ FrameFit GlobalSearch(const FrameTracker& tracker, const FrameObservation& obser
     for (int i = 0; i < n; ++i) starts.push_back(RestPoseAt(tracker, *centre, 2 * M_PI * i / n));
   }
   if (starts.empty()) throw InputError("tracking: no start (fewer than two cameras see the actor)");
-  FrameFit best;
-  best.mean_iou = -1;
+  std::vector<FrameFit> coarse;
   for (const std::vector<double>& x0 : starts) {
     // Coarse to fine: place and turn the body, then the trunk and the limbs' roots, then all.
     FrameFit fit = tracker.Fit(observation, x0, nullptr, {}, outer_iterations, FitStage::kRoot);
-    fit = tracker.Fit(observation, fit.x, nullptr, {}, outer_iterations, FitStage::kTrunk);
+    coarse.push_back(tracker.Fit(observation, fit.x, nullptr, {}, outer_iterations, FitStage::kTrunk));
+  }
+  // The best coarse fit, and the best facing the other way when it explains the masks almost as
+  // well: with the limbs still at rest, front and back can fit a silhouette alike (a walk's legs
+  // apart, a template that is not the filmed person's); the knees' and feet's limits tell them
+  // apart once the limbs are fitted (docs/results.md, the cross-actor walk).
+  const FrameFit* best_coarse = &*std::max_element(
+      coarse.begin(), coarse.end(), [](const FrameFit& a, const FrameFit& b) { return a.mean_iou < b.mean_iou; });
+  std::vector<const FrameFit*> finalists = {best_coarse};
+  const Vec3d facing = Facing(tracker, best_coarse->pose);
+  const FrameFit* opposite = nullptr;
+  for (const FrameFit& fit : coarse) {
+    if (Facing(tracker, fit.pose).dot(facing) >= 0) continue;
+    if (!opposite || fit.mean_iou > opposite->mean_iou) opposite = &fit;
+  }
+  if (opposite && opposite->mean_iou >= best_coarse->mean_iou - kFacingAmbiguityIou) finalists.push_back(opposite);
+  // Each finalist's limbs searched and everything fitted (a fit of the limbs from rest, without
+  // the search, did not tell front from back); the better by IoU, its limbs searched and fitted
+  // again.
+  FrameFit best;
+  best.mean_iou = -1;
+  for (const FrameFit* finalist : finalists) {
+    FrameFit fit = tracker.Fit(observation, SearchLimbs(tracker, observation, finalist->x), nullptr, {},
+                               outer_iterations, FitStage::kAll);
+    VBC_LOG_DEBUG("global search: finalist with coarse IoU {:.4f}: {:.4f} with its limbs", finalist->mean_iou,
+                  fit.mean_iou);
     if (fit.mean_iou > best.mean_iou) best = std::move(fit);
   }
-  // The limbs of the best start, then all joints.
-  best = tracker.Fit(observation, SearchLimbs(tracker, observation, best.x), nullptr, {}, outer_iterations, FitStage::kAll);
   best = tracker.Fit(observation, SearchLimbs(tracker, observation, best.x), nullptr, {}, outer_iterations, FitStage::kAll);
   return best;
 }

@@ -31,7 +31,9 @@ std::vector<std::pair<int, Vec3d>> TriangulateKeypoints(const FrameObservation& 
                                                         const std::vector<Camera>& cameras,
                                                         double min_confidence);
 
-// The global search: every start fitted with `outer_iterations`, the best by silhouette IoU.
+// The global search: every start's body and trunk fitted with `outer_iterations`; the best of
+// them (and the best facing the other way, when almost as good) get their limbs searched and
+// everything fitted; the better by silhouette IoU is refined and returned.
 // `extra_starts` are tried too (e.g. the previous pose when recovering).
 FrameFit GlobalSearch(const FrameTracker& tracker, const FrameObservation& observation,
                       const std::vector<std::vector<double>>& extra_starts, int outer_iterations);
