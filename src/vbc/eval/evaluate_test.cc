@@ -7,6 +7,7 @@
 
 #include "vbc/eval/eval_test_util.h"
 #include "vbc/util/atomic_file.h"
+#include "vbc/util/file_read.h"
 #include "vbc/util/parallel.h"
 #include "vbc/util/strings.h"
 #include "vbc/util/test_paths.h"

@@ -8,6 +8,7 @@
 #include "vbc/report/report_images.h"
 #include "vbc/report/report_test_util.h"
 #include "vbc/util/atomic_file.h"
+#include "vbc/util/file_read.h"
 #include "vbc/util/test_paths.h"
 
 namespace vbc {

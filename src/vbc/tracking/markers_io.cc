@@ -5,8 +5,8 @@
 #include <limits>
 #include <map>
 
-#include "vbc/util/atomic_file.h"
 #include "vbc/util/exception.h"
+#include "vbc/util/file_read.h"
 #include "vbc/util/strings.h"
 
 namespace vbc {

@@ -69,15 +69,4 @@ void WriteBytesAtomically(const fs::path& path, std::string_view bytes) {
   });
 }
 
-std::string ReadFileToString(const fs::path& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) {
-    throw InputError(path.string(), "",
-                     fs::exists(path) ? "cannot be read" : "no such file");
-  }
-  std::ostringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
-
 }  // namespace vbc

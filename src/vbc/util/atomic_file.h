@@ -23,7 +23,4 @@ void WriteBytesAtomically(const std::filesystem::path& path, std::string_view by
 // name, no permission).
 void CreateFolder(const std::filesystem::path& folder);
 
-// Reads a whole file; throws InputError naming the file when it cannot be read.
-std::string ReadFileToString(const std::filesystem::path& path);
-
 }  // namespace vbc

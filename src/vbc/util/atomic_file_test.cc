@@ -5,7 +5,7 @@
 #include <fstream>
 
 #include "vbc/util/exception.h"
-#include "vbc/util/json_io.h"
+#include "vbc/util/file_read.h"
 #include "vbc/util/test_paths.h"
 
 namespace vbc {
@@ -39,16 +39,6 @@ TEST(AtomicFile, FailedWriteLeavesOldFileAndNoTemporary) {
   EXPECT_EQ(files, 1) << "temporary file left behind";
 }
 
-TEST(AtomicFile, MissingFileErrorNamesIt) {
-  try {
-    ReadFileToString("/nonexistent/vbc/file.txt");
-    FAIL();
-  } catch (const InputError& e) {
-    EXPECT_NE(std::string(e.what()).find("/nonexistent/vbc/file.txt"), std::string::npos);
-    EXPECT_NE(std::string(e.what()).find("no such file"), std::string::npos);
-  }
-}
-
 TEST(AtomicFile, CreateFolderMakesParentsAndNamesAFileInTheWay) {
   const fs::path dir = testing::TempDir("create_folder");
   fs::remove_all(dir);
@@ -62,25 +52,6 @@ TEST(AtomicFile, CreateFolderMakesParentsAndNamesAFileInTheWay) {
     EXPECT_NE(message.find("cannot create folder"), std::string::npos) << message;
   }
   EXPECT_EQ(ReadFileToString(dir / "file"), "x");
-}
-
-TEST(JsonIo, BadJsonNamesFileAndPosition) {
-  const fs::path path = testing::TempDir("json") / "bad.json";
-  WriteBytesAtomically(path, "{\"a\": 1,, }");
-  try {
-    ReadJsonFile(path);
-    FAIL();
-  } catch (const InputError& e) {
-    EXPECT_NE(std::string(e.what()).find("bad.json"), std::string::npos);
-    EXPECT_NE(std::string(e.what()).find("byte"), std::string::npos);
-  }
-}
-
-TEST(JsonIo, TypedFieldErrors) {
-  const Json j = {{"n", "text"}};
-  EXPECT_THROW(GetJsonField<int>(j, "n", "x.json"), InputError);
-  EXPECT_THROW(GetJsonField<int>(j, "missing", "x.json"), InputError);
-  EXPECT_EQ(GetJsonField<std::string>(j, "n", "x.json"), "text");
 }
 
 }  // namespace
