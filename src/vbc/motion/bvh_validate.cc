@@ -8,6 +8,7 @@
 #include <set>
 
 #include "vbc/util/exception.h"
+#include "vbc/util/limits.h"
 #include "vbc/util/strings.h"
 
 namespace vbc {
@@ -40,7 +41,7 @@ class HeaderParser {
     Expect("HIERARCHY");
     if (Peek() != "ROOT") Fail(Line(), fmt::format("expected 'ROOT', found '{}'", Peek()));
     ++pos_;
-    ParseJoint(-1);
+    ParseJoint(-1, 1);
     if (Peek() == "}") Fail(Line(), "unbalanced braces: '}' has no matching '{'");
     if (Peek() == "ROOT") Fail(Line(), "a second ROOT is not supported");
     if (Peek() != "MOTION") {
@@ -78,7 +79,14 @@ class HeaderParser {
   Vec3d Offset() {
     Expect("OFFSET");
     Vec3d o;
-    for (int k = 0; k < 3; ++k) o[k] = Number("OFFSET");
+    for (int k = 0; k < 3; ++k) {
+      const int line = Line();
+      o[k] = Number("OFFSET");
+      if (std::abs(o[k]) > kMaxMotionCoordinate) {
+        Fail(line, fmt::format("OFFSET {:g} is outside the allowed [-{:g}, {:g}] file units", o[k],
+                               kMaxMotionCoordinate, kMaxMotionCoordinate));
+      }
+    }
     return o;
   }
   // The joint name: the remaining tokens on the ROOT/JOINT line.
@@ -91,10 +99,20 @@ class HeaderParser {
     return name;
   }
 
-  void ParseJoint(int parent) {
+  // Parses the joint whose ROOT/JOINT token was just consumed, `depth` levels deep (ROOT is 1).
+  // The depth and joint count are bounded, so a malicious chain cannot overflow the stack.
+  void ParseJoint(int parent, int depth) {
     const int line = tokens_[pos_ - 1].line;
     BvhJointHeader joint;
     joint.name = Name(line);
+    if (depth > kMaxBvhDepth) {
+      Fail(line, fmt::format("joint '{}' is nested {} levels deep, more than the allowed {}", joint.name, depth,
+                             kMaxBvhDepth));
+    }
+    if (header_->joints.size() >= static_cast<size_t>(kMaxBvhJoints)) {
+      Fail(line, fmt::format("joint '{}' is joint number {}, more than the allowed {} joints", joint.name,
+                             header_->joints.size() + 1, kMaxBvhJoints));
+    }
     joint.parent = parent;
     joint.line = line;
     if (Peek() != "{") Fail(Line(), fmt::format("expected '{{' after joint '{}', found '{}'", joint.name, Peek()));
@@ -112,7 +130,7 @@ class HeaderParser {
       }
       if (t == "JOINT") {
         ++pos_;
-        ParseJoint(index);
+        ParseJoint(index, depth + 1);
       } else if (t == "End") {
         const int end_line = Line();
         ++pos_;
@@ -234,6 +252,10 @@ BvhHeader ValidateBvh(const std::string& text, const std::string& source) {
       fail(static_cast<int>(li) + 1, fmt::format("bad frame count '{}' (expected an integer >= 1)", value));
     }
     if (n == 0) fail(static_cast<int>(li) + 1, "zero frames ('Frames: 0'): the motion is empty");
+    if (n > kMaxMotionFrames) {
+      fail(static_cast<int>(li) + 1, fmt::format("'Frames: {}' is outside the allowed [1, {}]", value,
+                                                 kMaxMotionFrames));
+    }
     header.num_frames = static_cast<int>(n);
   }
   const int frames_line = static_cast<int>(li) + 1;
@@ -251,6 +273,11 @@ BvhHeader ValidateBvh(const std::string& text, const std::string& source) {
     if (value.empty() || *end != '\0' || !std::isfinite(dt) || dt <= 0) {
       fail(static_cast<int>(li) + 1, fmt::format("bad frame time '{}' (expected seconds > 0)", value));
     }
+    if (!(1 / dt >= kMinFrameRate && 1 / dt <= kMaxFrameRate)) {
+      fail(static_cast<int>(li) + 1,
+           fmt::format("'Frame Time: {}' is outside the allowed [{:g}, {:g}] seconds ({:g} to {:g} fps)", value,
+                       1 / kMaxFrameRate, 1 / kMinFrameRate, kMinFrameRate, kMaxFrameRate));
+    }
     header.frame_time_s = dt;
   }
   const int frame_time_line = static_cast<int>(li) + 1;
@@ -258,6 +285,7 @@ BvhHeader ValidateBvh(const std::string& text, const std::string& source) {
 
   // Frame lines: exactly num_channels finite numbers each.
   int frame = 0;
+  int extra_lines = 0;
   int last_line = frame_time_line;
   for (; li < lines.size(); ++li) {
     const std::string_view l = lines[li];
@@ -284,8 +312,8 @@ BvhHeader ValidateBvh(const std::string& text, const std::string& source) {
     }
     if (!any) continue;
     if (frame >= header.num_frames) {
-      // Extra frame lines beyond "Frames:" are ignored (Assimp reads only the declared count).
-      break;
+      ++extra_lines;
+      continue;
     }
     if (static_cast<int>(count) != header.num_channels) {
       bool last = true;
@@ -309,6 +337,14 @@ BvhHeader ValidateBvh(const std::string& text, const std::string& source) {
     fail(last_line, fmt::format("truncated: 'Frames: {}' (line {}) but only {} frame line(s) follow",
                                 header.num_frames, frames_line, frame));
   }
+  // One frame line more than declared is a common exporter slip (Debian's Boxing_Toes.bvh has
+  // it): read the declared frames and say so. More is a file that says one thing and holds
+  // another.
+  if (extra_lines > kMaxExtraBvhFrameLines) {
+    fail(frames_line, fmt::format("'Frames: {}' but {} frame lines follow (the counts must agree)",
+                                  header.num_frames, header.num_frames + extra_lines));
+  }
+  header.extra_frame_lines = extra_lines;
   return header;
 }
 

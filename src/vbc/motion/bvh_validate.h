@@ -2,8 +2,10 @@
 // malformed BVH are vague). Errors are InputErrors naming the file, the line and the problem:
 // unbalanced braces, a CHANNELS count that disagrees with the listed names, unsupported channel
 // names, missing "Frames:" / "Frame Time:", zero frames, a frame line with the wrong number of
-// values, NaN/inf values, and truncation (fewer frame lines than "Frames:" says, or a last line
-// cut short).
+// values, NaN/inf values, truncation (fewer frame lines than "Frames:" says, or a last line cut
+// short), more frame lines than "Frames:" says (beyond one), and values beyond the limits of
+// util/limits.h: joints nested deeper than kMaxBvhDepth or more than kMaxBvhJoints, more than
+// kMaxMotionFrames frames, a frame time outside [1 / kMaxFrameRate, 1 / kMinFrameRate] s.
 #pragma once
 
 #include <string>
@@ -28,7 +30,11 @@ struct BvhHeader {
   int num_frames = 0;
   double frame_time_s = 0.0;
   int num_channels = 0;  // sum of CHANNELS over joints (values per frame line)
+  int extra_frame_lines = 0;  // frame lines after the declared frames (ignored), <= kMaxExtraBvhFrameLines
 };
+
+// Frame lines beyond "Frames:" that are tolerated (and ignored, as Assimp does).
+inline constexpr int kMaxExtraBvhFrameLines = 1;
 
 // Validates BVH text; `source` names the file in errors. Returns the parsed header.
 BvhHeader ValidateBvh(const std::string& text, const std::string& source);

@@ -1,11 +1,14 @@
 // Bad BVH input: each malformed file gives an InputError naming the file, the line and the problem.
 #include "vbc/motion/bvh_validate.h"
 
+#include <fmt/format.h>
 #include <gtest/gtest.h>
 
 #include "vbc/motion/motion_import.h"
 #include "vbc/motion/motion_test_util.h"
 #include "vbc/util/exception.h"
+#include "vbc/util/limits.h"
+#include "vbc/util/strings.h"
 
 namespace vbc {
 namespace {
@@ -132,6 +135,82 @@ TEST(BvhValidate, UnbalancedBraces) {
   e = ImportError("extra_brace.bvh", extra);
   EXPECT_NE(e.find("line 12"), std::string::npos) << e;
   EXPECT_NE(e.find("no matching '{'"), std::string::npos) << e;
+}
+
+// A chain of `depth` joints, each one level below the previous, with 3 rotation channels each.
+std::string DeepChain(int depth) {
+  std::string text = "HIERARCHY\nROOT j0\n{\n OFFSET 0 0 0\n CHANNELS 3 Zrotation Xrotation Yrotation\n";
+  for (int j = 1; j < depth; ++j) {
+    text += fmt::format("JOINT j{}\n{{\n OFFSET 0 1 0\n CHANNELS 3 Zrotation Xrotation Yrotation\n", j);
+  }
+  for (int j = 0; j < depth; ++j) text += "}\n";
+  text += "MOTION\nFrames: 1\nFrame Time: 0.0333333\n";
+  for (int j = 0; j < depth; ++j) text += "0 0 0 ";
+  return text + "\n";
+}
+
+// An 11,000-deep chain overflowed the stack of the recursive parser (issue 26).
+TEST(BvhValidate, JointChainDeeperThanTheLimit) {
+  EXPECT_EQ(ValidateBvh(DeepChain(kMaxBvhDepth), "deep.bvh").joints.size(), static_cast<size_t>(kMaxBvhDepth));
+  const std::string e = ImportError("too_deep.bvh", DeepChain(11000));
+  EXPECT_NE(e.find(fmt::format("joint 'j{}' is nested {} levels deep, more than the allowed {}", kMaxBvhDepth,
+                               kMaxBvhDepth + 1, kMaxBvhDepth)),
+            std::string::npos)
+      << e;
+}
+
+TEST(BvhValidate, MoreJointsThanTheLimit) {
+  std::string text = "HIERARCHY\nROOT Hips\n{\n OFFSET 0 0 0\n CHANNELS 3 Zrotation Xrotation Yrotation\n";
+  for (int j = 1; j <= kMaxBvhJoints; ++j) text += fmt::format("JOINT j{}\n{{\n OFFSET 0 1 0\n}}\n", j);
+  text += "}\nMOTION\nFrames: 1\nFrame Time: 0.0333333\n0 0 0\n";
+  const std::string e = ImportError("many_joints.bvh", text);
+  EXPECT_NE(e.find(fmt::format("more than the allowed {} joints", kMaxBvhJoints)), std::string::npos) << e;
+}
+
+// Frame Time 1e300 ended in "internal error: vector::_M_default_append" when resampled (issue 26).
+TEST(BvhValidate, FrameTimeOutsideTheLimits) {
+  for (const char* dt : {"1e300", "1e-9"}) {
+    const std::string text = std::string(kHeader) + Replace(kMotion, "Frame Time: 0.0333333", std::string("Frame Time: ") + dt);
+    const std::string e = ImportError("frame_time.bvh", text);
+    EXPECT_NE(e.find("line 14"), std::string::npos) << e;
+    EXPECT_NE(e.find(std::string("'Frame Time: ") + dt + "' is outside the allowed [0.001, 100] seconds"),
+              std::string::npos)
+        << e;
+  }
+}
+
+TEST(BvhValidate, FrameCountOutsideTheLimit) {
+  const std::string text = std::string(kHeader) + Replace(kMotion, "Frames: 3", "Frames: 99999999999999999999");
+  const std::string e = ImportError("many_frames.bvh", text);
+  EXPECT_NE(e.find(fmt::format("'Frames: 99999999999999999999' is outside the allowed [1, {}]", kMaxMotionFrames)),
+            std::string::npos)
+      << e;
+}
+
+// Frames: 100 with 200 data rows silently used 100 (issue 26). One extra line (Debian's
+// Boxing_Toes.bvh has one) is read as the declared count and noted.
+TEST(BvhValidate, MoreFrameLinesThanFrames) {
+  const std::string one_more = std::string(kHeader) + Replace(kMotion, "Frames: 3", "Frames: 2");
+  EXPECT_EQ(ValidateBvh(one_more, "one_more.bvh").extra_frame_lines, 1);
+  const auto path = testing::WriteTempFile("bvh_validate", "one_more.bvh", one_more);
+  const Motion motion = ImportMotion({}, path);
+  EXPECT_EQ(motion.num_frames(), 2);
+  EXPECT_NE(JoinNames(motion.notes).find("1 frame line after the declared 'Frames: 2' ignored"), std::string::npos)
+      << JoinNames(motion.notes);
+  const std::string two_more = std::string(kHeader) + Replace(kMotion, "Frames: 3", "Frames: 1");
+  const std::string e = ImportError("two_more.bvh", two_more);
+  EXPECT_NE(e.find("line 13"), std::string::npos) << e;
+  EXPECT_NE(e.find("'Frames: 1' but 3 frame lines follow"), std::string::npos) << e;
+}
+
+// A root OFFSET of 1e300 surfaced as an OrbitPathOptions error in `query create` (issue 26).
+TEST(BvhValidate, OffsetOutsideTheLimit) {
+  const std::string text = Replace(kHeader, "OFFSET 0 0 0", "OFFSET 1e300 0 0") + kMotion;
+  const std::string e = ImportError("huge_offset.bvh", text);
+  EXPECT_NE(e.find("line 4: OFFSET 1e+300 is outside the allowed [-1e+06, 1e+06] file units"), std::string::npos) << e;
+  const std::string far = std::string(kHeader) + Replace(kMotion, "1 0 0 0 0 0 0 10 0", "1e30 0 0 0 0 0 0 10 0");
+  const std::string f = ImportError("far_root.bvh", far);
+  EXPECT_NE(f.find("frame 1: root position: (1e+30, 0, 0) is outside the allowed"), std::string::npos) << f;
 }
 
 }  // namespace

@@ -14,6 +14,7 @@
 #include "vbc/motion/bvh_validate.h"
 #include "vbc/util/exception.h"
 #include "vbc/util/file_read.h"
+#include "vbc/util/limits.h"
 #include "vbc/util/logging.h"
 #include "vbc/util/parallel.h"
 #include "vbc/util/strings.h"
@@ -170,6 +171,26 @@ Mat3d UpAxisConversion(const MotionImportOptions& options, const aiScene& scene,
   return c;
 }
 
+// Joint offsets, end sites and root positions must lie within kMaxMotionCoordinate file units: a
+// huge (finite) offset would otherwise surface far from the file, e.g. as a camera path error.
+void CheckMotionCoordinates(const Motion& motion) {
+  auto check = [&](const Vec3d& p, const std::string& where) {
+    if (!(p.cwiseAbs().maxCoeff() <= kMaxMotionCoordinate)) {
+      throw InputError(motion.source, where,
+                       fmt::format("({:g}, {:g}, {:g}) is outside the allowed [-{:g}, {:g}] file units", p.x(), p.y(),
+                                   p.z(), kMaxMotionCoordinate, kMaxMotionCoordinate));
+    }
+  };
+  const Skeleton& skeleton = motion.skeleton;
+  for (size_t j = 0; j < skeleton.rest_offsets.size(); ++j) {
+    check(skeleton.rest_offsets[j], fmt::format("offset of joint '{}'", skeleton.joint_names[j]));
+    if (j < motion.end_sites.size()) check(motion.end_sites[j], fmt::format("end site of joint '{}'", skeleton.joint_names[j]));
+  }
+  for (size_t f = 0; f < motion.frames.size(); ++f) {
+    check(motion.frames[f].root_translation, fmt::format("frame {}: root position", f));
+  }
+}
+
 }  // namespace
 
 Motion ImportMotion(const MotionImportOptions& options, const std::filesystem::path& path) {
@@ -181,7 +202,7 @@ Motion ImportMotion(const MotionImportOptions& options, const std::filesystem::p
   else if (ext == ".fbx") format = "fbx";
   else if (ext == ".gltf" || ext == ".glb") format = "gltf";
   else throw InputError(source, "", "unsupported motion format '" + ext + "' (expected .bvh, .fbx, .gltf or .glb)");
-  if (!std::filesystem::exists(path)) throw InputError(source, "", "file not found");
+  CheckInputFile(path);
 
   Assimp::Importer importer;
   importer.SetPropertyBool(AI_CONFIG_IMPORT_NO_SKELETON_MESHES, true);
@@ -213,6 +234,10 @@ Motion ImportMotion(const MotionImportOptions& options, const std::filesystem::p
   motion.source = source;
   motion.format = format;
   const Mat3d up_conversion = UpAxisConversion(options, *scene, format, &motion.up_axis);
+  if (bvh.extra_frame_lines > 0) {
+    motion.notes.push_back(fmt::format("{} frame line{} after the declared 'Frames: {}' ignored", bvh.extra_frame_lines,
+                                       bvh.extra_frame_lines == 1 ? "" : "s", bvh.num_frames));
+  }
 
   // --- Which nodes are animated; helper channels count for the joint they belong to.
   NodeTable table;
@@ -435,7 +460,13 @@ Motion ImportMotion(const MotionImportOptions& options, const std::filesystem::p
     num_frames = bvh.num_frames;
   } else {
     const double span_s = (last_tick - first_tick) / tps;
-    num_frames = static_cast<int>(std::floor(span_s * motion.fps + 1e-6)) + 1;
+    const double frames = std::floor(span_s * motion.fps + 1e-6) + 1;
+    if (!(frames <= kMaxMotionFrames)) {
+      throw InputError(source, "animation",
+                       fmt::format("{:g} s at {:g} fps is {:g} frames, more than the allowed {}", span_s, motion.fps,
+                                   frames, kMaxMotionFrames));
+    }
+    num_frames = static_cast<int>(frames);
   }
   const double ticks_per_frame = format == "bvh" && options.sample_fps == 0 ? 1.0 : tps / motion.fps;
 
@@ -476,6 +507,7 @@ Motion ImportMotion(const MotionImportOptions& options, const std::filesystem::p
   } else {
     motion.unit_hint_m = 1.0;  // glTF is in metres
   }
+  CheckMotionCoordinates(motion);
   ValidateMotion(motion);
   VBC_LOG_DEBUG("imported {}: {} joints, {} frames at {} fps", source, num_joints, num_frames, motion.fps);
   return motion;

@@ -1,25 +1,31 @@
 #include "vbc/motion/resample.h"
 
+#include <cerrno>
 #include <cmath>
 #include <cstdlib>
 
 #include "vbc/geometry/rotation.h"
 #include "vbc/util/exception.h"
+#include "vbc/util/limits.h"
 #include "vbc/util/strings.h"
 
 namespace vbc {
 
 Motion ResampleMotion(const Motion& motion, double target_fps) {
-  if (!(target_fps > 0) || !std::isfinite(target_fps)) {
-    VBC_THROW_INPUT("resample: target frame rate {} must be > 0", target_fps);
-  }
+  CheckFrameRate(motion.source, "resampling target", target_fps);
   ValidateMotion(motion);
   Motion out = motion;
   out.fps = target_fps;
   out.frames.clear();
   const int n = motion.num_frames();
   if (n == 0) return out;
-  const int m = static_cast<int>(std::floor((n - 1) * target_fps / motion.fps + 1e-9)) + 1;
+  const double frames = std::floor((n - 1) * target_fps / motion.fps + 1e-9) + 1;
+  if (!(frames <= kMaxMotionFrames)) {
+    throw InputError(motion.source, "resampling",
+                     fmt::format("{} frames at {:g} fps give {:g} frames at {:g} fps, more than the allowed {}", n,
+                                 motion.fps, frames, target_fps, kMaxMotionFrames));
+  }
+  const int m = static_cast<int>(frames);
   out.frames.resize(m);
   for (int i = 0; i < m; ++i) {
     // Source position of output frame i, in source frames.
@@ -53,9 +59,13 @@ FrameRange ParseFrameRange(const std::string& spec, const std::string& source) {
     const std::string t = Trim(field);
     if (t.empty()) return fallback;
     char* end = nullptr;
+    errno = 0;
     const long v = std::strtol(t.c_str(), &end, 10);
     if (*end != '\0') fail("'" + t + "' is not an integer");
     if (v < 0) fail("negative frame numbers are not supported");
+    if (errno == ERANGE || v > kMaxMotionFrames) {
+      fail(fmt::format("'{}' is outside the allowed [0, {}]", t, kMaxMotionFrames));
+    }
     return static_cast<int>(v);
   };
   FrameRange r;

@@ -1,10 +1,12 @@
 #include "vbc/motion/resample.h"
 
+#include <fmt/format.h>
 #include <gtest/gtest.h>
 
 #include "vbc/geometry/rotation.h"
 #include "vbc/motion/motion_import.h"
 #include "vbc/util/exception.h"
+#include "vbc/util/limits.h"
 #include "vbc/util/test_paths.h"
 
 namespace vbc {
@@ -91,6 +93,39 @@ TEST(Resample, FrameRanges) {
   EXPECT_EQ(s.frames[2].root_translation.x(), 7);
   EXPECT_DOUBLE_EQ(s.fps, 40);
   EXPECT_THROW(SelectFrames(m, ParseFrameRange("5:20")), InputError);
+}
+
+// "0:99999999999999999999" wrapped to -1, "the clip's end", and meant all frames (issue 26).
+TEST(Resample, FrameNumbersBeyondTheLimitAreRefused) {
+  for (const char* huge : {"0:99999999999999999999", "99999999999999999999:", "0:10:99999999999"}) {
+    const std::string message = testing::InputErrorMessage([&] { ParseFrameRange(huge, "q.json: motion.frames"); });
+    EXPECT_NE(message.find("q.json: motion.frames"), std::string::npos) << message;
+    EXPECT_NE(message.find(fmt::format("is outside the allowed [0, {}]", kMaxMotionFrames)), std::string::npos)
+        << message;
+  }
+}
+
+// A query at fps 1e308 ended in "internal error: vector::_M_default_append"; at 1e6 retrieval grew
+// without bound (issue 26).
+TEST(Resample, TargetRatesAndFrameCountsBeyondTheLimitsAreRefused) {
+  Motion m;
+  m.source = "clip.bvh";
+  m.skeleton.joint_names = {"a"};
+  m.skeleton.parents = {-1};
+  m.skeleton.rest_offsets = {Vec3d::Zero()};
+  m.skeleton.rest_rotations = {Quatd::Identity()};
+  m.fps = kMinFrameRate;
+  m.frames.assign(20, RestPose(m.skeleton));
+  for (double fps : {1e308, 1e6, 0.0}) {
+    const std::string message = testing::InputErrorMessage([&] { ResampleMotion(m, fps); });
+    EXPECT_NE(message.find("clip.bvh: resampling target: frame rate"), std::string::npos) << message;
+  }
+  // 19 s at 0.01 fps (1900 s) at 1000 fps: 1.9 million frames.
+  const std::string message = testing::InputErrorMessage([&] { ResampleMotion(m, kMaxFrameRate); });
+  EXPECT_NE(message.find(fmt::format("clip.bvh: resampling: 20 frames at 0.01 fps give 1.9e+06 frames at 1000 fps, "
+                                     "more than the allowed {}", kMaxMotionFrames)),
+            std::string::npos)
+      << message;
 }
 
 }  // namespace
