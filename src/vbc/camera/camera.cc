@@ -3,6 +3,7 @@
 #include <cmath>
 
 #include "vbc/util/exception.h"
+#include "vbc/util/limits.h"
 
 namespace vbc {
 
@@ -71,8 +72,7 @@ Vec3d Camera::Unproject(const Vec2d& pixel, double depth) const {
 
 void Camera::Check(const std::string& source) const {
   const std::string where = "camera '" + name + "'";
-  if (width <= 0 || height <= 0)
-    throw InputError(source, where, fmt::format("image size {}x{} is not positive", width, height));
+  CheckImageSize(source, where, width, height);
   if (!(fx > 0) || !(fy > 0) || !std::isfinite(fx) || !std::isfinite(fy))
     throw InputError(source, where, fmt::format("focal length ({}, {}) must be positive", fx, fy));
   if (!std::isfinite(cx) || !std::isfinite(cy))

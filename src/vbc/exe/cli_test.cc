@@ -341,6 +341,31 @@ TEST_F(CliWithCapture, RetrieveOnFolderWithoutCatalog) {
   EXPECT_TRUE(fs::is_empty(empty)) << "retrieval must not create a database";
 }
 
+// fps 1e6 made `vbc retrieve` grow without bound, and a 100000x100000 query failed only at
+// allocation after `studio render` had made its output folder (issue 26): both are refused before
+// anything is written.
+TEST_F(CliWithCapture, QueryOutsideTheLimitsIsRefusedBeforeAnyOutput) {
+  const fs::path dir = dir_ / "limits";
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  json fast = json::parse(ReadText(QueryPath()));
+  fast["fps"] = 1e6;
+  WriteText(dir / "fast.json", fast.dump(1));
+  const CommandResult retrieve = Vbc("retrieve --db " + Quote(DbPath().string()) + " --query " +
+                                     Quote((dir / "fast.json").string()) + " -o " + Quote((dir / "plan.json").string()));
+  ExpectInputError(retrieve, (dir / "fast.json").string());
+  EXPECT_NE(retrieve.err.find("field 'fps'"), std::string::npos) << retrieve.err;
+  EXPECT_FALSE(fs::exists(dir / "plan.json"));
+  json big = json::parse(ReadText(QueryPath()));
+  big["width"] = 100000;
+  big["height"] = 100000;
+  WriteText(dir / "big.json", big.dump(1));
+  const CommandResult render = Vbc("studio render --actor " + Quote(ActorPath().string()) + " --query " +
+                                   Quote((dir / "big.json").string()) + " -o " + Quote((dir / "gt").string()));
+  ExpectInputError(render, (dir / "big.json").string());
+  EXPECT_FALSE(fs::exists(dir / "gt"));
+}
+
 // A hand-written query with a motion file relative to the query's folder renders from anywhere,
 // as retrieval reads it.
 TEST_F(CliWithCapture, StudioRenderResolvesTheQuerysRelativePaths) {
@@ -384,6 +409,39 @@ TEST(Cli, BvhWithNan) {
   const fs::path bad = testing::TempDir("cli_bad") / "nan.bvh";
   WriteText(bad, text);
   ExpectInputError(Vbc("motion info " + Quote(bad.string())), bad.string());
+}
+
+// An 11,000-deep joint chain crashed `motion info` with a stack overflow (exit 139), and a .bvh
+// linked to /dev/zero was read without end (issue 26).
+TEST(Cli, DeepBvhAndBvhLinkedToADeviceAreInputErrors) {
+  std::string deep = "HIERARCHY\nROOT j0\n{\nOFFSET 0 0 0\nCHANNELS 3 Zrotation Xrotation Yrotation\n";
+  for (int j = 1; j < 11000; ++j) deep += "JOINT j" + std::to_string(j) + "\n{\nOFFSET 0 1 0\n";
+  for (int j = 0; j < 11000; ++j) deep += "}\n";
+  deep += "MOTION\nFrames: 1\nFrame Time: 0.01\n0 0 0\n";
+  const fs::path dir = testing::TempDir("cli_bad");
+  WriteText(dir / "deep.bvh", deep);
+  const CommandResult run = Vbc("motion info " + Quote((dir / "deep.bvh").string()));
+  ExpectInputError(run, (dir / "deep.bvh").string());
+  EXPECT_NE(run.err.find("levels deep"), std::string::npos) << run.err;
+  const fs::path zero = dir / "zero.bvh";
+  fs::remove(zero);
+  fs::create_symlink("/dev/zero", zero);
+  ExpectInputError(Vbc("motion info " + Quote(zero.string())), zero.string());
+}
+
+// A root OFFSET of 1e300 was reported against OrbitPathOptions, not the motion file (issue 26).
+TEST_F(CliWithSampleActor, HugeRootOffsetNamesTheMotionFile) {
+  VBC_REQUIRE_FILE(kBoxing);
+  std::string text = ReadText(kBoxing);
+  const size_t at = text.find("OFFSET");
+  text.replace(at, text.find('\n', at) - at, "OFFSET 1e300 0 0");
+  const fs::path bad = testing::TempDir("cli_bad") / "huge_offset.bvh";
+  WriteText(bad, text);
+  const CommandResult run = Vbc("query create --actor " + Quote(ActorPath().string()) + " --motion " +
+                                Quote(bad.string()) + " -o " + Quote((dir_ / "huge_offset.json").string()));
+  ExpectInputError(run, bad.string());
+  EXPECT_NE(run.err.find("is outside the allowed"), std::string::npos) << run.err;
+  EXPECT_EQ(run.err.find("OrbitPathOptions"), std::string::npos) << run.err;
 }
 
 TEST_F(CliWithSampleActor, MotionWithUnknownJointsListsThem) {

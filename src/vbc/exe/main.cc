@@ -47,6 +47,7 @@
 #include "vbc/util/atomic_file.h"
 #include "vbc/util/exception.h"
 #include "vbc/util/json_io.h"
+#include "vbc/util/limits.h"
 #include "vbc/util/logging.h"
 #include "vbc/util/parallel.h"
 #include "vbc/util/timer.h"
@@ -78,6 +79,7 @@ void ParseImageSize(const std::string& text, const std::string& option, int* wid
   if (!(stream >> w >> x >> h) || x != 'x' || w <= 0 || h <= 0 || !stream.eof()) {
     throw InputError(option + " '" + text + "': expected WxH, e.g. 640x480");
   }
+  CheckImageSize("", option, w, h);
   *width = w;
   *height = h;
 }
@@ -85,6 +87,7 @@ void ParseImageSize(const std::string& text, const std::string& option, int* wid
 // Motion file -> motion on the actor's skeleton, optionally resampled and cut to a range.
 Motion LoadMotionForActor(const Actor& actor, const fs::path& motion_file, const std::string& joint_map,
                           double fps, const std::string& frames, RetargetSummary* summary) {
+  if (fps > 0) CheckFrameRate("", "--fps", fps);
   Motion source = ImportMotion(MotionImportOptions{}, motion_file);
   if (fps > 0) source = ResampleMotion(source, fps);
   RetargetOptions options;

@@ -18,6 +18,7 @@
 #include "vbc/raster/visibility.h"
 #include "vbc/studio/rig.h"
 #include "vbc/util/exception.h"
+#include "vbc/util/limits.h"
 #include "vbc/util/logging.h"
 #include "vbc/util/parallel.h"
 #include "vbc/util/progress.h"
@@ -30,8 +31,9 @@ void CaptureOptions::Check() const {
   if (motions.empty()) VBC_THROW_INPUT("--motion: at least one motion is needed");
   if (directions < 1 || directions > 36) VBC_THROW_INPUT("--directions {} must be in 1..36", directions);
   if (!(fps >= 0) || !std::isfinite(fps)) VBC_THROW_INPUT("--fps {} must be >= 0", fps);
-  if (width < 0 || height < 0 || (width == 0) != (height == 0) || width > 16384 || height > 16384)
-    VBC_THROW_INPUT("--size {}x{}: both must be in 1..16384 (or both 0 = the rig's)", width, height);
+  if (fps > 0) CheckFrameRate("", "--fps", fps);
+  if (width < 0 || height < 0 || (width == 0) != (height == 0) || width > kMaxImageSide || height > kMaxImageSide)
+    VBC_THROW_INPUT("--size {}x{}: both must be in 1..{} (or both 0 = the rig's)", width, height, kMaxImageSide);
   if (width > 0 && !IsRigPresetName(rig))
     VBC_THROW_INPUT("--size {}x{} applies to preset rigs only; the calibration '{}' keeps its image sizes", width, height, rig);
   noise.Check();

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
 
 #include "vbc/camera/calibration_io.h"
 #include "vbc/motion/joint_map.h"
@@ -9,14 +10,16 @@
 #include "vbc/motion/resample.h"
 #include "vbc/motion/retarget.h"
 #include "vbc/util/exception.h"
+#include "vbc/util/limits.h"
 
 namespace vbc {
 namespace fs = std::filesystem;
 
 void Query::Check(const std::string& source) const {
   if (motion_file.empty()) throw InputError(source, "motion.file", "is empty");
-  if (!(fps > 0) || !std::isfinite(fps)) throw InputError(source, "fps", fmt::format("{} must be > 0", fps));
-  if (width <= 0 || height <= 0) throw InputError(source, "size", fmt::format("{}x{} must be positive", width, height));
+  CheckFrameRate(source, "fps", fps);
+  CheckImageSize(source, "width/height", width, height);
+  if (!frames.empty()) ParseFrameRange(frames, source + ": motion.frames");
   if (camera) {
     camera->Check(source);
     if (camera->width != width || camera->height != height)
@@ -44,17 +47,16 @@ Query Query::FromJson(const Json& json, const std::string& source) {
   if (!json.is_object() || json.value("format", "") != "vbc-query") {
     throw InputError(source, "", "not a vbc query (expected \"format\": \"vbc-query\")");
   }
-  if (json.value("version", 0) > 1) {
-    throw InputError(source, "", fmt::format("query version {} is newer than this vbc (1)", json.value("version", 0)));
-  }
+  const int64_t version = json.contains("version") ? GetJsonInt(json, "version", source, 0, INT32_MAX) : 0;
+  if (version > 1) throw InputError(source, "", fmt::format("query version {} is newer than this vbc (1)", version));
   Query q;
   const Json motion = GetJsonField<Json>(json, "motion", source);
   q.motion_file = GetJsonField<std::string>(motion, "file", source);
-  q.joint_map_file = motion.value("joint_map", "");
-  q.frames = motion.value("frames", "");
-  q.fps = GetJsonField<double>(json, "fps", source);
-  q.width = GetJsonField<int>(json, "width", source);
-  q.height = GetJsonField<int>(json, "height", source);
+  q.joint_map_file = GetJsonFieldOr<std::string>(motion, "joint_map", "", source);
+  q.frames = GetJsonFieldOr<std::string>(motion, "frames", "", source);
+  q.fps = GetJsonNumber(json, "fps", source, kMinFrameRate, kMaxFrameRate);
+  q.width = static_cast<int>(GetJsonInt(json, "width", source, 1, kMaxImageSide));
+  q.height = static_cast<int>(GetJsonInt(json, "height", source, 1, kMaxImageSide));
   q.camera_path = CameraPath::FromJson(GetJsonField<Json>(json, "camera_path", source), source);
   if (json.contains("camera")) q.camera = CameraFromJson(json.at("camera"), source + ": camera", 0);
   q.provenance = json.value("provenance", Json::object());
@@ -129,8 +131,9 @@ QueryCameraPreset QueryCameraPresetFromString(const std::string& name) {
 }
 
 void QueryCreateOptions::Check() const {
-  if (!(fps > 0)) VBC_THROW_INPUT("--fps {} must be > 0", fps);
-  if (width <= 0 || height <= 0) VBC_THROW_INPUT("--size {}x{} must be positive", width, height);
+  CheckFrameRate("", "--fps", fps);
+  CheckImageSize("", "--size", width, height);
+  if (!frames.empty()) ParseFrameRange(frames, "--frames");
   if (!(vertical_fov_deg > 1 && vertical_fov_deg < 179)) VBC_THROW_INPUT("fov {} must be in (1, 179)", vertical_fov_deg);
 }
 

@@ -1,6 +1,10 @@
 #include "vbc/query/query.h"
 
+#include <fmt/format.h>
 #include <gtest/gtest.h>
+
+#include <functional>
+#include <vector>
 
 #include "vbc/actor/sample_actor.h"
 #include "vbc/util/exception.h"
@@ -126,6 +130,41 @@ TEST(Query, BadFilesNameTheProblem) {
     EXPECT_NE(std::string(e.what()).find("newer"), std::string::npos);
   }
   EXPECT_THROW(QueryCameraPresetFromString("spiral"), InputError);
+}
+
+// Each case went wrong before issue 26: width 4294967456 rendered 160 px wide, fps 1e6 made
+// retrieval grow without bound, fps 1e308 ended in an internal vector error, 100000x100000 failed
+// only at allocation, a huge frame number meant all frames, and "frames": 5 gave an internal JSON
+// error without the file's name.
+TEST(Query, ValuesOutsideTheLimitsNameTheFileFieldValueAndRange) {
+  const fs::path dir = testing::TempDir("query_limits");
+  Query good;
+  good.motion_file = kBoxing;
+  const Json json = good.ToJson();
+  struct Case {
+    std::function<void(Json*)> edit;
+    std::string expected;
+  };
+  const std::vector<Case> cases = {
+      {[](Json* j) { (*j)["width"] = 4294967456u; }, "field 'width': 4294967456 is outside the allowed range [1, 16384]"},
+      {[](Json* j) { (*j)["height"] = -480; }, "field 'height': -480 is outside the allowed range [1, 16384]"},
+      {[](Json* j) { (*j)["width"] = 100000, (*j)["height"] = 100000; }, "field 'width': 100000 is outside"},
+      {[](Json* j) { (*j)["fps"] = 1e6; }, "field 'fps': 1000000.0 is outside the allowed range [0.01, 1000]"},
+      {[](Json* j) { (*j)["fps"] = 1e308; }, "field 'fps': 1e+308 is outside the allowed range [0.01, 1000]"},
+      {[](Json* j) { (*j)["motion"]["frames"] = "0:99999999999999999999"; },
+       "motion.frames: '0:99999999999999999999': '99999999999999999999' is outside the allowed [0, 1000000]"},
+      {[](Json* j) { (*j)["motion"]["frames"] = 5; }, "field 'frames': wrong type"},
+  };
+  for (size_t i = 0; i < cases.size(); ++i) {
+    Json j = json;
+    cases[i].edit(&j);
+    const fs::path file = dir / fmt::format("case{}.json", i);
+    WriteJsonFile(file, j);
+    const std::string message = testing::InputErrorMessage([&] { ReadQuery(file); });
+    EXPECT_NE(message.find(file.string()), std::string::npos) << message;
+    EXPECT_NE(message.find(cases[i].expected), std::string::npos) << cases[i].expected << " not in: " << message;
+  }
+  EXPECT_NO_THROW(ReadQuery((WriteJsonFile(dir / "good.json", json), dir / "good.json")));
 }
 
 }  // namespace
