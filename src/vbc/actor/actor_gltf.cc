@@ -9,6 +9,8 @@
 #include "vbc/actor/actor_import.h"
 #include "vbc/util/atomic_file.h"
 #include "vbc/util/exception.h"
+#include "vbc/util/file_read.h"
+#include "vbc/util/json_io.h"
 
 namespace vbc {
 namespace fs = std::filesystem;
@@ -276,6 +278,20 @@ nlohmann::json ValueToJson(const tinygltf::Value& v) {
   return nullptr;
 }
 
+// extras.vbc[key]: face indices, each in [0, num_faces); absent = none.
+std::vector<int> FaceIndices(const nlohmann::json& vbc, const std::string& key, int num_faces,
+                             const std::string& source) {
+  std::vector<int> faces;
+  if (!vbc.contains(key)) return faces;
+  const nlohmann::json& array = vbc.at(key);
+  if (!array.is_array()) throw InputError(source, "extras.vbc." + key, "an array of face indices expected");
+  for (size_t i = 0; i < array.size(); ++i) {
+    faces.push_back(static_cast<int>(
+        JsonToInt(array[i], source, fmt::format("extras.vbc.{}[{}]", key, i), 0, int64_t{num_faces} - 1)));
+  }
+  return faces;
+}
+
 bool LoadModel(const fs::path& path, tinygltf::Model* model, std::string* error) {
   tinygltf::TinyGLTF loader;
   loader.SetImageLoader(KeepImageBytes, nullptr);
@@ -286,7 +302,7 @@ bool LoadModel(const fs::path& path, tinygltf::Model* model, std::string* error)
 }  // namespace
 
 bool IsVbcActorFile(const fs::path& path) {
-  if (path.extension() != ".glb" || !fs::exists(path)) return false;
+  if (path.extension() != ".glb" || !fs::is_regular_file(path)) return false;
   tinygltf::Model model;
   std::string error;
   if (!LoadModel(path, &model, &error) || model.scenes.empty()) return false;
@@ -296,7 +312,7 @@ bool IsVbcActorFile(const fs::path& path) {
 
 Actor LoadActorGlb(const fs::path& path) {
   const std::string source = path.string();
-  if (!fs::exists(path)) throw InputError(source, "", "no such file");
+  CheckInputFile(path);
   tinygltf::Model model;
   std::string error;
   if (!LoadModel(path, &model, &error)) throw InputError(source, "", "not a readable glTF binary: " + error);
@@ -398,8 +414,8 @@ Actor LoadActorGlb(const fs::path& path) {
     if (j < 0) throw InputError(source, "extras.vbc.canonical_joints", std::string("no joint for ") + name);
     actor.canonical_joints[c] = j;
   }
-  actor.head_faces = vbc.value("head_faces", std::vector<int>{});
-  actor.face_faces = vbc.value("face_faces", std::vector<int>{});
+  actor.head_faces = FaceIndices(vbc, "head_faces", mesh.num_faces(), source);
+  actor.face_faces = FaceIndices(vbc, "face_faces", mesh.num_faces(), source);
   actor.face_parts = FaceBodyParts(mesh, actor.vertex_parts);
   return actor;
 }

@@ -13,6 +13,7 @@
 #include <set>
 
 #include "vbc/util/exception.h"
+#include "vbc/util/file_read.h"
 #include "vbc/util/logging.h"
 
 namespace vbc {
@@ -109,7 +110,7 @@ cv::Mat LoadDiffuseTexture(const aiScene* scene, const aiMaterial* material, con
 ImportedScene ImportScene(const ActorImportOptions& options, const fs::path& path) {
   options.Check();
   const std::string source = path.string();
-  if (!fs::exists(path)) throw InputError(source, "", "no such file");
+  CheckInputFile(path);
   Assimp::Importer importer;
   importer.SetPropertyBool(AI_CONFIG_IMPORT_NO_SKELETON_MESHES, true);
   importer.SetPropertyInteger(AI_CONFIG_PP_LBW_MAX_WEIGHTS, kMaxInfluences);

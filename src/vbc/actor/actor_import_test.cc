@@ -1,5 +1,6 @@
 #include "vbc/actor/actor_import.h"
 
+#include <fmt/format.h>
 #include <gtest/gtest.h>
 
 #include <fstream>
@@ -44,6 +45,30 @@ TEST(ActorGltf, SaveLoadRoundTripsExactly) {
   SaveActorGlb(a, path);
   ASSERT_TRUE(IsVbcActorFile(path));
   testing::ExpectSameActor(a, LoadActorGlb(path));
+}
+
+// head_faces with out-of-range indices were accepted (issue 26).
+TEST(ActorGltf, FaceIndicesOutsideTheMeshAreAnInputError) {
+  VBC_REQUIRE_FILE(SharedActor());
+  Actor a = ImportRiggedActor({}, SharedActor());
+  const int faces = a.mesh.num_faces();
+  a.head_faces.push_back(faces);
+  const fs::path path = testing::TempDir("actor_gltf") / "bad_head_faces.glb";
+  SaveActorGlb(a, path);
+  const std::string message = testing::InputErrorMessage([&] { LoadActorGlb(path); });
+  EXPECT_NE(message.find(fmt::format("{}: field 'extras.vbc.head_faces[{}]': {} is outside the allowed range [0, {}]",
+                                     path.string(), a.head_faces.size() - 1, faces, faces - 1)),
+            std::string::npos)
+      << message;
+}
+
+// A .glb that is a link to /dev/zero is refused before anything reads it.
+TEST(ActorGltf, LinkToADeviceIsAnInputError) {
+  const fs::path link = testing::TempDir("actor_gltf") / "zero.glb";
+  fs::remove(link);
+  fs::create_symlink("/dev/zero", link);
+  const std::string message = testing::InputErrorMessage([&] { LoadActor(link); });
+  EXPECT_NE(message.find(link.string() + ": is not a regular file"), std::string::npos) << message;
 }
 
 TEST(ActorImport, MeshWithoutUvsIsAnError) {

@@ -7,6 +7,7 @@
 #include <set>
 
 #include "vbc/util/atomic_file.h"
+#include "vbc/util/file_read.h"
 #include "vbc/util/logging.h"
 #include "vbc/util/strings.h"
 
@@ -73,8 +74,7 @@ int GetInt(const Json& object, const std::string& key, const std::string& source
 // ---- YAML helpers ------------------------------------------------------------------------------
 
 cv::FileStorage OpenYaml(const fs::path& path) {
-  if (!fs::exists(path)) throw InputError(path.string(), "", "no such file");
-  if (fs::is_directory(path)) throw InputError(path.string(), "", "is a folder, expected a file");
+  CheckInputFile(path);
   cv::FileStorage storage;
   try {
     storage.open(path.string(), cv::FileStorage::READ | cv::FileStorage::FORMAT_YAML);

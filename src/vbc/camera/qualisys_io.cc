@@ -5,11 +5,10 @@
 #include <Eigen/SVD>
 #include <cmath>
 #include <cstdlib>
-#include <fstream>
 #include <map>
-#include <sstream>
 
 #include "vbc/util/exception.h"
+#include "vbc/util/file_read.h"
 
 namespace vbc {
 namespace {
@@ -143,11 +142,7 @@ std::vector<Camera> ParseQualisysCalibration(const std::string& xml, const std::
 }
 
 std::vector<Camera> ReadQualisysCalibration(const std::filesystem::path& qca_file) {
-  std::ifstream in(qca_file, std::ios::binary);
-  if (!in) throw InputError(qca_file.string(), "", "cannot open file");
-  std::stringstream buffer;
-  buffer << in.rdbuf();
-  return ParseQualisysCalibration(buffer.str(), qca_file.string());
+  return ParseQualisysCalibration(ReadFileToString(qca_file), qca_file.string());
 }
 
 }  // namespace vbc

@@ -5,7 +5,7 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
-#include <fstream>
+#include <sstream>
 #include <limits>
 #include <map>
 #include <opencv2/imgcodecs.hpp>
@@ -18,6 +18,7 @@
 #include "vbc/retrieval/plan_io.h"
 #include "vbc/util/atomic_file.h"
 #include "vbc/util/exception.h"
+#include "vbc/util/file_read.h"
 #include "vbc/util/strings.h"
 #include "vbc/util/timer.h"
 
@@ -88,7 +89,7 @@ struct PerFrame {
 
 PerFrame ReadPerFrameCsv(const fs::path& file) {
   if (!fs::exists(file)) throw InputError(file.string(), "", "missing per-frame metrics (vbc eval)");
-  std::ifstream in(file);
+  std::istringstream in(ReadFileToString(file));
   std::string line;
   if (!std::getline(in, line) || Trim(line) != "frame,psnr,ssim,tof,tde")
     throw InputError(file.string(), "line 1", "header 'frame,psnr,ssim,tof,tde' expected");
