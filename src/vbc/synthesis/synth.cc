@@ -569,13 +569,12 @@ std::vector<PlanFrame> ParsePlanFrames(const Json& plan, const Database& databas
   const int cameras = database.NumCameras();
   auto ref = [&](const Json& j, const std::string& where) {
     SourceRef r;
-    try {
-      r.sequence_id = j.at("db_sequence_id").get<int>();
-      r.frame = j.at("frame").get<int>();
-      r.camera = j.at("camera_index").get<int>();
-    } catch (const Json::exception& e) {
-      throw InputError(source, where, std::string("malformed source reference: ") + e.what());
-    }
+    if (!j.is_object() || !j.contains("db_sequence_id") || !j.contains("frame") || !j.contains("camera_index"))
+      throw InputError(source, where, "malformed source reference (db_sequence_id, frame, camera_index expected)");
+    constexpr int64_t kMaxIndex = std::numeric_limits<int>::max();
+    r.sequence_id = static_cast<int>(JsonToInt(j["db_sequence_id"], source, where + ".db_sequence_id", 0, kMaxIndex));
+    r.frame = static_cast<int>(JsonToInt(j["frame"], source, where + ".frame", 0, kMaxIndex));
+    r.camera = static_cast<int>(JsonToInt(j["camera_index"], source, where + ".camera_index", 0, kMaxIndex));
     auto it = frames_of_sequence.find(r.sequence_id);
     if (it == frames_of_sequence.end())
       throw InputError(source, where,
@@ -606,7 +605,9 @@ std::vector<PlanFrame> ParsePlanFrames(const Json& plan, const Database& databas
     if (f.contains("head") && f["head"].is_object()) p.head = ref(f["head"], where + ".head");
     if (f.contains("transition") && f["transition"].is_object()) {
       p.partner = ref(f["transition"].at("partner"), where + ".transition.partner");
-      p.partner_weight = f["transition"].value("partner_weight", 0.0);
+      const Json& transition = f["transition"];
+      if (transition.contains("partner_weight"))
+        p.partner_weight = JsonToNumber(transition["partner_weight"], source, where + ".transition.partner_weight", 0, 1);
     }
     if (f.contains("best_frame") && f["best_frame"].is_object()) {
       p.best_frame = ref(f["best_frame"].at("match"), where + ".best_frame");

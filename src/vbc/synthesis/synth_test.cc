@@ -1212,6 +1212,26 @@ TEST_F(SynthTest, PlanOfAnotherDatabaseIsAnInputError) {
   EXPECT_NE(message.find("another database"), std::string::npos) << message;
 }
 
+// A partner_weight of 1e308 changed pixels, and get<int>() wrapped a frame of 2^32 to 0 (issue 26).
+TEST_F(SynthTest, PlanNumbersOutsideTheirRangeAreInputErrors) {
+  Json plan = Plan();
+  plan["frames"][0]["transition"] = {{"index", 0}, {"partner", plan["frames"][0]["match"]}, {"partner_weight", 1e308}};
+  SynthCommandOptions o = SynthCommand("bad_weight", "0:1", 1);
+  o.plan = WritePlan(plan, "plan_bad_weight.json");
+  std::string message = testing::InputErrorMessage([&] { RunSynth(o); });
+  EXPECT_NE(message.find("plan_bad_weight.json: field 'frames[0].transition.partner_weight': 1e+308 is outside the "
+                         "allowed range [0, 1]"),
+            std::string::npos)
+      << message;
+  plan = Plan();
+  plan["frames"][0]["match"]["frame"] = 4294967296u;
+  o = SynthCommand("bad_frame", "0:1", 1);
+  o.plan = WritePlan(plan, "plan_bad_frame.json");
+  message = testing::InputErrorMessage([&] { RunSynth(o); });
+  EXPECT_NE(message.find("field 'frames[0].match.frame': 4294967296 is outside the allowed range"), std::string::npos)
+      << message;
+}
+
 TEST_F(SynthTest, PlanWithSwappedCameraNamesIsAnInputError) {
   Json plan = Plan();
   Json& match = plan["frames"][0]["match"];
