@@ -53,6 +53,7 @@ GroundTruthSummary RenderGroundTruth(const GroundTruthOptions& options, const Ac
   neutral.gain = Vec3f::Ones();
   neutral.offset = Vec3f::Zero();
   CreateFolder(out_dir / "masks");
+  CreateFolder(out_dir / "head_masks");
 
   ProgressOptions progress_options;
   progress_options.quiet = options.quiet;
@@ -70,6 +71,7 @@ GroundTruthSummary RenderGroundTruth(const GroundTruthOptions& options, const Ac
     const std::string name = fmt::format("frame_{:06d}.png", f.index);
     WritePng(out_dir / name, rgba);
     WritePng(out_dir / "masks" / name, view.mask);
+    WritePng(out_dir / "head_masks" / name, view.head_mask);
     if (options.write_backdrop) {
       const StudioView plate = backdrop_renderer.Render(f.pose, f.camera, neutral, 0);
       WritePng(out_dir / "backdrop" / name, plate.image);

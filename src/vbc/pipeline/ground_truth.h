@@ -2,9 +2,10 @@
 // motion from the query camera (DESIGN.md §7), as RGBA PNG frames (alpha = the actor's coverage),
 // exact masks and an mp4.
 //
-// Output folder: frame_000000.png ... (RGBA), masks/frame_000000.png (0/255), backdrop/
-// frame_000000.png (the empty set, BGR), video.mp4 (BGR over the studio backdrop, even size),
-// summary.json (frames, size, fps, timings, options).
+// Output folder: frame_000000.png ... (RGBA), masks/frame_000000.png (0/255), head_masks/
+// frame_000000.png (0/255: the mask's pixels whose visible face is one of the actor's head facets,
+// for the head metrics of `vbc eval`), backdrop/frame_000000.png (the empty set, BGR), video.mp4
+// (BGR over the studio backdrop, even size), summary.json (frames, size, fps, timings, options).
 // Frames are independent: any subset can be rendered, in any order, with identical results.
 #pragma once
 

@@ -208,6 +208,13 @@ StudioRenderer::StudioRenderer(const StudioOptions& options, const Actor& actor)
     if (area > 1e-12) face_texels_per_m_[f] = static_cast<float>(std::sqrt(uv_area / area));
   }
 
+  face_is_head_.assign(mesh.num_faces(), 0);
+  for (int f : actor.head_faces) {
+    if (f < 0 || f >= mesh.num_faces())
+      throw InputError(actor.name, "head_faces", fmt::format("face {} of {}", f, mesh.num_faces()));
+    face_is_head_[f] = 1;
+  }
+
   srgb_to_linear_.resize(257);
   for (int i = 0; i <= 256; ++i) srgb_to_linear_[i] = static_cast<float>(SrgbToLinear(std::min(i, 255) / 255.0));
   linear_to_srgb_.resize(kLinearToSrgbSize + 1);
@@ -297,6 +304,7 @@ StudioView StudioRenderer::Render(const Pose& pose, const Camera& camera,
   view.image.create(height, width, CV_8UC3);
   view.mask.create(height, width, CV_8UC1);
   view.coverage.create(height, width, CV_8UC1);
+  view.head_mask.create(height, width, CV_8UC1);
 
   // Camera rays in the world, linear in the pixel: ray(x, y) = ray0 + x ray_dx + y ray_dy.
   const Mat3f world_from_cam = camera.cam_from_world.linear().transpose().cast<float>();
@@ -434,6 +442,7 @@ StudioView StudioRenderer::Render(const Pose& pose, const Camera& camera,
       uint8_t* out = view.image.ptr<uint8_t>(y);
       uint8_t* mask = view.mask.ptr<uint8_t>(y);
       uint8_t* alpha = view.coverage.ptr<uint8_t>(y);
+      uint8_t* head = view.head_mask.ptr<uint8_t>(y);
       for (int x = 0; x < width; ++x) {
         const int i = y * width + x;
         const int coverage = rb.coverage[i];
@@ -456,6 +465,7 @@ StudioView StudioRenderer::Render(const Pose& pose, const Camera& camera,
         }
         alpha[x] = static_cast<uint8_t>(coverage);
         mask[x] = 2 * coverage >= 255 ? 255 : 0;
+        head[x] = mask[x] && rb.face_id[i] >= 0 && face_is_head_[rb.face_id[i]] ? 255 : 0;
       }
     }
   });

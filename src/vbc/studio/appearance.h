@@ -156,6 +156,8 @@ struct StudioView {
   cv::Mat image;     // CV_8UC3, BGR
   cv::Mat mask;      // CV_8UC1, 255 = actor (coverage of at least half the samples), else 0
   cv::Mat coverage;  // CV_8UC1, covered sample fraction x 255 (the actor's alpha)
+  cv::Mat head_mask;  // CV_8UC1, 255 where `mask` is and the front-most sample's face is one of
+                      // the actor's head facets (Actor::head_faces), else 0
 };
 
 // Renders an actor in the studio. Keeps a reference to the actor (which must outlive it) and
@@ -191,6 +193,8 @@ class StudioRenderer {
   std::vector<std::vector<cv::Mat>> mips_;
   // Per face: texels of its material's level 0 per metre of rest surface (isotropic estimate).
   std::vector<float> face_texels_per_m_;
+  // Per face: 1 for the actor's head facets, else 0.
+  std::vector<uint8_t> face_is_head_;
 
   // Lookup tables: sRGB byte -> linear; linear [0, 1] -> display [0, 1]; x^specular_exponent on
   // [0, 1]; standard normal quantiles of 4096 equiprobable bins (the noise).

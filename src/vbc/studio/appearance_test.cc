@@ -245,6 +245,36 @@ TEST_F(StudioRenderTest, MaskIsHalfCoverageAndMatchesRasterization) {
   }
 }
 
+TEST_F(StudioRenderTest, HeadMaskIsTheMasksPixelsOfVisibleHeadFacets) {
+  const StudioRenderer renderer(StudioOptions(), actor());
+  const Pose pose = ElbowBent(90);
+  std::vector<uint8_t> is_head(actor().mesh.num_faces(), 0);
+  for (int f : actor().head_faces) is_head[f] = 1;
+  std::vector<Vec3f> positions, normals;
+  PoseActorMesh(actor(), pose, &positions, &normals);
+  for (const Camera& camera : MakeRig(RigPreset::kSmall8)) {
+    const StudioView view = renderer.Render(pose, camera, kIdentityResponse, 0);
+    ASSERT_EQ(view.head_mask.type(), CV_8UC1);
+    EXPECT_EQ(cv::countNonZero(view.head_mask & ~view.mask), 0) << camera.name;  // inside the mask
+    // Against a one-sample rasterization: the pixels whose visible face is a head facet.
+    RasterBuffers buffers;
+    Rasterize(RasterOptions(), camera, positions, actor().mesh.faces, {}, &buffers);
+    int both = 0, either = 0;
+    for (int y = 0; y < camera.height; ++y) {
+      for (int x = 0; x < camera.width; ++x) {
+        const int f = buffers.face_id[buffers.Index(x, y)];
+        const bool a = view.head_mask.at<uint8_t>(y, x) != 0, b = f >= 0 && is_head[f];
+        both += a && b;
+        either += a || b;
+      }
+    }
+    ASSERT_GT(either, 100) << camera.name;  // the head is in view of every camera
+    EXPECT_GE(static_cast<double>(both) / either, 0.9) << camera.name;
+    // The head is the top of the silhouette.
+    EXPECT_LT(cv::boundingRect(view.head_mask).y, cv::boundingRect(view.mask).y + 5) << camera.name;
+  }
+}
+
 // THE point of the studio: a static texture cannot reproduce what the cameras see. The back of the
 // thigh above the knee does not move when only the knee bends, yet its colour changes (folds and
 // the crease), measurably beyond the noise; with folds, creases and shadows off it does not.
