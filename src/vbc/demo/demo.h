@@ -7,7 +7,8 @@
 //   4. ground_truth/     the studio's rendering of the query (the truth; its backdrop/ plates);
 //   5. plan.json, plan.png   retrieval (paper §5) and its timeline;
 //   6. full/, static/, best-frame/   synthesis in the three modes over the backdrop plates;
-//   7. eval/             PSNR, SSIM, tOF, tDE of each mode against the truth;
+//   7. eval/             PSNR, SSIM, detail ratio, FLIP, head metrics, tOF, tDE of each mode
+//                        against the truth;
 //   8. video.mp4 (the full result), compare.mp4 (truth | full | static | best-frame, labelled),
 //      report.html (vbc report), summary.json (what was run, the metrics, the timings).
 // Progress is printed per step; the metrics table and where everything is at the end.

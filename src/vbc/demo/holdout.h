@@ -10,7 +10,8 @@
 //                     C's calibration (undistorted);
 //   4. plan.json      retrieval from source_db;
 //   5. full/, static/, best-frame/   synthesis in the three modes over truth/backdrop;
-//   6. eval/          PSNR, SSIM, tOF, tDE of each mode against C's images (`vbc eval`'s formats);
+//   6. eval/          PSNR, SSIM, detail ratio, FLIP, tOF, tDE of each mode against C's images
+//                     (`vbc eval`'s formats; no head metrics: C's images have no head masks);
 //   7. report.html, summary.json (the metrics plus each mode's alpha IoU with C's masks).
 #pragma once
 

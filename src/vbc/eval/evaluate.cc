@@ -9,6 +9,7 @@
 #include <limits>
 #include <set>
 
+#include "vbc/eval/eval_outputs.h"
 #include "vbc/eval/frame_sequence.h"
 #include "vbc/util/atomic_file.h"
 #include "vbc/util/exception.h"
@@ -29,36 +30,73 @@ bool IsValidModeName(const std::string& name) {
   });
 }
 
-// The frame t of the truth and of every mode, with its actor regions (one per mode).
+// The frame t of the truth and of every mode, with its actor regions (one per mode) and the
+// truth's detail and head regions and detail (the same for every mode).
 struct FrameSet {
   EvalFrame truth;
   std::vector<EvalFrame> modes;
   std::vector<cv::Mat> regions;
+  cv::Mat detail_region;       // the truth's eroded mask
+  cv::Mat head_region;         // the truth's head pixels; empty without head_masks/
+  cv::Mat head_detail_region;  // head pixels inside detail_region
+  double truth_detail = kNaN, truth_head_detail = kNaN;
 };
 
-FrameSet LoadFrameSet(const MetricsOptions& options, const FrameSequence& truth,
+FrameSet LoadFrameSet(const EvalOptions& options, const FrameSequence& truth,
                       const std::vector<FrameSequence>& modes, int t) {
   FrameSet set;
   set.truth = LoadFrame(truth, t);
   for (const FrameSequence& mode : modes) {
     set.modes.push_back(LoadFrame(mode, t));
-    set.regions.push_back(ActorRegion(options, set.modes.back().mask, set.truth.mask));
+    set.regions.push_back(ActorRegion(options.metrics, set.modes.back().mask, set.truth.mask));
+  }
+  set.detail_region = DetailRegion(options.detail, set.truth.mask);
+  set.truth_detail = MeanDetail(options.detail, set.truth.bgr, set.detail_region);
+  if (!set.truth.head_mask.empty()) {
+    set.head_region = set.truth.head_mask;
+    set.head_detail_region = set.head_region & set.detail_region;
+    set.truth_head_detail = MeanDetail(options.detail, set.truth.bgr, set.head_detail_region);
   }
   return set;
 }
 
-// Metrics of frame t (PSNR, SSIM) of one mode.
-void FrameMetricsOf(const MetricsOptions& options, const EvalFrame& result, const EvalFrame& truth,
-                    const cv::Mat& region, FrameMetrics* metrics) {
+// Result's detail over the truth's (known) detail on the same region.
+double DetailRatioOf(const DetailOptions& options, const cv::Mat& result, const cv::Mat& region,
+                     double truth_detail) {
+  if (!(truth_detail > 0)) return kNaN;
+  return MeanDetail(options, result, region) / truth_detail;
+}
+
+// Metrics of frame t of mode m: PSNR, SSIM, ꟻLIP, detail ratio, head.
+void FrameMetricsOf(const EvalOptions& options, const FrameSet& set, size_t m, FrameMetrics* metrics) {
+  const cv::Mat& result = set.modes[m].bgr;
+  const cv::Mat& truth = set.truth.bgr;
+  const cv::Mat& region = set.regions[m];
   metrics->region_pixels = RegionPixelCount(region);
+  metrics->head.pixels = set.head_region.empty() ? 0 : RegionPixelCount(set.head_region);
   if (metrics->region_pixels == 0) {
-    metrics->psnr = metrics->ssim = kNaN;
+    metrics->psnr = metrics->ssim = metrics->flip = metrics->detail_ratio = kNaN;
+    metrics->head = {kNaN, kNaN, kNaN, 0};
     return;
   }
-  const PsnrValue psnr = ComputePsnr(options, result.bgr, truth.bgr, region);
+  const PsnrValue psnr = ComputePsnr(options.metrics, result, truth, region);
   metrics->psnr = psnr.db;
   metrics->psnr_capped = psnr.capped;
-  metrics->ssim = ComputeSsim(options, result.bgr, truth.bgr, region);
+  metrics->flip = ComputeFlip(options.flip, result, truth, region);
+  metrics->detail_ratio = DetailRatioOf(options.detail, result, set.detail_region, set.truth_detail);
+  if (metrics->head.pixels == 0) {
+    metrics->ssim = ComputeSsim(options.metrics, result, truth, region);
+    metrics->head.psnr = metrics->head.ssim = metrics->head.detail_ratio = kNaN;
+    return;
+  }
+  // One SSIM map for the actor region and the head.
+  const std::vector<double> ssim =
+      ComputeSsimOverRegions(options.metrics, result, truth, {region, set.head_region});
+  metrics->ssim = ssim[0];
+  metrics->head.ssim = ssim[1];
+  metrics->head.psnr = ComputePsnr(options.metrics, result, truth, set.head_region).db;
+  metrics->head.detail_ratio =
+      DetailRatioOf(options.detail, result, set.head_detail_region, set.truth_head_detail);
 }
 
 // Temporal metrics of the pair (t, t+1) of every mode; the truth's flow is computed once.
@@ -82,44 +120,6 @@ void PairMetricsOf(const MetricsOptions& options, const FrameSet& now, const Fra
   }
 }
 
-std::string CsvNumber(double v) { return std::isfinite(v) ? fmt::format("{}", v) : ""; }
-
-std::string PerFrameCsv(const ModeSummary& mode) {
-  std::string csv = "frame,psnr,ssim,tof,tde\n";
-  for (size_t t = 0; t < mode.frames.size(); ++t) {
-    const FrameMetrics& f = mode.frames[t];
-    csv += fmt::format("{},{},{},{},{}\n", t, CsvNumber(f.psnr), CsvNumber(f.ssim),
-                       CsvNumber(f.tof), CsvNumber(f.tde));
-  }
-  return csv;
-}
-
-Json JsonNumber(double v) { return std::isfinite(v) ? Json(v) : Json(nullptr); }
-
-cv::Mat MetricsPlot(const PlotOptions& options, double psnr_cap_db, const EvalSummary& summary) {
-  struct Metric {
-    const char* title;
-    double FrameMetrics::*field;
-  };
-  const Metric metrics[] = {{"PSNR [dB]", &FrameMetrics::psnr},
-                            {"SSIM", &FrameMetrics::ssim},
-                            {"tOF [px]", &FrameMetrics::tof},
-                            {"tDE [8-bit]", &FrameMetrics::tde}};
-  std::vector<PlotPanel> panels;
-  for (const Metric& metric : metrics) {
-    PlotPanel panel{metric.title, {}};
-    // Capped PSNRs (identical frames) would squash the other curves.
-    if (metric.field == &FrameMetrics::psnr) panel.y_ceiling = psnr_cap_db;
-    for (const ModeSummary& mode : summary.modes) {
-      PlotSeries series{mode.name, {}};
-      for (const FrameMetrics& f : mode.frames) series.values.push_back(f.*metric.field);
-      panel.series.push_back(std::move(series));
-    }
-    panels.push_back(std::move(panel));
-  }
-  return PlotCurves(options, panels);
-}
-
 void WritePng(const fs::path& path, const cv::Mat& image) {
   std::vector<uint8_t> bytes;
   if (!cv::imencode(".png", image, bytes)) throw InputError(path.string(), "", "cannot encode PNG");
@@ -127,16 +127,12 @@ void WritePng(const fs::path& path, const cv::Mat& image) {
                                                bytes.size()));
 }
 
-std::string StatsText(const MetricStats& s, int decimals) {
-  if (s.count == 0) return "-";
-  return fmt::format("{:.{}f} ({:.{}f}-{:.{}f})", s.mean, decimals, s.min, decimals, s.max,
-                     decimals);
-}
-
 }  // namespace
 
 void EvalOptions::Check() const {
   metrics.Check();
+  detail.Check();
+  flip.Check();
   plot.Check();
 }
 
@@ -185,6 +181,7 @@ EvalSummary Evaluate(const EvalOptions& options,
   summary.width = truth_sequence.size.width;
   summary.height = truth_sequence.size.height;
   summary.truth_folder = truth;
+  summary.head_masks = !truth_sequence.head_mask_files.empty();
   summary.out_dir = out_dir;
   for (size_t m = 0; m < results.size(); ++m) {
     ModeSummary mode;
@@ -202,16 +199,16 @@ EvalSummary Evaluate(const EvalOptions& options,
   ParallelFor(chunks, [&](int64_t chunk) {
     const int begin = static_cast<int>(chunk * n / chunks);
     const int end = static_cast<int>((chunk + 1) * n / chunks);
-    FrameSet now = LoadFrameSet(options.metrics, truth_sequence, sequences, begin);
+    FrameSet now = LoadFrameSet(options, truth_sequence, sequences, begin);
     for (int t = begin; t < end; ++t) {
       std::vector<FrameMetrics*> metrics;
       for (size_t m = 0; m < sequences.size(); ++m) {
         FrameMetrics* f = &summary.modes[m].frames[t];
-        FrameMetricsOf(options.metrics, now.modes[m], now.truth, now.regions[m], f);
+        FrameMetricsOf(options, now, m, f);
         metrics.push_back(f);
       }
       if (t + 1 < n) {
-        FrameSet next = LoadFrameSet(options.metrics, truth_sequence, sequences, t + 1);
+        FrameSet next = LoadFrameSet(options, truth_sequence, sequences, t + 1);
         PairMetricsOf(options.metrics, now, next, metrics);
         now = std::move(next);
       } else {
@@ -227,14 +224,25 @@ EvalSummary Evaluate(const EvalOptions& options,
 
   // Statistics per mode.
   for (ModeSummary& mode : summary.modes) {
-    std::vector<double> psnr, ssim, tof, tde;
+    // The statistics of one per-frame value.
+    auto stats = [&mode](auto value) {
+      std::vector<double> values;
+      for (const FrameMetrics& f : mode.frames) values.push_back(value(f));
+      return ComputeStats(values);
+    };
+    mode.psnr = stats([](const FrameMetrics& f) { return f.psnr; });
+    mode.ssim = stats([](const FrameMetrics& f) { return f.ssim; });
+    mode.tof = stats([](const FrameMetrics& f) { return f.tof; });
+    mode.tde = stats([](const FrameMetrics& f) { return f.tde; });
+    mode.detail_ratio = stats([](const FrameMetrics& f) { return f.detail_ratio; });
+    mode.flip = stats([](const FrameMetrics& f) { return f.flip; });
+    mode.head_psnr = stats([](const FrameMetrics& f) { return f.head.psnr; });
+    mode.head_ssim = stats([](const FrameMetrics& f) { return f.head.ssim; });
+    mode.head_detail_ratio = stats([](const FrameMetrics& f) { return f.head.detail_ratio; });
     for (const FrameMetrics& f : mode.frames) {
-      psnr.push_back(f.psnr), ssim.push_back(f.ssim), tof.push_back(f.tof), tde.push_back(f.tde);
       mode.psnr_capped_frames += f.psnr_capped;
       mode.empty_region_frames += f.region_pixels == 0;
     }
-    mode.psnr = ComputeStats(psnr), mode.ssim = ComputeStats(ssim);
-    mode.tof = ComputeStats(tof), mode.tde = ComputeStats(tde);
     for (int z = 0; z < kNumTdeZones; ++z) {
       std::vector<double> part, share;
       for (const FrameMetrics& f : mode.frames) part.push_back(f.tde_zones.tde[z]), share.push_back(f.tde_zones.share[z]);
@@ -260,43 +268,6 @@ EvalSummary Evaluate(const EvalOptions& options,
   summary.seconds = timer.ElapsedSeconds();
   WriteJsonFile(json, EvalSummaryJson(options, summary));
   return summary;
-}
-
-Json EvalSummaryJson(const EvalOptions& options, const EvalSummary& summary) {
-  Json j;
-  j["frames"] = summary.frames;
-  j["width"] = summary.width;
-  j["height"] = summary.height;
-  j["truth"] = summary.truth_folder.string();
-  j["seconds"] = summary.seconds;
-  const MetricsOptions& m = options.metrics;
-  j["options"] = {{"region_dilation_px", m.region_dilation_px},
-                  {"psnr_cap_db", m.psnr_cap_db},
-                  {"ssim_channels", ToString(m.ssim_channels)},
-                  {"ssim_window", m.ssim_window},
-                  {"ssim_sigma", m.ssim_sigma},
-                  {"flow_preset", ToString(m.flow_preset)},
-                  {"zone_rim_px", m.zone_rim_px}};
-  j["modes"] = Json::object();
-  for (const ModeSummary& mode : summary.modes) {
-    Json jm;
-    jm["result"] = mode.result_folder.string();
-    const std::pair<const char*, const MetricStats*> stats[] = {
-        {"psnr", &mode.psnr}, {"ssim", &mode.ssim}, {"tof", &mode.tof}, {"tde", &mode.tde}};
-    for (const auto& [key, s] : stats) {
-      jm[key] = JsonNumber(s->mean);
-      jm["min"][key] = JsonNumber(s->min);
-      jm["max"][key] = JsonNumber(s->max);
-    }
-    for (int z = 0; z < kNumTdeZones; ++z) {
-      jm["tde_zones"][ToString(static_cast<TdeZone>(z))] = {{"tde", JsonNumber(mode.tde_zone[z].mean)},
-                                                             {"share", JsonNumber(mode.tde_zone_share[z].mean)}};
-    }
-    jm["psnr_capped_frames"] = mode.psnr_capped_frames;
-    jm["empty_region_frames"] = mode.empty_region_frames;
-    j["modes"][mode.name] = jm;
-  }
-  return j;
 }
 
 std::pair<std::string, fs::path> ParseResultSpec(const std::string& spec) {
@@ -330,39 +301,6 @@ EvalSummary RunEvalCommand(const EvalOptions& options, const std::vector<std::st
   std::vector<std::pair<std::string, fs::path>> results;
   for (const std::string& spec : result_specs) results.push_back(ParseResultSpec(spec));
   return Evaluate(options, results, truth, out_dir);
-}
-
-std::string EvalSummaryText(const EvalSummary& summary) {
-  std::string text = fmt::format("eval: {} frames of {}x{}, truth {}, {:.1f} s\n", summary.frames,
-                                 summary.width, summary.height, summary.truth_folder.string(),
-                                 summary.seconds);
-  size_t width = 4;
-  for (const ModeSummary& mode : summary.modes) width = std::max(width, mode.name.size());
-  text += fmt::format("  {:<{}}  {:<24} {:<24} {:<24} {}\n", "mode", width,
-                      "PSNR dB mean (min-max)", "SSIM", "tOF px", "tDE 8-bit");
-  for (const ModeSummary& mode : summary.modes) {
-    text += fmt::format("  {:<{}}  {:<24} {:<24} {:<24} {}\n", mode.name, width,
-                        StatsText(mode.psnr, 2), StatsText(mode.ssim, 4), StatsText(mode.tof, 3),
-                        StatsText(mode.tde, 3));
-    if (mode.tde.count > 0) {
-      std::string zones;
-      for (int z = 0; z < kNumTdeZones; ++z) {
-        zones += fmt::format("{}{} {:.2f} ({:.0f}%)", z ? ", " : "", ToString(static_cast<TdeZone>(z)),
-                             mode.tde_zone[z].mean, 100 * mode.tde_zone_share[z].mean);
-      }
-      text += fmt::format("  {:<{}}  tDE by zone (share of pixels): {}\n", "", width, zones);
-    }
-    if (mode.psnr_capped_frames > 0) {
-      text += fmt::format("  {:<{}}  ({} frames identical to the truth: PSNR capped)\n", "", width,
-                          mode.psnr_capped_frames);
-    }
-    if (mode.empty_region_frames > 0) {
-      text += fmt::format("  {:<{}}  ({} frames with an empty actor region skipped)\n", "", width,
-                          mode.empty_region_frames);
-    }
-  }
-  text += fmt::format("wrote {}\n", summary.out_dir.string());
-  return text;
 }
 
 }  // namespace vbc

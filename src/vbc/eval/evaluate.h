@@ -1,15 +1,24 @@
 // `vbc eval`: compares one or more results (modes: full, static, best-frame, ...) with the ground
 // truth frame by frame (DESIGN.md §7; the metrics are defined in metrics.h).
 //
+// Metrics per frame (metrics.h, detail.h, flip.h): PSNR, SSIM and the mean ꟻLIP error over the
+// actor region; the detail ratio over the truth's eroded actor mask; tOF and tDE (by zone) of the
+// pair (t, t+1); and head metrics — PSNR, SSIM over the truth's head pixels (its head_masks/, as
+// `vbc studio render` writes them), the detail ratio over those of them inside the eroded mask.
+//
 // Outputs in out_dir, each written atomically:
-//  - per_frame_<mode>.csv: `frame,psnr,ssim,tof,tde` per frame; tof/tde of row t belong to the
-//    pair (t, t+1), so the last row leaves them empty, as does a frame whose region is empty.
-//  - summary.json: `frames`, `truth`, `options`, and per mode `modes.<name>.{psnr,ssim,tof,tde}`
-//    (means over frames; tof/tde over frame pairs), `.min.{...}`, `.max.{...}`, `.result`,
-//    `.psnr_capped_frames`, `.empty_region_frames`, and `.tde_zones.<zone>.{tde,share}` for the
-//    zones interior, rim, swept, background (metrics.h: each zone's part of tDE, which add up to
-//    `tde`, and its share of the region's pixels, means over frame pairs). A metric without any
-//    value is null.
+//  - per_frame_<mode>.csv: `frame,psnr,ssim,tof,tde,detail_ratio,flip,head_psnr,head_ssim,
+//    head_detail_ratio` per frame; tof/tde of row t belong to the pair (t, t+1), so the last row
+//    leaves them empty, as does a frame whose region is empty (and the head columns a frame
+//    without head pixels).
+//  - summary.json: `frames`, `truth`, `head_masks` (whether the truth has them), `options`, and per
+//    mode `modes.<name>.{psnr,ssim,tof,tde,detail_ratio,flip}` (means over frames; tof/tde over
+//    frame pairs), `.min.{...}`, `.max.{...}`, `.result`, `.psnr_capped_frames`,
+//    `.empty_region_frames`, `.head.{psnr,ssim,detail_ratio,frames}` (means over the frames with
+//    head pixels, and their count) with `.head.min.{...}`, `.head.max.{...}`, and
+//    `.tde_zones.<zone>.{tde,share}` for the zones interior, rim, swept, background (metrics.h:
+//    each zone's part of tDE, which add up to `tde`, and its share of the region's pixels, means
+//    over frame pairs). A metric without any value is null.
 //  - metrics.png: per-frame curves, one panel per metric, one line per mode; capped PSNRs are
 //    drawn on a band at the top of the PSNR panel (labelled ">=cap") instead of stretching it.
 #pragma once
@@ -20,6 +29,8 @@
 #include <utility>
 #include <vector>
 
+#include "vbc/eval/detail.h"
+#include "vbc/eval/flip.h"
 #include "vbc/eval/metrics.h"
 #include "vbc/eval/metrics_plot.h"
 #include "vbc/util/json_io.h"
@@ -29,6 +40,8 @@ namespace vbc {
 
 struct EvalOptions {
   MetricsOptions metrics;
+  DetailOptions detail;
+  FlipOptions flip;
   PlotOptions plot;
   ProgressOptions progress;
 
@@ -36,14 +49,26 @@ struct EvalOptions {
   void Check() const;
 };
 
+// Metrics over the truth's head pixels; NaN when the frame has none (or the truth no head_masks/).
+struct HeadMetrics {
+  double psnr = 0;          // dB, at most options.metrics.psnr_cap_db.
+  double ssim = 0;          // In [-1, 1].
+  double detail_ratio = 0;  // Over the head pixels inside the eroded truth mask.
+  int64_t pixels = 0;       // Head pixels.
+};
+
 // Metrics of frame t of one mode. NaN where undefined: tof/tde of the last frame, every metric of
-// a frame whose actor region is empty (actor absent from both result and truth).
+// a frame whose actor region is empty (actor absent from both result and truth), the detail ratio
+// of a frame whose eroded truth mask is empty or without detail.
 struct FrameMetrics {
   double psnr = 0;           // dB, at most options.metrics.psnr_cap_db.
   bool psnr_capped = false;  // psnr is the cap (identical region).
   double ssim = 0;           // In [-1, 1], 1 = identical.
   double tof = 0;            // Pixels, pair (t, t+1).
   double tde = 0;            // 8-bit units, pair (t, t+1).
+  double detail_ratio = 0;   // Result's detail over the truth's (detail.h), 1 = as sharp.
+  double flip = 0;           // Mean ꟻLIP error (flip.h), in [0, 1], 0 = identical.
+  HeadMetrics head;
   TdeZones tde_zones;        // tde split by zone, pair (t, t+1); NaN where tde is.
   int64_t region_pixels = 0;
 };
@@ -59,7 +84,8 @@ struct ModeSummary {
   std::string name;
   std::filesystem::path result_folder;
   std::vector<FrameMetrics> frames;
-  MetricStats psnr, ssim, tof, tde;
+  MetricStats psnr, ssim, tof, tde, detail_ratio, flip;
+  MetricStats head_psnr, head_ssim, head_detail_ratio;  // over the frames with head pixels
   std::array<MetricStats, kNumTdeZones> tde_zone, tde_zone_share;  // over frame pairs
   int psnr_capped_frames = 0;
   int empty_region_frames = 0;
@@ -69,6 +95,7 @@ struct EvalSummary {
   int frames = 0;
   int width = 0, height = 0;
   std::filesystem::path truth_folder;
+  bool head_masks = false;  // The truth has head_masks/.
   std::filesystem::path out_dir;
   std::vector<ModeSummary> modes;           // In the order given.
   std::vector<std::filesystem::path> files;  // Written files.

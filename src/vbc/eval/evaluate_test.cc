@@ -148,7 +148,8 @@ TEST(EvaluateTest, TwoModesWriteCsvJsonAndPlotMatchingTheSummary) {
   for (const ModeSummary& mode : summary.modes) {
     const auto rows = ReadCsv(out / ("per_frame_" + mode.name + ".csv"));
     ASSERT_EQ(rows.size(), static_cast<size_t>(kFrames + 1));
-    EXPECT_EQ(rows[0], (std::vector<std::string>{"frame", "psnr", "ssim", "tof", "tde"}));
+    EXPECT_EQ(rows[0], (std::vector<std::string>{"frame", "psnr", "ssim", "tof", "tde", "detail_ratio",
+                                                 "flip", "head_psnr", "head_ssim", "head_detail_ratio"}));
     for (int t = 0; t < kFrames; ++t) {
       const auto& row = rows[t + 1];
       ASSERT_GE(row.size(), 3u);
@@ -158,6 +159,11 @@ TEST(EvaluateTest, TwoModesWriteCsvJsonAndPlotMatchingTheSummary) {
       ExpectCsvValue(row[2], f.ssim);
       ExpectCsvValue(row.size() > 3 ? row[3] : "", f.tof);
       ExpectCsvValue(row.size() > 4 ? row[4] : "", f.tde);
+      ExpectCsvValue(row.size() > 5 ? row[5] : "", f.detail_ratio);
+      ExpectCsvValue(row.size() > 6 ? row[6] : "", f.flip);
+      // No head_masks/ in this truth: the head columns are empty.
+      EXPECT_TRUE(std::isnan(f.head.psnr));
+      ExpectCsvValue(row.size() > 7 ? row[7] : "", f.head.psnr);
     }
   }
 
@@ -170,6 +176,10 @@ TEST(EvaluateTest, TwoModesWriteCsvJsonAndPlotMatchingTheSummary) {
     EXPECT_EQ(m.at("ssim").get<double>(), mode.ssim.mean);
     EXPECT_EQ(m.at("tof").get<double>(), mode.tof.mean);
     EXPECT_EQ(m.at("tde").get<double>(), mode.tde.mean);
+    EXPECT_EQ(m.at("detail_ratio").get<double>(), mode.detail_ratio.mean);
+    EXPECT_EQ(m.at("flip").get<double>(), mode.flip.mean);
+    EXPECT_TRUE(m.at("head").at("psnr").is_null());
+    EXPECT_EQ(m.at("head").at("frames").get<int>(), 0);
     EXPECT_EQ(m.at("min").at("psnr").get<double>(), mode.psnr.min);
     EXPECT_EQ(m.at("max").at("tde").get<double>(), mode.tde.max);
     double psnr_sum = 0;
@@ -189,12 +199,14 @@ TEST(EvaluateTest, TwoModesWriteCsvJsonAndPlotMatchingTheSummary) {
   }
   EXPECT_EQ(json.at("options").at("region_dilation_px").get<int>(), 3);
   EXPECT_EQ(json.at("options").at("zone_rim_px").get<int>(), 2);
+  EXPECT_EQ(json.at("options").at("flip_pixels_per_degree").get<double>(), 67.0);
+  EXPECT_FALSE(json.at("head_masks").get<bool>());
 
-  // metrics.png: 2 × 2 panels below the legend, not blank.
+  // metrics.png: 3 × 2 panels below the legend, not blank.
   const cv::Mat plot = cv::imread((out / "metrics.png").string());
   ASSERT_FALSE(plot.empty());
   EXPECT_EQ(plot.cols, 2 * options.plot.panel_width);
-  EXPECT_GT(plot.rows, 2 * options.plot.panel_height);
+  EXPECT_GT(plot.rows, 3 * options.plot.panel_height);
   cv::Mat gray;
   cv::cvtColor(plot, gray, cv::COLOR_BGR2GRAY);
   EXPECT_GT(cv::countNonZero(gray < 200), 1000);
@@ -267,6 +279,68 @@ TEST(EvaluateTest, MismatchedFoldersAndBadNamesAreInputErrors) {
   EXPECT_FALSE(fs::exists(out / "summary.json"));
 }
 
+// Writes the head mask of every frame into folder/head_masks/, as `vbc studio render` does.
+void WriteHeadMasks(const fs::path& folder, const std::vector<cv::Mat>& masks) {
+  fs::create_directories(folder / "head_masks");
+  for (size_t t = 0; t < masks.size(); ++t) {
+    char name[32];
+    std::snprintf(name, sizeof(name), "frame_%06zu.png", t);
+    cv::imwrite((folder / "head_masks" / name).string(), masks[t]);
+  }
+}
+
+TEST(EvaluateTest, HeadMetricsComeFromTheTruthsHeadMasks) {
+  const fs::path root = TempDir("eval_head");
+  const std::vector<EvalFrame> truth_frames = StaticTruth();
+  const fs::path truth = Folder(root, "truth", truth_frames);
+  // The head: the top of the ellipse actor; absent from the last frame (turned out of view).
+  cv::Mat head(kSize, CV_8UC1, cv::Scalar(0));
+  cv::rectangle(head, cv::Rect(0, 0, kSize.width, kSize.height / 3), cv::Scalar(255), cv::FILLED);
+  head &= ActorMask(kSize);
+  ASSERT_GT(cv::countNonZero(head), 100);
+  std::vector<cv::Mat> heads(kFrames, head);
+  heads.back() = cv::Mat(kSize, CV_8UC1, cv::Scalar(0));  // a new buffer (the others share one)
+  WriteHeadMasks(truth, heads);
+  // A result blurred on the head only, and the truth itself.
+  std::vector<EvalFrame> soft_frames;
+  for (const EvalFrame& f : truth_frames) {
+    cv::Mat blurred;
+    cv::GaussianBlur(f.bgr, blurred, cv::Size(0, 0), 2.0);
+    cv::Mat bgr = f.bgr.clone();
+    blurred.copyTo(bgr, head);
+    soft_frames.push_back({bgr, f.mask});
+  }
+  const fs::path soft = Folder(root, "soft_head", soft_frames);
+  const EvalSummary summary = Evaluate(QuietOptions(), {{"self", truth}, {"soft", soft}}, truth, root / "out");
+  EXPECT_TRUE(summary.head_masks);
+  const ModeSummary& self = summary.modes[0];
+  const ModeSummary& s = summary.modes[1];
+  for (int t = 0; t + 1 < kFrames; ++t) {
+    EXPECT_EQ(self.frames[t].head.pixels, cv::countNonZero(head));
+    EXPECT_EQ(self.frames[t].head.psnr, 100.0);
+    EXPECT_NEAR(self.frames[t].head.ssim, 1.0, 1e-9);
+    EXPECT_EQ(self.frames[t].head.detail_ratio, 1.0);
+    EXPECT_EQ(self.frames[t].detail_ratio, 1.0);
+    EXPECT_EQ(self.frames[t].flip, 0.0);
+  }
+  EXPECT_TRUE(std::isnan(self.frames.back().head.psnr));
+  EXPECT_EQ(self.head_psnr.count, kFrames - 1);
+  // The blurred head is worse on the head than on the whole actor, and less detailed.
+  EXPECT_LT(s.head_psnr.mean, s.psnr.mean);
+  EXPECT_LT(s.head_ssim.mean, s.ssim.mean);
+  EXPECT_LT(s.head_detail_ratio.mean, s.detail_ratio.mean);
+  EXPECT_LT(s.detail_ratio.mean, 1.0);
+  EXPECT_GT(s.flip.mean, 0.0);
+  const Json json = ReadJsonFile(root / "out" / "summary.json");
+  const Json& h = json.at("modes").at("soft").at("head");
+  EXPECT_EQ(h.at("frames").get<int>(), kFrames - 1);
+  EXPECT_EQ(h.at("psnr").get<double>(), s.head_psnr.mean);
+  EXPECT_EQ(h.at("min").at("detail_ratio").get<double>(), s.head_detail_ratio.min);
+  const auto rows = ReadCsv(root / "out" / "per_frame_soft.csv");
+  ExpectCsvValue(rows[1][7], s.frames[0].head.psnr);
+  ExpectCsvValue(rows[1][9], s.frames[0].head.detail_ratio);
+}
+
 TEST(EvaluateTest, FramesWithoutActorAndSingleFramesAreSkippedNotZero) {
   const fs::path root = TempDir("eval_empty");
   std::vector<EvalFrame> frames = StaticTruth();
@@ -279,6 +353,8 @@ TEST(EvaluateTest, FramesWithoutActorAndSingleFramesAreSkippedNotZero) {
   EXPECT_EQ(mode.empty_region_frames, 1);
   EXPECT_TRUE(std::isnan(mode.frames[1].psnr));
   EXPECT_TRUE(std::isnan(mode.frames[1].ssim));
+  EXPECT_TRUE(std::isnan(mode.frames[1].flip));
+  EXPECT_TRUE(std::isnan(mode.frames[1].detail_ratio));
   EXPECT_EQ(mode.psnr.count, 1);
   EXPECT_EQ(mode.frames[0].tde, 0.0);  // The pair still has frame 0's region.
   const auto rows = ReadCsv(root / "out" / "per_frame_r.csv");

@@ -45,6 +45,15 @@ void CheckSize(const FrameSequence& sequence, const fs::path& file, const cv::Ma
   }
 }
 
+// A mask file as 0 / 255: grey > 127 (an RGBA mask: its alpha).
+cv::Mat LoadMask(const FrameSequence& sequence, const fs::path& file) {
+  cv::Mat mask = Decode(file);
+  CheckSize(sequence, file, mask);
+  if (mask.channels() == 4) cv::extractChannel(mask, mask, 3);
+  if (mask.channels() == 3) cv::cvtColor(mask, mask, cv::COLOR_BGR2GRAY);
+  return mask > 127;
+}
+
 }  // namespace
 
 FrameSequence OpenFrameSequence(const fs::path& folder) {
@@ -56,12 +65,14 @@ FrameSequence OpenFrameSequence(const fs::path& folder) {
   if (sequence.frame_files.empty()) {
     throw InputError(folder.string(), "", "no frames (expected *.png files, e.g. frame_000000.png)");
   }
-  const fs::path masks = folder / "masks";
-  if (fs::is_directory(masks)) {
-    sequence.mask_files = ListPngs(masks);
-    if (sequence.mask_files.size() != sequence.frame_files.size()) {
+  for (const auto& [name, files] : {std::pair{"masks", &sequence.mask_files},
+                                     std::pair{"head_masks", &sequence.head_mask_files}}) {
+    const fs::path masks = folder / name;
+    if (!fs::is_directory(masks)) continue;
+    *files = ListPngs(masks);
+    if (files->size() != sequence.frame_files.size()) {
       throw InputError(masks.string(), "",
-                       fmt::format("{} masks for {} frames in {}", sequence.mask_files.size(),
+                       fmt::format("{} masks for {} frames in {}", files->size(),
                                    sequence.frame_files.size(), folder.string()));
     }
   }
@@ -85,12 +96,7 @@ EvalFrame LoadFrame(const FrameSequence& sequence, int index) {
   }
   // Mask: masks/ file, else alpha, else the whole image.
   if (!sequence.mask_files.empty()) {
-    const fs::path& mask_file = sequence.mask_files[index];
-    cv::Mat mask = Decode(mask_file);
-    CheckSize(sequence, mask_file, mask);
-    if (mask.channels() == 4) cv::extractChannel(mask, mask, 3);  // An RGBA mask: its alpha.
-    if (mask.channels() == 3) cv::cvtColor(mask, mask, cv::COLOR_BGR2GRAY);
-    frame.mask = mask > 127;
+    frame.mask = LoadMask(sequence, sequence.mask_files[index]);
   } else if (image.channels() == 4) {
     cv::Mat alpha;
     cv::extractChannel(image, alpha, 3);
@@ -98,6 +104,7 @@ EvalFrame LoadFrame(const FrameSequence& sequence, int index) {
   } else {
     frame.mask = cv::Mat(image.size(), CV_8UC1, cv::Scalar(255));
   }
+  if (!sequence.head_mask_files.empty()) frame.head_mask = LoadMask(sequence, sequence.head_mask_files[index]);
   return frame;
 }
 

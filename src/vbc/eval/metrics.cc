@@ -62,8 +62,9 @@ cv::Mat SsimKernel(const MetricsOptions& options) {
   return cv::getGaussianKernel(options.ssim_window, options.ssim_sigma, CV_64F);
 }
 
-// Mean SSIM over the region of one plane pair, with separable Gaussian filtering.
-double PlaneSsim(const cv::Mat& kernel, const cv::Mat& x, const cv::Mat& y, const cv::Mat& region) {
+// Mean SSIM over each region of one plane pair, with separable Gaussian filtering.
+std::vector<double> PlaneSsim(const cv::Mat& kernel, const cv::Mat& x, const cv::Mat& y,
+                              const std::vector<cv::Mat>& regions) {
   auto blur = [&](const cv::Mat& in) {
     cv::Mat out;
     cv::sepFilter2D(in, out, CV_64F, kernel, kernel, cv::Point(-1, -1), 0, cv::BORDER_REFLECT_101);
@@ -71,23 +72,27 @@ double PlaneSsim(const cv::Mat& kernel, const cv::Mat& x, const cv::Mat& y, cons
   };
   const cv::Mat mu_x = blur(x), mu_y = blur(y);
   const cv::Mat xx = blur(x.mul(x)), yy = blur(y.mul(y)), xy = blur(x.mul(y));
-  double sum = 0;
-  int64_t count = 0;
-  for (int r = 0; r < x.rows; ++r) {
-    const uint8_t* in = region.ptr<uint8_t>(r);
-    const double* mx = mu_x.ptr<double>(r);
-    const double* my = mu_y.ptr<double>(r);
-    const double* pxx = xx.ptr<double>(r);
-    const double* pyy = yy.ptr<double>(r);
-    const double* pxy = xy.ptr<double>(r);
-    for (int c = 0; c < x.cols; ++c) {
-      if (!in[c]) continue;
-      sum += SsimFromMoments(mx[c], my[c], pxx[c], pyy[c], pxy[c]);
-      ++count;
+  std::vector<double> means;
+  for (const cv::Mat& region : regions) {
+    double sum = 0;
+    int64_t count = 0;
+    for (int r = 0; r < x.rows; ++r) {
+      const uint8_t* in = region.ptr<uint8_t>(r);
+      const double* mx = mu_x.ptr<double>(r);
+      const double* my = mu_y.ptr<double>(r);
+      const double* pxx = xx.ptr<double>(r);
+      const double* pyy = yy.ptr<double>(r);
+      const double* pxy = xy.ptr<double>(r);
+      for (int c = 0; c < x.cols; ++c) {
+        if (!in[c]) continue;
+        sum += SsimFromMoments(mx[c], my[c], pxx[c], pyy[c], pxy[c]);
+        ++count;
+      }
     }
+    VBC_CHECK(count > 0);
+    means.push_back(sum / static_cast<double>(count));
   }
-  VBC_CHECK(count > 0);
-  return sum / static_cast<double>(count);
+  return means;
 }
 
 }  // namespace
@@ -188,12 +193,21 @@ PsnrValue ComputePsnrReference(const MetricsOptions& options, const cv::Mat& res
 
 double ComputeSsim(const MetricsOptions& options, const cv::Mat& result, const cv::Mat& truth,
                    const cv::Mat& region) {
-  CheckSameColourImages(result, truth, region);
+  return ComputeSsimOverRegions(options, result, truth, {region}).front();
+}
+
+std::vector<double> ComputeSsimOverRegions(const MetricsOptions& options, const cv::Mat& result,
+                                           const cv::Mat& truth, const std::vector<cv::Mat>& regions) {
+  for (const cv::Mat& region : regions) CheckSameColourImages(result, truth, region);
   const cv::Mat kernel = SsimKernel(options);
   const std::vector<cv::Mat> x = SsimPlanes(options, result), y = SsimPlanes(options, truth);
-  double sum = 0;
-  for (size_t k = 0; k < x.size(); ++k) sum += PlaneSsim(kernel, x[k], y[k], region);
-  return sum / static_cast<double>(x.size());
+  std::vector<double> sum(regions.size(), 0.0);
+  for (size_t k = 0; k < x.size(); ++k) {
+    const std::vector<double> plane = PlaneSsim(kernel, x[k], y[k], regions);
+    for (size_t i = 0; i < regions.size(); ++i) sum[i] += plane[i];
+  }
+  for (double& s : sum) s /= static_cast<double>(x.size());
+  return sum;
 }
 
 double ComputeSsimReference(const MetricsOptions& options, const cv::Mat& result,

@@ -104,6 +104,9 @@ PsnrValue ComputePsnrReference(const MetricsOptions& options, const cv::Mat& res
 // SSIM averaged over the region (cv::GaussianBlur on double images); the region must not be empty.
 double ComputeSsim(const MetricsOptions& options, const cv::Mat& result, const cv::Mat& truth,
                    const cv::Mat& region);
+// SSIM averaged over each of the regions, from one SSIM map; no region may be empty.
+std::vector<double> ComputeSsimOverRegions(const MetricsOptions& options, const cv::Mat& result,
+                                           const cv::Mat& truth, const std::vector<cv::Mat>& regions);
 // Direct windowed sums per region pixel in double precision, the reference for ComputeSsim.
 double ComputeSsimReference(const MetricsOptions& options, const cv::Mat& result,
                             const cv::Mat& truth, const cv::Mat& region);

@@ -440,7 +440,8 @@ int main(int argc, char** argv) {
   run_cmd->add_option("-o,--output", synth_options.output, "Output folder")->required();
 
   // ---- vbc eval
-  CLI::App* eval_cmd = app.add_subcommand("eval", "Compare results with ground truth: PSNR, SSIM, tOF, tDE");
+  CLI::App* eval_cmd = app.add_subcommand(
+      "eval", "Compare results with ground truth: PSNR, SSIM, detail ratio, FLIP, head PSNR/SSIM/detail, tOF, tDE");
   std::vector<std::string> result_specs;
   std::string truth_dir;
   EvalOptions eval_options;
@@ -451,6 +452,9 @@ int main(int argc, char** argv) {
   eval_cmd->add_option("--psnr-cap", eval_options.metrics.psnr_cap_db, "PSNR reported for identical frames, dB")->capture_default_str();
   eval_cmd->add_option("--zone-rim", eval_options.metrics.zone_rim_px,
                        "tDE by zone: the rim is this many pixels inside the truth mask's edge (summary.json tde_zones)")
+      ->capture_default_str();
+  eval_cmd->add_option("--flip-ppd", eval_options.flip.pixels_per_degree,
+                       "FLIP: pixels per degree of the viewer (67 = the paper's 0.7 m wide 3840-pixel monitor at 0.7 m)")
       ->capture_default_str();
   eval_cmd->add_option("-o,--output", out_file, "Output folder: per-frame CSV, summary.json, metrics.png (required)");
   CLI::App* holdout_cmd = eval_cmd->add_subcommand(

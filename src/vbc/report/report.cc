@@ -75,14 +75,33 @@ std::vector<int> ParseFrameList(const std::string& text, const std::string& sour
 namespace {
 
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
-constexpr std::array<const char*, 4> kMetricKeys = {"psnr", "ssim", "tof", "tde"};
-constexpr std::array<const char*, 4> kMetricTitles = {"PSNR [dB]", "SSIM", "tOF [px]",
-                                                      "tDE [8-bit]"};
-constexpr std::array<bool, 4> kHigherIsBetter = {true, true, false, false};
+// Which way a metric is better.
+enum class Better { kHigher, kLower, kNearOne };
 
-// Per-frame metrics of one mode (per_frame_<mode>.csv): values[metric][frame], NaN if empty.
+// The eval metrics the report shows, in table and plot order; psnr and ssim first (the strips'
+// captions and the worst frame read them by position).
+struct MetricColumn {
+  const char* key;    // summary.json key and per-frame CSV column
+  const char* title;
+  int decimals;
+  Better better;
+};
+constexpr std::array<MetricColumn, 6> kMetrics = {{{"psnr", "PSNR [dB]", 2, Better::kHigher},
+                                                   {"ssim", "SSIM", 4, Better::kHigher},
+                                                   {"detail_ratio", "detail ratio", 3, Better::kNearOne},
+                                                   {"flip", "FLIP", 4, Better::kLower},
+                                                   {"tof", "tOF [px]", 3, Better::kLower},
+                                                   {"tde", "tDE [8-bit]", 2, Better::kLower}}};
+constexpr int kNumMetrics = static_cast<int>(kMetrics.size());
+// The head metrics (summary.json modes.<name>.head), shown in their own table.
+constexpr std::array<MetricColumn, 3> kHeadMetrics = {{{"psnr", "head PSNR [dB]", 2, Better::kHigher},
+                                                       {"ssim", "head SSIM", 4, Better::kHigher},
+                                                       {"detail_ratio", "head detail ratio", 3, Better::kNearOne}}};
+
+// Per-frame metrics of one mode (per_frame_<mode>.csv): values[metric][frame] in kMetrics order,
+// NaN if empty or if the CSV has no such column (CSVs written before the column existed).
 struct PerFrame {
-  std::array<std::vector<double>, 4> values;
+  std::array<std::vector<double>, kNumMetrics> values;
   int frames() const { return static_cast<int>(values[0].size()); }
 };
 
@@ -90,16 +109,26 @@ PerFrame ReadPerFrameCsv(const fs::path& file) {
   if (!fs::exists(file)) throw InputError(file.string(), "", "missing per-frame metrics (vbc eval)");
   std::ifstream in(file);
   std::string line;
-  if (!std::getline(in, line) || Trim(line) != "frame,psnr,ssim,tof,tde")
-    throw InputError(file.string(), "line 1", "header 'frame,psnr,ssim,tof,tde' expected");
+  if (!std::getline(in, line)) throw InputError(file.string(), "line 1", "header expected");
+  const std::vector<std::string> header = SplitString(Trim(line), ',');
+  // The CSV column of each metric, -1 when absent; frame, psnr, ssim, tof and tde are required.
+  std::array<int, kNumMetrics> column;
+  for (int m = 0; m < kNumMetrics; ++m) {
+    const auto it = std::find(header.begin(), header.end(), kMetrics[m].key);
+    column[m] = it == header.end() ? -1 : static_cast<int>(it - header.begin());
+  }
+  for (const char* required : {"frame", "psnr", "ssim", "tof", "tde"}) {
+    if (std::find(header.begin(), header.end(), required) == header.end())
+      throw InputError(file.string(), "line 1", fmt::format("header with a '{}' column expected", required));
+  }
   PerFrame p;
   for (int line_no = 2; std::getline(in, line); ++line_no) {
     if (Trim(line).empty()) continue;
     const std::vector<std::string> cells = SplitString(Trim(line), ',');
-    if (cells.size() != 5)
-      throw InputError(file.string(), fmt::format("line {}", line_no), "5 columns expected");
-    for (int m = 0; m < 4; ++m) {
-      const std::string& c = cells[m + 1];
+    if (cells.size() != header.size())
+      throw InputError(file.string(), fmt::format("line {}", line_no), fmt::format("{} columns expected", header.size()));
+    for (int m = 0; m < kNumMetrics; ++m) {
+      const std::string c = column[m] < 0 ? "" : cells[column[m]];
       try {
         p.values[m].push_back(c.empty() ? kNaN : std::stod(c));
       } catch (const std::exception&) {
@@ -116,7 +145,6 @@ std::string Num(double value, int decimals) {
 std::string Num(const Json& value, int decimals) {
   return value.is_number() ? Num(value.get<double>(), decimals) : "-";
 }
-constexpr std::array<int, 4> kMetricDecimals = {2, 4, 3, 2};
 
 std::string Esc(const std::string& s) { return HtmlEscape(s); }
 
@@ -255,47 +283,94 @@ std::string TdeZonesTable(const std::vector<Mode>& modes) {
   return h + "</tr>\n" + rows + "</table>\n";
 }
 
+// The best of the modes' values of a metric, NaN when none has one.
+double BestValue(const std::vector<const Json*>& values, Better better) {
+  double best = kNaN;
+  auto score = [better](double x) { return better == Better::kNearOne ? -std::abs(x - 1) : better == Better::kHigher ? x : -x; };
+  for (const Json* v : values) {
+    if (!v || !v->is_number()) continue;
+    const double x = v->get<double>();
+    if (!std::isfinite(best) || score(x) > score(best)) best = x;
+  }
+  return best;
+}
+
+// A mean with its min–max below, highlighted when it is the best.
+std::string StatsCell(const Json& group, const MetricColumn& metric, double best) {
+  const Json v = group.value(metric.key, Json());
+  const Json lo = group.contains("min") ? group["min"].value(metric.key, Json()) : Json();
+  const Json hi = group.contains("max") ? group["max"].value(metric.key, Json()) : Json();
+  const bool is_best = v.is_number() && v.get<double>() == best;
+  return fmt::format("<td class=\"num{}\">{}<span class=\"range\">{} – {}</span></td>",
+                     is_best ? " best" : "", Num(v, metric.decimals), Num(lo, metric.decimals),
+                     Num(hi, metric.decimals));
+}
+
+// Head metrics (eval summary's modes.<name>.head), when any mode has some.
+std::string HeadTable(const std::vector<Mode>& modes, const Json& eval) {
+  std::vector<const Json*> heads;
+  bool any = false;
+  for (const Mode& mode : modes) {
+    const Json* head = mode.eval && mode.eval->contains("head") ? &(*mode.eval)["head"] : nullptr;
+    heads.push_back(head);
+    any = any || (head && head->value("frames", 0) > 0);
+  }
+  if (!any) {
+    return eval.value("head_masks", false)
+               ? Note("No frame shows the truth's head: no head metrics.")
+               : Note("The truth has no head_masks/ (rendered before vbc wrote them): no head metrics.");
+  }
+  std::string h = "<p class=\"muted\">Over the truth's head pixels (its head facets as rendered); "
+                  "the detail ratio over those inside the eroded actor mask; means over the frames "
+                  "that show the head.</p>\n<table><tr><th>mode</th>";
+  for (const MetricColumn& metric : kHeadMetrics) h += std::string("<th>") + metric.title + "</th>";
+  h += "<th>frames</th></tr>\n";
+  std::array<double, kHeadMetrics.size()> best;
+  for (size_t k = 0; k < kHeadMetrics.size(); ++k) {
+    std::vector<const Json*> values;
+    for (const Json* head : heads) values.push_back(head && head->contains(kHeadMetrics[k].key) ? &(*head)[kHeadMetrics[k].key] : nullptr);
+    best[k] = BestValue(values, kHeadMetrics[k].better);
+  }
+  for (size_t i = 0; i < modes.size(); ++i) {
+    if (!heads[i]) continue;
+    h += "<tr><td><b>" + Esc(modes[i].name) + "</b></td>";
+    for (size_t k = 0; k < kHeadMetrics.size(); ++k) h += StatsCell(*heads[i], kHeadMetrics[k], best[k]);
+    h += "<td class=\"num\">" + Esc(JsonValueText(heads[i]->value("frames", Json()))) + "</td></tr>\n";
+  }
+  return h + "</table>\n";
+}
+
 std::string MetricsSection(const std::vector<Mode>& modes, const Json& eval) {
   std::string h = "<section id=\"metrics\"><h2>Metrics</h2>\n";
-  h += "<p class=\"muted\">Means over the frames (tOF, tDE over frame pairs) on the actor region; "
-       "below each mean its min–max. Best per column highlighted (PSNR, SSIM: higher is better; "
-       "tOF, tDE: lower is better).</p>\n";
-  // Best mean per metric.
-  std::array<double, 4> best;
-  for (int m = 0; m < 4; ++m) {
-    best[m] = kNaN;
-    for (const Mode& mode : modes) {
-      if (!mode.eval) continue;
-      const Json& v = (*mode.eval)[kMetricKeys[m]];
-      if (!v.is_number()) continue;
-      const double x = v.get<double>();
-      if (!std::isfinite(best[m]) || (kHigherIsBetter[m] ? x > best[m] : x < best[m])) best[m] = x;
-    }
+  h += "<p class=\"muted\">Means over the frames (tOF, tDE over frame pairs) on the actor region "
+       "(the detail ratio: on the truth's actor mask eroded by a few pixels); below each mean its "
+       "min–max. Best per column highlighted: PSNR, SSIM higher; FLIP (Andersson et al. 2020, the perceived difference in [0, 1]), tOF, tDE lower; the detail "
+       "ratio (the result's mean |Laplacian| of the slightly blurred grey image over the truth's) "
+       "nearest 1 (below 1 blurred, above 1 sharpened or noisy).</p>\n";
+  std::array<double, kNumMetrics> best;
+  for (int m = 0; m < kNumMetrics; ++m) {
+    std::vector<const Json*> values;
+    for (const Mode& mode : modes)
+      values.push_back(mode.eval && mode.eval->contains(kMetrics[m].key) ? &(*mode.eval)[kMetrics[m].key] : nullptr);
+    best[m] = BestValue(values, kMetrics[m].better);
   }
   h += "<table><tr><th>mode</th>";
-  for (const char* title : kMetricTitles) h += std::string("<th>") + title + "</th>";
+  for (const MetricColumn& metric : kMetrics) h += std::string("<th>") + metric.title + "</th>";
   h += "<th>capped PSNR frames</th><th>empty-region frames</th></tr>\n";
   for (const Mode& mode : modes) {
     h += "<tr><td><b>" + Esc(mode.name) + "</b></td>";
     if (!mode.eval) {
-      h += "<td colspan=\"6\" class=\"muted\">not in the eval summary</td></tr>\n";
+      h += fmt::format("<td colspan=\"{}\" class=\"muted\">not in the eval summary</td></tr>\n", kNumMetrics + 2);
       continue;
     }
     const Json& e = *mode.eval;
-    for (int m = 0; m < 4; ++m) {
-      const Json& v = e.value(kMetricKeys[m], Json());
-      const bool is_best = v.is_number() && v.get<double>() == best[m];
-      const Json lo = e.contains("min") ? e["min"].value(kMetricKeys[m], Json()) : Json();
-      const Json hi = e.contains("max") ? e["max"].value(kMetricKeys[m], Json()) : Json();
-      h += fmt::format("<td class=\"num{}\">{}<span class=\"range\">{} – {}</span></td>",
-                       is_best ? " best" : "", Num(v, kMetricDecimals[m]),
-                       Num(lo, kMetricDecimals[m]), Num(hi, kMetricDecimals[m]));
-    }
+    for (int m = 0; m < kNumMetrics; ++m) h += StatsCell(e, kMetrics[m], best[m]);
     h += fmt::format("<td class=\"num\">{}</td><td class=\"num\">{}</td></tr>\n",
                      Esc(JsonValueText(e.value("psnr_capped_frames", Json()))),
                      Esc(JsonValueText(e.value("empty_region_frames", Json()))));
   }
   h += "</table>\n";
+  h += HeadTable(modes, eval);
   h += TdeZonesTable(modes);
   if (eval.contains("seconds") && eval["seconds"].is_number())
     h += fmt::format("<p class=\"muted\">Evaluation took {:.1f} s.</p>\n", eval["seconds"].get<double>());
@@ -305,13 +380,13 @@ std::string MetricsSection(const std::vector<Mode>& modes, const Json& eval) {
 std::string PlotsSection(const ReportOptions& options, const std::vector<Mode>& modes,
                          const Json& eval, int* images) {
   std::string h = "<section id=\"plots\"><h2>Per-frame metrics</h2>\n";
-  std::vector<PlotPanel> panels(4);
+  std::vector<PlotPanel> panels(kNumMetrics);
   const double cap = eval.contains("options") && eval["options"].contains("psnr_cap_db") &&
                              eval["options"]["psnr_cap_db"].is_number()
                          ? eval["options"]["psnr_cap_db"].get<double>()
                          : std::numeric_limits<double>::infinity();
-  for (int m = 0; m < 4; ++m) {
-    panels[m].title = kMetricTitles[m];
+  for (int m = 0; m < kNumMetrics; ++m) {
+    panels[m].title = kMetrics[m].title;
     if (m == 0) panels[m].y_ceiling = cap;
     for (const Mode& mode : modes)
       if (mode.has_per_frame) panels[m].series.push_back({mode.name, mode.per_frame.values[m]});

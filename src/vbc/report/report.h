@@ -4,8 +4,10 @@
 //
 // Sections, in order:
 //  1. title and what was run (truth, result folders, eval folder, plan with its database/query);
-//  2. metrics table: mean PSNR/SSIM/tOF/tDE per mode with min–max, the best mode per column
-//     highlighted (eval summary.json);
+//  2. metrics table: mean PSNR/SSIM/detail ratio/FLIP/tOF/tDE per mode with min–max, the best
+//     mode per column highlighted (eval summary.json), the head metrics' table (PSNR, SSIM,
+//     detail ratio over the truth's head pixels; a note when the truth has no head masks) and
+//     tDE by zone;
 //  3. per-frame metric plots (PlotCurves of the per_frame_<mode>.csv files);
 //  4. retrieval: the timeline (DrawPlanTimeline, paper Fig. 3) and the share of target frames
 //     matched sequence-to-sequence vs frame-to-sequence (plan.json);

@@ -194,7 +194,11 @@ TEST_F(ReportTest, BestModePerColumnIsHighlighted) {
     return n;
   };
   EXPECT_GE(count(full), 2);
-  EXPECT_EQ(count(full) + count(stat), 4);  // one best per metric column
+  EXPECT_EQ(count(full) + count(stat), 6);  // one best per metric column
+  // The columns of the detail and perceptual metrics; the fixture's truth has no head masks.
+  EXPECT_NE(html.find("<th>detail ratio</th>"), std::string::npos);
+  EXPECT_NE(html.find("<th>FLIP</th>"), std::string::npos);
+  EXPECT_NE(html.find("no head_masks/"), std::string::npos);
   EXPECT_EQ(full.find("<td class=\"num"), full.find("<td class=\"num best\""));  // PSNR column
 }
 
