@@ -2,12 +2,14 @@
 
 #include <gtest/gtest.h>
 
+#include <fmt/format.h>
 #include <opencv2/imgcodecs.hpp>
 
 #include "vbc/report/html.h"
 #include "vbc/report/report_images.h"
 #include "vbc/report/report_test_util.h"
 #include "vbc/util/atomic_file.h"
+#include "vbc/util/strings.h"
 #include "vbc/util/test_paths.h"
 
 namespace vbc {
@@ -200,6 +202,25 @@ TEST_F(ReportTest, BestModePerColumnIsHighlighted) {
   EXPECT_NE(html.find("<th>FLIP</th>"), std::string::npos);
   EXPECT_NE(html.find("no head_masks/"), std::string::npos);
   EXPECT_EQ(full.find("<td class=\"num"), full.find("<td class=\"num best\""));  // PSNR column
+}
+
+TEST_F(ReportTest, ReadsPerFrameCsvsWrittenBeforeTheDetailAndFlipColumns) {
+  const fs::path dir = *dir_ / "old_csv";
+  const testing::ReportFixture fx = testing::MakeReportFixture(dir, 4, {96, 72});
+  // Keep the first five columns of every per-frame CSV, as `vbc eval` wrote them before.
+  for (const auto& [name, folder] : fx.results) {
+    const fs::path csv = fx.eval / ("per_frame_" + name + ".csv");
+    std::string old;
+    for (const std::string& line : SplitString(ReadFileToString(csv), '\n')) {
+      if (line.empty()) continue;
+      std::vector<std::string> cells = SplitString(line, ',');
+      cells.resize(5);
+      old += fmt::format("{}\n", fmt::join(cells, ","));
+    }
+    WriteBytesAtomically(csv, old);
+  }
+  WriteReport(ReportOptions{}, InputsOf(fx), dir / "r.html");
+  EXPECT_NE(ReadFileToString(dir / "r.html").find("<th>FLIP</th>"), std::string::npos);
 }
 
 TEST_F(ReportTest, ExplicitFramesAndMissingOptionalInputsAreNoted) {
