@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <numeric>
+#include <optional>
 #include <set>
 
 #include "vbc/actor/actor_gltf.h"
@@ -96,10 +97,12 @@ TrackDatabaseSummary TrackDatabase(const TrackDatabaseOptions& options, const fs
   std::set<int> done;
   for (const auto& [id, s] : db.TrackedSequences()) done.insert(id);
   const bool from_capture = db.tracked() && done.empty();  // poses a capture stored, not a tracking
+  // What --replace clears; cleared only once the inputs have been read, so that a bad input
+  // loses nothing.
+  std::optional<std::vector<int>> to_clear;  // empty = all
   if (db.tracked() || !done.empty()) {
     if (options.replace && chosen.empty()) {
-      VBC_LOG_INFO("{}: replacing its tracked poses (--replace)", folder.string());
-      db.ClearTrackedPoses();
+      to_clear.emplace();
       done.clear();
     } else if (options.replace && from_capture) {
       throw InputError(folder.string(), "", "its tracked poses come from its capture: --replace replaces them all (without --sequences)");
@@ -115,8 +118,7 @@ TrackDatabaseSummary TrackDatabase(const TrackDatabaseOptions& options, const fs
             "joints, {} facets): replace them all (--replace without --sequences)",
             db.skeleton_joint_names().size(), db.num_facets(), actor_path.string(), actor.skeleton.joint_names.size(),
             actor.mesh.num_faces()));
-      VBC_LOG_INFO("{}: replacing the tracked poses of {} (--replace)", folder.string(), fmt::join(options.sequences, ", "));
-      db.ClearTrackedPoses(chosen);
+      to_clear = chosen;
       for (int id : chosen) done.erase(id);
     } else if (from_capture) {
       throw InputError(folder.string(), "", "already has tracked poses (from its capture); --replace replaces them");
@@ -142,6 +144,13 @@ TrackDatabaseSummary TrackDatabase(const TrackDatabaseOptions& options, const fs
 
   // The user's 2D keypoints and 3D markers.
   const TrackInputs inputs = LoadTrackInputs(options, actor, db);
+  if (to_clear && to_clear->empty()) {
+    VBC_LOG_INFO("{}: replacing its tracked poses (--replace)", folder.string());
+    db.ClearTrackedPoses();
+  } else if (to_clear) {
+    VBC_LOG_INFO("{}: replacing the tracked poses of {} (--replace)", folder.string(), fmt::join(options.sequences, ", "));
+    db.ClearTrackedPoses(*to_clear);
+  }
 
   const std::vector<Camera> tracking_cameras = TrackingCameras(cameras, options.tracker.image_scale);
   if (tracking_cameras.front().width != cameras.front().width)

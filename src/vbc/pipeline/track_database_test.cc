@@ -148,6 +148,23 @@ TEST_F(TrackDatabaseTest, AnotherToolsPosesBecomeTheTrackedPosesWithMarkersOnly)
   TrackDatabaseOptions without = Quiet();
   without.markers_only = true;
   EXPECT_THROW(without.Check(), InputError);
+  // Keypoints of another world (here 100 m above the floor; the cameras look level) project into
+  // no camera: refused by name, the tracked poses kept.
+  for (const fs::directory_entry& e : fs::directory_iterator(dir)) {
+    Json frame = ReadJsonFile(e.path());
+    for (Json& p : frame[0]["keypoints3d"]) p[1] = p[1].get<double>() + 100.0;
+    WriteJsonFile(e.path(), frame);
+  }
+  TrackDatabaseOptions elsewhere = o;
+  elsewhere.replace = true;
+  try {
+    TrackDatabase(elsewhere, db_folder);
+    ADD_FAILURE() << "keypoints3d 100 m up were accepted";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("keypoints3d"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("projects into any"), std::string::npos) << e.what();
+  }
+  EXPECT_TRUE(Database::Open(db_folder).tracked());
 }
 
 TEST_F(TrackDatabaseTest, TracksFromImagesAndKeypointsAtHalfTheirSize) {

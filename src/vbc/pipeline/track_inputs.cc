@@ -53,6 +53,21 @@ Mat3d WorldFromCalibration(const Database& db) {
   return r;
 }
 
+// Views (point x camera) of `points` that project into a camera's image, in front of it.
+int ViewsInImages(const std::vector<Vec3d>& points, const std::vector<Camera>& cameras) {
+  int count = 0;
+  for (const Vec3d& p : points) {
+    if (!p.allFinite()) continue;
+    for (const Camera& camera : cameras) {
+      Vec2d pixel;
+      if (camera.Project(p, &pixel) && pixel.x() >= 0 && pixel.y() >= 0 && pixel.x() < camera.width &&
+          pixel.y() < camera.height)
+        ++count;
+    }
+  }
+  return count;
+}
+
 // The calibration's up axis for a TRC (written Y-up by OpenSim and Pose2Sim): the one under which
 // more markers of the first rows project into the cameras' images in front of them.
 UpAxis DetectMarkersUp(const MarkerTrack& track, const std::vector<Camera>& cameras, const Mat3d& world_from_calibration,
@@ -60,23 +75,44 @@ UpAxis DetectMarkersUp(const MarkerTrack& track, const std::vector<Camera>& came
   int best_count = -1;
   UpAxis best = UpAxis::kY;
   for (UpAxis axis : {UpAxis::kY, UpAxis::kZ}) {
-    int count = 0;
+    std::vector<Vec3d> points;
     for (size_t row = 0; row < track.frames.size() && row < 10; ++row) {
       for (const Vec3d& m : track.frames[row]) {
-        if (!m.allFinite()) continue;
-        for (const Camera& camera : cameras) {
-          Vec2d pixel;
-          if (camera.Project(world_from_calibration * TrcToCalibrationWorld(m, axis), &pixel) && pixel.x() >= 0 && pixel.y() >= 0 &&
-              pixel.x() < camera.width && pixel.y() < camera.height)
-            ++count;
-        }
+        if (m.allFinite()) points.push_back(world_from_calibration * TrcToCalibrationWorld(m, axis));
       }
     }
+    const int count = ViewsInImages(points, cameras);
     if (count > best_count) best_count = count, best = axis;
   }
   if (best_count <= 0) throw InputError(source, "", "no marker projects into any camera under either up axis (y, z): wrong calibration or units?");
   VBC_LOG_INFO("{}: markers read with the calibration's up axis {} ({} marker views in the images)", source, UpAxisToString(best), best_count);
   return best;
+}
+
+// EasyMocap's 3D keypoints are in the world of the calibration they were triangulated with:
+// checked by reprojection on the first 10 frames with joints (InputError when none projects into
+// any camera; a warning when under half of the views do).
+void CheckKeypoints3dProject(const std::vector<CanonicalJointPositions>& rows, const std::vector<Camera>& cameras,
+                             const std::string& source) {
+  std::vector<Vec3d> points;
+  int frames = 0;
+  for (const CanonicalJointPositions& row : rows) {
+    const size_t before = points.size();
+    for (const Vec3d& p : row) {
+      if (p.allFinite()) points.push_back(p);
+    }
+    if (points.size() > before && ++frames == 10) break;
+  }
+  if (points.empty()) throw InputError(source, "", "no frame has a 3D keypoint of a joint vbc knows");
+  const int views = ViewsInImages(points, cameras);
+  const int possible = static_cast<int>(points.size() * cameras.size());
+  if (views == 0)
+    throw InputError(source, "", fmt::format("none of the {} joints of the first {} frames projects into any of the {} cameras: "
+                                             "the 3D keypoints are not in this calibration's world (another calibration, or other units?)",
+                                             points.size(), frames, cameras.size()));
+  if (2 * views < possible)
+    VBC_LOG_WARN("{}: only {} of {} joint views of the first {} frames project into the images; is this the calibration the keypoints were triangulated with?",
+                 source, views, possible, frames);
 }
 
 }  // namespace
@@ -265,6 +301,7 @@ std::vector<CanonicalJointPositions> ReadMarkersInDatabaseWorld(const std::files
       for (int j = 0; j < kNumCanonicalJoints; ++j)
         if (joints[j].allFinite()) rows[frame][j] = world_from_calibration * joints[j];
     }
+    CheckKeypoints3dProject(rows, db.Cameras(), trc_file.string());
     return rows;
   }
   const MarkerTrack track = ReadTrc(trc_file);
