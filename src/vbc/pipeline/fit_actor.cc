@@ -33,6 +33,12 @@ std::string FitActorSummary::ToText() const {
     line += fmt::format(" {} {:.3f}", name.substr(name.find('.') + 1), shape.scales[k]);
   }
   s += "  length:" + lengths + "\n  girth: " + girths + "\n";
+  if (!height_factors.empty()) {
+    s += "  height search (mean 1 - IoU):";
+    for (size_t i = 0; i < height_factors.size() && i < height_mismatch.size(); ++i)
+      s += fmt::format(" x{:.2f} {:.4f}", height_factors[i], height_mismatch[i]);
+    s += fmt::format("; kept x{:.2f}\n", height_factor);
+  }
   s += fmt::format("  silhouette IoU {:.3f} (template) -> {:.3f} (fitted); {} shape evaluations; {:.1f} s\n", iou_before,
                    iou_after, evaluations, seconds);
   return s;
@@ -42,7 +48,8 @@ nlohmann::json FitActorSummary::ToJson() const {
   return {{"template", template_name}, {"frames", frames},           {"from_keypoints", from_keypoints},
           {"initial", initial.ToJson()}, {"shape", shape.ToJson()},    {"iou_before", iou_before},
           {"iou_after", iou_after},      {"iou_per_round", iou_per_round}, {"evaluations", evaluations},
-          {"seconds", seconds}};
+          {"seconds", seconds},
+          {"height_search", {{"factors", height_factors}, {"mismatch", height_mismatch}, {"kept", height_factor}}}};
 }
 
 namespace {
@@ -162,6 +169,9 @@ FitActorSummary FitActor(const FitActorOptions& options, const Actor& template_a
   summary.iou_after = result.iou_after;
   summary.iou_per_round = result.iou_per_round;
   summary.evaluations = result.evaluations;
+  summary.height_factor = result.height_factor;
+  summary.height_factors = options.fit.height_factors;
+  summary.height_mismatch = result.height_mismatch;
   *fitted = shaper.Shaped(result.shape);
   fitted->metadata["actor_fit"]["database"] = fs::absolute(folder).string();
   fitted->metadata["actor_fit"]["frames"] = summary.frames;

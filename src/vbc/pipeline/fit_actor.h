@@ -41,6 +41,9 @@ struct FitActorSummary {
   double iou_after = 0;                // the same, the fitted actor
   std::vector<double> iou_per_round;
   int evaluations = 0;                 // shape evaluations
+  double height_factor = 1;            // the height search's choice
+  std::vector<double> height_factors;  // the factors it tried, and their mismatch (mean 1 - IoU)
+  std::vector<double> height_mismatch;
   double seconds = 0;
   std::string ToText() const;
   nlohmann::json ToJson() const;

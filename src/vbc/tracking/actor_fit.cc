@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 
 #include "vbc/tracking/initialization.h"
 #include "vbc/util/exception.h"
@@ -23,6 +24,10 @@ void ActorFitOptions::Check() const {
   if (refit_solver_iterations < 0) VBC_THROW_INPUT("actor fit: refit_solver_iterations = {}: must be >= 0", refit_solver_iterations);
   if (search_outer_iterations < 1) VBC_THROW_INPUT("actor fit: search_outer_iterations = {}: must be >= 1", search_outer_iterations);
   if (refit_outer_iterations < 1) VBC_THROW_INPUT("actor fit: refit_outer_iterations = {}: must be >= 1", refit_outer_iterations);
+  for (double f : height_factors) {
+    if (!(f >= min_scale && f <= max_scale))
+      VBC_THROW_INPUT("actor fit: height_factors has {}: must be in [min_scale, max_scale] = [{}, {}]", f, min_scale, max_scale);
+  }
 }
 
 namespace {
@@ -33,6 +38,13 @@ Vec3d AnchorShift(const Actor& actor, const Skeleton& from, const Skeleton& to, 
   const int pelvis = actor.canonical_joints[static_cast<int>(CanonicalJoint::kPelvis)];
   const std::vector<Rigid3d> a = ForwardKinematics(from, pose), b = ForwardKinematics(to, pose);
   return a[pelvis].translation() - b[pelvis].translation();
+}
+
+// The shape prior: sum of log(scale)^2.
+double PriorOf(const ActorShape& shape) {
+  double prior = 0;
+  for (double s : shape.scales) prior += std::log(s) * std::log(s);
+  return prior;
 }
 
 double Median(std::vector<double> v) {
@@ -86,9 +98,7 @@ double ShapeObjective::Mismatch(const ActorShape& shape) const {
 }
 
 double ShapeObjective::Cost(const ActorShape& shape) const {
-  double prior = 0;
-  for (double s : shape.scales) prior += std::log(s) * std::log(s);
-  return Mismatch(shape) + options_->prior_weight * prior;
+  return Mismatch(shape) + options_->prior_weight * PriorOf(shape);
 }
 
 double OptimizeShape(const ActorFitOptions& options, const ShapeObjective& objective, ActorShape* shape,
@@ -185,7 +195,47 @@ ActorShape ShapeFromJoints(const Actor& actor, const std::vector<std::vector<std
 }
 
 int ActorFitProgressSteps(const ActorFitOptions& options, int num_observations) {
-  return num_observations + options.rounds * (num_observations + 1);
+  return num_observations * (1 + static_cast<int>(options.height_factors.size())) +
+         options.rounds * (num_observations + 1);
+}
+
+void SearchHeight(const ActorFitOptions& options, const ActorShaper& shaper, const std::vector<Camera>& cameras,
+                  const std::vector<FrameObservation>& observations, const std::function<void()>& progress,
+                  ActorShape* shape, ActorFitResult* result) {
+  if (options.height_factors.empty()) return;
+  const int num_frames = static_cast<int>(observations.size());
+  double best_cost = std::numeric_limits<double>::infinity();
+  ShapePoses best;
+  for (double factor : options.height_factors) {
+    ActorShape candidate = *shape;
+    for (int k = 0; k < kNumLengthGroups; ++k)
+      candidate.scales[k] = std::clamp(candidate.scales[k] * factor, options.min_scale, options.max_scale);
+    ShapePoses poses{candidate, std::vector<std::vector<double>>(num_frames)};
+    double mismatch = 0;
+    if (candidate.scales == result->poses.shape.scales && static_cast<int>(result->poses.x.size()) == num_frames) {
+      poses = result->poses;  // FitActorShape's template search: iou_before is their mean IoU
+      mismatch = 1 - result->iou_before;
+      for (int f = 0; f < num_frames; ++f) {
+        if (progress) progress();
+      }
+    } else {
+      Actor shaped = shaper.actor();
+      shaper.Apply(candidate, &shaped);
+      const FrameTracker tracker(options.tracker, shaped, cameras);
+      for (int f = 0; f < num_frames; ++f) {
+        const FrameFit fit = GlobalSearch(tracker, observations[f], {}, options.search_outer_iterations);
+        poses.x[f] = fit.x;
+        mismatch += (1 - fit.mean_iou) / num_frames;
+        if (progress) progress();
+      }
+    }
+    result->height_mismatch.push_back(mismatch);
+    const double cost = mismatch + options.prior_weight * PriorOf(candidate);
+    VBC_LOG_DEBUG("actor fit: height x{:.3f}: mismatch {:.4f}, cost {:.4f}", factor, mismatch, cost);
+    if (cost < best_cost) best_cost = cost, best = std::move(poses), result->height_factor = factor;
+  }
+  *shape = best.shape;
+  result->poses = std::move(best);
 }
 
 ActorFitResult FitActorShape(const ActorFitOptions& options, const ActorShaper& shaper,
@@ -215,6 +265,7 @@ ActorFitResult FitActorShape(const ActorFitOptions& options, const ActorShaper& 
   }
 
   ActorShape shape = initial;
+  SearchHeight(options, shaper, cameras, observations, advance, &shape, &result);
   for (int round = 0; round < options.rounds; ++round) {
     const ShapeObjective objective(options, shaper, cameras, observations, result.poses);
     const double start_cost = objective.Cost(shape);

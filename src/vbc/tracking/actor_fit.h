@@ -13,6 +13,9 @@
 //              every camera and time step) plus a prior toward scale 1, within bounds. Its
 //              directions are the overall length and the overall girth first (height before
 //              proportions), then each parameter.
+// Before the rounds, a height search: the start shape at a few overall heights, each judged by
+// global searches from scratch. (Judged by the shape step, from poses tracked with one height, the
+// shorter shapes always lose: the poses favour the height they were tracked with.)
 // With keypoints, the limbs' lengths start from the median distances between triangulated joints.
 #pragma once
 
@@ -42,6 +45,11 @@ struct ActorFitOptions {
                                      // cannot stand in for its length; 0 = poses fixed, >= 0
   int search_outer_iterations = 2;   // the first pose step's global search, >= 1
   int refit_outer_iterations = 2;    // the later pose steps' fits, >= 1
+  // Before the rounds, the start shape's lengths all multiplied by each of these, every time step
+  // tracked from a global search with each, and the best kept (mismatch plus prior): the
+  // pattern search, whose poses were tracked with one height, cannot see another (empty = none;
+  // each in [min_scale, max_scale]).
+  std::vector<double> height_factors = {0.92, 0.96, 1.0, 1.04, 1.08};
   TrackerOptions tracker;            // the pose steps' tracker
   // Throws InputError naming the field, the value and the rule.
   void Check() const;
@@ -99,6 +107,8 @@ struct ActorFitResult {
   double iou_after = 0;               // the same with the fitted shape
   std::vector<double> iou_per_round;  // after each round's pose step
   int evaluations = 0;                // shape evaluations, all shape steps
+  double height_factor = 1;           // the height search's choice (ActorFitOptions::height_factors)
+  std::vector<double> height_mismatch;  // per height factor: mean (1 - IoU) from the global searches
   ShapePoses poses;                   // the last pose step's
 };
 
@@ -109,6 +119,16 @@ ActorFitResult FitActorShape(const ActorFitOptions& options, const ActorShaper& 
                              const std::vector<Camera>& cameras,
                              const std::vector<FrameObservation>& observations,
                              const ActorShape& initial, const std::function<void()>& progress);
+
+// The height search FitActorShape starts with (ActorFitOptions::height_factors): `*shape`'s
+// lengths times each factor, every time step tracked from a global search (result->poses reused
+// for the shape they were tracked with, when they hold every time step); the best by mismatch
+// plus prior becomes `*shape`, its poses result->poses; result->height_factor and
+// height_mismatch say what was found. `progress` (may be empty) is called once per time step and
+// factor.
+void SearchHeight(const ActorFitOptions& options, const ActorShaper& shaper, const std::vector<Camera>& cameras,
+                  const std::vector<FrameObservation>& observations, const std::function<void()>& progress,
+                  ActorShape* shape, ActorFitResult* result);
 
 // Calls to `progress` FitActorShape makes for `num_observations` time steps.
 int ActorFitProgressSteps(const ActorFitOptions& options, int num_observations);

@@ -133,5 +133,32 @@ TEST_F(ActorFitTest, TheShapeStepRecoversLimbScalesInKnownPoses) {
   EXPECT_LE(evaluations, options.max_evaluations);
 }
 
+// The height search finds a filmed person 8% shorter than the template from global searches alone
+// (the shape step, from poses tracked with the template's height, would not).
+TEST_F(ActorFitTest, TheHeightSearchFindsAShorterPerson) {
+  const Actor& actor = *actor_;
+  const std::vector<Camera> cameras = RingCameras(6, 160, 120);
+  const ActorShaper shaper(actor, "sample");
+  ActorShape truth;
+  for (int k = 0; k < kNumLengthGroups; ++k) truth.scales[k] = 0.92;
+  const Actor filmed = shaper.Shaped(truth);
+  std::vector<FrameObservation> observations;
+  observations.push_back(ObservationOf(RenderMasks(filmed, cameras, BuiltinOnActor(filmed, "punch").frames[12]), 4));
+  ActorFitOptions options;
+  options.height_factors = {0.92, 1.0, 1.08};
+  options.tracker.search_orientations = 4;  // the punch faces +Z: one of them
+  ActorShape shape;
+  ActorFitResult result;
+  int calls = 0;
+  SearchHeight(options, shaper, cameras, observations, [&] { ++calls; }, &shape, &result);
+  EXPECT_EQ(result.height_factor, 0.92);
+  ASSERT_EQ(result.height_mismatch.size(), 3u);
+  EXPECT_LT(result.height_mismatch[0], result.height_mismatch[1]);
+  EXPECT_LT(result.height_mismatch[1], result.height_mismatch[2]);
+  EXPECT_NEAR(shape.length(LengthGroup::kSpine), 0.92, 1e-12);
+  EXPECT_EQ(result.poses.x.size(), observations.size());
+  EXPECT_EQ(calls, 3);
+}
+
 }  // namespace
 }  // namespace vbc
