@@ -36,7 +36,7 @@ std::optional<Vec3d> VisualHullCentre(const FrameObservation& observation,
 namespace {
 // The global search's coarse fits facing the other way than the best are fitted fully when their
 // IoU is at most this far below the best's.
-constexpr double kFacingAmbiguityIou = 0.03;
+constexpr double kFacingAmbiguityIou = 0.05;
 
 // The rest surface's centroid over evenly spaced samples (as a mask's centroid weighs the body;
 // the mesh's own vertices crowd in the face and hands).
@@ -173,7 +173,11 @@ FrameFit GlobalSearch(const FrameTracker& tracker, const FrameObservation& obser
     if (Facing(tracker, fit.pose).dot(facing) >= 0) continue;
     if (!opposite || fit.mean_iou > opposite->mean_iou) opposite = &fit;
   }
-  if (opposite && opposite->mean_iou >= best_coarse->mean_iou - kFacingAmbiguityIou) finalists.push_back(opposite);
+  if (opposite) {
+    VBC_LOG_DEBUG("global search: best coarse IoU {:.4f}, facing the other way {:.4f}", best_coarse->mean_iou,
+                  opposite->mean_iou);
+    if (opposite->mean_iou >= best_coarse->mean_iou - kFacingAmbiguityIou) finalists.push_back(opposite);
+  }
   // Each finalist's limbs searched and everything fitted (a fit of the limbs from rest, without
   // the search, did not tell front from back); the better by IoU, its limbs searched and fitted
   // again.
