@@ -45,21 +45,24 @@ std::vector<SequenceInfo> SelectSequences(const Database& db, const std::string&
   return {db.Sequence(*id)};
 }
 
-// The poses of one sequence's stored frames, in ascending frame order. InputError when the
-// sequence has no pose of that kind at all, or a frame lacks one while others have it.
-std::vector<std::pair<int, FramePose>> LoadSequencePoses(const Database& db, PoseKind which, const SequenceInfo& seq) {
+// One sequence's stored frames, each loaded by `load` (a pose or its canonical joints), in
+// ascending frame order. InputError when the sequence has none of that kind at all, or a frame
+// lacks one while others have it.
+template <typename Loaded, typename Load>
+std::vector<std::pair<int, Loaded>> LoadSequenceFrames(const Database& db, PoseKind which, const SequenceInfo& seq,
+                                                       const Load& load) {
   const std::vector<int> frames = db.CompletedFrames(seq.id);
-  std::vector<std::pair<int, FramePose>> poses;
+  std::vector<std::pair<int, Loaded>> loaded;
   int missing = -1;
   for (int f : frames) {
-    std::optional<FramePose> pose = db.LoadFramePose(seq.id, f, which);
-    if (pose) {
-      poses.emplace_back(f, std::move(*pose));
+    std::optional<Loaded> one = load(f);
+    if (one) {
+      loaded.emplace_back(f, std::move(*one));
     } else if (missing < 0) {
       missing = f;
     }
   }
-  if (poses.empty()) {
+  if (loaded.empty()) {
     throw InputError(db.folder().string(), "sequence '" + seq.name + "'",
                      which == PoseKind::kTracked ? "database has no tracked poses (an untracked import?)"
                                                  : "database has no true poses (only the virtual studio stores them)");
@@ -68,7 +71,18 @@ std::vector<std::pair<int, FramePose>> LoadSequencePoses(const Database& db, Pos
     throw InputError(db.folder().string(), fmt::format("sequence '{}', frame {}", seq.name, missing),
                      fmt::format("no {} pose stored (other frames of the sequence have one)", PoseKindName(which)));
   }
-  return poses;
+  return loaded;
+}
+
+std::vector<std::pair<int, FramePose>> LoadSequencePoses(const Database& db, PoseKind which, const SequenceInfo& seq) {
+  return LoadSequenceFrames<FramePose>(db, which, seq, [&](int f) { return db.LoadFramePose(seq.id, f, which); });
+}
+
+// Only the canonical joints: true poses of a database tracked with another actor than it was
+// filmed with are of that actor's skeleton, which the catalog's joint names no longer describe,
+// but their joints are still world positions.
+std::vector<std::pair<int, JointArrayF>> LoadSequenceJoints(const Database& db, PoseKind which, const SequenceInfo& seq) {
+  return LoadSequenceFrames<JointArrayF>(db, which, seq, [&](int f) { return db.LoadFrameJoints(seq.id, f, which); });
 }
 
 }  // namespace
@@ -88,9 +102,9 @@ Json DatabasePosesJson(const Database& db, PoseKind which, const std::string& se
     s["name"] = seq.name;
     s["fps"] = seq.fps;
     s["frames"] = Json::array();
-    for (const auto& [frame, pose] : LoadSequencePoses(db, which, seq)) {
+    for (const auto& [frame, joints_in_world] : LoadSequenceJoints(db, which, seq)) {
       Json joints = Json::array();
-      for (const Vec3f& p : pose.joints_in_world) joints.push_back({p.x(), p.y(), p.z()});
+      for (const Vec3f& p : joints_in_world) joints.push_back({p.x(), p.y(), p.z()});
       s["frames"].push_back({{"frame", frame}, {"canonical_joints", joints}});
     }
     j["sequences"].push_back(std::move(s));
@@ -186,6 +200,12 @@ PoseExportSummary ExportDatabasePoses(const PoseExportOptions& options, const fs
     sequence = names[0];
   }
   const SequenceInfo seq = SelectSequences(db, sequence)[0];
+  if (options.which == PoseKind::kTrue && fs::exists(database_folder / kDatabaseCapturedActorFileName)) {
+    throw InputError(database_folder.string(), "--which true",
+                     fmt::format("the database is tracked with another actor than it was filmed with ({}); a BVH of its "
+                                 "true poses would need that actor's skeleton (the JSON output has their joints)",
+                                 kDatabaseCapturedActorFileName));
+  }
   const fs::path actor_file = options.actor.empty() ? database_folder / kDatabaseActorFileName : options.actor;
   if (!fs::exists(actor_file)) {
     throw InputError(actor_file.string(), "", "actor file absent (a BVH needs the skeleton the database was captured with; pass --actor)");

@@ -18,6 +18,7 @@
 #include "vbc/pipeline/pose_export.h"
 #include "vbc/pipeline/stored_keypoints.h"
 #include "vbc/pipeline/track_inputs.h"
+#include "vbc/pipeline/tracking_overlay.h"
 #include "vbc/tracking/pose_parameters.h"
 #include "vbc/util/test_paths.h"
 
@@ -165,6 +166,40 @@ TEST_F(TrackDatabaseTest, AnotherToolsPosesBecomeTheTrackedPosesWithMarkersOnly)
     EXPECT_NE(std::string(e.what()).find("projects into any"), std::string::npos) << e.what();
   }
   EXPECT_TRUE(Database::Open(db_folder).tracked());
+}
+
+// A database tracked with another actor than it was filmed with (here from markers alone, which is
+// quick): the catalog now describes the tracking actor's skeleton, the true poses stay those of
+// the filmed one. Their joints still export as JSON and are measured against; what would need the
+// filmed skeleton (a BVH of the true poses, the true mesh drawn) is refused by name.
+TEST_F(TrackDatabaseTest, ADatabaseTrackedWithAnotherActorKeepsItsTruePosesJoints) {
+  const fs::path other = testing::SharedDataDir() / "actors/mh-male-casual/actor.glb";
+  if (!fs::exists(other)) GTEST_SKIP() << other << " absent";
+  const fs::path db_folder = Capture("other_actor", {"builtin:punch"});
+  PoseExportOptions true_json;
+  true_json.which = PoseKind::kTrue;
+  const fs::path before = db_folder.parent_path() / "true_before.json";
+  ExportDatabasePoses(true_json, db_folder, before);
+  TrackDatabaseOptions o = Quiet();
+  o.actor_file = other;
+  o.markers_file = before;
+  o.markers_only = true;
+  ASSERT_TRUE(TrackDatabase(o, db_folder).database_tracked);
+  ASSERT_TRUE(fs::exists(db_folder / kDatabaseCapturedActorFileName));
+  const fs::path after = db_folder.parent_path() / "true_after.json";
+  ExportDatabasePoses(true_json, db_folder, after);
+  EXPECT_EQ(ReadJsonFile(after)["sequences"], ReadJsonFile(before)["sequences"]);
+  EXPECT_LT(TrackingErrors(db_folder).mean_cm, 10.0);  // another skeleton: only roughly the same joints
+  PoseExportOptions true_bvh = true_json;
+  true_bvh.sequence = "punch_dir000";
+  const std::string bvh = testing::InputErrorMessage(
+      [&] { ExportDatabasePoses(true_bvh, db_folder, db_folder.parent_path() / "true.bvh"); });
+  EXPECT_NE(bvh.find(kDatabaseCapturedActorFileName), std::string::npos) << bvh;
+  OverlayOptions overlay;
+  overlay.true_pose = true;
+  const std::string drawn = testing::InputErrorMessage(
+      [&] { WriteTrackingOverlays(overlay, db_folder, db_folder.parent_path() / "overlay_true"); });
+  EXPECT_NE(drawn.find(kDatabaseCapturedActorFileName), std::string::npos) << drawn;
 }
 
 TEST_F(TrackDatabaseTest, TracksFromImagesAndKeypointsAtHalfTheirSize) {
