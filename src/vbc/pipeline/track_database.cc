@@ -251,8 +251,9 @@ TrackDatabaseSummary TrackDatabase(const TrackDatabaseOptions& options, const fs
 std::string TrackingErrorSummary::ToText() const {
   std::string s = "joint error against the true poses (16 canonical joints):\n";
   for (const Sequence& q : sequences) {
-    s += fmt::format("  {:<24} {:4d} frames  mean {:5.2f} cm  p95 {:5.2f} cm  max {:6.2f} cm  frames > 15 cm: {}\n",
-                     q.name, q.frames, q.mean_cm, q.p95_cm, q.max_cm, q.frames_over_15cm);
+    s += fmt::format("  {:<24} {:4d} frames  mean {:5.2f} cm  p95 {:5.2f} cm  max {:6.2f} cm  frames > 15 cm: {}  "
+                     "(mean {:.2f} cm with each joint's mean offset taken away)\n",
+                     q.name, q.frames, q.mean_cm, q.p95_cm, q.max_cm, q.frames_over_15cm, q.offset_removed_mean_cm);
   }
   s += fmt::format("  all: mean {:.2f} cm, p95 {:.2f} cm, max {:.2f} cm, frames > 15 cm: {}\n", mean_cm, p95_cm, max_cm, frames_over_15cm);
   return s;
@@ -262,7 +263,8 @@ nlohmann::json TrackingErrorSummary::ToJson() const {
   nlohmann::json seqs = nlohmann::json::array();
   for (const Sequence& q : sequences) {
     seqs.push_back({{"name", q.name}, {"frames", q.frames}, {"mean_cm", q.mean_cm}, {"p95_cm", q.p95_cm},
-                    {"max_cm", q.max_cm}, {"frames_over_15cm", q.frames_over_15cm}, {"per_joint_mean_cm", q.per_joint_mean_cm}});
+                    {"max_cm", q.max_cm}, {"frames_over_15cm", q.frames_over_15cm}, {"per_joint_mean_cm", q.per_joint_mean_cm},
+                    {"offset_removed_mean_cm", q.offset_removed_mean_cm}});
   }
   return {{"sequences", seqs}, {"mean_cm", mean_cm}, {"p95_cm", p95_cm}, {"max_cm", max_cm}, {"frames_over_15cm", frames_over_15cm}};
 }
@@ -273,6 +275,33 @@ double Percentile(std::vector<double> v, double p) {
   const size_t k = std::min(v.size() - 1, static_cast<size_t>(std::ceil(p * v.size())) - (p > 0 ? 1 : 0));
   std::nth_element(v.begin(), v.begin() + k, v.end());
   return v[k];
+}
+
+// The true body's frame: x from the right hip to the left, y from the pelvis toward the neck made
+// orthogonal to x, z = x cross y. Rows are the axes.
+Eigen::Matrix3d BodyFrame(const JointArrayF& truth) {
+  const auto at = [&](CanonicalJoint j) { return truth[static_cast<int>(j)].cast<double>(); };
+  const Vec3d x = (at(CanonicalJoint::kLeftHip) - at(CanonicalJoint::kRightHip)).normalized();
+  Vec3d y = at(CanonicalJoint::kNeck) - at(CanonicalJoint::kPelvis);
+  y = (y - y.dot(x) * x).normalized();
+  Eigen::Matrix3d frame;
+  frame.row(0) = x;
+  frame.row(1) = y;
+  frame.row(2) = x.cross(y);
+  return frame;
+}
+
+// offset_removed_mean_cm of TrackingErrorSummary::Sequence from the errors in the body frame
+// (per frame, per joint).
+double OffsetRemovedMean(const std::vector<std::array<Vec3d, kNumCanonicalJoints>>& errors_in_body) {
+  if (errors_in_body.empty()) return 0;
+  double sum = 0;
+  for (int j = 0; j < kNumCanonicalJoints; ++j) {
+    Vec3d mean = Vec3d::Zero();
+    for (const auto& e : errors_in_body) mean += e[j] / errors_in_body.size();
+    for (const auto& e : errors_in_body) sum += (e[j] - mean).norm();
+  }
+  return 100.0 * sum / (errors_in_body.size() * kNumCanonicalJoints);
 }
 }  // namespace
 
@@ -286,13 +315,18 @@ TrackingErrorSummary TrackingErrors(const fs::path& folder) {
     q.name = s.name;
     q.per_joint_mean_cm.assign(kNumCanonicalJoints, 0);
     std::vector<double> errors;
+    std::vector<std::array<Vec3d, kNumCanonicalJoints>> errors_in_body;
     for (int f : db.CompletedFrames(s.id)) {
       const auto tracked = db.LoadFrameJoints(s.id, f, PoseKind::kTracked);
       const auto truth = db.LoadFrameJoints(s.id, f, PoseKind::kTrue);
       if (!tracked || !truth) continue;
+      const Eigen::Matrix3d body = BodyFrame(*truth);
+      errors_in_body.emplace_back();
       double worst = 0;
       for (int j = 0; j < kNumCanonicalJoints; ++j) {
-        const double e = 100.0 * ((*tracked)[j] - (*truth)[j]).cast<double>().norm();
+        const Vec3d d = ((*tracked)[j] - (*truth)[j]).cast<double>();
+        errors_in_body.back()[j] = body * d;
+        const double e = 100.0 * d.norm();
         errors.push_back(e);
         q.per_joint_mean_cm[j] += e;
         worst = std::max(worst, e);
@@ -305,6 +339,7 @@ TrackingErrorSummary TrackingErrors(const fs::path& folder) {
     q.mean_cm = std::accumulate(errors.begin(), errors.end(), 0.0) / errors.size();
     q.p95_cm = Percentile(errors, 0.95);
     q.max_cm = *std::max_element(errors.begin(), errors.end());
+    q.offset_removed_mean_cm = OffsetRemovedMean(errors_in_body);
     summary.frames_over_15cm += q.frames_over_15cm;
     all.insert(all.end(), errors.begin(), errors.end());
     summary.sequences.push_back(std::move(q));

@@ -75,6 +75,10 @@ struct TrackingErrorSummary {
     double mean_cm = 0, p95_cm = 0, max_cm = 0;  // over frames x 16 joints
     int frames_over_15cm = 0;
     std::vector<double> per_joint_mean_cm;  // 16, CanonicalJoint order
+    // The mean error left when each joint's mean offset from the truth, in the true body's frame
+    // (hips and trunk), is taken away: what differs frame to frame. Tracked with another actor's
+    // skeleton, much of the error is such an offset: the two rigs place a joint differently.
+    double offset_removed_mean_cm = 0;
   };
   std::vector<Sequence> sequences;
   double mean_cm = 0, p95_cm = 0, max_cm = 0;

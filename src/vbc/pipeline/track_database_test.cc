@@ -189,7 +189,10 @@ TEST_F(TrackDatabaseTest, ADatabaseTrackedWithAnotherActorKeepsItsTruePosesJoint
   const fs::path after = db_folder.parent_path() / "true_after.json";
   ExportDatabasePoses(true_json, db_folder, after);
   EXPECT_EQ(ReadJsonFile(after)["sequences"], ReadJsonFile(before)["sequences"]);
-  EXPECT_LT(TrackingErrors(db_folder).mean_cm, 10.0);  // another skeleton: only roughly the same joints
+  const TrackingErrorSummary errors = TrackingErrors(db_folder);
+  EXPECT_LT(errors.mean_cm, 10.0);  // another skeleton: only roughly the same joints
+  // Much of it is where the two rigs put a joint: each joint's mean offset taken away, less is left.
+  EXPECT_LT(errors.sequences[0].offset_removed_mean_cm, 0.7 * errors.sequences[0].mean_cm);
   PoseExportOptions true_bvh = true_json;
   true_bvh.sequence = "punch_dir000";
   const std::string bvh = testing::InputErrorMessage(
