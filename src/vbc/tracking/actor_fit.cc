@@ -266,6 +266,8 @@ ActorFitResult FitActorShape(const ActorFitOptions& options, const ActorShaper& 
 
   ActorShape shape = initial;
   SearchHeight(options, shaper, cameras, observations, advance, &shape, &result);
+  // The poses are now of the shape the search kept: the first round moves them from there.
+  shaper.Apply(shape, &shaped);
   for (int round = 0; round < options.rounds; ++round) {
     const ShapeObjective objective(options, shaper, cameras, observations, result.poses);
     const double start_cost = objective.Cost(shape);
