@@ -19,7 +19,11 @@ function(vbc_add_test)
     VBC_SHARED_DATA_DIR="${VBC_SHARED_DATA_DIR}"
     VBC_SOURCE_DATA_DIR="${VBC_SOURCE_DATA_DIR}")
   add_test(NAME ${ARG_NAME} COMMAND ${ARG_NAME})
-  set_tests_properties(${ARG_NAME} PROPERTIES TIMEOUT 600)
+  if(VBC_SANITIZE)
+    set_tests_properties(${ARG_NAME} PROPERTIES TIMEOUT 3600)  # sanitizers: several times slower
+  else()
+    set_tests_properties(${ARG_NAME} PROPERTIES TIMEOUT 600)
+  endif()
   if(ARG_LABELS)
     set_tests_properties(${ARG_NAME} PROPERTIES LABELS "${ARG_LABELS}")
   endif()

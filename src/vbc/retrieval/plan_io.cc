@@ -170,9 +170,10 @@ Json ReadPlanJson(const std::filesystem::path& path) {
                                              summary["frames"].dump(), frames.size()));
   for (size_t i = 0; i < frames.size(); ++i) {
     const Json& f = frames[i];
-    if (!f.is_object() || !f.contains("match") || !f["match"].contains("db_sequence_id") ||
-        !f["match"].contains("frame") || !f["match"].contains("camera_index") ||
-        f.value("target", -1) != static_cast<int>(i))
+    const auto is_int = [](const Json& o, const char* key) { return o.contains(key) && o[key].is_number_integer(); };
+    if (!f.is_object() || !f.contains("match") || !f["match"].is_object() || !is_int(f["match"], "db_sequence_id") ||
+        !is_int(f["match"], "frame") || !is_int(f["match"], "camera_index") || !is_int(f, "target") ||
+        f["target"].get<int64_t>() != static_cast<int64_t>(i))
       throw InputError(source, fmt::format("frames[{}]", i),
                        "malformed entry (target, match.db_sequence_id/frame/camera_index expected)");
   }
