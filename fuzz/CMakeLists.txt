@@ -1,10 +1,33 @@
-# Fuzzing (issue 26, item 6): the harnesses' entries as a library, their kept findings as a test of
-# the default build, and with -DVBC_FUZZ=ON (clang) one libFuzzer binary per entry.
-vbc_add_library(NAME vbc_fuzz_entries
-  SRCS fuzz_entries.cc
-  DEPS vbc_actor vbc_camera vbc_database vbc_motion vbc_query vbc_retrieval)
-target_include_directories(vbc_fuzz_entries PUBLIC ${PROJECT_SOURCE_DIR})
+# Fuzzing (issue 26, item 6): the harnesses' entries (one file per parser family, so that each
+# libFuzzer binary links only its parser), their kept findings as a test of the default build, and
+# with -DVBC_FUZZ=ON (clang) one libFuzzer binary per entry.
+add_library(vbc_fuzz_common STATIC fuzz_common.cc)
+target_include_directories(vbc_fuzz_common PUBLIC ${PROJECT_SOURCE_DIR} ${PROJECT_SOURCE_DIR}/src)
 
+# harness name (fuzz_entries.h's Entries()) : entry function : source : the library it parses with
+set(VBC_FUZZ_HARNESSES
+  bvh:Bvh:fuzz_motion.cc:vbc_motion
+  actor_glb:ActorGlb:fuzz_actor.cc:vbc_actor
+  cameras_json:CamerasJson:fuzz_camera.cc:vbc_camera
+  cameras_easymocap:CamerasEasyMocap:fuzz_camera.cc:vbc_camera
+  cameras_qualisys:CamerasQualisys:fuzz_camera.cc:vbc_camera
+  query:Query:fuzz_query.cc:vbc_query
+  plan:Plan:fuzz_plan.cc:vbc_retrieval
+  blobs:Blobs:fuzz_blobs.cc:vbc_database)
+
+set(entry_sources "")
+set(entry_libraries "")
+foreach(row ${VBC_FUZZ_HARNESSES})
+  string(REPLACE ":" ";" parts ${row})
+  list(GET parts 2 source)
+  list(GET parts 3 library)
+  list(APPEND entry_sources ${source})
+  list(APPEND entry_libraries ${library})
+endforeach()
+list(REMOVE_DUPLICATES entry_sources)
+list(REMOVE_DUPLICATES entry_libraries)
+
+vbc_add_library(NAME vbc_fuzz_entries SRCS fuzz_entries.cc ${entry_sources} DEPS vbc_fuzz_common ${entry_libraries})
 vbc_add_test(NAME fuzz_regression_test SRCS fuzz_regression_test.cc DEPS vbc_fuzz_entries)
 if(TARGET fuzz_regression_test)
   target_compile_definitions(fuzz_regression_test PRIVATE
@@ -12,17 +35,15 @@ if(TARGET fuzz_regression_test)
 endif()
 
 if(VBC_FUZZ)
-  # name in fuzz_entries.h's Entries() -> the entry function
-  set(VBC_FUZZ_HARNESSES
-    bvh:Bvh actor_glb:ActorGlb cameras_json:CamerasJson cameras_easymocap:CamerasEasyMocap
-    cameras_qualisys:CamerasQualisys query:Query plan:Plan blobs:Blobs)
-  foreach(pair ${VBC_FUZZ_HARNESSES})
-    string(REPLACE ":" ";" parts ${pair})
+  foreach(row ${VBC_FUZZ_HARNESSES})
+    string(REPLACE ":" ";" parts ${row})
     list(GET parts 0 name)
     list(GET parts 1 entry)
-    add_executable(fuzz_${name} fuzz_main.cc)
+    list(GET parts 2 source)
+    list(GET parts 3 library)
+    add_executable(fuzz_${name} fuzz_main.cc ${source})
     target_compile_definitions(fuzz_${name} PRIVATE VBC_FUZZ_ENTRY=${entry})
-    target_link_libraries(fuzz_${name} PRIVATE vbc_fuzz_entries)
+    target_link_libraries(fuzz_${name} PRIVATE vbc_fuzz_common ${library})
     target_link_options(fuzz_${name} PRIVATE -fsanitize=fuzzer)
   endforeach()
 endif()
