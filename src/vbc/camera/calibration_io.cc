@@ -85,6 +85,9 @@ cv::FileStorage OpenYaml(const fs::path& path) {
   return storage;
 }
 
+// The most values a calibration matrix or vector may hold (K is 9, a distortion at most 14).
+constexpr int64_t kMaxCalibrationMatrixElements = 64;
+
 // Reads a node as a CV_64F matrix: an !!opencv-matrix, a sequence of numbers (N x 1) or a number.
 // Returns an empty matrix when the node is absent.
 cv::Mat ReadMatrix(const cv::FileNode& node, const std::string& source, const std::string& where,
@@ -102,6 +105,16 @@ cv::Mat ReadMatrix(const cv::FileNode& node, const std::string& source, const st
       m.at<double>(i++) = static_cast<double>(v);
     }
   } else if (node.isMap()) {
+    // OpenCV allocates rows x cols before it reads the data: a calibration's matrices are small.
+    const cv::FileNode rows = node["rows"], cols = node["cols"], data = node["data"];
+    if (!rows.isInt() || !cols.isInt() || !data.isSeq())
+      throw InputError(source, where, "'" + key + "' is not a valid opencv-matrix (rows, cols and data expected)");
+    const int64_t r = static_cast<int>(rows), c = static_cast<int>(cols);
+    if (r < 1 || c < 1 || r * c > kMaxCalibrationMatrixElements || r * c != static_cast<int64_t>(data.size()))
+      throw InputError(source, where,
+                       fmt::format("'{}' is a {}x{} opencv-matrix with {} values: expected at most {} values, as many "
+                                   "as rows x cols",
+                                   key, r, c, data.size(), kMaxCalibrationMatrixElements));
     cv::Mat raw;
     try {
       node >> raw;

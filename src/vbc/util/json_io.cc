@@ -15,6 +15,8 @@ Json ReadJsonFile(const std::filesystem::path& path) {
   } catch (const nlohmann::json::parse_error& e) {
     throw InputError(path.string(), fmt::format("byte {}", e.byte),
                      "invalid JSON: " + std::string(e.what()));
+  } catch (const nlohmann::json::exception& e) {  // e.g. a number too large for a double
+    throw InputError(path.string(), "", "invalid JSON: " + std::string(e.what()));
   }
 }
 
