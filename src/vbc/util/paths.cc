@@ -9,4 +9,9 @@ std::filesystem::path VbcDataDir() {
   return VBC_DATA_DIR;
 }
 
+std::filesystem::path PathFromFile(const std::filesystem::path& file, const std::filesystem::path& path) {
+  if (path.empty() || path.is_absolute()) return path;
+  return (file.parent_path() / path).lexically_normal();
+}
+
 }  // namespace vbc
