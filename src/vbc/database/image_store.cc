@@ -193,6 +193,7 @@ std::string ImageStore::WriteImage(const std::string& sequence, const std::strin
                      cv::VideoWriter::fourcc('a', 'v', 'c', '1'), fps, size, true);
     if (!out->writer.isOpened()) {
       writers_.erase({sequence, camera});
+      CheckCanWriteBeside(out->partial_path);  // a full disk, not the codec
       throw InputError(ref, "", "OpenCV cannot open an H.264 ('avc1') video writer");
     }
   }
@@ -232,6 +233,7 @@ void ImageStore::FinishVideos(const std::string& sequence, int num_frames) {
     }
     VideoOut& out = *it->second;
     out.writer.release();
+    CheckCanWriteBeside(out.partial_path);  // OpenCV's writer does not report a full disk
     if (out.next_frame != num_frames) {
       throw LogicError(fmt::format("{}: {} frames written, the sequence has {}",
                                    out.final_path.string(), out.next_frame, num_frames));
@@ -280,17 +282,12 @@ void ImageStore::WriteFileAtomically(const std::string& ref,
   const int fd = ::open(tmp.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
   if (fd < 0)
     throw InputError(tmp.string(), "", std::string("cannot open for writing: ") + std::strerror(errno));
-  size_t written = 0;
-  while (written < bytes.size()) {
-    const ssize_t n = ::write(fd, bytes.data() + written, bytes.size() - written);
-    if (n < 0 && errno == EINTR) continue;
-    if (n <= 0) {
-      const std::string error = std::strerror(errno);
-      ::close(fd);
-      fs::remove(tmp, ec);
-      throw InputError(path.string(), "", "write failed: " + error);
-    }
-    written += static_cast<size_t>(n);
+  try {
+    WriteAllToFd(fd, std::string_view(reinterpret_cast<const char*>(bytes.data()), bytes.size()), path);
+  } catch (...) {
+    ::close(fd);
+    fs::remove(tmp, ec);
+    throw;
   }
   if (options_.durable) ::fsync(fd);
   ::close(fd);
@@ -438,9 +435,14 @@ void WriteMp4Atomically(const std::filesystem::path& path, const std::vector<cv:
   WriteFileAtomically(path, [&](const std::filesystem::path& tmp) {
     cv::VideoWriter writer(tmp.string(), cv::CAP_FFMPEG, cv::VideoWriter::fourcc('a', 'v', 'c', '1'), fps,
                            cv::Size(w, h), true);
-    if (!writer.isOpened()) throw InputError(path.string(), "", "cannot open an H.264 (avc1) video writer");
+    if (!writer.isOpened()) {
+      CheckCanWriteBeside(path);  // a full disk, not the codec
+      throw InputError(path.string(), "", "cannot open an H.264 (avc1) video writer");
+    }
     for (const cv::Mat& m : frames) writer.write(m(cv::Rect(0, 0, w, h)));
     writer.release();
+    // OpenCV's writer does not say when a write failed: a full disk shows in a probe after it.
+    CheckCanWriteBeside(path);
   });
 }
 

@@ -7,6 +7,7 @@
 #include <random>
 
 #include "vbc/util/exception.h"
+#include "vbc/util/full_disk_test_util.h"
 #include "vbc/util/test_paths.h"
 
 namespace vbc {
@@ -177,6 +178,17 @@ TEST(ImageStoreTest, Mp4DiscardRemovesPartialVideos) {
   store.DiscardVideos("seq");
   EXPECT_FALSE(fs::exists(root / "videos/seq/.c0.tmp-partial.mp4"));
   EXPECT_FALSE(fs::exists(root / "videos/seq/c0.mp4"));
+}
+
+// A full disk was reported as "cannot open an H.264 (avc1) video writer" (issue 26).
+TEST(ImageStoreTest, Mp4OnAFullDiskIsNoSpaceLeft) {
+  const fs::path dir = testing::TempDir("mp4_full_disk") / "mnt";
+  std::vector<cv::Mat> frames;
+  for (int i = 0; i < 10; ++i) frames.push_back(RandomImage(160, 120, i));
+  const std::optional<std::string> message = testing::MessageOnFullDisk(
+      dir, [&](const fs::path& folder) { WriteMp4Atomically(folder / "video.mp4", frames, 30); });
+  if (!message) GTEST_SKIP() << "cannot mount a tmpfs in a user namespace here";
+  EXPECT_EQ(*message, "no space left on device writing " + (dir / "video.mp4").string());
 }
 
 }  // namespace

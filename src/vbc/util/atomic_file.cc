@@ -23,15 +23,50 @@ fs::path TempPathFor(const fs::path& path) {
                                           counter.fetch_add(1), path.extension().string());
 }
 
-void SyncFile(const fs::path& path) {
+// fsync; the errno of a failed sync that means the data is not on disk (0 otherwise).
+int SyncFile(const fs::path& path) {
   const int fd = ::open(path.c_str(), O_RDONLY);
-  if (fd >= 0) {
-    ::fsync(fd);
-    ::close(fd);
-  }
+  if (fd < 0) return 0;
+  const int error_number = ::fsync(fd) == 0 ? 0 : errno;
+  ::close(fd);
+  return error_number == ENOSPC || error_number == EDQUOT || error_number == EIO ? error_number : 0;
 }
 
 }  // namespace
+
+void ThrowWriteError(const fs::path& path, int error_number) {
+  if (error_number == ENOSPC) throw InputError(fmt::format("no space left on device writing {}", path.string()));
+  if (error_number == EDQUOT) throw InputError(fmt::format("disk quota exceeded writing {}", path.string()));
+  throw InputError(fmt::format("cannot write {}: {}", path.string(), std::strerror(error_number)));
+}
+
+void WriteAllToFd(int fd, std::string_view bytes, const fs::path& path) {
+  size_t written = 0;
+  while (written < bytes.size()) {
+    const ssize_t n = ::write(fd, bytes.data() + written, bytes.size() - written);
+    if (n < 0 && errno == EINTR) continue;
+    if (n <= 0) ThrowWriteError(path, n < 0 ? errno : ENOSPC);
+    written += static_cast<size_t>(n);
+  }
+}
+
+void CheckCanWriteBeside(const fs::path& path) {
+  static std::atomic<int> counter{0};
+  const fs::path folder = path.has_parent_path() ? path.parent_path() : fs::path(".");
+  const fs::path probe = folder / fmt::format(".{}.tmp{}-{}.probe", path.filename().string(), getpid(), counter.fetch_add(1));
+  const int fd = ::open(probe.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
+  if (fd < 0) ThrowWriteError(path, errno);
+  // 64 KiB, synced: a full disk fails here even when a few blocks are still free.
+  const std::string block(64 * 1024, '\0');
+  int error_number = 0;
+  errno = 0;
+  if (::write(fd, block.data(), block.size()) != static_cast<ssize_t>(block.size()) || ::fsync(fd) != 0)
+    error_number = errno != 0 ? errno : ENOSPC;
+  ::close(fd);
+  std::error_code ignored;
+  fs::remove(probe, ignored);
+  if (error_number != 0) ThrowWriteError(path, error_number);
+}
 
 void CreateFolder(const fs::path& folder) {
   std::error_code ec;
@@ -47,7 +82,7 @@ void WriteFileAtomically(const fs::path& path,
   try {
     write(tmp);
     if (!fs::exists(tmp)) throw InputError(path.string(), "", "nothing was written");
-    SyncFile(tmp);
+    if (const int error_number = SyncFile(tmp)) ThrowWriteError(path, error_number);
     std::error_code ec;
     fs::rename(tmp, path, ec);
     if (ec) throw InputError(path.string(), "", "cannot rename temporary file: " + ec.message());
@@ -60,12 +95,15 @@ void WriteFileAtomically(const fs::path& path,
 
 void WriteBytesAtomically(const fs::path& path, std::string_view bytes) {
   WriteFileAtomically(path, [&](const fs::path& tmp) {
-    std::ofstream out(tmp, std::ios::binary);
-    if (!out) throw InputError(tmp.string(), "", std::string("cannot open for writing: ") +
-                                                    std::strerror(errno));
-    out.write(bytes.data(), static_cast<std::streamsize>(bytes.size()));
-    out.close();
-    if (!out) throw InputError(path.string(), "", "write failed (disk full?)");
+    const int fd = ::open(tmp.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
+    if (fd < 0) ThrowWriteError(path, errno);
+    try {
+      WriteAllToFd(fd, bytes, path);
+    } catch (...) {
+      ::close(fd);
+      throw;
+    }
+    if (::close(fd) != 0) ThrowWriteError(path, errno);
   });
 }
 

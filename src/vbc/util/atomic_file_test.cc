@@ -6,6 +6,7 @@
 
 #include "vbc/util/exception.h"
 #include "vbc/util/file_read.h"
+#include "vbc/util/full_disk_test_util.h"
 #include "vbc/util/test_paths.h"
 
 namespace vbc {
@@ -52,6 +53,21 @@ TEST(AtomicFile, CreateFolderMakesParentsAndNamesAFileInTheWay) {
     EXPECT_NE(message.find("cannot create folder"), std::string::npos) << message;
   }
   EXPECT_EQ(ReadFileToString(dir / "file"), "x");
+}
+
+// A full disk names the file and the problem (issue 26), and leaves no temporary file.
+TEST(AtomicFile, FullDiskIsNoSpaceLeftWritingTheFile) {
+  const fs::path dir = testing::TempDir("atomic_full_disk") / "mnt";
+  const std::optional<std::string> message = testing::MessageOnFullDisk(dir, [](const fs::path& folder) {
+    WriteBytesAtomically(folder / "frame_000000.png", std::string(256 * 1024, 'p'));
+  });
+  if (!message) GTEST_SKIP() << "cannot mount a tmpfs in a user namespace here";
+  EXPECT_EQ(*message, "no space left on device writing " + (dir / "frame_000000.png").string());
+  const std::optional<std::string> probe = testing::MessageOnFullDisk(dir, [](const fs::path& folder) {
+    CheckCanWriteBeside(folder / "video.mp4");
+  });
+  ASSERT_TRUE(probe);
+  EXPECT_EQ(*probe, "no space left on device writing " + (dir / "video.mp4").string());
 }
 
 }  // namespace
