@@ -9,6 +9,7 @@
 #include "vbc/eval/frame_sequence.h"
 #include "vbc/util/atomic_file.h"
 #include "vbc/util/exception.h"
+#include "vbc/util/output_folder.h"
 #include "vbc/util/progress.h"
 
 namespace vbc {
@@ -54,6 +55,9 @@ namespace {
 std::vector<FrameSequence> OpenAll(const std::vector<std::pair<std::string, fs::path>>& sequences,
                                    const fs::path& output, std::vector<std::string>* labels) {
   if (sequences.empty()) VBC_THROW_INPUT("compare {}: no sequence to show", output.string());
+  std::vector<fs::path> folders;
+  for (const auto& [label, folder] : sequences) folders.push_back(folder);
+  CheckOutsideInputs(output.has_parent_path() ? output.parent_path() : fs::path("."), folders);
   std::vector<FrameSequence> opened;
   for (const auto& [label, folder] : sequences) {
     if (label.empty()) VBC_THROW_INPUT("compare: empty label for {}", folder.string());

@@ -1,5 +1,7 @@
 #include "vbc/eval/eval_outputs.h"
 
+#include "vbc/util/output_folder.h"
+
 #include <fmt/format.h>
 
 #include <cmath>
@@ -70,10 +72,13 @@ cv::Mat MetricsPlot(const PlotOptions& options, double psnr_cap_db, const EvalSu
 
 Json EvalSummaryJson(const EvalOptions& options, const EvalSummary& summary) {
   Json j;
+  j[kWrittenByKey] = "vbc eval";
   j["frames"] = summary.frames;
   j["width"] = summary.width;
   j["height"] = summary.height;
-  j["truth"] = summary.truth_folder.string();
+  // Absolute, so that `vbc report` finds them from any folder (a relative one would resolve
+  // against this file's folder).
+  j["truth"] = std::filesystem::absolute(summary.truth_folder).lexically_normal().string();
   j["head_masks"] = summary.head_masks;
   j["seconds"] = summary.seconds;
   const MetricsOptions& m = options.metrics;
@@ -95,7 +100,7 @@ Json EvalSummaryJson(const EvalOptions& options, const EvalSummary& summary) {
   j["modes"] = Json::object();
   for (const ModeSummary& mode : summary.modes) {
     Json jm;
-    jm["result"] = mode.result_folder.string();
+    jm["result"] = std::filesystem::absolute(mode.result_folder).lexically_normal().string();
     AddStats({{"psnr", &mode.psnr}, {"ssim", &mode.ssim}, {"tof", &mode.tof}, {"tde", &mode.tde},
               {"detail_ratio", &mode.detail_ratio}, {"flip", &mode.flip}},
              &jm);

@@ -14,6 +14,7 @@
 #include "vbc/util/atomic_file.h"
 #include "vbc/util/exception.h"
 #include "vbc/util/logging.h"
+#include "vbc/util/output_folder.h"
 #include "vbc/util/parallel.h"
 #include "vbc/util/timer.h"
 
@@ -167,6 +168,14 @@ EvalSummary Evaluate(const EvalOptions& options,
     }
     if (!names.insert(name).second) VBC_THROW_INPUT("result name '{}' is given twice", name);
   }
+  // The output: never one of the folders read, nor another command's result.
+  std::vector<fs::path> inputs = {truth};
+  for (const auto& [name, folder] : results) inputs.push_back(folder);
+  CheckOutsideInputs(out_dir, inputs);
+  if (const std::string by = ResultWrittenBy(out_dir); !by.empty() && by != "vbc eval")
+    throw InputError(out_dir.string(), "",
+                     fmt::format("holds a result of {} (summary.json), not of vbc eval: choose another output folder",
+                                 by == "unknown" ? "another program" : by));
 
   // Open every sequence; all must match the truth in frame count and size.
   const FrameSequence truth_sequence = OpenFrameSequence(truth);
@@ -254,7 +263,15 @@ EvalSummary Evaluate(const EvalOptions& options,
     }
   }
 
-  // Outputs.
+  // Outputs: the per-frame CSVs of modes an earlier evaluation there had and this one has not
+  // go, so that the folder holds this evaluation only.
+  std::error_code ec;
+  for (const auto& entry : fs::directory_iterator(out_dir, ec)) {
+    const std::string file = entry.path().filename().string();
+    if (file.rfind("per_frame_", 0) != 0 || entry.path().extension() != ".csv") continue;
+    const std::string name = file.substr(10, file.size() - 14);
+    if (!names.count(name)) fs::remove(entry.path(), ec);
+  }
   for (const ModeSummary& mode : summary.modes) {
     const fs::path csv = out_dir / fmt::format("per_frame_{}.csv", mode.name);
     WriteBytesAtomically(csv, PerFrameCsv(mode));

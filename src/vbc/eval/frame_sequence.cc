@@ -6,18 +6,21 @@
 #include <algorithm>
 
 #include "vbc/util/exception.h"
+#include "vbc/util/output_folder.h"
 #include "vbc/util/strings.h"
 
 namespace vbc {
 namespace fs = std::filesystem;
 namespace {
 
-// Sorted *.png files (extension case-insensitive) directly in `folder`.
+// Sorted *.png files (extension case-insensitive) directly in `folder`, hidden ones (a name that
+// starts with '.', such as the temporary files of a killed writer) left out.
 std::vector<fs::path> ListPngs(const fs::path& folder) {
   std::vector<fs::path> files;
   std::error_code ec;
   for (const auto& entry : fs::directory_iterator(folder, ec)) {
-    if (entry.is_regular_file() && ToLower(entry.path().extension().string()) == ".png") {
+    const std::string name = entry.path().filename().string();
+    if (entry.is_regular_file() && name[0] != '.' && ToLower(entry.path().extension().string()) == ".png") {
       files.push_back(entry.path());
     }
   }
@@ -65,6 +68,7 @@ FrameSequence OpenFrameSequence(const fs::path& folder) {
   if (sequence.frame_files.empty()) {
     throw InputError(folder.string(), "", "no frames (expected *.png files, e.g. frame_000000.png)");
   }
+  CheckCompleteResult(folder, sequence.num_frames());
   for (const auto& [name, files] : {std::pair{"masks", &sequence.mask_files},
                                      std::pair{"head_masks", &sequence.head_mask_files}}) {
     const fs::path masks = folder / name;

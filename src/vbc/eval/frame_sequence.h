@@ -1,7 +1,7 @@
 // A folder of frames to evaluate: a synthesized result or the studio's ground truth.
 //
 // Layout: the frames are the folder's *.png files (any names; `frame_000000.png`, ... as vbc writes
-// them), in sorted file-name order. The foreground mask of a frame comes from, in this order:
+// them; hidden files, whose name starts with '.', are not frames), in sorted file-name order. The foreground mask of a frame comes from, in this order:
 //  1. an optional `masks/` subfolder with one *.png per frame (sorted the same way; a pixel is
 //     foreground when its grey value is > 127);
 //  2. the frame's alpha channel when it is RGBA (foreground when alpha > 127);
@@ -39,7 +39,8 @@ struct FrameSequence {
 
 // Lists the frames (and masks) of a folder and decodes the first frame for its size. InputError
 // for a missing folder, a folder without *.png frames, a masks/ or head_masks/ folder whose count
-// differs from the frames', an undecodable first frame.
+// differs from the frames', an undecodable first frame, an unfinished result or one whose
+// summary.json lists another frame count (output_folder.h: CheckCompleteResult).
 FrameSequence OpenFrameSequence(const std::filesystem::path& folder);
 
 // Decodes frame `index`. InputError naming the file when it cannot be decoded or its size (or its

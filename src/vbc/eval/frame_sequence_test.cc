@@ -112,5 +112,32 @@ TEST(FrameSequenceTest, MismatchedCountsOrSizesNameBothFolders) {
                    {(root / "small").string(), (root / "truth").string(), "32x24", "48x36"});
 }
 
+// After a kill -9 of synth or studio render, the atomic writer's hidden temporaries survived and
+// eval/compare counted them as frames (issue 26).
+TEST(FrameSequenceTest, HiddenTemporaryFilesAreNotFrames) {
+  const fs::path dir = TempDir("eval_seq_hidden") / "seq";
+  WriteRgbaFrames(dir, Frames(2));
+  cv::imwrite((dir / ".frame_000005.tmp28308-10.png").string(), TexturedImage(7, kSize));
+  fs::create_directories(dir / "masks");
+  for (const char* name : {"frame_000000.png", "frame_000001.png", ".frame_000001.tmp1-2.png"})
+    cv::imwrite((dir / "masks" / name).string(), ActorMask(kSize));
+  const FrameSequence sequence = OpenFrameSequence(dir);
+  EXPECT_EQ(sequence.num_frames(), 2);
+  EXPECT_EQ(sequence.mask_files.size(), 2u);
+}
+
+// `vbc eval` scored a synth folder holding the frames of an earlier, longer run beside a new
+// summary.json without a word, and an interrupted run's half result (issue 26).
+TEST(FrameSequenceTest, MixedOrUnfinishedResultIsInputError) {
+  const fs::path dir = TempDir("eval_seq_mixed") / "seq";
+  WriteRgbaFrames(dir, Frames(3));
+  WriteBytesAtomically(dir / "summary.json", R"({"written_by": "vbc synth", "mode": "full", "frames": 2})");
+  ExpectInputError([&] { OpenFrameSequence(dir); }, {dir.string(), "3 frames", "lists 2", "--overwrite"});
+  WriteBytesAtomically(dir / "summary.json", R"({"written_by": "vbc synth", "mode": "full", "frames": 3})");
+  EXPECT_EQ(OpenFrameSequence(dir).num_frames(), 3);
+  WriteBytesAtomically(dir / ".vbc-unfinished", "vbc synth\n");
+  ExpectInputError([&] { OpenFrameSequence(dir); }, {dir.string(), "unfinished result of vbc synth"});
+}
+
 }  // namespace
 }  // namespace vbc

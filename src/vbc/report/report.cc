@@ -19,6 +19,7 @@
 #include "vbc/util/atomic_file.h"
 #include "vbc/util/exception.h"
 #include "vbc/util/file_read.h"
+#include "vbc/util/paths.h"
 #include "vbc/util/strings.h"
 #include "vbc/util/timer.h"
 
@@ -651,7 +652,7 @@ ReportSummary WriteReport(const ReportOptions& options, const ReportInputs& inpu
   std::vector<std::pair<std::string, fs::path>> specs = inputs.results;
   if (specs.empty()) {
     for (const auto& [name, mode] : eval["modes"].items())
-      specs.emplace_back(name, fs::path(mode.value("result", "")));
+      specs.emplace_back(name, PathFromFile(eval_file, mode.value("result", "")));
   }
   if (specs.empty()) throw InputError(eval_file.string(), "", "no modes and no results given");
   std::vector<Mode> modes;
