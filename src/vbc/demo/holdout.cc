@@ -20,6 +20,7 @@
 #include "vbc/pipeline/pose_export.h"
 #include "vbc/query/query.h"
 #include "vbc/report/report.h"
+#include "vbc/util/output_folder.h"
 #include "vbc/retrieval/retrieve.h"
 #include "vbc/util/atomic_file.h"
 #include "vbc/util/exception.h"
@@ -89,6 +90,7 @@ Json RunHoldout(const HoldoutOptions& o) {
   Timer total;
   Json seconds;
   const fs::path out = o.output;
+  CheckOutsideInputs(out, {o.database});  // its source_db/, truth/ and results never go into the database
   CreateFolder(out);
   const Database db = Database::Open(o.database, /*read_only=*/true);
   if (!db.tracked()) throw InputError(o.database.string(), "", "is not tracked: track it first (vbc track)");

@@ -46,14 +46,15 @@ struct CommandResult {
 };
 
 // Runs `vbc --log-level <log_level> <args>` (args already shell-quoted where needed), capturing
-// stdout and stderr.
-CommandResult Vbc(const std::string& args, const std::string& log_level = "warn") {
+// stdout and stderr; in the folder `cwd` when one is given.
+CommandResult Vbc(const std::string& args, const std::string& log_level = "warn", const fs::path& cwd = {}) {
   static int counter = 0;
   const fs::path dir = testing::TempDir("cli_runs");
   const fs::path out = dir / ("out" + std::to_string(counter) + ".txt");
   const fs::path err = dir / ("err" + std::to_string(counter++) + ".txt");
-  const std::string command = Quote(VBC_EXE) + " --log-level " + log_level + " " + args + " >" + Quote(out.string()) +
-                              " 2>" + Quote(err.string());
+  const std::string command = (cwd.empty() ? "" : "cd " + Quote(cwd.string()) + " && ") + Quote(VBC_EXE) +
+                              " --log-level " + log_level + " " + args + " >" + Quote(out.string()) + " 2>" +
+                              Quote(err.string());
   const int status = std::system(command.c_str());
   CommandResult run;
   run.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
@@ -268,6 +269,26 @@ class CliWithCapture : public CliWithSampleActor {
   }
   static fs::path DbPath() { return dir_ / "db"; }
   static fs::path QueryPath() { return dir_ / "query.json"; }
+  // A plan of the query and its ground truth (frames 0-3, no video), made on first use.
+  static fs::path SynthPlan() {
+    const fs::path plan = dir_ / "synth_plan.json";
+    if (!fs::exists(plan)) {
+      const CommandResult run = Vbc("retrieve --db " + Quote(DbPath().string()) + " --query " +
+                                    Quote(QueryPath().string()) + " -o " + Quote(plan.string()));
+      EXPECT_EQ(run.exit_code, 0) << run.err;
+    }
+    return plan;
+  }
+  static fs::path Truth() {
+    const fs::path truth = dir_ / "synth_truth";
+    if (!fs::exists(truth / "summary.json")) {
+      fs::remove_all(truth);
+      const CommandResult run = Vbc("studio render --actor " + Quote(ActorPath().string()) + " --query " +
+                                    Quote(QueryPath().string()) + " --frames 0:4 --no-video -o " + Quote(truth.string()));
+      EXPECT_EQ(run.exit_code, 0) << run.err;
+    }
+    return truth;
+  }
   static CommandResult capture_, query_;
 };
 
@@ -386,6 +407,123 @@ TEST_F(CliWithCapture, StudioRenderResolvesTheQuerysRelativePaths) {
   const CommandResult retrieve = Vbc("retrieve --db " + Quote(DbPath().string()) + " --query " +
                                      Quote((hand / "query.json").string()) + " -o " + Quote((hand / "plan.json").string()));
   EXPECT_EQ(retrieve.exit_code, 0) << retrieve.err;
+}
+
+// ---- Output folders and paths (issue 26).
+
+std::vector<std::string> FolderListing(const fs::path& dir) {
+  std::vector<std::string> names;
+  for (const auto& entry : fs::recursive_directory_iterator(dir)) names.push_back(fs::relative(entry.path(), dir).string());
+  std::sort(names.begin(), names.end());
+  return names;
+}
+
+// `vbc synth` into a folder holding an earlier, longer result left the old frames (and with
+// --no-video the old video.mp4) beside the new summary.json, and `vbc eval` scored the mix; the
+// hidden temporaries of a killed run were counted as frames.
+TEST_F(CliWithCapture, SynthRerunIsRefusedOrReplacesTheWholeResult) {
+  const fs::path dir = dir_ / "rerun", out = dir / "out", truth = dir / "truth";
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  const std::string synth = "synth --plan " + Quote(SynthPlan().string()) + " -o " + Quote(out.string());
+  ASSERT_EQ(Vbc(synth + " --frames 0:6").exit_code, 0);
+  ASSERT_TRUE(fs::exists(out / "video.mp4"));
+  const CommandResult refused = Vbc(synth + " --frames 0:4");
+  ExpectInputError(refused, out.string());
+  EXPECT_NE(refused.err.find("--overwrite"), std::string::npos) << refused.err;
+  EXPECT_TRUE(fs::exists(out / "frame_000005.png"));
+  const CommandResult replaced = Vbc(synth + " --frames 0:4 --no-video --overwrite");
+  ASSERT_EQ(replaced.exit_code, 0) << replaced.err;
+  EXPECT_EQ(FolderListing(out), (std::vector<std::string>{"frame_000000.png", "frame_000001.png", "frame_000002.png",
+                                                          "frame_000003.png", "summary.json"}));
+  EXPECT_EQ(json::parse(ReadText(out / "summary.json")).at("written_by"), "vbc synth");
+
+  // What a SIGKILL leaves of the atomic writer: hidden temporaries, which are not frames.
+  fs::copy(Truth(), truth, fs::copy_options::recursive);
+  for (const fs::path& folder : {out, truth, truth / "masks"})
+    fs::copy_file(out / "frame_000000.png", folder / ".frame_000005.tmp28308-10.png");
+  const std::string eval = "eval --result " + Quote(out.string()) + " --truth " + Quote(truth.string()) + " -o ";
+  const CommandResult scored = Vbc(eval + Quote((dir / "eval").string()));
+  ASSERT_EQ(scored.exit_code, 0) << scored.err;
+  EXPECT_EQ(json::parse(ReadText(dir / "eval" / "summary.json")).at("frames"), 4);
+  // Frames of two runs: refused, naming the folder.
+  fs::copy_file(out / "frame_000000.png", out / "frame_000009.png");
+  const CommandResult mixed = Vbc(eval + Quote((dir / "eval2").string()));
+  ExpectInputError(mixed, out.string());
+  EXPECT_NE(mixed.err.find("mixed"), std::string::npos) << mixed.err;
+}
+
+// `vbc synth -o GT` replaced the ground-truth frames it would be compared with, `-o GT/backdrop`
+// the plates it read; no command writes into a folder it reads.
+TEST_F(CliWithCapture, CommandsNeverWriteIntoWhatTheyRead) {
+  const fs::path dir = dir_ / "inputs", truth = dir / "truth";
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  fs::copy(Truth(), truth, fs::copy_options::recursive);
+  const std::vector<std::string> before = FolderListing(truth);
+  const std::string frame = ReadText(truth / "frame_000000.png"), plate = ReadText(truth / "backdrop" / "frame_000000.png");
+  const std::string synth = "synth --plan " + Quote(SynthPlan().string()) + " --frames 0:2 --overwrite ";
+  const CommandResult into_truth = Vbc(synth + "-o " + Quote(truth.string()));
+  ExpectInputError(into_truth, truth.string());
+  EXPECT_NE(into_truth.err.find("vbc studio render"), std::string::npos) << into_truth.err;
+  const fs::path plates = truth / "backdrop";
+  const CommandResult into_plates = Vbc(synth + "--background " + Quote(plates.string()) + " -o " + Quote(plates.string()));
+  ExpectInputError(into_plates, plates.string());
+  EXPECT_NE(into_plates.err.find("the input folder"), std::string::npos) << into_plates.err;
+  const CommandResult into_db = Vbc(synth + "-o " + Quote((DbPath() / "out").string()));
+  ExpectInputError(into_db, DbPath().string());
+  EXPECT_FALSE(fs::exists(DbPath() / "out"));
+  ExpectInputError(Vbc("db overlay " + Quote(DbPath().string()) + " -o " + Quote((DbPath() / "overlays").string())),
+                   DbPath().string());
+  ExpectInputError(Vbc("eval holdout --db " + Quote(DbPath().string()) + " --camera c0 -o " +
+                       Quote((DbPath() / "holdout").string())),
+                   DbPath().string());
+  EXPECT_FALSE(fs::exists(DbPath() / "overlays"));
+  EXPECT_FALSE(fs::exists(DbPath() / "holdout"));
+  const CommandResult eval_into_truth = Vbc("eval --result " + Quote(truth.string()) + " --truth " +
+                                            Quote(truth.string()) + " -o " + Quote((truth / "eval").string()));
+  ExpectInputError(eval_into_truth, truth.string());
+  // A ground truth rendered over a synth result, even with --overwrite.
+  const fs::path result = dir / "result";
+  fs::create_directories(result);
+  fs::copy_file(truth / "frame_000000.png", result / "frame_000000.png");
+  WriteText(result / "summary.json", R"({"written_by": "vbc synth", "frames": 1})");
+  const CommandResult render_over_result = Vbc("studio render --actor " + Quote(ActorPath().string()) + " --query " +
+                                               Quote(QueryPath().string()) + " --frames 0:2 --overwrite -o " +
+                                               Quote(result.string()));
+  ExpectInputError(render_over_result, result.string());
+  EXPECT_NE(render_over_result.err.find("vbc synth"), std::string::npos) << render_over_result.err;
+  EXPECT_FALSE(fs::exists(result / "masks"));
+  EXPECT_EQ(FolderListing(truth), before);
+  EXPECT_EQ(ReadText(truth / "frame_000000.png"), frame);
+  EXPECT_EQ(ReadText(plates / "frame_000000.png"), plate);
+}
+
+// Relative database and query paths in a plan resolved against the working folder, and eval's
+// summary.json stored relative result paths, so `vbc report` from another folder failed.
+TEST_F(CliWithCapture, PathsInPlansAndEvalSummariesResolveAgainstTheirFile) {
+  const fs::path dir = dir_ / "paths", moved = dir / "moved";
+  fs::remove_all(dir);
+  fs::create_directories(moved);
+  json plan = json::parse(ReadText(SynthPlan()));
+  plan["database"] = fs::relative(DbPath(), moved).string();
+  plan["query"] = fs::relative(QueryPath(), moved).string();
+  ASSERT_TRUE(fs::path(plan["database"].get<std::string>()).is_relative());
+  WriteText(moved / "plan.json", plan.dump(1));
+  ASSERT_NE(fs::current_path(), moved);
+  const CommandResult synth = Vbc("synth --plan " + Quote((moved / "plan.json").string()) +
+                                  " --frames 0:4 --no-video -o " + Quote((moved / "out").string()));
+  ASSERT_EQ(synth.exit_code, 0) << synth.err;
+  fs::copy(Truth(), dir / "truth", fs::copy_options::recursive);
+  const CommandResult eval = Vbc("eval --result full=moved/out --truth truth -o eval", "warn", dir);
+  ASSERT_EQ(eval.exit_code, 0) << eval.err;
+  const json summary = json::parse(ReadText(dir / "eval" / "summary.json"));
+  EXPECT_EQ(summary.at("modes").at("full").at("result"), (moved / "out").string());
+  EXPECT_EQ(summary.at("truth"), (dir / "truth").string());
+  const CommandResult report = Vbc("report --eval " + Quote((dir / "eval").string()) + " --truth " +
+                                   Quote((dir / "truth").string()) + " -o " + Quote((dir / "report.html").string()));
+  ASSERT_EQ(report.exit_code, 0) << report.err;
+  EXPECT_TRUE(fs::exists(dir / "report.html"));
 }
 
 // ---- Bad inputs.

@@ -245,6 +245,7 @@ int main(int argc, char** argv) {
   render->add_flag("--noise", gt_options.sensor_noise, "Add the studio's sensor noise to the truth");
   bool no_video = false;
   render->add_flag("--no-video", no_video, "Skip video.mp4");
+  render->add_flag("--overwrite", gt_options.overwrite, "Replace an earlier ground truth in the output folder (else it is refused): its frames, masks, plates, video and summary are removed first");
   render->add_option("-o,--output", out_file, "Output folder")->required();
 
   // ---- vbc db ...
@@ -430,6 +431,7 @@ int main(int argc, char** argv) {
     c->add_option("--source-cache-mb", so.source_cache_mb, "Decoded source views kept for reuse, MiB (0 = none; 4.4 MiB per 640x480 view; pixels do not depend on it)")->capture_default_str();
     c->add_flag("--debug", so.debug_layers, "Also write debug/ layers (sources, holes, ignored source pixels)");
     c->add_flag("--no-video", no_video, "Skip video.mp4");
+    c->add_flag("--overwrite", synth_options.overwrite, "Replace an earlier synth result in the output folder (else it is refused): its frames, video.mp4, summary.json and debug/ are removed first");
   }
   synth_cmd->add_option("--plan", synth_options.plan, "plan.json (vbc retrieve)")->required()->check(CLI::ExistingFile);
   synth_cmd->add_option("--db", synth_options.database, "Database folder (default: the plan's)")->check(CLI::ExistingDirectory);
@@ -724,6 +726,7 @@ int main(int argc, char** argv) {
         synth_options.shadow_light_given = true;
       }
       if (*run_cmd) {
+        CheckSynthOutput(synth_options, run_db);  // before the retrieval writes OUT/plan.json
         RetrieveCommandOptions r;
         r.database = run_db;
         r.query = run_query;

@@ -9,6 +9,7 @@
 #include "vbc/util/atomic_file.h"
 #include "vbc/util/exception.h"
 #include "vbc/util/json_io.h"
+#include "vbc/util/output_folder.h"
 #include "vbc/util/parallel.h"
 #include "vbc/util/progress.h"
 #include "vbc/util/timer.h"
@@ -23,9 +24,14 @@ nlohmann::json GroundTruthSummary::ToJson() const {
 
 namespace {
 
+constexpr const char* kGroundTruthCommand = "vbc studio render";
+
 void WritePng(const fs::path& path, const cv::Mat& image) {
   WriteFileAtomically(path, [&](const fs::path& tmp) {
-    if (!cv::imwrite(tmp.string(), image)) throw InputError(path.string(), "", "cannot write PNG");
+    if (!cv::imwrite(tmp.string(), image)) {
+      CheckCanWriteBeside(path);  // a full disk, not the encoder
+      throw InputError(path.string(), "", "cannot write PNG");
+    }
   });
 }
 
@@ -42,6 +48,11 @@ GroundTruthSummary RenderGroundTruth(const GroundTruthOptions& options, const Ac
   } else {
     frames = FrameIndices(ParseFrameRange(options.frames, "--frames"), static_cast<int>(eval.frames.size()), "query");
   }
+  OutputFolderOptions folder;
+  folder.command = kGroundTruthCommand;
+  folder.subfolders = {"masks", "head_masks", "backdrop"};
+  folder.overwrite = options.overwrite;
+  PrepareOutputFolder(folder, out_dir);
   StudioOptions studio = options.studio;
   if (!options.sensor_noise) studio.noise_sigma = 0;
   const StudioRenderer renderer(studio, actor);
@@ -91,10 +102,12 @@ GroundTruthSummary RenderGroundTruth(const GroundTruthOptions& options, const Ac
   summary.ms_per_frame = timer.ElapsedMs() / std::max<size_t>(1, frames.size());
   summary.camera_path_held = eval.camera_path_held;
   Json j = summary.ToJson();
+  j[kWrittenByKey] = kGroundTruthCommand;
   j["query"] = query.ToJson();
   j["sensor_noise"] = options.sensor_noise;
   j["studio_seed"] = studio.seed;
   WriteJsonFile(out_dir / "summary.json", j);
+  FinishOutputFolder(out_dir);
   return summary;
 }
 

@@ -7,6 +7,8 @@
 // for the head metrics of `vbc eval`), backdrop/frame_000000.png (the empty set, BGR), video.mp4
 // (BGR over the studio backdrop, even size), summary.json (frames, size, fps, timings, options).
 // Frames are independent: any subset can be rendered, in any order, with identical results.
+// The output folder is prepared as util/output_folder.h says: an earlier ground truth there is
+// refused unless `overwrite` (which removes it first), another command's result always.
 #pragma once
 
 #include <filesystem>
@@ -31,6 +33,8 @@ struct GroundTruthOptions {
   // Folder relative paths in the query (its motion and joint map files) resolve against: the
   // query file's folder, as retrieval and synthesis do; empty = the current folder.
   std::filesystem::path query_dir;
+  // Replace an earlier ground truth in the output folder (else it is refused).
+  bool overwrite = false;
   bool quiet = false;
 };
 

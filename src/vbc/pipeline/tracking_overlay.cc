@@ -12,6 +12,7 @@
 #include "vbc/raster/rasterizer.h"
 #include "vbc/util/atomic_file.h"
 #include "vbc/util/exception.h"
+#include "vbc/util/output_folder.h"
 
 namespace vbc {
 namespace fs = std::filesystem;
@@ -45,6 +46,7 @@ cv::Mat DrawPoseOverlay(const Actor& actor, const Camera& camera, const cv::Mat&
 std::vector<fs::path> WriteTrackingOverlays(const OverlayOptions& options, const fs::path& database,
                                             const fs::path& output) {
   options.Check();
+  CheckOutsideInputs(output, {database});  // the overlays never go into the database they draw
   const Database db = Database::Open(database, /*read_only=*/true);
   const fs::path actor_path = database / kDatabaseActorFileName;
   // True poses are of the filmed actor's skeleton, kept apart when the database was tracked with

@@ -14,7 +14,9 @@
 #include "vbc/util/atomic_file.h"
 #include "vbc/util/exception.h"
 #include "vbc/util/logging.h"
+#include "vbc/util/output_folder.h"
 #include "vbc/util/parallel.h"
+#include "vbc/util/paths.h"
 #include "vbc/util/progress.h"
 #include "vbc/util/timer.h"
 
@@ -131,22 +133,50 @@ std::optional<MainLight> EstimatedMainLight(const Database& database) {
   return std::nullopt;
 }
 
+constexpr const char* kSynthCommand = "vbc synth";
+
+// The plan's path field `key` (a string; relative ones against the plan's folder); empty when absent.
+fs::path PlanPath(const Json& plan, const char* key, const fs::path& plan_file) {
+  if (!plan.contains(key) || plan[key].is_null()) return {};
+  if (!plan[key].is_string()) throw InputError(plan_file.string(), fmt::format("field '{}'", key), "expected a path (string)");
+  return PathFromFile(plan_file, plan[key].get<std::string>());
+}
+
 }  // namespace
+
+OutputFolderOptions SynthOutputFolder(const SynthCommandOptions& options, const fs::path& db_folder) {
+  OutputFolderOptions folder;
+  folder.command = kSynthCommand;
+  folder.subfolders = {"debug"};
+  folder.inputs = {db_folder};
+  if (!options.background.empty() && options.background[0] != '#' && fs::is_directory(options.background))
+    folder.inputs.push_back(options.background);
+  folder.overwrite = options.overwrite;
+  return folder;
+}
+
+void CheckSynthOutput(const SynthCommandOptions& options, const fs::path& db_folder) {
+  CheckOutputFolder(SynthOutputFolder(options, db_folder), options.output);
+}
 
 Json RunSynth(const SynthCommandOptions& options) {
   options.synth.Check();
   ThreadLimit limit(options.threads);
   Timer total;
   const Json plan = ReadPlanJson(options.plan);
-  const fs::path db_folder = options.database.empty() ? fs::path(plan.value("database", "")) : options.database;
+  const fs::path plan_database = PlanPath(plan, "database", options.plan);
+  const fs::path db_folder = options.database.empty() ? plan_database : options.database;
   if (db_folder.empty()) throw InputError(options.plan.string(), "", "names no database; pass --db");
   const Database database = Database::Open(db_folder, /*read_only=*/true);
-  if (!options.database.empty() && plan.contains("database") &&
-      fs::weakly_canonical(plan["database"].get<std::string>()) != fs::weakly_canonical(options.database))
-    VBC_LOG_WARN("{}: made for database {}, synthesizing from {}", options.plan.string(),
-                 plan["database"].get<std::string>(), options.database.string());
+  if (!options.database.empty() && !plan_database.empty() &&
+      fs::weakly_canonical(plan_database) != fs::weakly_canonical(options.database))
+    VBC_LOG_WARN("{}: made for database {}, synthesizing from {}", options.plan.string(), plan_database.string(),
+                 options.database.string());
+  const OutputFolderOptions output_folder = SynthOutputFolder(options, db_folder);
+  CheckOutputFolder(output_folder, options.output);
   const Actor actor = LoadDatabaseActor(database, options.actor);
-  const fs::path query_file = plan.value("query", "");
+  const fs::path query_file = PlanPath(plan, "query", options.plan);
+  if (query_file.empty()) throw InputError(options.plan.string(), "", "names no query (field 'query')");
   const Query query = ReadQuery(query_file);
   const QueryEvaluation evaluation = EvaluateQuery(query, actor, query_file.parent_path());
 
@@ -178,7 +208,7 @@ Json RunSynth(const SynthCommandOptions& options) {
   background.CheckFolder(synthesizer.FramesNeeded(frames));
   const double setup_ms = total.ElapsedMs();
 
-  CreateFolder(options.output);
+  PrepareOutputFolder(output_folder, options.output);
   if (synth.debug_layers) CreateFolder(options.output / "debug");
   ProgressOptions progress_options;
   progress_options.quiet = options.quiet;
@@ -217,6 +247,7 @@ Json RunSynth(const SynthCommandOptions& options) {
   if (options.write_video) WriteMp4Atomically(options.output / "video.mp4", video, query.fps);
 
   Json summary;
+  summary[kWrittenByKey] = kSynthCommand;
   summary["frames"] = frames.size();
   summary["mode"] = ToString(synth.mode);
   summary["ms_per_frame"] = frames_ms / std::max<size_t>(1, frames.size());
@@ -261,6 +292,7 @@ Json RunSynth(const SynthCommandOptions& options) {
   summary["options"] = synth.ToJson();
   summary["frame_range"] = options.frames;
   WriteJsonFile(options.output / "summary.json", summary);
+  FinishOutputFolder(options.output);
   return summary;
 }
 

@@ -1,5 +1,10 @@
 // `vbc synth`: plan.json -> the target video.
 //
+// Output folder (util/output_folder.h): refused when it is, or is inside, the database or the
+// background plates' folder, or holds another command's result; an earlier synth result there is
+// refused unless `overwrite`, which removes it first (frames, video.mp4, summary.json, debug/).
+// Relative `database` and `query` paths in the plan resolve against the plan's folder.
+//
 // Output folder: frame_XXXXXX.png (RGBA: the composite over the background, alpha = the actor),
 // video.mp4 (the composite of the rendered frames, even size), summary.json
 // (frames, mode, ms_per_frame, stage_ms per stage, hole statistics per source, blended_frames,
@@ -31,8 +36,14 @@ struct SynthCommandOptions {
   bool shadow_light_given = false;
   int threads = 0;
   bool write_video = true;
+  // Replace an earlier synth result in `output` (else it is refused).
+  bool overwrite = false;
   bool quiet = false;
 };
+
+// The checks RunSynth makes of the output folder for a synthesis from `db_folder`
+// (CheckOutputFolder), for `vbc run` to make before its retrieval.
+void CheckSynthOutput(const SynthCommandOptions& options, const std::filesystem::path& db_folder);
 
 // Runs synthesis; returns summary.json's content.
 Json RunSynth(const SynthCommandOptions& options);
