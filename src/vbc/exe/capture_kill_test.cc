@@ -11,9 +11,9 @@
 #include <random>
 #include <thread>
 
-#include "vbc/camera/calibration_io.h"
 #include "vbc/database/catalog.h"
 #include "vbc/database/db_info.h"
+#include "vbc/exe/kill_test_util.h"
 #include "vbc/util/test_paths.h"
 
 namespace vbc {
@@ -21,27 +21,8 @@ namespace {
 
 namespace fs = std::filesystem;
 
-// Runs `vbc args...`; returns the pid (the child's stdout/stderr go to /dev/null).
-pid_t Spawn(const std::vector<std::string>& args) {
-  const pid_t pid = fork();
-  if (pid == 0) {
-    freopen("/dev/null", "w", stdout);
-    freopen("/dev/null", "w", stderr);
-    std::vector<char*> argv;
-    argv.push_back(const_cast<char*>(VBC_EXE));
-    for (const std::string& a : args) argv.push_back(const_cast<char*>(a.c_str()));
-    argv.push_back(nullptr);
-    execv(VBC_EXE, argv.data());
-    _exit(127);
-  }
-  return pid;
-}
-
-int Wait(pid_t pid) {
-  int status = 0;
-  waitpid(pid, &status, 0);
-  return WIFEXITED(status) ? WEXITSTATUS(status) : -WTERMSIG(status);
-}
+using testing::SpawnVbc;
+using testing::WaitVbc;
 
 void ExpectSameContent(const fs::path& a_dir, const fs::path& b_dir) {
   const Database a = Database::Open(a_dir, true);
@@ -78,14 +59,8 @@ TEST(CaptureKill, KilledAndResumedEqualsUninterrupted) {
   const fs::path dir = testing::TempDir("capture_kill");
   fs::remove_all(dir);
   fs::create_directories(dir);
-  ASSERT_EQ(Wait(Spawn({"actor", "build", "--sample", "-o", (dir / "sample.glb").string()})), 0);
-  std::vector<Camera> cameras;
-  for (int c = 0; c < 3; ++c) {
-    const double a = 2 * M_PI * c / 3;
-    cameras.push_back(LookAtCamera("c" + std::to_string(c), Vec3d(3.5 * std::sin(a), 1.3, 3.5 * std::cos(a)),
-                                   Vec3d(0, 0.9, 0), Vec3d::UnitY(), 45, 160, 120));
-  }
-  WriteCamerasJson(dir / "rig.json", cameras);
+  ASSERT_EQ(WaitVbc(SpawnVbc({"actor", "build", "--sample", "-o", (dir / "sample.glb").string()})), 0);
+  testing::WriteThreeCameraRig(dir / "rig.json");
   auto capture_args = [&](const fs::path& out) {
     return std::vector<std::string>{"studio", "capture", "--actor", (dir / "sample.glb").string(), "--rig",
                                     (dir / "rig.json").string(), "--motion", "builtin:walk", "--motion",
@@ -93,29 +68,12 @@ TEST(CaptureKill, KilledAndResumedEqualsUninterrupted) {
                                     "-o", out.string()};
   };
   const auto start = std::chrono::steady_clock::now();
-  ASSERT_EQ(Wait(Spawn(capture_args(dir / "reference"))), 0);
+  ASSERT_EQ(WaitVbc(SpawnVbc(capture_args(dir / "reference"))), 0);
   const double full_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
 
-  // Kill at random moments within a full run's duration until a run finishes on its own.
-  std::mt19937 rng(20261213);
-  std::uniform_real_distribution<double> when(0.1, 0.4);
-  int kills = 0;
-  for (int attempt = 0; attempt < 40; ++attempt) {
-    const pid_t pid = Spawn(capture_args(dir / "killed"));
-    std::this_thread::sleep_for(std::chrono::duration<double, std::milli>(when(rng) * full_ms));
-    if (kills < 6) {
-      const bool was_running = kill(pid, SIGKILL) == 0;
-      const int rc = Wait(pid);
-      if (was_running && rc == -SIGKILL) {
-        ++kills;
-        continue;
-      }
-      ASSERT_EQ(rc, 0);
-      break;
-    }
-    ASSERT_EQ(Wait(pid), 0);
-    break;
-  }
+  // Kill at random moments within a full run's duration, then let a resumed run finish.
+  const int kills = testing::KillAtRandomMoments(capture_args(dir / "killed"), full_ms, 20261213, 0.1, 0.4, 6, 40);
+  ASSERT_EQ(WaitVbc(SpawnVbc(capture_args(dir / "killed"))), 0);
   EXPECT_GE(kills, 3) << "the capture finished before it could be killed often enough";
   const VerifyReport report = VerifyDatabase(dir / "killed");
   EXPECT_TRUE(report.ok()) << report.ToText();
