@@ -1,7 +1,8 @@
 // A folder of frames to evaluate: a synthesized result or the studio's ground truth.
 //
 // Layout: the frames are the folder's *.png files (any names; `frame_000000.png`, ... as vbc writes
-// them; hidden files, whose name starts with '.', are not frames), in sorted file-name order. The foreground mask of a frame comes from, in this order:
+// them; hidden files, whose name starts with '.', are not frames), in sorted file-name order. The
+// foreground mask of a frame comes from, in this order:
 //  1. an optional `masks/` subfolder with one *.png per frame (sorted the same way; a pixel is
 //     foreground when its grey value is > 127);
 //  2. the frame's alpha channel when it is RGBA (foreground when alpha > 127);

@@ -284,7 +284,8 @@ class CliWithCapture : public CliWithSampleActor {
     if (!fs::exists(truth / "summary.json")) {
       fs::remove_all(truth);
       const CommandResult run = Vbc("studio render --actor " + Quote(ActorPath().string()) + " --query " +
-                                    Quote(QueryPath().string()) + " --frames 0:4 --no-video -o " + Quote(truth.string()));
+                                    Quote(QueryPath().string()) + " --frames 0:4 --no-video -o " +
+                                    Quote(truth.string()));
       EXPECT_EQ(run.exit_code, 0) << run.err;
     }
     return truth;
@@ -413,7 +414,8 @@ TEST_F(CliWithCapture, StudioRenderResolvesTheQuerysRelativePaths) {
 
 std::vector<std::string> FolderListing(const fs::path& dir) {
   std::vector<std::string> names;
-  for (const auto& entry : fs::recursive_directory_iterator(dir)) names.push_back(fs::relative(entry.path(), dir).string());
+  for (const auto& entry : fs::recursive_directory_iterator(dir))
+    names.push_back(fs::relative(entry.path(), dir).string());
   std::sort(names.begin(), names.end());
   return names;
 }
@@ -461,13 +463,15 @@ TEST_F(CliWithCapture, CommandsNeverWriteIntoWhatTheyRead) {
   fs::create_directories(dir);
   fs::copy(Truth(), truth, fs::copy_options::recursive);
   const std::vector<std::string> before = FolderListing(truth);
-  const std::string frame = ReadText(truth / "frame_000000.png"), plate = ReadText(truth / "backdrop" / "frame_000000.png");
+  const std::string frame = ReadText(truth / "frame_000000.png");
+  const std::string plate = ReadText(truth / "backdrop" / "frame_000000.png");
   const std::string synth = "synth --plan " + Quote(SynthPlan().string()) + " --frames 0:2 --overwrite ";
   const CommandResult into_truth = Vbc(synth + "-o " + Quote(truth.string()));
   ExpectInputError(into_truth, truth.string());
   EXPECT_NE(into_truth.err.find("vbc studio render"), std::string::npos) << into_truth.err;
   const fs::path plates = truth / "backdrop";
-  const CommandResult into_plates = Vbc(synth + "--background " + Quote(plates.string()) + " -o " + Quote(plates.string()));
+  const CommandResult into_plates =
+      Vbc(synth + "--background " + Quote(plates.string()) + " -o " + Quote(plates.string()));
   ExpectInputError(into_plates, plates.string());
   EXPECT_NE(into_plates.err.find("the input folder"), std::string::npos) << into_plates.err;
   const CommandResult into_db = Vbc(synth + "-o " + Quote((DbPath() / "out").string()));

@@ -138,12 +138,12 @@ constexpr const char* kSynthCommand = "vbc synth";
 // The plan's path field `key` (a string; relative ones against the plan's folder); empty when absent.
 fs::path PlanPath(const Json& plan, const char* key, const fs::path& plan_file) {
   if (!plan.contains(key) || plan[key].is_null()) return {};
-  if (!plan[key].is_string()) throw InputError(plan_file.string(), fmt::format("field '{}'", key), "expected a path (string)");
+  if (!plan[key].is_string())
+    throw InputError(plan_file.string(), fmt::format("field '{}'", key), "expected a path (string)");
   return PathFromFile(plan_file, plan[key].get<std::string>());
 }
 
-}  // namespace
-
+// What synthesis into options.output reads, and who owns that folder (util/output_folder.h).
 OutputFolderOptions SynthOutputFolder(const SynthCommandOptions& options, const fs::path& db_folder) {
   OutputFolderOptions folder;
   folder.command = kSynthCommand;
@@ -154,6 +154,8 @@ OutputFolderOptions SynthOutputFolder(const SynthCommandOptions& options, const 
   folder.overwrite = options.overwrite;
   return folder;
 }
+
+}  // namespace
 
 void CheckSynthOutput(const SynthCommandOptions& options, const fs::path& db_folder) {
   CheckOutputFolder(SynthOutputFolder(options, db_folder), options.output);

@@ -53,7 +53,8 @@ void WriteAllToFd(int fd, std::string_view bytes, const fs::path& path) {
 void CheckCanWriteBeside(const fs::path& path) {
   static std::atomic<int> counter{0};
   const fs::path folder = path.has_parent_path() ? path.parent_path() : fs::path(".");
-  const fs::path probe = folder / fmt::format(".{}.tmp{}-{}.probe", path.filename().string(), getpid(), counter.fetch_add(1));
+  const fs::path probe =
+      folder / fmt::format(".{}.tmp{}-{}.probe", path.filename().string(), getpid(), counter.fetch_add(1));
   const int fd = ::open(probe.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
   if (fd < 0) ThrowWriteError(path, errno);
   // 64 KiB, synced: a full disk fails here even when a few blocks are still free.

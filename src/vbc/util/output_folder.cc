@@ -143,7 +143,8 @@ std::string ResultWrittenBy(const fs::path& folder) {
     return "unknown";
   }
   if (!summary.is_object()) return "unknown";
-  if (summary.contains(kWrittenByKey) && summary[kWrittenByKey].is_string()) return summary[kWrittenByKey].get<std::string>();
+  if (summary.contains(kWrittenByKey) && summary[kWrittenByKey].is_string())
+    return summary[kWrittenByKey].get<std::string>();
   // Summaries written before written_by.
   if (summary.contains("mode") && summary.contains("plan")) return "vbc synth";
   if (summary.contains("studio_seed")) return "vbc studio render";

@@ -137,7 +137,8 @@ TEST(OutputFolder, UnfinishedResultOfTheSameCommandIsReplaced) {
   EXPECT_EQ(s.removed_temporaries, 1);
   OutputFolderOptions render;
   render.command = "vbc studio render";
-  EXPECT_NE(testing::InputErrorMessage([&] { PrepareOutputFolder(render, dir); }).find("unfinished"), std::string::npos);
+  const std::string message = testing::InputErrorMessage([&] { PrepareOutputFolder(render, dir); });
+  EXPECT_NE(message.find("unfinished"), std::string::npos) << message;
 }
 
 // `vbc eval` scored a folder whose frames came from two runs (issue 26).
