@@ -230,6 +230,9 @@ class Database {
   int64_t TotalFrameCount() const;
   int64_t TotalFrameViewCount() const;
   bool HasTruePoses() const;
+  // Rows whose reference names no row ("3 frames row(s) of no sequence"): a sequences row deleted
+  // by hand, a frame_views row of no frame or camera, ...; empty for a sound catalog.
+  std::vector<std::string> DanglingRows() const;
 
   // Poses; nullopt when not stored (untracked database, or no true pose). InputError when the
   // frame does not exist.

@@ -168,14 +168,33 @@ int Database::FrameCount(int sequence_id) const {
 }
 
 namespace {
-int64_t CountRows(SqliteConnection& sql, const char* table) {
-  SqliteStatement& s = sql.Prepare(fmt::format("SELECT COUNT(*) FROM {}", table));
+int64_t CountRows(SqliteConnection& sql, const std::string& table_and_condition) {
+  SqliteStatement& s = sql.Prepare(fmt::format("SELECT COUNT(*) FROM {}", table_and_condition));
   s.Step();
   const int64_t count = s.Int(0);
   s.Reset();
   return count;
 }
 }  // namespace
+
+std::vector<std::string> Database::DanglingRows() const {
+  std::lock_guard lock(impl_->mutex);
+  // Each check: the rows of a table whose reference names no row of the table it refers to.
+  static const std::pair<const char*, const char*> kChecks[] = {
+      {"frames row(s) of no sequence", "frames WHERE sequence_id NOT IN (SELECT sequence_id FROM sequences)"},
+      {"true_poses row(s) of no sequence", "true_poses WHERE sequence_id NOT IN (SELECT sequence_id FROM sequences)"},
+      {"true_poses row(s) of no frame",
+       "true_poses t WHERE NOT EXISTS (SELECT 1 FROM frames f WHERE f.sequence_id = t.sequence_id AND "
+       "f.frame_index = t.frame_index)"},
+      {"frame_views row(s) of no frame",
+       "frame_views v WHERE NOT EXISTS (SELECT 1 FROM frames f WHERE f.sequence_id = v.sequence_id AND "
+       "f.frame_index = v.frame_index)"},
+      {"frame_views row(s) of no camera", "frame_views WHERE camera_index NOT IN (SELECT camera_index FROM cameras)"}};
+  std::vector<std::string> problems;
+  for (const auto& [what, rows] : kChecks)
+    if (const int64_t n = CountRows(*impl_->sql, rows); n > 0) problems.push_back(fmt::format("{} {}", n, what));
+  return problems;
+}
 
 int64_t Database::TotalFrameCount() const {
   std::lock_guard lock(impl_->mutex);

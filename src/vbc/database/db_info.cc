@@ -259,6 +259,12 @@ VerifyReport VerifyDatabase(const fs::path& folder, const VerifyOptions& options
     if (fs::exists(plate)) v.CheckFile(plate, [&] { db.ReadPlate(c); });
   }
 
+  // Rows whose reference names no row (a deleted sequences row hides its frames from the checks
+  // above).
+  std::vector<std::string> dangling;
+  if (v.Try(catalog, [&] { dangling = db.DanglingRows(); }))
+    for (const std::string& rows : dangling) v.Problem(catalog, rows);
+
   // Rows that belong to no frame.
   const int64_t views = db.TotalFrameViewCount();
   if (views != db.TotalFrameCount() * num_cameras)

@@ -110,6 +110,20 @@ TEST(DbInfoTest, VerifyChecksThePlates) {
   EXPECT_TRUE(HasProblem(report, "plates/c1.png", "")) << report.ToText();
 }
 
+// `db verify` said OK when a sequences row was missing: its frames were no longer checked at all
+// (issue 26).
+TEST(DbInfoTest, VerifyFindsRowsThatReferToNoRow) {
+  const fs::path dir = MakeDatabase("db_verify_dangling");
+  {
+    SqliteConnection sql((dir / kCatalogFileName).string(), false);
+    sql.Exec("DELETE FROM sequences WHERE sequence_id = 1");
+  }
+  const VerifyReport report = VerifyDatabase(dir);
+  EXPECT_FALSE(report.ok());
+  EXPECT_TRUE(HasProblem(report, "catalog", "frames row(s) of no sequence")) << report.ToText();
+  EXPECT_TRUE(HasProblem(report, "catalog", "true_poses row(s) of no sequence")) << report.ToText();
+}
+
 TEST(DbInfoTest, VerifyFindsWrongSizesBrokenBlobsAndNaN) {
   const fs::path dir = MakeDatabase("db_verify_blobs");
   {
