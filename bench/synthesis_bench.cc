@@ -201,7 +201,7 @@ void BM_SynthFull(benchmark::State& state) {
   for (auto _ : state) {
     // A fresh synthesizer each iteration (its cache of run colour transforms starts empty).
     SynthOptions options;
-    options.relight = state.range(0) != 0;
+    options.relight.enabled = state.range(0) != 0;
     const Synthesizer synth(options, *s->database, *s->actor, s->plan, s->query, s->query_file);
     std::vector<FrameSynthStats> stats(n);
     std::vector<int> all(n);
@@ -221,7 +221,7 @@ void BM_SynthFull(benchmark::State& state) {
     std::vector<std::vector<std::pair<cv::Mat, cv::Mat>>> loaded(n);
     std::vector<std::vector<SourceRef>> used(n);
     for (int t = 0; t < n; ++t) {
-      used[t] = UsedViews(synth.plan_frame(t), stats[t], options.alternates);
+      used[t] = UsedViews(synth.plan_frame(t), stats[t], options.body.alternates);
       views += used[t].size();
       for (const SourceRef& r : used[t])
         loaded[t].push_back({s->database->ReadImage(r.sequence_id, r.frame, r.camera),
@@ -290,7 +290,7 @@ void BM_TemporalFilter(benchmark::State& state) {
     Timer timer;
     ParallelFor(n, [&](int64_t t) {
       benchmark::DoNotOptimize(FilterAlongSurface(options.temporal_filter, s->actor->mesh.faces, input(static_cast<int>(t)),
-                                                  windows[t], &filtered[t], static_cast<float>(options.relight_max_gain))
+                                                  windows[t], &filtered[t], static_cast<float>(options.relight.max_gain))
                                    .data);
     });
     const double elapsed = timer.ElapsedMs();

@@ -65,7 +65,7 @@ class Background {
       unsigned r = 0, g = 0, b = 0;
       if (spec.size() != 7 || std::sscanf(spec.c_str(), "#%02x%02x%02x", &r, &g, &b) != 3)
         VBC_THROW_INPUT("--background '{}': a colour is #rrggbb", spec);
-      options->background_color = cv::Vec3b(b, g, r);
+      options->scene.background_color = cv::Vec3b(b, g, r);
       return;
     }
     if (fs::is_directory(spec)) {
@@ -153,15 +153,15 @@ Json RunSynth(const SynthCommandOptions& options) {
   SynthOptions synth = options.synth;
   if (!options.shadow_light_given) {
     if (const std::optional<MainLight> light = EstimatedMainLight(database)) {
-      synth.shadow_light_dir = light->to_light;
-      synth.floor_y = light->floor_y;
+      synth.scene.light_dir = light->to_light;
+      synth.scene.floor_y = light->floor_y;
       VBC_LOG_INFO("{}: the main light estimated from its shadows, toward ({:.3f}, {:.3f}, {:.3f}), floor at y = {:.3f} m",
                    db_folder.string(), light->to_light.x(), light->to_light.y(), light->to_light.z(), light->floor_y);
     }
   }
   if (options.background.empty()) {
     if (const std::optional<cv::Vec3b> colour = BackgroundColour(database)) {
-      synth.background_color = *colour;
+      synth.scene.background_color = *colour;
       VBC_LOG_INFO("{}: backdrop colour from its background (BGR {}, {}, {}); --background sets one", db_folder.string(),
                    (*colour)[0], (*colour)[1], (*colour)[2]);
     }

@@ -25,7 +25,7 @@ struct SynthCommandOptions {
   std::string background;
   std::string frames;  // "a:b:step" of the target frames; empty = all
   SynthOptions synth;
-  // synth.shadow_light_dir was given by the user; otherwise the main light and the floor height
+  // synth.scene.light_dir was given by the user; otherwise the main light and the floor height
   // `vbc db segment` estimated from the database's shadows are used when the database has them
   // (else the options' defaults).
   bool shadow_light_given = false;

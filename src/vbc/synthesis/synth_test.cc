@@ -296,14 +296,14 @@ TEST_F(SynthTest, SourceViewCacheChangesNoPixel) {
   EXPECT_GT(views["cached_mb"].get<double>(), 0);
   // ... and a run without the cache makes the same pixels, loading every view it uses.
   SynthCommandOptions o = SynthCommand("uncached", "40:60", 2);
-  o.synth.source_cache_mb = 0;
+  o.synth.sources.cache_mb = 0;
   const Json uncached = RunSynth(o);
   EXPECT_EQ(uncached["source_views"]["cached_mb"].get<double>(), 0);
   for (int t = 40; t < 60; ++t) {
     EXPECT_EQ(cv::norm(ReadRgba(*dir_ / "full" / FrameName(t)), ReadRgba(*dir_ / "uncached" / FrameName(t)), cv::NORM_INF), 0)
         << "frame " << t;
   }
-  o.synth.source_cache_mb = -1;
+  o.synth.sources.cache_mb = -1;
   EXPECT_THROW(RunSynth(o), InputError);
 }
 
@@ -416,7 +416,7 @@ TEST_F(SynthTest, RelightingBringsTheModesCloserToTheTruth) {
     for (const bool relight : {true, false}) {
       const std::string name = ToString(mode) + (relight ? "_relit" : "_plain");
       SynthCommandOptions o = SynthCommand(name, frames, 2, mode);
-      o.synth.relight = relight;
+      o.synth.relight.enabled = relight;
       const Json summary = RunSynth(o);
       EXPECT_EQ(summary["lighting"]["relight"].get<bool>(), relight);
       if (relight) EXPECT_EQ(summary["lighting"]["source"], "cache");
@@ -551,8 +551,8 @@ TEST_F(SynthTest, DeghostingRemovesAPlantedGhost) {
   const Database ghost = Database::Open(ghost_db, true);
   auto green_on_torso = [&](const Database& database, int deghost_px, int* ghost_pixels) {
     SynthOptions o;
-    o.deghost_px = deghost_px;
-    o.shadow_lights = 0;
+    o.sources.deghost_px = deghost_px;
+    o.shadows.lights = 0;
     const Synthesizer synth(o, database, *actor_, plan, query, "deghost_query");
     const FrameSynthResult r = synth.SynthesizeFrame(0, cv::Mat());
     if (ghost_pixels) *ghost_pixels = r.stats.ghost_pixels;
@@ -619,8 +619,8 @@ TEST_F(SynthTest, StaticTextureAvoidsAPlantedGhost) {
   auto green_on_torso = [&](int deghost_px) {
     SynthOptions o;
     o.mode = SynthMode::kStatic;
-    o.deghost_px = deghost_px;
-    o.shadow_lights = 0;
+    o.sources.deghost_px = deghost_px;
+    o.shadows.lights = 0;
     const Synthesizer synth(o, ghost, *actor_, plan, query, "static_ghost_query");
     return CountGreen(synth.SynthesizeFrame(0, cv::Mat()).bgr, target_torso);
   };
@@ -682,8 +682,8 @@ TEST_F(SynthTest, StaticTextureOutvotesACameraThatDisagrees) {
   auto green_on_actor = [&](int vote) {
     SynthOptions o;
     o.mode = SynthMode::kStatic;
-    o.shadow_lights = 0;
-    o.static_vote = vote;
+    o.shadows.lights = 0;
+    o.f_static.vote = vote;
     const Synthesizer synth(o, db, *actor_, plan, query, "static_vote_query");
     return CountGreen(synth.SynthesizeFrame(0, cv::Mat()).bgr, actor);
   };
@@ -720,7 +720,7 @@ TEST_F(SynthTest, StaticTextureKeepsToTheSourceMasks) {
   plan["frames"][0]["target"] = 0;
   SynthOptions o;
   o.mode = SynthMode::kStatic;
-  o.shadow_lights = 0;
+  o.shadows.lights = 0;
   const Database green_backdrop = Database::Open(green_db, true);
   const Synthesizer synth(o, green_backdrop, *actor_, plan, query, "static_backdrop_query");
   const int green = CountGreen(synth.SynthesizeFrame(0, cv::Mat()).bgr, actor);
@@ -751,9 +751,9 @@ TEST_F(SynthTest, AlternatesOutvoteAMatchThatDisagrees) {
   const QueryEvaluation eval = FrameQuery(0);
   auto synthesize = [&](int alternates) {
     SynthOptions o;
-    o.shadow_lights = 0;
-    o.head_source = false;
-    o.alternates = alternates;
+    o.shadows.lights = 0;
+    o.head.enabled = false;
+    o.body.alternates = alternates;
     const Synthesizer synth(o, db, *actor_, plan, eval, "first_frame_query");
     return synth.SynthesizeFrame(0, cv::Mat());
   };
@@ -803,14 +803,14 @@ TEST_F(SynthTest, TransitionBlendMixesThePartnerByItsWeight) {
   const QueryEvaluation eval = FrameQuery(t);
   auto synthesize = [&](bool blend, bool flow) {
     SynthOptions o;
-    o.shadow_lights = 0;
-    o.head_source = false;
-    o.relight = false;
-    o.alternates = 0;
-    o.color_adjust = false;
-    o.poisson = false;  // F_static's pixels then stay as they are
-    o.temporal_blending = blend;
-    o.transition_flow = flow;
+    o.shadows.lights = 0;
+    o.head.enabled = false;
+    o.relight.enabled = false;
+    o.body.alternates = 0;
+    o.body.color_adjust = false;
+    o.f_static.poisson = false;  // F_static's pixels then stay as they are
+    o.transition.enabled = blend;
+    o.transition.flow = flow;
     const Synthesizer synth(o, db, *actor_, plan, eval, "transition_query");
     return synth.SynthesizeFrame(0, cv::Mat());
   };
@@ -875,8 +875,8 @@ TEST_F(SynthTest, SurfaceCheckKeepsTheBackOffTheFront) {
   struct Taken { int torso = 0, all = 0, rejected = 0; };
   auto from_match = [&](int surface_px) {
     SynthOptions o;
-    o.surface_px = surface_px;
-    o.shadow_lights = 0;
+    o.warp.surface_px = surface_px;
+    o.shadows.lights = 0;
     o.debug_layers = true;
     const Synthesizer synth(o, db, *actor_, plan, query, "surface_query");
     const FrameSynthResult r = synth.SynthesizeFrame(0, cv::Mat());
@@ -918,8 +918,8 @@ TEST_F(SynthTest, HeadSourceOnlyWhereTheFaceIsSeen) {
     qf.camera = LookAtCamera("target", eye, Vec3d(0, 1.5, 0), Vec3d::UnitY(), 30, kWidth, kHeight);
     query.frames = {qf};
     SynthOptions o;
-    o.head_face_share = face_share;
-    o.shadow_lights = 0;
+    o.head.face_share = face_share;
+    o.shadows.lights = 0;
     const Synthesizer synth(o, db, *actor_, plan, query, "head_query");
     const FrameSynthResult r = synth.SynthesizeFrame(0, cv::Mat());
     for (const auto& [label, n] : r.stats.filled_by) {
@@ -950,9 +950,9 @@ TEST_F(SynthTest, AlphaIsTheMeshCoverageInsideAndTheWarpedMasksInTheBand) {
   ASSERT_GT(cv::countNonZero(opaque), 500);
   auto alpha_of = [&](int band, int band_inside) {
     SynthOptions o;
-    o.alpha_band_px = band;
-    o.alpha_band_inside_px = band_inside;
-    o.shadow_lights = 0;
+    o.alpha.band_px = band;
+    o.alpha.band_inside_px = band_inside;
+    o.shadows.lights = 0;
     const Synthesizer synth(o, db, *actor_, Plan(), eval, *dir_ / "query.json");
     return synth.SynthesizeFrame(0, cv::Mat()).alpha;
   };
@@ -966,7 +966,7 @@ TEST_F(SynthTest, AlphaIsTheMeshCoverageInsideAndTheWarpedMasksInTheBand) {
   // The paper's band straddling the silhouette lets the warped masks fray its inner rim.
   EXPECT_GT(cv::countNonZero((straddling != 255) & opaque), frayed + 20);
   SynthOptions bad;
-  bad.alpha_band_inside_px = -1;
+  bad.alpha.band_inside_px = -1;
   EXPECT_THROW(bad.Check(), InputError);
 }
 
@@ -989,8 +989,8 @@ TEST_F(SynthTest, PartlyCoveredEdgePixelsKeepTheMeshCoverage) {
     SCOPED_TRACE(ToString(mode));
     SynthOptions o;
     o.mode = mode;
-    o.alpha_band_px = 0;
-    o.shadow_lights = 0;
+    o.alpha.band_px = 0;
+    o.shadows.lights = 0;
     const Synthesizer synth(o, db, *actor_, Plan(), eval, *dir_ / "query.json");
     const FrameSynthResult r = synth.SynthesizeFrame(0, cv::Mat());
     EXPECT_EQ(cv::countNonZero((r.alpha != coverage) & faint), 0);
@@ -1039,7 +1039,7 @@ TEST_F(SynthTest, AlphaBandShowsWhatTheMeshLacks) {
   const QueryEvaluation eval = EvaluateQuery(ReadQuery(*dir_ / "query.json"), *actor_);
   const Database exact = Database::Open(exact_db, true), hair = Database::Open(hair_db, true);
   SynthOptions o;
-  o.shadow_lights = 0;
+  o.shadows.lights = 0;
   int misplaced = 0, covered_outside = 0, hair_shown = 0;
   for (int t : {0, 20, 40}) {
     const RasterBuffers b = RenderPose(*actor_, eval.frames[t].pose, eval.frames[t].camera, 2);
@@ -1114,9 +1114,9 @@ TEST_F(SynthTest, AlternatesVoteDownOneSourcesSpillInTheBand) {
       outside.data[i] = b.labels[i] != kNoBodyPart && b.coverage[i] >= 128 ? 0 : 255;
     auto spill_shown = [&](int alternates) {
       SynthOptions o;
-      o.shadow_lights = 0;
-      o.head_source = false;
-      o.alternates = alternates;
+      o.shadows.lights = 0;
+      o.head.enabled = false;
+      o.body.alternates = alternates;
       const Synthesizer synth(o, db, *actor_, plan, eval, "spill_query");
       const FrameSynthResult r = synth.SynthesizeFrame(0, cv::Mat());
       return CountGreen(r.bgr, outside & (r.alpha > 128));
@@ -1141,8 +1141,8 @@ TEST_F(SynthTest, GroundShadowFallsAwayFromTheLight) {
   // Image direction of the shadow: centroid of darkened pixels off the actor minus the feet.
   auto shadow_offset = [&](const Vec3d& light) -> Vec2d {
     SynthOptions o;
-    o.shadow_light_dir = light;
-    o.shadow_strength = 0.5;
+    o.scene.light_dir = light;
+    o.shadows.strength = 0.5;
     const Synthesizer synth(o, db, *actor_, Plan(), eval, *dir_ / "query.json");
     const FrameSynthResult r = synth.SynthesizeFrame(0, grey);
     double sx = 0, sy = 0;
@@ -1182,9 +1182,9 @@ TEST_F(SynthTest, PointLightCastsAHardGroundShadow) {
   const QueryEvaluation eval = EvaluateQuery(ReadQuery(*dir_ / "query.json"), *actor_);
   const cv::Mat grey(kHeight, kWidth, CV_8UC3, cv::Scalar(128, 128, 128));
   SynthOptions o;
-  o.shadow_lights = 1;
-  o.shadow_spread_deg = 0;
-  o.shadow_strength = 0.5;
+  o.shadows.lights = 1;
+  o.shadows.spread_deg = 0;
+  o.shadows.strength = 0.5;
   const Synthesizer synth(o, db, *actor_, Plan(), eval, *dir_ / "query.json");
   const FrameSynthResult r = synth.SynthesizeFrame(0, grey);
   int lit = 0, shadowed = 0, between = 0;

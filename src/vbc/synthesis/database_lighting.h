@@ -1,0 +1,25 @@
+// The database's studio lighting for relighting (lighting.h): fitted on samples of the database's
+// own images and tracked poses, cached in DB/lighting.json under a key of what the fit depends on.
+#pragma once
+
+#include <vector>
+
+#include "vbc/body/actor.h"
+#include "vbc/database/catalog.h"
+#include "vbc/synthesis/lighting.h"
+#include "vbc/synthesis/mesh_view.h"
+#include "vbc/synthesis/shadow_caster.h"
+#include "vbc/synthesis/synth_options.h"
+#include "vbc/util/json_io.h"
+
+namespace vbc::synthesis {
+
+// The database's lighting: from `lighting.json` in its folder when that was fitted with the same
+// key, else fitted now and written there (atomically; skipped with a warning when the folder is
+// not writable). `summary`: where it came from ("source": "cache" | "fitted", "file") and the
+// fit's statistics. Uses o.relight, o.sources and o.scene.light_dir.
+LightingModel DatabaseLighting(const Database& database, const Actor& actor, const ConnectedParts& connected,
+                               const SynthOptions& o, const std::vector<uint8_t>& closed_faces,
+                               const ShadowCaster& caster, Json* summary);
+
+}  // namespace vbc::synthesis
