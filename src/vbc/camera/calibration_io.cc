@@ -80,6 +80,8 @@ cv::FileStorage OpenYaml(const fs::path& path) {
     storage.open(path.string(), cv::FileStorage::READ | cv::FileStorage::FORMAT_YAML);
   } catch (const cv::Exception& e) {
     throw InputError(path.string(), "", "not an OpenCV YAML file: " + e.msg);
+  } catch (const std::exception& e) {  // OpenCV's parser throws std::length_error on some inputs
+    throw InputError(path.string(), "", std::string("not an OpenCV YAML file (") + e.what() + ")");
   }
   if (!storage.isOpened()) throw InputError(path.string(), "", "cannot be opened as OpenCV YAML");
   return storage;
