@@ -14,6 +14,32 @@
 namespace vbc {
 namespace {
 
+// The number forms Assimp's BVH loader reads (its fast_atoreal_move): [+-] digits [. digits] or
+// [+-] . digits, then [eE [+-] digits]. strtod reads more ("0.", "0x1p3", "inf"), which Assimp then
+// refuses halfway through its import (leaking what it had built, as fuzzing showed).
+bool IsBvhNumber(std::string_view t) {
+  size_t i = 0;
+  const auto digits = [&] {
+    const size_t start = i;
+    while (i < t.size() && t[i] >= '0' && t[i] <= '9') ++i;
+    return i > start;
+  };
+  if (i < t.size() && (t[i] == '+' || t[i] == '-')) ++i;
+  const bool whole = digits();
+  if (i < t.size() && t[i] == '.') {
+    ++i;
+    if (!digits()) return false;
+  } else if (!whole) {
+    return false;
+  }
+  if (i < t.size() && (t[i] == 'e' || t[i] == 'E')) {
+    ++i;
+    if (i < t.size() && (t[i] == '+' || t[i] == '-')) ++i;
+    if (!digits()) return false;
+  }
+  return i == t.size();
+}
+
 struct Token {
   std::string text;
   int line;
@@ -73,6 +99,7 @@ class HeaderParser {
       Fail(Line(), fmt::format("expected a number for {}, found '{}'", what, t));
     }
     if (!std::isfinite(v)) Fail(Line(), fmt::format("{} is not finite ('{}')", what, t));
+    if (!IsBvhNumber(t)) Fail(Line(), fmt::format("expected a number for {} written as digits, found '{}'", what, t));
     ++pos_;
     return v;
   }
@@ -270,7 +297,7 @@ BvhHeader ValidateBvh(const std::string& text, const std::string& source) {
     const std::string value = Trim(l.substr(11));
     char* end = nullptr;
     const double dt = std::strtod(value.c_str(), &end);
-    if (value.empty() || *end != '\0' || !std::isfinite(dt) || dt <= 0) {
+    if (value.empty() || *end != '\0' || !IsBvhNumber(value) || !std::isfinite(dt) || dt <= 0) {
       fail(static_cast<int>(li) + 1, fmt::format("bad frame time '{}' (expected seconds > 0)", value));
     }
     if (!(1 / dt >= kMinFrameRate && 1 / dt <= kMaxFrameRate)) {
@@ -307,6 +334,9 @@ BvhHeader ValidateBvh(const std::string& text, const std::string& source) {
       }
       if (!std::isfinite(v)) {
         fail(line_no, fmt::format("frame {}: value {} is not finite ('{}')", frame, count + 1, tok));
+      }
+      if (!IsBvhNumber(tok)) {
+        fail(line_no, fmt::format("frame {}: value {} is not a number written as digits ('{}')", frame, count + 1, tok));
       }
       ++count;
     }

@@ -63,6 +63,24 @@ TEST(BvhValidate, GoodFileParses) {
   EXPECT_EQ(ImportError("good.bvh", std::string(kHeader) + kMotion), "");
 }
 
+// Numbers in the forms Assimp's BVH loader reads pass; what only strtod reads ("2.", hex, "inf")
+// is refused by line before Assimp sees it (it used to fail halfway through its import, leaking).
+TEST(BvhValidate, NumbersAssimpCannotReadAreRefusedByLine) {
+  const std::string good = std::string(Replace(kHeader, "OFFSET 0 2 0", "OFFSET +.5 2.0e0 -0.000000")) +
+                           Replace(kMotion, "1 0 0 0 0 0 0 10 0", "1 0 0 0 0 0 0 1E1 0");
+  EXPECT_EQ(ImportError("numbers_good.bvh", good), "");
+  for (const char* bad : {"2.", "0x2", "inf", "2e", "."}) {
+    SCOPED_TRACE(bad);
+    const std::string in_offset = Replace(kHeader, "OFFSET 0 2 0", std::string("OFFSET 0 ") + bad + " 0") + kMotion;
+    const std::string e = ImportError("number_offset.bvh", in_offset);
+    EXPECT_NE(e.find("line 8"), std::string::npos) << e;
+    const std::string in_frame = std::string(kHeader) + Replace(kMotion, "1 0 0 0 0 0 0 10 0", std::string("1 0 0 0 0 0 0 ") + bad + " 0");
+    const std::string f = ImportError("number_frame.bvh", in_frame);
+    EXPECT_NE(f.find("line 16"), std::string::npos) << f;
+    EXPECT_NE(f.find("frame 1: value 8"), std::string::npos) << f;
+  }
+}
+
 TEST(BvhValidate, TruncatedFileHasFewerFrameLines) {
   const std::string text = std::string(kHeader) + Replace(kMotion, "2 0 0 0 0 0 0 20 0\n", "");
   const std::string e = ImportError("truncated_lines.bvh", text);
