@@ -116,13 +116,17 @@ class HeaderParser {
     }
     return o;
   }
-  // The joint name: the remaining tokens on the ROOT/JOINT line.
+  // The joint name: the one token after ROOT/JOINT on its line (Assimp's loader reads one word
+  // and then expects '{').
   std::string Name(int line) {
     std::string name;
+    int words = 0;
     while (pos_ < tokens_.size() && tokens_[pos_].line == line) {
       name += (name.empty() ? "" : " ") + tokens_[pos_++].text;
+      ++words;
     }
     if (name.empty()) Fail(line, "joint without a name");
+    if (words > 1) Fail(line, fmt::format("joint name '{}' has a space: a BVH joint name is one word", name));
     return name;
   }
 

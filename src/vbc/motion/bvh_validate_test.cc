@@ -81,6 +81,15 @@ TEST(BvhValidate, NumbersAssimpCannotReadAreRefusedByLine) {
   }
 }
 
+// A joint name of two words, which Assimp's loader would stop at ("expected '{'"), is refused by
+// line and name (a fuzz finding: Assimp leaked what it had built).
+TEST(BvhValidate, JointNameWithASpaceIsRefused) {
+  const std::string text = Replace(kHeader, "JOINT Chest", "JOINT Upper Chest") + kMotion;
+  const std::string e = ImportError("name_space.bvh", text);
+  EXPECT_NE(e.find("line 6"), std::string::npos) << e;
+  EXPECT_NE(e.find("'Upper Chest' has a space"), std::string::npos) << e;
+}
+
 TEST(BvhValidate, TruncatedFileHasFewerFrameLines) {
   const std::string text = std::string(kHeader) + Replace(kMotion, "2 0 0 0 0 0 0 20 0\n", "");
   const std::string e = ImportError("truncated_lines.bvh", text);
