@@ -127,6 +127,8 @@ class HeaderParser {
     }
     if (name.empty()) Fail(line, "joint without a name");
     if (words > 1) Fail(line, fmt::format("joint name '{}' has a space: a BVH joint name is one word", name));
+    if (name.find_first_of("{}") != std::string::npos)  // Assimp reads a brace as a token of its own
+      Fail(line, fmt::format("joint name '{}' holds a brace", name));
     return name;
   }
 

@@ -81,13 +81,15 @@ TEST(BvhValidate, NumbersAssimpCannotReadAreRefusedByLine) {
   }
 }
 
-// A joint name of two words, which Assimp's loader would stop at ("expected '{'"), is refused by
-// line and name (a fuzz finding: Assimp leaked what it had built).
+// A joint name of two words, or with a brace (Assimp reads one word, a brace as a token of its own,
+// and stopped there), is refused by line and name (fuzz findings: Assimp leaked what it had built).
 TEST(BvhValidate, JointNameWithASpaceIsRefused) {
   const std::string text = Replace(kHeader, "JOINT Chest", "JOINT Upper Chest") + kMotion;
   const std::string e = ImportError("name_space.bvh", text);
   EXPECT_NE(e.find("line 6"), std::string::npos) << e;
   EXPECT_NE(e.find("'Upper Chest' has a space"), std::string::npos) << e;
+  const std::string brace = ImportError("name_brace.bvh", Replace(kHeader, "JOINT Chest", "JOINT {Chest") + kMotion);
+  EXPECT_NE(brace.find("'{Chest' holds a brace"), std::string::npos) << brace;
 }
 
 TEST(BvhValidate, TruncatedFileHasFewerFrameLines) {
