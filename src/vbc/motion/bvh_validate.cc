@@ -167,7 +167,7 @@ class HeaderParser {
       } else if (t == "End") {
         const int end_line = Line();
         ++pos_;
-        if (Peek() != "Site" && Peek() != "site") Fail(end_line, "expected 'End Site'");
+        if (Peek() != "Site") Fail(end_line, fmt::format("expected 'End Site' (as Assimp reads it), found 'End {}'", Peek()));
         ++pos_;
         Expect("{");
         const Vec3d tail = Offset();

@@ -90,6 +90,11 @@ TEST(BvhValidate, JointNameWithASpaceIsRefused) {
   EXPECT_NE(e.find("'Upper Chest' has a space"), std::string::npos) << e;
   const std::string brace = ImportError("name_brace.bvh", Replace(kHeader, "JOINT Chest", "JOINT {Chest") + kMotion);
   EXPECT_NE(brace.find("'{Chest' holds a brace"), std::string::npos) << brace;
+  // Likewise "End site": Assimp reads only "End Site".
+  const std::string end_site = std::string(kHeader).insert(std::string(kHeader).find("  }\n}"),
+                                                           "    End site\n    {\n      OFFSET 0 1 0\n    }\n");
+  const std::string site = ImportError("end_site.bvh", end_site + kMotion);
+  EXPECT_NE(site.find("expected 'End Site'"), std::string::npos) << site;
 }
 
 TEST(BvhValidate, TruncatedFileHasFewerFrameLines) {
