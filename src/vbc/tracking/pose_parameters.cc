@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <utility>
 
 #include <Eigen/Geometry>
 
@@ -26,11 +27,13 @@ const LimitRow kLimitRows[] = {
     {"neck", Vec3d(-0.7, -0.8, -0.5), Vec3d(0.7, 0.8, 0.5)},
     {"clavicle", Vec3d(-0.8, -0.8, -1.5), Vec3d(0.8, 0.8, 1.5)},
     {"shoulder", Vec3d::Constant(-3.2), Vec3d::Constant(3.2)},
-    // Hinges: flexion (from the rest pose, which may be bent a little), twist, sideways.
-    {"elbow", Vec3d(-0.6, -1.8, -0.5), Vec3d(2.8, 1.8, 0.5)},
+    // Hinges: flexion (the bend from a straight limb, whatever the rest pose's own bend; see
+    // RestBend), twist, sideways. An elbow folded past 2.65 rad (152 degrees) would pass through
+    // the upper arm; the built-in and CMU motions reach 2.51 (docs/results.md).
+    {"elbow", Vec3d(-0.2, -1.8, -0.5), Vec3d(2.65, 1.8, 0.5)},
     {"wrist", Vec3d::Constant(-1.8), Vec3d::Constant(1.8)},
     {"hip", Vec3d(-2.7, -1.3, -1.3), Vec3d(1.3, 1.3, 1.3)},
-    {"knee", Vec3d(-0.35, -0.8, -0.5), Vec3d(2.8, 0.8, 0.5)},
+    {"knee", Vec3d(-0.3, -0.8, -0.5), Vec3d(2.85, 0.8, 0.5)},
     {"ankle", Vec3d(-1.2, -0.9, -0.8), Vec3d(1.2, 0.9, 0.8)},
     {"toe", Vec3d::Constant(-1.0), Vec3d::Constant(1.0)},
     {"finger", Vec3d::Constant(-1.6), Vec3d::Constant(1.6)},
@@ -86,6 +89,13 @@ Quatd QuatOf(const Vec3d& w) {
   return Quatd(Eigen::AngleAxisd(angle, w / angle));
 }
 
+// A hinge's bend at rest: the signed angle about its axis `a` from the bone above it (`u`) to the
+// bone below (`d`); 0 for a straight limb, > 0 bent the way the hinge flexes.
+double RestBend(const Vec3d& u, const Vec3d& d, const Vec3d& a) {
+  if (!u.allFinite()) return 0;
+  return std::atan2(u.cross(d).dot(a), u.dot(d));
+}
+
 }  // namespace
 
 PoseParameterization MakePoseParameterization(const Actor& actor, double skin_share) {
@@ -129,15 +139,19 @@ PoseParameterization MakePoseParameterization(const Actor& actor, double skin_sh
   param.rest_rotation.resize(n);
   for (int j = 0; j < n; ++j) param.rest_rotation[j] = Quatd(rest[j].linear()).normalized();
   const std::vector<uint8_t> parts = JointBodyParts(skeleton, actor.canonical_joints);
-  // The canonical joint below each hinge (wrist below elbow, ankle below knee).
+  // The canonical joints above and below each hinge (shoulder and wrist of an elbow, hip and
+  // ankle of a knee); {-1, -1} for other joints.
   using C = CanonicalJoint;
-  auto below = [&](int canonical) -> int {
+  auto hinge_ends = [&](int canonical) -> std::pair<int, int> {
+    const auto ends = [&](C above, C below) {
+      return std::pair{actor.canonical_joints[static_cast<int>(above)], actor.canonical_joints[static_cast<int>(below)]};
+    };
     switch (static_cast<C>(canonical)) {
-      case C::kLeftElbow: return actor.canonical_joints[static_cast<int>(C::kLeftWrist)];
-      case C::kRightElbow: return actor.canonical_joints[static_cast<int>(C::kRightWrist)];
-      case C::kLeftKnee: return actor.canonical_joints[static_cast<int>(C::kLeftAnkle)];
-      case C::kRightKnee: return actor.canonical_joints[static_cast<int>(C::kRightAnkle)];
-      default: return -1;
+      case C::kLeftElbow: return ends(C::kLeftShoulder, C::kLeftWrist);
+      case C::kRightElbow: return ends(C::kRightShoulder, C::kRightWrist);
+      case C::kLeftKnee: return ends(C::kLeftHip, C::kLeftAnkle);
+      case C::kRightKnee: return ends(C::kRightHip, C::kRightAnkle);
+      default: return {-1, -1};
     }
   };
   for (int j = 0; j < n; ++j) {
@@ -148,7 +162,7 @@ PoseParameterization MakePoseParameterization(const Actor& actor, double skin_sh
     param.limits.push_back({Row(row).lower, Row(row).upper});
     param.limit_names.push_back(row);
     Mat3d frame = Mat3d::Identity();
-    const int child = canonical_of[j] >= 0 ? below(canonical_of[j]) : -1;
+    const auto [parent, child] = canonical_of[j] >= 0 ? hinge_ends(canonical_of[j]) : std::pair{-1, -1};
     if (child >= 0) {
       const Vec3d d = (rest[child].translation() - rest[j].translation()).normalized();
       const bool knee = std::string(row) == "knee";
@@ -157,6 +171,11 @@ PoseParameterization MakePoseParameterization(const Actor& actor, double skin_sh
         frame.col(0) = a.normalized();
         frame.col(1) = d;
         frame.col(2) = frame.col(0).cross(d).normalized();
+        // The flexion limits are of the bend from a straight limb: shifted by the rest's own.
+        const Vec3d u = (rest[j].translation() - rest[parent].translation()).normalized();
+        const double rest_bend = RestBend(u, frame.col(1), frame.col(0));
+        param.limits.back().lower.x() -= rest_bend;
+        param.limits.back().upper.x() -= rest_bend;
       }
     }
     param.frames.push_back(frame);

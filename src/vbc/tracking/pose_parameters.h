@@ -12,7 +12,8 @@
 // Hinges (elbows, knees) take their axis-angle in a frame of their own, H = [a, d, a x d]: d the
 // bone below the joint at rest, a = d x forward for an elbow (it bends the forearm forward) and
 // d x backward for a knee, so that u = H^T w reads (flexion, twist, sideways bend) and limits
-// make a hinge of it. Other joints have H = I.
+// make a hinge of it; its flexion limits are of the bend from a straight limb (the rest pose's
+// own bend, 0.65-0.81 rad on the rigs at hand, taken off). Other joints have H = I.
 //
 // Free joints are the 16 canonical joints, their ancestors, and the descendants of canonical
 // joints that carry a share of the skin (toes, fingers' roots); every other joint keeps the

@@ -7,12 +7,15 @@
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
+#include "vbc/actor/actor_gltf.h"
+#include "vbc/motion/motion_import.h"
 #include "vbc/tracking/articulated_model.h"
 #include "vbc/tracking/frame_tracker.h"
 #include "vbc/tracking/initialization.h"
 #include "vbc/tracking/pose_parameters.h"
 #include "vbc/tracking/sequence_tracker.h"
 #include "vbc/tracking/tracking_test_util.h"
+#include "vbc/util/test_paths.h"
 
 namespace vbc {
 namespace {
@@ -49,6 +52,53 @@ TEST(PoseParameters, TruePosesOfTheBuiltinMotionsLieWithinTheLimits) {
     int violations = 0;
     for (const Pose& pose : motion.frames) violations += CountLimitViolations(param, pose);
     EXPECT_EQ(violations, 0) << name;
+  }
+}
+
+// The hinges' flexion limits are of the bend from a straight limb: another rig, whose rest pose
+// bends the elbows more (0.81 rad against the sample actor's 0.65), admits the same motions' bends,
+// its straight arms included, and no rig folds an elbow through its upper arm.
+TEST(PoseParameters, HingeFlexionsOfCmuMotionsOnTheSharedActorLieWithinTheLimits) {
+  const std::filesystem::path actor_file = testing::SharedDataDir() / "actors/mh-male-casual/actor.glb";
+  VBC_REQUIRE_FILE(actor_file);
+  const Actor actor = LoadActor(actor_file);
+  const PoseParameterization param = MakePoseParameterization(actor);
+  for (const char* clip : {"02_01", "02_03", "02_05", "144_05"}) {
+    const std::filesystem::path bvh = testing::SharedDataDir() / "mocap/cmu" / (std::string(clip) + ".bvh");
+    VBC_REQUIRE_FILE(bvh);
+    const Motion motion = RetargetMotion(RetargetOptions{}, ImportMotion({}, bvh), actor);
+    // The hinges' flexions (their sideways bends do leave the limits on this rig, up to 0.25
+    // rad: the hinge axis comes from the rest's forearm, not from the CMU skeleton's elbow).
+    int violations = 0;
+    for (int f = 0; f < motion.num_frames(); f += 4) {
+      const std::vector<double> x = ParametersFromPose(param, motion.frames[f]);
+      for (size_t k = 0; k < param.free_joints.size(); ++k) {
+        if (param.limit_names[k] != "elbow" && param.limit_names[k] != "knee") continue;
+        const double flexion = x[PoseParameterization::RotationOffset(static_cast<int>(k))];
+        violations += flexion < param.limits[k].lower.x() || flexion > param.limits[k].upper.x();
+      }
+    }
+    EXPECT_EQ(violations, 0) << clip;
+  }
+  for (const Actor* a : {&actor, testing::SampleActorOrNull()}) {
+    if (a == nullptr) continue;
+    const PoseParameterization p = MakePoseParameterization(*a);
+    for (size_t k = 0; k < p.free_joints.size(); ++k) {
+      if (p.limit_names[k] != "elbow") continue;
+      // The most a flexion can add to the rest's bend keeps the elbow short of folding flat.
+      std::vector<double> x = ParametersFromPose(p, RestPose(a->skeleton));
+      x[PoseParameterization::RotationOffset(static_cast<int>(k))] = 10;
+      ClampToLimits(p, &x);
+      const Pose pose = PoseFromParameters(p, x.data(), RestPose(a->skeleton));
+      const std::vector<Vec3d> joints = JointPositions(ForwardKinematics(a->skeleton, pose));
+      const int elbow = p.free_joints[k];
+      const bool left = elbow == a->canonical_joints[static_cast<int>(CanonicalJoint::kLeftElbow)];
+      const int shoulder = a->canonical_joints[static_cast<int>(left ? CanonicalJoint::kLeftShoulder : CanonicalJoint::kRightShoulder)];
+      const int wrist = a->canonical_joints[static_cast<int>(left ? CanonicalJoint::kLeftWrist : CanonicalJoint::kRightWrist)];
+      const Vec3d upper = joints[elbow] - joints[shoulder], lower = joints[wrist] - joints[elbow];
+      const double bend = std::acos(std::clamp(upper.normalized().dot(lower.normalized()), -1.0, 1.0));
+      EXPECT_NEAR(bend, 2.65, 0.05) << a->name << " " << a->skeleton.joint_names[elbow];
+    }
   }
 }
 
