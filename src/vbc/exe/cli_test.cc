@@ -455,6 +455,36 @@ TEST_F(CliWithCapture, SynthRerunIsRefusedOrReplacesTheWholeResult) {
   EXPECT_NE(mixed.err.find("mixed"), std::string::npos) << mixed.err;
 }
 
+// `vbc synth --options FILE`: the tuning knobs from a file, part of one or a result's
+// summary.json, whose effective options give the same frames again.
+TEST_F(CliWithCapture, SynthOptionsFileGivesTheKnobsAndASummaryGivesThemBack) {
+  const fs::path dir = dir_ / "options";
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  const std::string synth = "synth --plan " + Quote(SynthPlan().string()) + " --frames 0:3 --no-video -o ";
+  std::ofstream(dir / "knobs.json") << R"({"temporal_filter": {"radius": 1}, "warp": {"surface_px": 6}})";
+  const CommandResult first = Vbc(synth + Quote((dir / "a").string()) + " --options " + Quote((dir / "knobs.json").string()));
+  ASSERT_EQ(first.exit_code, 0) << first.err;
+  const json options = json::parse(ReadText(dir / "a" / "summary.json")).at("options");
+  EXPECT_EQ(options["temporal_filter"]["radius"], 1);
+  EXPECT_EQ(options["warp"]["surface_px"], 6);
+  EXPECT_TRUE(options["warp"].contains("constraints_per_part"));  // the rest at their defaults
+
+  const CommandResult again = Vbc(synth + Quote((dir / "b").string()) + " --options " + Quote((dir / "a" / "summary.json").string()));
+  ASSERT_EQ(again.exit_code, 0) << again.err;
+  EXPECT_EQ(json::parse(ReadText(dir / "b" / "summary.json")).at("options"), options);
+  for (int f = 0; f < 3; ++f) {
+    const std::string frame = "frame_00000" + std::to_string(f) + ".png";
+    EXPECT_EQ(ReadText(dir / "a" / frame), ReadText(dir / "b" / frame)) << frame;
+  }
+  // A misspelt knob is refused before any output, naming the file and the key.
+  std::ofstream(dir / "typo.json") << R"({"temporal_filter": {"raduis": 1}})";
+  const CommandResult typo = Vbc(synth + Quote((dir / "c").string()) + " --options " + Quote((dir / "typo.json").string()));
+  ExpectInputError(typo, (dir / "typo.json").string());
+  EXPECT_NE(typo.err.find("temporal_filter.raduis"), std::string::npos) << typo.err;
+  EXPECT_FALSE(fs::exists(dir / "c"));
+}
+
 // `vbc synth -o GT` replaced the ground-truth frames it would be compared with, `-o GT/backdrop`
 // the plates it read; no command writes into a folder it reads.
 TEST_F(CliWithCapture, CommandsNeverWriteIntoWhatTheyRead) {

@@ -44,6 +44,7 @@
 #include "vbc/retrieval/plan_view.h"
 #include "vbc/retrieval/retrieve.h"
 #include "vbc/synthesis/synth_command.h"
+#include "vbc/synthesis/synth_options_json.h"
 #include "vbc/util/atomic_file.h"
 #include "vbc/util/exception.h"
 #include "vbc/util/json_io.h"
@@ -95,6 +96,17 @@ Motion LoadMotionForActor(const Actor& actor, const fs::path& motion_file, const
   Motion motion = RetargetMotion(options, source, actor, summary);
   if (!frames.empty()) motion = SelectFrames(motion, ParseFrameRange(frames, "--frames"));
   return motion;
+}
+
+// `vbc synth --options FILE`: the tuning options from FILE (an options object or a summary.json);
+// the scene's light and backdrop colour it gives replace what synthesis would estimate.
+void ApplySynthOptionsFile(const std::string& file, SynthCommandOptions* options) {
+  if (file.empty()) return;
+  const Json json = ReadSynthOptionsJson(file);
+  options->synth = SynthOptionsFromJson(json, file, options->synth);
+  const bool has_scene = json.contains("scene") && json["scene"].is_object();
+  options->shadow_light_given = has_scene && json["scene"].contains("light_dir");
+  options->background_color_given = has_scene && json["scene"].contains("background_color");
 }
 
 }  // namespace
@@ -391,45 +403,22 @@ int main(int argc, char** argv) {
   CLI::App* synth_cmd = app.add_subcommand("synth", "Synthesize the target video from a plan (paper §6): RGBA frames, video.mp4, summary.json");
   CLI::App* run_cmd = app.add_subcommand("run", "retrieve + synth in one go: OUT/plan.json, OUT/plan.png and the video");
   SynthCommandOptions synth_options;
-  std::string synth_mode = "full", mls_kind = "rigid";
-  std::vector<double> shadow_light;
+  std::string synth_mode = "full", synth_options_file;
   bool no_color_adjust = false, no_temporal_blend = false, no_color_match = false, no_head = false, no_relight = false,
-       no_part_lighting = false;
+       no_part_lighting = false, transition_flow = false, debug_layers = false;
   for (CLI::App* c : {synth_cmd, run_cmd}) {
-    SynthOptions& so = synth_options.synth;
     c->add_option("--mode", synth_mode, "full, static or best-frame")->capture_default_str();
     c->add_option("--frames", synth_options.frames, "Target frames a:b:step (default all); any range gives the same pixels");
     c->add_option("--background", synth_options.background, "Background plate: image, folder of frame_XXXXXX.png (e.g. GT/backdrop), or #rrggbb (default: the colour of the database's plates, else of its images outside the masks)");
-    c->add_option("--mls", mls_kind, "MLS variant: rigid, similarity or affine")->capture_default_str();
-    c->add_option("--grid", so.warp.mls.grid_step, "MLS grid spacing, pixels")->capture_default_str();
-    c->add_option("--mls-alpha", so.warp.mls.alpha, "MLS weight falloff: w = 1/|p - v|^(2 alpha)")->capture_default_str();
-    c->add_option("--constraints", so.warp.constraints_per_part, "Constraint vertices per body part")->capture_default_str();
-    c->add_option("--deghost", so.sources.deghost_px, "Ignore source pixels this close to depth/label discontinuities, pixels at 1296 px width (scaled to the source; 0 = off)")->capture_default_str();
-    c->add_option("--mask-erode", so.sources.mask_erode_px, "Erode source masks by N px at 1296 px width (scaled; 1 px at 640): no source rim pixels mixed with the database's background (0 = off)")->capture_default_str();
-    c->add_option("--surface-check", so.warp.surface_px, "Use a warped pixel only if its surface point is visible in the source within N px (at 1296 px width, scaled; 0 = off)")->capture_default_str();
-    c->add_option("--fill-cameras", so.body.fill_cameras, "Other cameras used to fill holes")->capture_default_str();
-    c->add_option("--blend-alternates", so.body.alternates, "Full mode: average the warps of the plan's first N alternates (other database frames' best candidates) with the match's (0 = off)")->capture_default_str();
-    c->add_option("--static-vote", so.f_static.vote, "F_static: cameras that vote on each surface point's colour, best first (the medoid is taken; 1 = the best camera alone)")->capture_default_str();
-    c->add_option("--head-face-share", so.head.face_share, "Use the head source only when at least this share of the target's head shows the face (0 = always)")->capture_default_str();
+    c->add_option("--options", synth_options_file, "Tuning options, JSON shaped like summary.json's \"options\" (whole or in part; a summary.json itself gives a result's options back); docs/formats.md lists them")->check(CLI::ExistingFile);
     c->add_flag("--no-color-adjust", no_color_adjust, "Do not colour-adjust filling cameras");
     c->add_flag("--no-temporal-blend", no_temporal_blend, "Do not blend transition windows");
-    c->add_flag("--transition-flow", so.transition.flow, "Align a transition window's partner to the frame with optical flow before blending (the paper; default: blend the two mesh-guided warps as they are)");
+    c->add_flag("--transition-flow", transition_flow, "Align a transition window's partner to the frame with optical flow before blending (the paper; default: blend the two mesh-guided warps as they are)");
     c->add_flag("--no-color-match", no_color_match, "Do not colour-match new sequences to the previous frame");
     c->add_flag("--no-head", no_head, "Warp the head with the body instead of from its own source");
     c->add_flag("--no-relight", no_relight, "Copy source colours as lit in the source's pose (no relighting by the database's fitted studio lighting)");
     c->add_flag("--no-part-lighting", no_part_lighting, "Fit one studio lighting for the whole body (default: per body part, drawn toward the whole body's)");
-    c->add_option("--lighting-frames", so.relight.lighting_frames, "Frames of every database sequence the studio lighting is fitted on (cached in DB/lighting.json)")->capture_default_str();
-    c->add_option("--relight-max-gain", so.relight.max_gain, "Largest relighting gain per channel (and smallest: its inverse)")->capture_default_str();
-    c->add_option("--temporal-filter", so.temporal_filter.radius, "Full mode: average each frame with the same surface points in N frames on each side (0 = off)")->capture_default_str();
-    c->add_option("--temporal-filter-sigma", so.temporal_filter.sigma_frames, "Temporal weight of the filter: exp(-k^2 / (2 sigma^2)) for the frame k away")->capture_default_str();
-    c->add_option("--temporal-filter-color", so.temporal_filter.sigma_color, "Colour gate of the temporal filter, 8-bit levels (smaller keeps more of each frame)")->capture_default_str();
-    c->add_option("--alpha-band", so.alpha.band_px, "Alpha from the warped source masks within N px outside the target silhouette where they reach beyond the source's mesh (hair, loose cloth the mesh lacks), the query mesh's coverage elsewhere (0 = coverage only)")->capture_default_str();
-    c->add_option("--alpha-band-inside", so.alpha.band_inside_px, "Alpha from the warped source masks also within N px inside the silhouette (0 = opaque inside; the paper's band: 3)")->capture_default_str();
-    c->add_option("--shadow-lights", so.shadows.lights, "Lights of the ground shadows (0 = none)")->capture_default_str();
-    c->add_option("--shadow-light", shadow_light, "World direction x y z toward the main light of the shadows (default: the one vbc db segment estimated from the database's shadows, else the virtual studio's key light)")->expected(3);
-    c->add_option("--shadow-spread", so.shadows.spread_deg, "Half-angle of the cone of shadow lights around it, degrees")->capture_default_str();
-    c->add_option("--source-cache-mb", so.sources.cache_mb, "Decoded source views kept for reuse, MiB (0 = none; 4.4 MiB per 640x480 view; pixels do not depend on it)")->capture_default_str();
-    c->add_flag("--debug", so.debug_layers, "Also write debug/ layers (sources, holes, ignored source pixels)");
+    c->add_flag("--debug", debug_layers, "Also write debug/ layers (sources, holes, ignored source pixels)");
     c->add_flag("--no-video", no_video, "Skip video.mp4");
     c->add_flag("--overwrite", synth_options.overwrite, "Replace an earlier synth result in the output folder (else it is refused): its frames, video.mp4, summary.json and debug/ are removed first");
   }
@@ -712,19 +701,19 @@ int main(int argc, char** argv) {
       }
     } else if (*synth_cmd || *run_cmd) {
       synth_options.threads = threads;
-      synth_options.synth.mode = SynthModeFromString(synth_mode);
-      synth_options.synth.warp.mls.kind = MlsKindFromString(mls_kind);
+      ApplySynthOptionsFile(synth_options_file, &synth_options);
+      SynthOptions& so = synth_options.synth;
+      so.mode = SynthModeFromString(synth_mode);
       synth_options.write_video = !no_video;
-      synth_options.synth.body.color_adjust = !no_color_adjust;
-      synth_options.synth.transition.enabled = !no_temporal_blend;
-      synth_options.synth.color_match.enabled = !no_color_match;
-      synth_options.synth.head.enabled = !no_head;
-      synth_options.synth.relight.enabled = !no_relight;
-      synth_options.synth.relight.per_part = !no_part_lighting;
-      if (shadow_light.size() == 3) {
-        synth_options.synth.scene.light_dir = Vec3d(shadow_light[0], shadow_light[1], shadow_light[2]);
-        synth_options.shadow_light_given = true;
-      }
+      // The switches override the options file.
+      if (no_color_adjust) so.body.color_adjust = false;
+      if (no_temporal_blend) so.transition.enabled = false;
+      if (transition_flow) so.transition.flow = true;
+      if (no_color_match) so.color_match.enabled = false;
+      if (no_head) so.head.enabled = false;
+      if (no_relight) so.relight.enabled = false;
+      if (no_part_lighting) so.relight.per_part = false;
+      if (debug_layers) so.debug_layers = true;
       if (*run_cmd) {
         CheckSynthOutput(synth_options, run_db);  // before the retrieval writes OUT/plan.json
         RetrieveCommandOptions r;

@@ -1,6 +1,6 @@
 vbc_add_library(NAME vbc_synthesis
   SRCS mls.cc color_transfer.cc poisson.cc nearest_pixel.cc lighting.cc temporal_filter.cc
-       synth_options.cc plan_frames.cc mesh_view.cc shadow_caster.cc relighting.cc database_lighting.cc
+       synth_options.cc synth_options_json.cc plan_frames.cc mesh_view.cc shadow_caster.cc relighting.cc database_lighting.cc
        source_views.cc target_view.cc part_warp.cc alternates.cc hole_fill.cc body.cc head.cc color_match.cc
        transition_blend.cc static_texture.cc static_fill.cc ground_shadows.cc compositing.cc synth.cc
        synth_command.cc
@@ -8,6 +8,10 @@ vbc_add_library(NAME vbc_synthesis
 
 vbc_add_test(NAME mls_test
   SRCS mls_test.cc
+  DEPS vbc_synthesis)
+
+vbc_add_test(NAME synth_options_json_test
+  SRCS synth_options_json_test.cc
   DEPS vbc_synthesis)
 
 vbc_add_test(NAME blending_test

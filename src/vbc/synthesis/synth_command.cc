@@ -191,7 +191,7 @@ Json RunSynth(const SynthCommandOptions& options) {
                    db_folder.string(), light->to_light.x(), light->to_light.y(), light->to_light.z(), light->floor_y);
     }
   }
-  if (options.background.empty()) {
+  if (options.background.empty() && !options.background_color_given) {
     if (const std::optional<cv::Vec3b> colour = BackgroundColour(database)) {
       synth.scene.background_color = *colour;
       VBC_LOG_INFO("{}: backdrop colour from its background (BGR {}, {}, {}); --background sets one", db_folder.string(),

@@ -34,6 +34,9 @@ struct SynthCommandOptions {
   // `vbc db segment` estimated from the database's shadows are used when the database has them
   // (else the options' defaults).
   bool shadow_light_given = false;
+  // synth.scene.background_color was given by the user (else, without a background plate, the
+  // colour of the database's plates or background is used).
+  bool background_color_given = false;
   int threads = 0;
   bool write_video = true;
   // Replace an earlier synth result in `output` (else it is refused).

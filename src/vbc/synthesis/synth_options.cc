@@ -1,5 +1,7 @@
 #include "vbc/synthesis/synth_options.h"
 
+#include <cmath>
+
 #include "vbc/util/exception.h"
 
 namespace vbc {
@@ -63,7 +65,10 @@ void WarpOptions::Check() const {
 }
 
 Json WarpOptions::ToJson() const {
-  return {{"mls", {{"kind", ToString(mls.kind)}, {"alpha", mls.alpha}, {"grid_step", mls.grid_step}}},
+  // Infinity (no refinement) as null: JSON has no infinity.
+  const Json max_error = std::isfinite(mls.max_interpolation_error) ? Json(mls.max_interpolation_error) : Json(nullptr);
+  return {{"mls", {{"kind", ToString(mls.kind)}, {"alpha", mls.alpha}, {"grid_step", mls.grid_step},
+                   {"max_interpolation_error", max_error}}},
           {"constraints_per_part", constraints_per_part},
           {"surface_px", surface_px},
           {"surface_depth_m", surface_depth_m},
