@@ -83,7 +83,7 @@ bool KeepImageBytes(tinygltf::Image*, const int, std::string*, std::string*, int
 
 }  // namespace
 
-void SaveActorGlb(const Actor& actor, const fs::path& path) {
+std::string ActorGlbBytes(const Actor& actor) {
   const Mesh& mesh = actor.mesh;
   const int n = mesh.num_vertices();
   tinygltf::Model model;
@@ -252,11 +252,12 @@ void SaveActorGlb(const Actor& actor, const fs::path& path) {
 
   std::ostringstream stream;
   tinygltf::TinyGLTF writer;
-  if (!writer.WriteGltfSceneToStream(&model, stream, false, true)) {
-    throw InputError(path.string(), "", "tinygltf failed to serialize the actor");
-  }
-  WriteBytesAtomically(path, stream.str());
+  if (!writer.WriteGltfSceneToStream(&model, stream, false, true))
+    throw InputError(fmt::format("actor '{}': tinygltf failed to serialize it", actor.name));
+  return stream.str();
 }
+
+void SaveActorGlb(const Actor& actor, const fs::path& path) { WriteBytesAtomically(path, ActorGlbBytes(actor)); }
 
 namespace {
 

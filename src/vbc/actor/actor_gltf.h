@@ -13,6 +13,7 @@
 #pragma once
 
 #include <filesystem>
+#include <string>
 
 #include "vbc/body/actor.h"
 
@@ -20,6 +21,8 @@ namespace vbc {
 
 // Writes the actor atomically. Throws InputError on write failure.
 void SaveActorGlb(const Actor& actor, const std::filesystem::path& path);
+// The bytes SaveActorGlb writes (the same for the same actor: a database records their SHA-256).
+std::string ActorGlbBytes(const Actor& actor);
 
 // Reads a file written by SaveActorGlb. Throws InputError naming the file when it is not a vbc
 // actor or is malformed.

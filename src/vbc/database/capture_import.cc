@@ -128,6 +128,20 @@ DatabaseCreateOptions CreateOptions(const ImportOptions& options, const std::vec
   return create;
 }
 
+// Removes what a failed import into a new database wrote: the catalog and the sequence's files
+// and plates (folders left empty go too; nothing else of the folder is touched).
+void RemoveNewDatabase(const fs::path& out_db, const std::string& sequence, const std::vector<Camera>& cameras) {
+  std::error_code ec;
+  for (const char* suffix : {"", "-wal", "-shm", "-journal", ".lock"})
+    fs::remove(out_db / (std::string(kCatalogFileName) + suffix), ec);
+  for (const char* kind : {"images", "masks", "videos"}) {
+    fs::remove_all(out_db / kind / sequence, ec);
+    fs::remove(out_db / kind, ec);  // only when empty
+  }
+  for (const Camera& camera : cameras) fs::remove(out_db / ImageStore::PlateRef(camera.name), ec);
+  fs::remove(out_db / "plates", ec);
+}
+
 }  // namespace
 
 void ImportOptions::Check() const {
@@ -146,7 +160,7 @@ void ImportOptions::Check() const {
 
 Json ImportSummary::ToJson() const {
   return Json{{"sequence", sequence}, {"cameras", num_cameras}, {"frames", num_frames},
-              {"images", images_written}, {"fps", fps}, {"added", added},
+              {"images", images_written}, {"frames_skipped", frames_skipped}, {"fps", fps}, {"added", added},
               {"masks", masks}, {"plates", plates}, {"notes", notes}};
 }
 
@@ -230,8 +244,12 @@ ImportSummary ImportCapture(const ImportOptions& options, const fs::path& out_db
                            {"background", options.background.string()},
                            {"world_from_calibration", RowMajor(world_from_calibration)},
                            {"notes", summary.notes}};
+  // Only what this call created is removed when it fails (not the catalog of a simultaneous
+  // import whose lock made Create fail).
+  bool created = false;
   try {
     Database db = existed ? Database::Open(out_db, /*read_only=*/false) : Database::Create(out_db, CreateOptions(options, cameras, provenance));
+    created = !existed;
     for (size_t c = 0; c < plates.size(); ++c) db.WritePlate(static_cast<int>(c), plates[c]);
     SequenceInfo info;
     info.name = options.sequence;
@@ -240,7 +258,16 @@ ImportSummary ImportCapture(const ImportOptions& options, const fs::path& out_db
     info.fps = fps;
     info.provenance = Json{{"import", provenance}};
     const int sequence_id = db.FindOrAddSequence(info);
+    // A killed import resumes like a capture: the frames stored already are passed over (an mp4
+    // sequence restarts from frame 0, FindOrAddSequence).
+    std::vector<bool> stored(num_frames, false);
+    for (const int f : db.CompletedFrames(sequence_id))
+      if (f >= 0 && f < num_frames) stored[f] = true;
     for (int f = 0; f < num_frames; ++f) {
+      if (stored[f]) {
+        ++summary.frames_skipped;
+        continue;
+      }
       FrameInput input;
       input.frame = f;
       input.views.resize(cameras.size());
@@ -260,12 +287,7 @@ ImportSummary ImportCapture(const ImportOptions& options, const fs::path& out_db
     db.MarkSequenceComplete(sequence_id);
   } catch (...) {
     // Leave no half-imported database behind (only what this call created).
-    if (!existed) {
-      std::error_code ec;
-      fs::remove(out_db / kCatalogFileName, ec);
-      for (const char* suffix : {"-wal", "-shm", "-journal"})
-        fs::remove(out_db / (std::string(kCatalogFileName) + suffix), ec);
-    }
+    if (created) RemoveNewDatabase(out_db, options.sequence, cameras);
     throw;
   }
   summary.added = existed;

@@ -9,7 +9,7 @@
 // the sequence, provided the calibration (after the same world turn and size tolerance) is the
 // database's, camera for camera (InputError naming the camera and what differs otherwise), the
 // database is not tracked yet, and it has no complete sequence of that name. An interrupted
-// import is redone by running it again.
+// import is resumed by running it again: the frames it stored are passed over (as a capture's).
 //
 // Layout of the sources, for each calibrated camera NAME:
 //   - images/NAME/ holding the frames as .png/.jpg/.jpeg/.bmp/.tif, taken in file-name order
@@ -70,6 +70,7 @@ struct ImportSummary {
   int num_cameras = 0;
   int num_frames = 0;
   int64_t images_written = 0;
+  int frames_skipped = 0;          // stored already by an interrupted run of the same import
   double fps = 0;
   bool added = false;              // added to an existing database
   bool masks = false;              // the user's masks imported (else all 255)

@@ -7,6 +7,12 @@
 #include <opencv2/core.hpp>
 #include <opencv2/imgcodecs.hpp>
 #include <random>
+#include <chrono>
+#include <thread>
+
+#include <signal.h>
+#include <sys/wait.h>
+#include <unistd.h>
 
 #include "vbc/camera/calibration_io.h"
 #include "vbc/camera/world_axes.h"
@@ -238,9 +244,69 @@ TEST(CaptureImport, MissingFrameNamesCameraAndFrame) {
     EXPECT_NE(what.find("frame 3"), std::string::npos) << what;
   }
   EXPECT_FALSE(fs::exists(out / kCatalogFileName));
+  // Nor the files of the frames imported before the failure (files no catalog lists, issue 26).
+  EXPECT_FALSE(fs::exists(out / "images")) << "left behind";
+  EXPECT_FALSE(fs::exists(out / "masks")) << "left behind";
   // A camera with no source at all.
   fs::remove_all(root / "images" / "c2");
   EXPECT_THROW(ImportCapture(options, testing::FreshDatabaseDir("import_missing_db2")), InputError);
+}
+
+// A `db import` killed with SIGKILL is resumed by running it again, like a capture: the frames it
+// stored are passed over, the rest imported, and the database equals an uninterrupted import;
+// until then verify reports the half-imported database (it said OK, issue 26).
+TEST(CaptureImport, KilledImportIsResumedByRunningItAgain) {
+  const fs::path root = testing::TempDir("import_kill_src");
+  const int num_frames = 60;
+  const std::vector<Camera> cameras = WriteCapture(root, num_frames);
+  ImportOptions options;
+  options.calibration = root / "cameras.json";
+  options.images = root / "images";
+  options.sequence = "take";
+  const auto start = std::chrono::steady_clock::now();
+  ImportCapture(options, testing::FreshDatabaseDir("import_kill_reference"));
+  const double import_us = std::chrono::duration<double, std::micro>(std::chrono::steady_clock::now() - start).count();
+
+  const fs::path out = testing::FreshDatabaseDir("import_kill_db");
+  int killed_with_frames = 0;
+  for (const double share : {0.3, 0.5, 0.7}) {
+    const pid_t child = fork();
+    ASSERT_GE(child, 0);
+    if (child == 0) {
+      try {
+        ImportCapture(options, out);
+      } catch (...) {
+        _exit(3);
+      }
+      _exit(0);
+    }
+    std::this_thread::sleep_for(std::chrono::microseconds(static_cast<int64_t>(share * import_us)));
+    kill(child, SIGKILL);
+    int status = 0;
+    waitpid(child, &status, 0);
+    if (WIFEXITED(status)) {
+      EXPECT_EQ(WEXITSTATUS(status), 0);
+      continue;
+    }
+    if (!fs::exists(out / kCatalogFileName)) continue;
+    const Database db = Database::Open(out);
+    if (db.TotalFrameCount() == 0 || db.Sequences().at(0).complete) continue;
+    ++killed_with_frames;
+    EXPECT_FALSE(VerifyDatabase(out).ok()) << "a half-imported database is not OK";
+  }
+  const int stored = fs::exists(out / kCatalogFileName) ? static_cast<int>(Database::Open(out).TotalFrameCount()) : 0;
+  const ImportSummary summary = ImportCapture(options, out);
+  EXPECT_EQ(summary.frames_skipped, stored);
+  EXPECT_EQ(summary.images_written, static_cast<int64_t>(cameras.size()) * (num_frames - stored));
+  EXPECT_GE(killed_with_frames, 1) << "no kill interrupted the import after its first frame";
+  const VerifyReport report = VerifyDatabase(out);
+  EXPECT_TRUE(report.ok()) << report.ToText();
+  const Database db = Database::Open(out);
+  ASSERT_EQ(db.TotalFrameCount(), num_frames);
+  for (int f = 0; f < num_frames; f += 7)
+    for (int c = 0; c < 3; ++c)
+      EXPECT_EQ(cv::norm(db.ReadImage(1, f, c), NoiseImage(cameras[c].width, cameras[c].height, 100 * f + c),
+                         cv::NORM_INF), 0);
 }
 
 TEST(CaptureImport, SizeMismatchIsAnError) {

@@ -23,6 +23,9 @@ namespace fs = std::filesystem;
 
 namespace {
 
+// Meta key of the actor's digest (absent in databases made before it was recorded: unknown).
+constexpr const char* kActorDigestKey = "actor_digest";
+
 constexpr const char* kSchema = R"sql(
 CREATE TABLE format_version (version INTEGER NOT NULL);
 CREATE TABLE meta (key TEXT PRIMARY KEY, value TEXT NOT NULL);
@@ -63,42 +66,24 @@ CREATE TABLE frame_views (
   PRIMARY KEY (sequence_id, frame_index, camera_index)) WITHOUT ROWID;
 )sql";
 
-}  // namespace
-
-// ---- Options -----------------------------------------------------------------------------------
-
-void DatabaseCreateOptions::Check() const {
-  if (cameras.empty()) throw InputError("database options: cameras is empty");
-  std::set<std::string> names;
-  for (size_t i = 0; i < cameras.size(); ++i) {
-    cameras[i].Check(fmt::format("database camera {}", i));
-    CheckStorageName(cameras[i].name, "camera");
-    if (!names.insert(cameras[i].name).second)
-      throw InputError(fmt::format("database options: camera name '{}' appears twice",
-                                   cameras[i].name));
+// Takes the writer lock of the database in `folder` (an exclusive flock on catalog.sqlite.lock,
+// released when the descriptor is closed): the descriptor, or InputError naming the folder when
+// another process holds it.
+int LockForWriting(const fs::path& folder) {
+  const fs::path lock_path = folder / "catalog.sqlite.lock";
+  const int fd = ::open(lock_path.c_str(), O_RDWR | O_CREAT | O_CLOEXEC, 0644);
+  if (fd < 0) throw InputError(lock_path.string(), "", std::string("cannot open: ") + std::strerror(errno));
+  if (::flock(fd, LOCK_EX | LOCK_NB) != 0) {
+    ::close(fd);
+    throw InputError(folder.string(), "", "database is being written by another process");
   }
-  if (tracked && skeleton_joint_names.empty())
-    throw InputError("database options: skeleton_joint_names is empty for a tracked database");
-  if (num_facets < 0)
-    throw InputError(fmt::format("database options: num_facets = {}: must be >= 0", num_facets));
-  images.Check();
+  return fd;
 }
 
-Database::Database(std::unique_ptr<Impl> impl) : impl_(std::move(impl)) {}
-Database::Database(Database&&) noexcept = default;
-Database& Database::operator=(Database&&) noexcept = default;
-Database::~Database() = default;
-
-// ---- Create / Open -----------------------------------------------------------------------------
-
-Database Database::Create(const fs::path& folder, const DatabaseCreateOptions& options) {
-  options.Check();
+// Writes the catalog of a new database into `folder` (under the writer lock).
+void WriteNewCatalog(const fs::path& folder, const DatabaseCreateOptions& options) {
   const fs::path catalog = folder / kCatalogFileName;
-  if (fs::exists(catalog))
-    throw InputError(folder.string(), "", "already holds a database (catalog.sqlite exists)");
-  CreateFolder(folder);
   std::error_code ec;
-
   // Build the catalog in a temporary file, then rename: a crash never leaves half a catalog.
   const fs::path tmp = folder / fmt::format(".catalog.sqlite.tmp{}", ::getpid());
   fs::remove(tmp, ec);
@@ -136,11 +121,43 @@ Database Database::Create(const fs::path& folder, const DatabaseCreateOptions& o
   }
   fs::rename(tmp, catalog, ec);
   if (ec) throw InputError(catalog.string(), "", "cannot rename the new catalog: " + ec.message());
-  return Open(folder, /*read_only=*/false, options.images.durable);
 }
 
-Database Database::Open(const fs::path& folder, bool read_only, bool durable) {
-  auto impl = std::make_unique<Impl>();
+}  // namespace
+
+// ---- Options -----------------------------------------------------------------------------------
+
+void DatabaseCreateOptions::Check() const {
+  if (cameras.empty()) throw InputError("database options: cameras is empty");
+  std::set<std::string> names;
+  for (size_t i = 0; i < cameras.size(); ++i) {
+    cameras[i].Check(fmt::format("database camera {}", i));
+    CheckStorageName(cameras[i].name, "camera");
+    if (!names.insert(cameras[i].name).second)
+      throw InputError(fmt::format("database options: camera name '{}' appears twice",
+                                   cameras[i].name));
+  }
+  if (tracked && skeleton_joint_names.empty())
+    throw InputError("database options: skeleton_joint_names is empty for a tracked database");
+  if (num_facets < 0)
+    throw InputError(fmt::format("database options: num_facets = {}: must be >= 0", num_facets));
+  images.Check();
+}
+
+Database::Database(std::unique_ptr<Impl> impl) : impl_(std::move(impl)) {}
+Database::Database(Database&&) noexcept = default;
+Database& Database::operator=(Database&&) noexcept = default;
+Database::~Database() = default;
+
+// ---- Create / Open -----------------------------------------------------------------------------
+
+namespace {
+
+// Opens the database in `folder`; for writing with the writer lock `lock_fd` (owned from here on)
+// or, when -1, taking it.
+std::unique_ptr<Database::Impl> OpenImpl(const fs::path& folder, bool read_only, bool durable, int lock_fd) {
+  auto impl = std::make_unique<Database::Impl>();
+  impl->lock_fd = lock_fd;
   impl->folder = folder;
   impl->read_only = read_only;
   const fs::path catalog = folder / kCatalogFileName;
@@ -150,14 +167,7 @@ Database Database::Open(const fs::path& folder, bool read_only, bool durable) {
     throw InputError(folder.string(), "", "not a vbc database: no catalog.sqlite");
 
   // One writer at a time.
-  if (!read_only) {
-    const fs::path lock_path = folder / "catalog.sqlite.lock";
-    impl->lock_fd = ::open(lock_path.c_str(), O_RDWR | O_CREAT | O_CLOEXEC, 0644);
-    if (impl->lock_fd < 0)
-      throw InputError(lock_path.string(), "", std::string("cannot open: ") + std::strerror(errno));
-    if (::flock(impl->lock_fd, LOCK_EX | LOCK_NB) != 0)
-      throw InputError(folder.string(), "", "database is being written by another process");
-  }
+  if (!read_only && impl->lock_fd < 0) impl->lock_fd = LockForWriting(folder);
 
   // A crashed writer leaves a hot rollback journal that a read-only connection cannot roll back:
   // let a short read-write connection do it (SQLite only treats the journal as hot when no writer
@@ -203,6 +213,7 @@ Database Database::Open(const fs::path& folder, bool read_only, bool durable) {
     impl->image_options.jpeg_quality = impl->MetaJson("jpeg_quality").get<int>();
     impl->image_options.png_compression = impl->MetaJson("png_compression").get<int>();
     impl->provenance = impl->MetaJson("provenance");
+    if (impl->HasMeta(kActorDigestKey)) impl->actor_digest = impl->MetaJson(kActorDigestKey).get<std::string>();
   } catch (const Json::exception& e) {
     throw InputError(impl->catalog, "meta", std::string("wrong value type: ") + e.what());
   }
@@ -237,7 +248,32 @@ Database Database::Open(const fs::path& folder, bool read_only, bool durable) {
         fs::remove(entry.path(), ec);
     }
   }
-  return Database(std::move(impl));
+  return impl;
+}
+
+}  // namespace
+
+Database Database::Create(const fs::path& folder, const DatabaseCreateOptions& options) {
+  options.Check();
+  const fs::path catalog = folder / kCatalogFileName;
+  CreateFolder(folder);
+  // Created under the writer lock, kept until the new database is open: of simultaneous creators
+  // one builds the catalog, the others get the lock message (and none removes another's
+  // half-built catalog, which opening for writing does to the leftovers of a killed run).
+  const int lock_fd = LockForWriting(folder);
+  try {
+    if (fs::exists(catalog))
+      throw InputError(folder.string(), "", "already holds a database (catalog.sqlite exists)");
+    WriteNewCatalog(folder, options);
+  } catch (...) {
+    ::close(lock_fd);
+    throw;
+  }
+  return Database(OpenImpl(folder, /*read_only=*/false, options.images.durable, lock_fd));
+}
+
+Database Database::Open(const fs::path& folder, bool read_only, bool durable) {
+  return Database(OpenImpl(folder, read_only, durable, /*lock_fd=*/-1));
 }
 
 Database Database::OpenOrCreate(const fs::path& folder, const DatabaseCreateOptions& options) {
@@ -289,6 +325,19 @@ const std::vector<std::string>& Database::skeleton_joint_names() const {
 }
 const ImageStoreOptions& Database::image_options() const { return impl_->image_options; }
 Json Database::provenance() const { return impl_->provenance; }
+std::string Database::actor_digest() const { return impl_->actor_digest; }
+
+void Database::RecordActorDigest(const std::string& sha256) {
+  std::lock_guard lock(impl_->mutex);
+  impl_->RequireWritable();
+  if (sha256.size() != 64 || sha256.find_first_not_of("0123456789abcdef") != std::string::npos)
+    throw InputError(impl_->catalog, "meta 'actor_digest'", "'" + sha256 + "' is not a SHA-256 in hex");
+  impl_->sql->Prepare("INSERT OR REPLACE INTO meta (key, value) VALUES (?, ?)")
+      .Bind(1, std::string(kActorDigestKey))
+      .Bind(2, Json(sha256).dump())
+      .Run();
+  impl_->actor_digest = sha256;
+}
 const ImageStore& Database::images() const { return *impl_->store; }
 
 // ---- Sequences ---------------------------------------------------------------------------------

@@ -5,7 +5,8 @@
 //   format_version(version INTEGER)                      one row
 //   meta(key TEXT PRIMARY KEY, value TEXT)               JSON values: actor, skeleton_joint_names,
 //                                                        tracked, image_format, jpeg_quality,
-//                                                        num_facets, provenance, created_by
+//                                                        num_facets, provenance, created_by,
+//                                                        actor_digest (absent before issue 26)
 //   cameras(camera_index INTEGER PRIMARY KEY, name TEXT UNIQUE, calibration TEXT)
 //                                                        calibration = CameraToJson
 //   sequences(sequence_id INTEGER PRIMARY KEY, name TEXT UNIQUE, motion_source TEXT,
@@ -206,6 +207,12 @@ class Database {
   const std::vector<std::string>& skeleton_joint_names() const;
   const ImageStoreOptions& image_options() const;
   Json provenance() const;
+  // SHA-256 (64 hex digits, as `sha256sum` prints it) of actor.glb, the actor the frames were made
+  // with (meta "actor_digest"); "" when unknown: a database made before vbc recorded it, or one
+  // without an actor (an import).
+  std::string actor_digest() const;
+  // Records the digest of actor.glb once the file is written or replaced (capture, track).
+  void RecordActorDigest(const std::string& sha256);
 
   // ---- Sequences ----
   // Returns the id of the sequence named info.name, adding it when absent. An existing sequence

@@ -189,10 +189,21 @@ std::vector<std::string> Database::DanglingRows() const {
       {"frame_views row(s) of no frame",
        "frame_views v WHERE NOT EXISTS (SELECT 1 FROM frames f WHERE f.sequence_id = v.sequence_id AND "
        "f.frame_index = v.frame_index)"},
-      {"frame_views row(s) of no camera", "frame_views WHERE camera_index NOT IN (SELECT camera_index FROM cameras)"}};
+      {"frame_views row(s) of no camera", "frame_views WHERE camera_index NOT IN (SELECT camera_index FROM cameras)"},
+      // Tables written by vbc track and vbc db segment (absent until then).
+      {"tracking_sequences row(s) of no sequence",
+       "tracking_sequences WHERE sequence_id NOT IN (SELECT sequence_id FROM sequences)"},
+      {"tracking_frames row(s) of no frame",
+       "tracking_frames t WHERE NOT EXISTS (SELECT 1 FROM frames f WHERE f.sequence_id = t.sequence_id AND "
+       "f.frame_index = t.frame_index)"},
+      {"segmentation_sequences row(s) of no sequence",
+       "segmentation_sequences WHERE sequence_id NOT IN (SELECT sequence_id FROM sequences)"}};
   std::vector<std::string> problems;
-  for (const auto& [what, rows] : kChecks)
+  for (const auto& [what, rows] : kChecks) {
+    const std::string table = std::string(rows).substr(0, std::string(rows).find(' '));
+    if (!impl_->sql->TableExists(table)) continue;
     if (const int64_t n = CountRows(*impl_->sql, rows); n > 0) problems.push_back(fmt::format("{} {}", n, what));
+  }
   return problems;
 }
 

@@ -44,6 +44,7 @@ struct Database::Impl {
   std::vector<std::string> joint_names;
   ImageStoreOptions image_options;
   Json provenance;
+  std::string actor_digest;  // "" = unknown (meta has no actor_digest)
   std::unique_ptr<ImageStore> store;
   int lock_fd = -1;
   std::set<int> mp4_sequences_reset;  // incomplete mp4 sequences restarted by this process
@@ -64,6 +65,13 @@ struct Database::Impl {
     return value;
   }
   Json MetaJson(const std::string& key) { return ParseMeta(MetaValue(key), key, catalog); }
+  bool HasMeta(const std::string& key) {
+    SqliteStatement& s = sql->Prepare("SELECT 1 FROM meta WHERE key = ?");
+    s.Bind(1, key);
+    const bool found = s.Step();
+    s.Reset();
+    return found;
+  }
 
   SequenceInfo ReadSequence(SqliteStatement& s) {
     SequenceInfo info;

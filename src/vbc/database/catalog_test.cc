@@ -6,6 +6,8 @@
 #include <unistd.h>
 
 #include <chrono>
+#include <fstream>
+#include <iterator>
 #include <random>
 #include <thread>
 
@@ -288,9 +290,14 @@ TEST(CatalogTest, SigkillMidWriteLeavesNothingPartial) {
     if (WIFEXITED(status)) EXPECT_EQ(WEXITSTATUS(status), 0);
     killed += WIFSIGNALED(status);
     stored_after_kill.push_back(static_cast<int>(Database::Open(dir).TotalFrameCount()));
-    // Nothing partial: each stored frame has all its views and files.
+    // Nothing partial: each stored frame has all its views and files; verify reports only the
+    // interrupted write (the sequence incomplete, the files of the frame whose rows never came).
     const VerifyReport report = VerifyDatabase(dir);
-    EXPECT_TRUE(report.ok()) << report.ToText();
+    for (const VerifyProblem& p : report.problems) {
+      EXPECT_TRUE(p.what.find("is incomplete") != std::string::npos ||
+                  p.what.find("the catalog does not list") != std::string::npos)
+          << p.file << ": " << p.what;
+    }
   }
   // The kills did interrupt the writer.
   EXPECT_GE(killed, 2) << fmt::format("frames after each kill: {}", fmt::join(stored_after_kill, " "));
@@ -315,6 +322,60 @@ TEST(CatalogTest, SigkillMidWriteLeavesNothingPartial) {
   EXPECT_EQ(db.TotalFrameViewCount(), reference.TotalFrameViewCount());
   for (int f = 0; f < num_frames; ++f) ExpectFrameStored(db, 1, TestFrame(options, 5, f));
   EXPECT_TRUE(VerifyDatabase(dir).ok());
+}
+
+// Nine processes open or create one database at the same moment, as nine `vbc studio capture`
+// runs on one folder: one writes, every other gets the lock message (before, a creator renamed
+// its catalog over the one another had open, and a writer's cleanup removed the catalog another
+// was still building: "SQLite ... disk I/O error").
+TEST(CatalogTest, SimultaneousWritersGetTheLockMessage) {
+  const DatabaseCreateOptions options = TestOptions();
+  for (int round = 0; round < 4; ++round) {
+    const fs::path dir = FreshDatabaseDir(fmt::format("catalog_simultaneous{}", round));
+    const fs::path report_dir = FreshDatabaseDir(fmt::format("catalog_simultaneous_report{}", round));
+    fs::create_directories(report_dir);
+    std::vector<pid_t> children;
+    for (int k = 0; k < 9; ++k) {
+      const pid_t child = fork();
+      ASSERT_GE(child, 0);
+      if (child == 0) {
+        int code = 0;
+        std::string message;
+        try {
+          Database db = fs::exists(dir / kCatalogFileName) ? Database::Open(dir, /*read_only=*/false)
+                                                           : Database::Create(dir, options);
+          db.FindOrAddSequence(TestSequence(fmt::format("walk{}", k)));
+          std::this_thread::sleep_for(std::chrono::milliseconds(300));
+        } catch (const std::exception& e) {
+          message = e.what();
+          code = message.find("being written by another process") != std::string::npos ? 2 : 3;
+        }
+        if (code == 3) {
+          FILE* f = fopen((report_dir / fmt::format("child{}.txt", k)).c_str(), "w");
+          if (f) fputs(message.c_str(), f), fclose(f);
+        }
+        _exit(code);
+      }
+      children.push_back(child);
+    }
+    int writers = 0, locked = 0;
+    for (const pid_t child : children) {
+      int status = 0;
+      waitpid(child, &status, 0);
+      ASSERT_TRUE(WIFEXITED(status));
+      writers += WEXITSTATUS(status) == 0;
+      locked += WEXITSTATUS(status) == 2;
+    }
+    std::string others;
+    for (const auto& entry : fs::directory_iterator(report_dir))
+      others += entry.path().filename().string() + ": " +
+                std::string(std::istreambuf_iterator<char>(std::ifstream(entry.path()).rdbuf()), {}) + "\n";
+    EXPECT_EQ(writers + locked, 9) << "round " << round << ":\n" << others;
+    EXPECT_GE(writers, 1);
+    // Every writer's sequence is in the one catalog.
+    const Database db = Database::Open(dir);
+    EXPECT_EQ(static_cast<int>(db.Sequences().size()), writers) << "round " << round;
+  }
 }
 
 TEST(CatalogTest, NewerFormatVersionIsRefused) {

@@ -6,7 +6,9 @@
 #include <opencv2/videoio.hpp>
 #include <set>
 
+#include "vbc/database/sqlite.h"
 #include "vbc/util/exception.h"
+#include "vbc/util/sha256.h"
 
 namespace vbc {
 namespace fs = std::filesystem;
@@ -170,6 +172,45 @@ class Verifier {
   VerifyReport* report_;
 };
 
+// The actor file, when the catalog records its digest (every capture and tracking since issue 26;
+// older databases may lack the file): present, with that SHA-256.
+void CheckActorFile(const Database& db, Verifier* v) {
+  const fs::path actor = db.folder() / kDatabaseActorFileName;
+  if (db.actor_digest().empty()) return;
+  if (!fs::exists(actor)) {
+    v->Problem(actor.string(), "actor file is missing (the catalog's poses and visibility are of it)");
+    return;
+  }
+  v->Try(actor.string(), [&] {
+    const std::string digest = FileSha256Hex(actor);
+    if (digest != db.actor_digest())
+      v->Problem(actor.string(), fmt::format("SHA-256 {} is not the catalog's {}: the actor file was replaced",
+                                             digest, db.actor_digest()));
+  });
+}
+
+// Files under images/, masks/ and videos/ that no frame-view refers to: left by an interrupted
+// write (the frame whose rows were never committed, temporaries) or put there by hand.
+void CheckUnlistedFiles(const fs::path& folder, const std::set<std::string>& listed, Verifier* v) {
+  for (const char* kind : {"images", "masks", "videos"}) {
+    int64_t unlisted = 0;
+    std::string example;
+    std::error_code ec;
+    for (auto it = fs::recursive_directory_iterator(folder / kind, ec); !ec && it != fs::recursive_directory_iterator();
+         it.increment(ec)) {
+      if (!it->is_regular_file()) continue;
+      const std::string ref = it->path().lexically_relative(folder).generic_string();
+      if (listed.count(ref)) continue;
+      if (unlisted++ == 0) example = it->path().string();
+    }
+    if (unlisted > 0)
+      v->Problem((folder / kind).string(),
+                 fmt::format("{} file(s) the catalog does not list (e.g. {}): left by an interrupted write; rerun "
+                             "it to finish, or remove them",
+                             unlisted, example));
+  }
+}
+
 }  // namespace
 
 VerifyReport VerifyDatabase(const fs::path& folder, const VerifyOptions& options) {
@@ -191,6 +232,10 @@ VerifyReport VerifyDatabase(const fs::path& folder, const VerifyOptions& options
     if (seq.complete && static_cast<int>(frames.size()) != seq.num_frames)
       v.Problem(seq_place, fmt::format("complete sequence has {} of {} frames", frames.size(),
                                        seq.num_frames));
+    if (!seq.complete)
+      v.Problem(seq_place, fmt::format("is incomplete ({} of {} frames stored): an interrupted capture or "
+                                       "import; rerun the same command to finish it",
+                                       frames.size(), seq.num_frames));
     std::set<std::string> videos_checked;
     for (const int frame : frames) {
       const std::string frame_place = fmt::format("{} frame {}", seq_place, frame);
@@ -258,6 +303,15 @@ VerifyReport VerifyDatabase(const fs::path& folder, const VerifyOptions& options
     const fs::path plate = db.folder() / ImageStore::PlateRef(db.Cameras()[c].name);
     if (fs::exists(plate)) v.CheckFile(plate, [&] { db.ReadPlate(c); });
   }
+
+  CheckActorFile(db, &v);
+  std::set<std::string> listed;  // the files every frame_views row refers to (whatever its blobs)
+  v.Try(catalog, [&] {
+    SqliteConnection sql(catalog, /*read_only=*/true);
+    SqliteStatement& s = sql.Prepare("SELECT image_ref, mask_ref FROM frame_views");
+    while (s.Step()) listed.insert({s.Text(0), s.Text(1)});
+  });
+  CheckUnlistedFiles(db.folder(), listed, &v);
 
   // Rows whose reference names no row (a deleted sequences row hides its frames from the checks
   // above).

@@ -47,8 +47,10 @@ struct VerifyReport {
 // Checks a database folder: the catalog opens (format version), every referenced image and mask is
 // present and decodable with its camera's size, counts are consistent (each stored frame has one
 // view per camera; complete sequences have all their frames), blob sizes match the schema
-// (joints, poses, visibility bitsets of num_facets bits), stored values are finite and every row's
-// reference names a row (Database::DanglingRows). Never
+// (joints, poses, visibility bitsets of num_facets bits), stored values are finite, every row's
+// reference names a row (Database::DanglingRows, every table), no sequence is incomplete (an
+// interrupted capture or import), every file under images/, masks/ and videos/ is one the catalog
+// lists, and actor.glb is present with the catalog's SHA-256 (when it records one). Never
 // throws on a broken database: every problem is listed.
 VerifyReport VerifyDatabase(const std::filesystem::path& folder,
                             const VerifyOptions& options = VerifyOptions());

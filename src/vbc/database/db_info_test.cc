@@ -8,6 +8,7 @@
 #include "vbc/database/database_test_util.h"
 #include "vbc/database/sqlite.h"
 #include "vbc/util/exception.h"
+#include "vbc/util/sha256.h"
 
 namespace vbc {
 namespace {
@@ -17,8 +18,9 @@ using testing::TestFrame;
 using testing::TestOptions;
 using testing::TestSequence;
 
-// Two sequences: "walk" complete with 3 frames, "run" with 2 of 4 frames.
-fs::path MakeDatabase(const std::string& name) {
+// Two sequences: "walk" complete with 3 frames, "run" of 4 frames, complete or with 2 stored (an
+// interrupted capture).
+fs::path MakeDatabase(const std::string& name, bool run_complete = true) {
   const fs::path dir = FreshDatabaseDir(name);
   const DatabaseCreateOptions options = TestOptions();
   Database db = Database::Create(dir, options);
@@ -26,7 +28,8 @@ fs::path MakeDatabase(const std::string& name) {
   for (int f = 0; f < 3; ++f) db.WriteFrame(walk, TestFrame(options, 1, f));
   db.MarkSequenceComplete(walk);
   const int run = db.FindOrAddSequence(TestSequence("run", 4));
-  for (int f = 0; f < 2; ++f) db.WriteFrame(run, TestFrame(options, 2, f));
+  for (int f = 0; f < (run_complete ? 4 : 2); ++f) db.WriteFrame(run, TestFrame(options, 2, f));
+  if (run_complete) db.MarkSequenceComplete(run);
   return dir;
 }
 
@@ -41,7 +44,7 @@ bool HasProblem(const VerifyReport& report, const std::string& file_part,
 }
 
 TEST(DbInfoTest, JsonHasTheCounts) {
-  const fs::path dir = MakeDatabase("db_info_json");
+  const fs::path dir = MakeDatabase("db_info_json", /*run_complete=*/false);
   const Database db = Database::Open(dir);
   const Json info = DatabaseInfoJson(db);
   EXPECT_EQ(info["cameras"], 3);
@@ -66,8 +69,8 @@ TEST(DbInfoTest, VerifyPassesOnAGoodDatabase) {
   const fs::path dir = MakeDatabase("db_verify_good");
   const VerifyReport report = VerifyDatabase(dir);
   EXPECT_TRUE(report.ok()) << report.ToText();
-  EXPECT_EQ(report.frame_views_checked, 15);
-  EXPECT_EQ(report.files_checked, 30);
+  EXPECT_EQ(report.frame_views_checked, 21);
+  EXPECT_EQ(report.files_checked, 42);
   EXPECT_TRUE(report.ToJson()["ok"].get<bool>());
 }
 
@@ -124,6 +127,62 @@ TEST(DbInfoTest, VerifyFindsRowsThatReferToNoRow) {
   EXPECT_TRUE(HasProblem(report, "catalog", "true_poses row(s) of no sequence")) << report.ToText();
 }
 
+// `db verify` said OK on a half-imported database (issue 26): an incomplete sequence is a problem,
+// and so are the files of a frame whose rows a kill kept from the catalog.
+TEST(DbInfoTest, VerifyFindsIncompleteSequencesAndFilesTheCatalogDoesNotList) {
+  const fs::path dir = MakeDatabase("db_verify_incomplete", /*run_complete=*/false);
+  cv::imwrite((dir / "images/run/c0/000002.png").string(), cv::Mat(48, 64, CV_8UC3, cv::Scalar::all(5)));
+  const VerifyReport report = VerifyDatabase(dir);
+  EXPECT_TRUE(HasProblem(report, "sequence 'run'", "is incomplete (2 of 4 frames stored)")) << report.ToText();
+  EXPECT_TRUE(HasProblem(report, "images", "1 file(s) the catalog does not list (e.g.")) << report.ToText();
+  EXPECT_TRUE(HasProblem(report, "", "images/run/c0/000002.png")) << report.ToText();
+  EXPECT_EQ(report.num_problems, 2) << report.ToText();
+}
+
+// `db verify` said OK without actor.glb (issue 26): a database that records its actor's digest
+// needs the file, with that digest.
+TEST(DbInfoTest, VerifyChecksTheActorFile) {
+  const fs::path dir = MakeDatabase("db_verify_actor");
+  EXPECT_TRUE(VerifyDatabase(dir).ok()) << "no digest recorded (a database made before it was): no actor needed";
+  {
+    std::ofstream(dir / kDatabaseActorFileName, std::ios::binary) << "the actor's bytes";
+    Database db = Database::Open(dir, /*read_only=*/false);
+    db.RecordActorDigest(Sha256Hex("the actor's bytes"));
+  }
+  EXPECT_EQ(Database::Open(dir).actor_digest(), Sha256Hex("the actor's bytes"));
+  EXPECT_TRUE(VerifyDatabase(dir).ok()) << VerifyDatabase(dir).ToText();
+  { std::ofstream(dir / kDatabaseActorFileName, std::ios::binary) << "another actor"; }
+  VerifyReport report = VerifyDatabase(dir);
+  EXPECT_EQ(report.num_problems, 1) << report.ToText();
+  EXPECT_TRUE(HasProblem(report, "actor.glb", "is not the catalog's")) << report.ToText();
+  fs::remove(dir / kDatabaseActorFileName);
+  report = VerifyDatabase(dir);
+  EXPECT_EQ(report.num_problems, 1) << report.ToText();
+  EXPECT_TRUE(HasProblem(report, "actor.glb", "actor file is missing")) << report.ToText();
+}
+
+// Rows of the tables `vbc track` and `vbc db segment` write are checked too.
+TEST(DbInfoTest, VerifyChecksTheReferencesOfEveryTable) {
+  const fs::path dir = MakeDatabase("db_verify_every_table");
+  {
+    Database db = Database::Open(dir, /*read_only=*/false);
+    db.WriteSegmentation(1, Json{{"method", "test"}});
+  }
+  EXPECT_TRUE(VerifyDatabase(dir).ok());
+  {
+    SqliteConnection sql((dir / kCatalogFileName).string(), false);
+    sql.Exec("INSERT INTO segmentation_sequences (sequence_id, summary) VALUES (9, '{}')");
+    sql.Exec("CREATE TABLE IF NOT EXISTS tracking_frames (sequence_id INTEGER NOT NULL, frame_index INTEGER NOT NULL, "
+             "residual REAL NOT NULL, confidence REAL NOT NULL, status TEXT NOT NULL, "
+             "PRIMARY KEY (sequence_id, frame_index)) WITHOUT ROWID");
+    sql.Exec("INSERT INTO tracking_frames VALUES (1, 7, 0, 1, 'tracked')");
+  }
+  const VerifyReport report = VerifyDatabase(dir);
+  EXPECT_TRUE(HasProblem(report, "catalog", "1 segmentation_sequences row(s) of no sequence")) << report.ToText();
+  EXPECT_TRUE(HasProblem(report, "catalog", "1 tracking_frames row(s) of no frame")) << report.ToText();
+  EXPECT_EQ(report.num_problems, 2) << report.ToText();
+}
+
 TEST(DbInfoTest, VerifyFindsWrongSizesBrokenBlobsAndNaN) {
   const fs::path dir = MakeDatabase("db_verify_blobs");
   {
@@ -149,8 +208,11 @@ TEST(DbInfoTest, VerifyFindsWrongSizesBrokenBlobsAndNaN) {
   EXPECT_TRUE(HasProblem(report, "sequence 1 frame 1 camera 0", "visibility")) << report.ToText();
   EXPECT_TRUE(HasProblem(report, "camera 'c2'", "not finite")) << report.ToText();
   EXPECT_TRUE(HasProblem(report, "frame 1 camera 1", "no such frame-view")) << report.ToText();
-  EXPECT_TRUE(HasProblem(report, "catalog", "14 frame-views for 5 frames")) << report.ToText();
-  EXPECT_EQ(report.num_problems, 5) << report.ToText();
+  EXPECT_TRUE(HasProblem(report, "catalog", "20 frame-views for 7 frames")) << report.ToText();
+  // The lost view's image and mask are files the catalog no longer lists.
+  EXPECT_TRUE(HasProblem(report, "images", "1 file(s) the catalog does not list")) << report.ToText();
+  EXPECT_TRUE(HasProblem(report, "masks", "1 file(s) the catalog does not list")) << report.ToText();
+  EXPECT_EQ(report.num_problems, 7) << report.ToText();
 }
 
 TEST(DbInfoTest, VerifyReportsANewerFormatVersion) {

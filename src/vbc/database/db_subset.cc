@@ -6,6 +6,7 @@
 
 #include "vbc/database/catalog.h"
 #include "vbc/util/exception.h"
+#include "vbc/util/sha256.h"
 #include "vbc/util/progress.h"
 
 namespace vbc {
@@ -80,6 +81,7 @@ SubsetSummary WriteDatabaseSubset(const SubsetOptions& options, const fs::path& 
   std::error_code ec;
   if (fs::exists(database / kDatabaseActorFileName)) fs::copy_file(database / kDatabaseActorFileName, output / kDatabaseActorFileName, ec);
   if (ec) throw InputError((output / kDatabaseActorFileName).string(), "", "cannot copy the actor: " + ec.message());
+  if (fs::exists(output / kDatabaseActorFileName)) out.RecordActorDigest(FileSha256Hex(output / kDatabaseActorFileName));
 
   SubsetSummary summary;
   summary.cameras = static_cast<int>(cameras.size());
