@@ -17,11 +17,13 @@
 #include "vbc/raster/rasterizer.h"
 #include "vbc/raster/visibility.h"
 #include "vbc/studio/rig.h"
+#include "vbc/util/atomic_file.h"
 #include "vbc/util/exception.h"
 #include "vbc/util/limits.h"
 #include "vbc/util/logging.h"
 #include "vbc/util/parallel.h"
 #include "vbc/util/progress.h"
+#include "vbc/util/sha256.h"
 #include "vbc/util/timer.h"
 
 namespace vbc {
@@ -138,6 +140,34 @@ uint64_t HashName(const std::string& s) {
   return h;
 }
 
+// Refuses to resume a capture into a database filmed with another actor (the SHA-256 of its
+// actor file: actor_captured.glb when `vbc track` replaced actor.glb, else the catalog's record, or
+// actor.glb itself for a database made before the record) or stored otherwise (format, quality,
+// tracked or not): the frames of two runs would mix.
+void CheckCanResume(const Database& db, const CaptureOptions& options, const std::string& actor_name,
+                    const std::string& actor_digest) {
+  const fs::path& folder = db.folder();
+  auto refuse = [&](const std::string& what) {
+    throw InputError(folder.string(), "", what + ": resume with the same settings, or capture into another folder");
+  };
+  const ImageStoreOptions& stored = db.image_options();
+  if (stored.format != options.images.format)
+    refuse(fmt::format("stores its images as {}, this run asks for --format {}", ImageFormatName(stored.format),
+                       ImageFormatName(options.images.format)));
+  if (stored.format == ImageFormat::kJpeg && stored.jpeg_quality != options.images.jpeg_quality)
+    refuse(fmt::format("stores JPEG quality {}, this run asks for {}", stored.jpeg_quality, options.images.jpeg_quality));
+  if (db.tracked() == options.untracked)
+    refuse(db.tracked() ? "holds tracked poses, this run is --untracked" : "is untracked, this run stores tracked poses");
+  std::string filmed_with = db.actor_digest();
+  if (fs::exists(folder / kDatabaseCapturedActorFileName))
+    filmed_with = FileSha256Hex(folder / kDatabaseCapturedActorFileName);
+  else if (filmed_with.empty() && fs::exists(folder / kDatabaseActorFileName))
+    filmed_with = FileSha256Hex(folder / kDatabaseActorFileName);
+  if (!filmed_with.empty() && filmed_with != actor_digest)
+    refuse(fmt::format("was filmed with another actor than '{}' (actor SHA-256 {}, this run's {})", actor_name,
+                       filmed_with, actor_digest));
+}
+
 }  // namespace
 
 // The studio films its empty set once per camera, as a real studio shoots clean plates for
@@ -208,7 +238,9 @@ CaptureSummary CaptureDatabase(const CaptureOptions& options, const Actor& actor
   const AlignedBox3 box = BoundingBox(actor.mesh.positions);
   CheckRigSeesActor(cameras, box, options.rig);
 
-  // Database: open to resume, or create.
+  // Database: open to resume (the same actor and storage), or create.
+  const std::string actor_glb = ActorGlbBytes(actor);
+  const std::string actor_digest = Sha256Hex(actor_glb);
   std::optional<Database> db;
   if (fs::exists(folder / kCatalogFileName)) {
     db.emplace(Database::Open(folder, /*read_only=*/false));
@@ -219,6 +251,7 @@ CaptureSummary CaptureDatabase(const CaptureOptions& options, const Actor& actor
              stored[i].height == cameras[i].height;
     }
     if (!same) throw InputError(folder.string(), "", "exists with a different camera rig; choose another folder");
+    CheckCanResume(*db, options, actor.name, actor_digest);
     VBC_LOG_INFO("resuming the capture in {}", folder.string());
   } else {
     DatabaseCreateOptions create;
@@ -245,7 +278,8 @@ CaptureSummary CaptureDatabase(const CaptureOptions& options, const Actor& actor
     db.emplace(Database::Create(folder, create));
   }
   // The tracked template mesh travels with the database: retrieval poses it for the query.
-  if (!fs::exists(folder / kDatabaseActorFileName)) SaveActorGlb(actor, folder / kDatabaseActorFileName);
+  if (!fs::exists(folder / kDatabaseActorFileName)) WriteBytesAtomically(folder / kDatabaseActorFileName, actor_glb);
+  if (db->actor_digest().empty()) db->RecordActorDigest(FileSha256Hex(folder / kDatabaseActorFileName));
 
   int total = 0;
   for (const PlannedSequence& s : plan) total += s.truth.num_frames();

@@ -8,8 +8,10 @@
 #include "vbc/camera/calibration_io.h"
 #include "vbc/database/catalog.h"
 #include "vbc/database/db_info.h"
+#include "vbc/database/sqlite.h"
 #include "vbc/raster/rasterizer.h"
 #include "vbc/util/exception.h"
+#include "vbc/util/sha256.h"
 #include "vbc/util/test_paths.h"
 
 namespace vbc {
@@ -127,6 +129,42 @@ TEST_F(CaptureTest, RerunSkipsStoredFramesAndAddsNothing) {
   const Database db = Database::Open(dir / "db", true);
   EXPECT_EQ(db.TotalFrameCount(), 16);
   EXPECT_EQ(db.TotalFrameViewCount(), 48);
+}
+
+// Resuming a capture into a database filmed with another actor (the same mesh) mixed the two, and
+// a different --format was ignored (issue 26): the catalog records actor.glb's SHA-256 and the
+// storage, and a resume that differs is refused naming both.
+TEST_F(CaptureTest, ResumeRefusesAnotherActorOrStorage) {
+  const fs::path dir = testing::TempDir("capture_resume_mismatch");
+  fs::remove_all(dir / "db");
+  CaptureOptions o = TinyOptions(dir);
+  o.motions = {"builtin:walk"};
+  o.directions = 1;
+  o.frames = "2";
+  CaptureDatabase(o, *actor_, dir / "db");
+  EXPECT_EQ(Database::Open(dir / "db").actor_digest(), FileSha256Hex(dir / "db" / kDatabaseActorFileName));
+  EXPECT_TRUE(VerifyDatabase(dir / "db").ok());
+
+  Actor other = *actor_;
+  other.name = "another_actor";
+  std::string message = testing::InputErrorMessage([&] { CaptureDatabase(o, other, dir / "db"); });
+  EXPECT_NE(message.find("another actor than 'another_actor'"), std::string::npos) << message;
+  CaptureOptions jpeg = o;
+  jpeg.images.format = ImageFormat::kJpeg;
+  message = testing::InputErrorMessage([&] { CaptureDatabase(jpeg, *actor_, dir / "db"); });
+  EXPECT_NE(message.find("stores its images as png, this run asks for --format jpeg"), std::string::npos) << message;
+  EXPECT_EQ(CaptureDatabase(o, *actor_, dir / "db").frames_written, 0);
+
+  // A database made before the digest was recorded: actor.glb stands for it, and is recorded.
+  {
+    SqliteConnection sql((dir / "db" / kCatalogFileName).string(), false);
+    sql.Exec("DELETE FROM meta WHERE key = 'actor_digest'");
+  }
+  EXPECT_EQ(Database::Open(dir / "db").actor_digest(), "");
+  message = testing::InputErrorMessage([&] { CaptureDatabase(o, other, dir / "db"); });
+  EXPECT_NE(message.find("another actor"), std::string::npos) << message;
+  EXPECT_EQ(CaptureDatabase(o, *actor_, dir / "db").frames_written, 0);
+  EXPECT_EQ(Database::Open(dir / "db").actor_digest(), FileSha256Hex(dir / "db" / kDatabaseActorFileName));
 }
 
 TEST_F(CaptureTest, BadInputs) {

@@ -12,6 +12,7 @@
 #include "vbc/pipeline/track_inputs.h"
 #include "vbc/tracking/sequence_tracker.h"
 #include "vbc/util/exception.h"
+#include "vbc/util/sha256.h"
 #include "vbc/util/logging.h"
 #include "vbc/util/parallel.h"
 #include "vbc/util/progress.h"
@@ -238,6 +239,7 @@ TrackDatabaseSummary TrackDatabase(const TrackDatabaseOptions& options, const fs
       const fs::path captured = folder / kDatabaseCapturedActorFileName;
       if (fs::exists(stored) && !fs::exists(captured)) fs::copy_file(stored, captured);
       SaveActorGlb(actor, stored);
+      db.RecordActorDigest(FileSha256Hex(stored));
     }
     actor_stored = true;
     summary.sequences.push_back(std::move(q));
