@@ -194,26 +194,89 @@ Inspection Inspect(const OutputFolderOptions& options, const fs::path& folder) {
   return inspection;
 }
 
+// --overwrite keeps the earlier result until the new one is finished: its files are moved into
+// this hidden subfolder (kMovedMarker inside once all are), restored by the next run when the new
+// result stays unfinished, and removed by FinishOutputFolder. A kill thus leaves the old result
+// (here, restored by the next run) or the new one.
+constexpr const char* kPreviousFolder = ".vbc-previous";
+constexpr const char* kMovedMarker = ".moved";
+
+// Renames `from` to `to` (creating its folder); InputError naming both when that fails.
+void Move(const fs::path& from, const fs::path& to) {
+  std::error_code ec;
+  fs::create_directories(to.parent_path(), ec);
+  fs::rename(from, to, ec);
+  if (ec) throw InputError(from.string(), "", fmt::format("cannot move it to {}: {}", to.string(), ec.message()));
+}
+
+// Moves the earlier result's files into kPreviousFolder (after the folder is marked unfinished).
+void MoveAside(const fs::path& folder, const std::vector<fs::path>& result) {
+  const fs::path previous = folder / kPreviousFolder;
+  std::error_code ec;
+  fs::remove_all(previous, ec);
+  for (const fs::path& file : result) Move(file, previous / file.lexically_relative(folder));
+  WriteBytesAtomically(previous / kMovedMarker, "");
+}
+
+// What a killed --overwrite run left in kPreviousFolder, put right: the earlier result back in
+// place of an unfinished new one (or of a move that was interrupted), or, when the new one was
+// finished, the folder removed.
+void RestorePrevious(const OutputFolderOptions& options, const fs::path& folder) {
+  const fs::path previous = folder / kPreviousFolder;
+  std::error_code ec;
+  if (!fs::is_directory(previous, ec)) return;
+  const bool moved = fs::exists(previous / kMovedMarker, ec);
+  const bool unfinished = fs::exists(folder / kUnfinishedMarker, ec);
+  if (moved && !unfinished) {
+    fs::remove_all(previous, ec);
+    return;
+  }
+  if (moved) {  // the unfinished new result and its temporaries
+    const FolderContents contents = ListContents(options, folder);
+    for (const fs::path& file : contents.result) Remove(file);
+    for (const fs::path& file : contents.temporaries) fs::remove(file, ec);
+  }
+  fs::remove(previous / kMovedMarker, ec);
+  std::vector<fs::path> files;
+  for (auto it = fs::recursive_directory_iterator(previous, ec); !ec && it != fs::recursive_directory_iterator();
+       it.increment(ec))
+    if (it->is_regular_file()) files.push_back(it->path());
+  for (const fs::path& file : files) Move(file, folder / file.lexically_relative(previous));
+  fs::remove_all(previous, ec);
+  fs::remove(folder / kUnfinishedMarker, ec);
+  VBC_LOG_INFO("{}: restored the earlier result an interrupted --overwrite run was replacing ({} files)",
+               folder.string(), files.size());
+}
+
 }  // namespace
 
 void CheckOutputFolder(const OutputFolderOptions& options, const fs::path& folder) { Inspect(options, folder); }
 
 OutputFolderSummary PrepareOutputFolder(const OutputFolderOptions& options, const fs::path& folder) {
+  if (!folder.empty()) CheckOutsideInputs(folder, options.inputs);  // before RestorePrevious changes anything
+  RestorePrevious(options, folder);
   const Inspection inspection = Inspect(options, folder);
   OutputFolderSummary summary;
   if (!inspection.exists) CreateFolder(folder);
-  // Marked unfinished before anything is removed: a kill from here on leaves a folder that readers
-  // refuse and the next run of the command replaces.
+  // Marked unfinished before anything is moved or removed: a kill from here on leaves a folder
+  // that readers refuse and the next run of the command puts right (RestorePrevious) or replaces.
   WriteBytesAtomically(folder / kUnfinishedMarker, options.command + "\n");
-  for (const fs::path& file : inspection.contents.result) Remove(file);
+  // A finished earlier result is kept aside until the new one is finished; an unfinished one goes.
+  if (inspection.unfinished) {
+    for (const fs::path& file : inspection.contents.result) Remove(file);
+  } else if (!inspection.contents.result.empty()) {
+    MoveAside(folder, inspection.contents.result);
+  }
   summary.removed_files = static_cast<int>(inspection.contents.result.size());
   for (const fs::path& file : inspection.contents.temporaries) {
     std::error_code ec;
     summary.removed_temporaries += fs::remove(file, ec) ? 1 : 0;
   }
   if (summary.removed_files > 0)
-    VBC_LOG_INFO("{}: removed the {}earlier result ({} files)", folder.string(),
-                 inspection.unfinished ? "unfinished " : "", summary.removed_files);
+    VBC_LOG_INFO("{}: {} ({} files)", folder.string(),
+                 inspection.unfinished ? "removed the unfinished earlier result"
+                                       : "moved the earlier result aside until the new one is finished",
+                 summary.removed_files);
   if (summary.removed_temporaries > 0)
     VBC_LOG_INFO("{}: removed {} temporary files of an interrupted run", folder.string(), summary.removed_temporaries);
   return summary;
@@ -223,6 +286,7 @@ void FinishOutputFolder(const fs::path& folder) {
   std::error_code ec;
   fs::remove(folder / kUnfinishedMarker, ec);
   if (ec) throw InputError((folder / kUnfinishedMarker).string(), "", "cannot remove: " + ec.message());
+  fs::remove_all(folder / kPreviousFolder, ec);  // the result the new one replaced
 }
 
 void CheckCompleteResult(const fs::path& folder, int num_frames) {

@@ -12,8 +12,10 @@
 //  2. refuses a folder holding another command's result (a ground truth for `vbc synth`), even
 //     with --overwrite;
 //  3. refuses a folder holding an earlier result of the same command unless `overwrite`, or unless
-//     that result is unfinished (kUnfinishedMarker: the run was killed); otherwise removes that
-//     result's own files, summary.json first;
+//     that result is unfinished (kUnfinishedMarker: the run was killed); otherwise removes an
+//     unfinished result's own files, and moves a finished one's into the hidden .vbc-previous/,
+//     which FinishOutputFolder removes and the next run restores when the new result stays
+//     unfinished: a kill leaves the old result or the new one;
 //  4. removes stale temporary files of the atomic writer (atomic_file.h) a killed run left;
 //  5. marks the folder unfinished until FinishOutputFolder, so that readers (`vbc eval`, `vbc
 //     compare`, `vbc report`) refuse a half-written result instead of scoring it.
@@ -55,7 +57,8 @@ OutputFolderSummary PrepareOutputFolder(const OutputFolderOptions& options, cons
 // work to do before it writes.
 void CheckOutputFolder(const OutputFolderOptions& options, const std::filesystem::path& folder);
 
-// Removes the unfinished marker; call after summary.json is written.
+// Removes the unfinished marker, then the result the new one replaced (.vbc-previous/); call
+// after summary.json is written.
 void FinishOutputFolder(const std::filesystem::path& folder);
 
 // InputError naming both when the folder `output` is, or is inside, one of `inputs` (folders;

@@ -3,6 +3,8 @@
 #include <gtest/gtest.h>
 
 #include <fstream>
+#include <iterator>
+#include <map>
 
 #include "vbc/util/atomic_file.h"
 #include "vbc/util/json_io.h"
@@ -87,7 +89,74 @@ TEST(OutputFolder, OverwriteRemovesTheEarlierResultAndTemporariesOnly) {
   std::vector<std::string> left;
   for (const auto& e : fs::recursive_directory_iterator(dir)) left.push_back(fs::relative(e.path(), dir).string());
   std::sort(left.begin(), left.end());
-  EXPECT_EQ(left, (std::vector<std::string>{".vbc-unfinished", "debug", "notes", "notes/keep.png", "plan.json"}));
+  // The earlier result is kept aside until the new one is finished.
+  EXPECT_EQ(left, (std::vector<std::string>{".vbc-previous", ".vbc-previous/.moved", ".vbc-previous/debug",
+                                            ".vbc-previous/debug/sources_000000.png",
+                                            ".vbc-previous/frame_000000.png", ".vbc-previous/frame_000001.png",
+                                            ".vbc-previous/frame_000002.png", ".vbc-previous/summary.json",
+                                            ".vbc-previous/video.mp4", ".vbc-unfinished", "debug", "notes",
+                                            "notes/keep.png", "plan.json"}));
+  FinishOutputFolder(dir);
+  EXPECT_FALSE(fs::exists(dir / ".vbc-previous"));
+}
+
+// The files of a result folder with their contents (the hidden ones too), for comparisons.
+std::map<std::string, std::string> Contents(const fs::path& dir) {
+  std::map<std::string, std::string> files;
+  for (const auto& e : fs::recursive_directory_iterator(dir))
+    if (e.is_regular_file())
+      files[fs::relative(e.path(), dir).string()] =
+          std::string(std::istreambuf_iterator<char>(std::ifstream(e.path()).rdbuf()), {});
+  return files;
+}
+
+// --overwrite killed at any moment (issue 26 item 3) leaves the old result or the new one: the old
+// one is moved aside, not removed, until the new one is finished, and the next run restores it
+// when the new one is unfinished (before, a kill left a folder with neither).
+TEST(OutputFolder, OverwriteKilledAtAnyMomentKeepsTheOldResultOrTheNew) {
+  OutputFolderOptions overwrite = SynthLike();
+  overwrite.overwrite = true;
+  const fs::path dir = FreshDir("overwrite_killed");
+  WriteEarlierResult(dir);
+  fs::remove(dir / ".frame_000005.tmp28308-10.png");
+  const std::map<std::string, std::string> old_result = Contents(dir);
+  auto expect_old_result_after_next_run = [&](const std::string& when) {
+    // The next run, even one refused (no --overwrite), first puts the old result back.
+    EXPECT_NE(testing::InputErrorMessage([&] { PrepareOutputFolder(SynthLike(), dir); }).find("--overwrite"),
+              std::string::npos)
+        << when;
+    EXPECT_EQ(Contents(dir), old_result) << when;
+    EXPECT_NO_THROW(CheckCompleteResult(dir, 3)) << when;
+  };
+
+  // Killed while writing the new result: 1 of its frames written, the old one aside.
+  PrepareOutputFolder(overwrite, dir);
+  Touch(dir / "frame_000000.png", "new");
+  Touch(dir / ".frame_000001.tmp99-1.png", "half");
+  expect_old_result_after_next_run("killed while writing the new result");
+
+  // Killed while moving the old result aside: marked unfinished, two of its files moved.
+  WriteBytesAtomically(dir / kUnfinishedMarker, "vbc synth\n");
+  fs::create_directories(dir / ".vbc-previous");
+  fs::rename(dir / "summary.json", dir / ".vbc-previous" / "summary.json");
+  fs::rename(dir / "video.mp4", dir / ".vbc-previous" / "video.mp4");
+  expect_old_result_after_next_run("killed while moving the old result aside");
+
+  // Finished: the new result alone; killed before the old one was removed: removed by the next run.
+  PrepareOutputFolder(overwrite, dir);
+  for (int i = 0; i < 2; ++i) Touch(dir / fmt::format("frame_{:06d}.png", i), "new");
+  WriteJsonFile(dir / "summary.json", Json{{"written_by", "vbc synth"}, {"frames", 2}});
+  fs::remove(dir / kUnfinishedMarker);  // FinishOutputFolder killed after its first step
+  const std::map<std::string, std::string> new_result = [&] {
+    std::map<std::string, std::string> c = Contents(dir);
+    for (auto it = c.begin(); it != c.end();) it = it->first.rfind(".vbc-previous", 0) == 0 ? c.erase(it) : ++it;
+    return c;
+  }();
+  EXPECT_NO_THROW(CheckCompleteResult(dir, 2));
+  EXPECT_NE(testing::InputErrorMessage([&] { PrepareOutputFolder(SynthLike(), dir); }).find("--overwrite"),
+            std::string::npos);
+  EXPECT_EQ(Contents(dir), new_result);
+  EXPECT_FALSE(fs::exists(dir / ".vbc-previous"));
 }
 
 // Inputs overwritten (issue 26): `vbc synth -o GT` would replace a ground truth; refused even with
