@@ -418,7 +418,7 @@ int main(int argc, char** argv) {
     c->add_flag("--no-head", no_head, "Warp the head with the body instead of from its own source");
     c->add_flag("--no-relight", no_relight, "Copy source colours as lit in the source's pose (no relighting by the database's fitted studio lighting)");
     c->add_flag("--no-part-lighting", no_part_lighting, "Fit one studio lighting for the whole body (default: per body part, drawn toward the whole body's)");
-    c->add_option("--lighting-frames", so.relight.lighting_frames, "Frames of every database sequence the studio lighting is fitted on (cached in DB/lighting.json)")->capture_default_str();
+    c->add_option("--lighting-frames", so.relight.lighting_frames, "Frames of every database sequence the studio lighting is fitted on (cached in lighting.json beside the plan)")->capture_default_str();
     c->add_option("--relight-max-gain", so.relight.max_gain, "Largest relighting gain per channel (and smallest: its inverse)")->capture_default_str();
     c->add_option("--temporal-filter", so.temporal_filter.radius, "Full mode: average each frame with the same surface points in N frames on each side (0 = off)")->capture_default_str();
     c->add_option("--temporal-filter-sigma", so.temporal_filter.sigma_frames, "Temporal weight of the filter: exp(-k^2 / (2 sigma^2)) for the frame k away")->capture_default_str();
@@ -431,6 +431,7 @@ int main(int argc, char** argv) {
     c->add_option("--source-cache-mb", so.sources.cache_mb, "Decoded source views kept for reuse, MiB (0 = none; 4.4 MiB per 640x480 view; pixels do not depend on it)")->capture_default_str();
     c->add_flag("--debug", so.debug_layers, "Also write debug/ layers (sources, holes, ignored source pixels)");
     c->add_flag("--no-video", no_video, "Skip video.mp4");
+    c->add_flag("--cache-lighting", synth_options.cache_lighting, "Cache the fitted studio lighting in the database (DB/lighting.json, for every plan of it; default: beside the plan, the database is only read)");
     c->add_flag("--overwrite", synth_options.overwrite, "Replace an earlier synth result in the output folder (else it is refused): its frames, video.mp4, summary.json and debug/ are removed first");
   }
   synth_cmd->add_option("--plan", synth_options.plan, "plan.json (vbc retrieve)")->required()->check(CLI::ExistingFile);

@@ -66,7 +66,7 @@ TEST(SynthKill, KilledAndRerunEqualsUninterrupted) {
     return std::vector<std::string>{"--threads", "2", "synth", "--plan", (dir / "plan.json").string(), "-o",
                                     out.string()};
   };
-  // The first run fits the database's lighting; time the second, cached one.
+  // The first run fits the lighting (cached beside the plan); time the second, cached one.
   ASSERT_EQ(WaitVbc(SpawnVbc(synth_args(dir / "warmup"))), 0);
   const auto start = std::chrono::steady_clock::now();
   ASSERT_EQ(WaitVbc(SpawnVbc(synth_args(dir / "reference"))), 0);

@@ -80,13 +80,23 @@ Json LightingCacheKey(const Database& database, const Actor& actor, const SynthO
 LightingModel DatabaseLighting(const Database& database, const Actor& actor, const ConnectedParts& connected,
                                const SynthOptions& o, const std::vector<uint8_t>& closed_faces,
                                const ShadowCaster& caster, Json* summary) {
-  const std::filesystem::path path = database.folder() / "lighting.json";
+  // DB/lighting.json (written by --cache-lighting, or by vbc before issue 26), then the cache file,
+  // whose key also names the database (one plan folder may serve several databases).
+  namespace fs = std::filesystem;
+  const fs::path in_database = database.folder() / "lighting.json";
   const Json key = LightingCacheKey(database, actor, o);
-  std::error_code ec;
-  if (std::filesystem::exists(path, ec)) {
+  const bool cache_in_database =
+      !o.relight.cache_file.empty() && fs::weakly_canonical(o.relight.cache_file) == fs::weakly_canonical(in_database);
+  Json cache_key = key;
+  if (!cache_in_database) cache_key["database"] = fs::absolute(database.folder()).lexically_normal().string();
+  std::vector<std::pair<fs::path, Json>> caches = {{in_database, key}};
+  if (!o.relight.cache_file.empty() && !cache_in_database) caches.emplace_back(o.relight.cache_file, cache_key);
+  for (const auto& [path, wanted] : caches) {
+    std::error_code ec;
+    if (!fs::exists(path, ec)) continue;
     try {
       Json cached = ReadJsonFile(path);
-      if (cached.value("key", Json()) == key) {
+      if (cached.value("key", Json()) == wanted) {
         const LightingModel model =
             cached.value("valid", false) ? LightingModel::FromJson(cached.at("model"), path.string()) : LightingModel();
         *summary = std::move(cached);
@@ -109,15 +119,16 @@ LightingModel DatabaseLighting(const Database& database, const Actor& actor, con
                fit.samples, fit.vertices, timer.ElapsedMs() / 1000, fit.median_flat, fit.median_fitted,
                fit.model.valid() ? "" : " (too few samples: no relighting)");
   Json cache = fit.ToJson();
-  cache["key"] = key;
+  cache["key"] = cache_key;
   *summary = cache;
   (*summary)["source"] = "fitted";
   (*summary)["fit_ms"] = timer.ElapsedMs();
+  if (o.relight.cache_file.empty()) return fit.model;
   try {
-    WriteJsonFile(path, cache);
-    (*summary)["file"] = path.string();
+    WriteJsonFile(o.relight.cache_file, cache);
+    (*summary)["file"] = o.relight.cache_file.string();
   } catch (const std::exception& e) {
-    VBC_LOG_WARN("could not cache the lighting in {}: {}", path.string(), e.what());
+    VBC_LOG_WARN("could not cache the lighting in {}: {}", o.relight.cache_file.string(), e.what());
   }
   return fit.model;
 }

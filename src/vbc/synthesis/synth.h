@@ -38,8 +38,8 @@
 // Relighting (all modes, an addition to the paper; lighting.h): every colour a warp or F_static
 // copies is multiplied by the studio lighting's irradiance at its surface point in the target
 // pose over that in the source's pose (normal and self-shadow from the main light), and divided
-// by the source camera's colour response; the lighting is fitted once per database (cached in
-// DB/lighting.json). The filter relights its taps to the centre frame's pose.
+// by the source camera's colour response; the lighting is fitted once per database (cached
+// beside the plan, or in DB/lighting.json with --cache-lighting; database_lighting.h). The filter relights its taps to the centre frame's pose.
 // Modes: `full` (all of the above), `static` (F_static only), `best-frame` (per frame the plan's
 // best-visibility frame and its nearest cameras, no head source, no temporal blending, colour
 // matching of sequences or temporal filter).

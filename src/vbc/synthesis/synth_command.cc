@@ -183,6 +183,8 @@ Json RunSynth(const SynthCommandOptions& options) {
   const QueryEvaluation evaluation = EvaluateQuery(query, actor, query_file.parent_path());
 
   SynthOptions synth = options.synth;
+  synth.relight.cache_file = options.cache_lighting ? db_folder / "lighting.json"
+                                                    : fs::absolute(options.plan).parent_path() / "lighting.json";
   if (!options.shadow_light_given) {
     if (const std::optional<MainLight> light = EstimatedMainLight(database)) {
       synth.scene.light_dir = light->to_light;

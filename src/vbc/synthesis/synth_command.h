@@ -38,6 +38,9 @@ struct SynthCommandOptions {
   bool write_video = true;
   // Replace an earlier synth result in `output` (else it is refused).
   bool overwrite = false;
+  // Cache the fitted studio lighting in the database (DB/lighting.json), for every plan of it; by
+  // default it is cached beside the plan (lighting.json) and the database is only read.
+  bool cache_lighting = false;
   bool quiet = false;
 };
 

@@ -101,7 +101,8 @@ void RelightOptions::Check() const {
 }
 
 Json RelightOptions::ToJson() const {
-  return {{"enabled", enabled}, {"lighting_frames", lighting_frames}, {"per_part", per_part}, {"max_gain", max_gain}};
+  return {{"enabled", enabled}, {"lighting_frames", lighting_frames}, {"per_part", per_part}, {"max_gain", max_gain},
+          {"cache_file", cache_file.string()}};
 }
 
 void AlphaOptions::Check() const {

@@ -4,6 +4,8 @@
 // docs/results.md.
 #pragma once
 
+#include <filesystem>
+
 #include <string>
 
 #include <opencv2/core.hpp>
@@ -128,12 +130,16 @@ struct ColorMatchOptions {
 
 // Relighting (relighting.h, an addition to the paper): every copied colour multiplied by the
 // studio lighting's irradiance at its surface point in the target pose over that in the source's
-// pose; the lighting fitted on the database (database_lighting.h, cached in DB/lighting.json).
+// pose; the lighting fitted on the database (database_lighting.h, cached in relight.cache_file).
 struct RelightOptions {
   bool enabled = true;
   int lighting_frames = 4;  // frames of every database sequence the lighting is fitted on, 1..1000
   bool per_part = true;     // the lighting fitted per body part, drawn toward the whole body's
   double max_gain = 2.0;    // each gain clamped to [1 / max_gain, max_gain], [1, 16]
+  // Where a fitted lighting is cached, and looked for after DB/lighting.json (database_lighting.h);
+  // empty = nowhere. `vbc synth` sets lighting.json beside the plan, or DB/lighting.json when asked
+  // (--cache-lighting).
+  std::filesystem::path cache_file;
   void Check() const;
   Json ToJson() const;
 };

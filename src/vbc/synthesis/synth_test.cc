@@ -397,11 +397,14 @@ TEST_F(SynthTest, ModesCoverTheQuerySilhouetteAndResembleTheTruth) {
 }
 
 TEST_F(SynthTest, RelightingBringsTheModesCloserToTheTruth) {
-  // The fixture's full run fitted the studio lighting and cached it in the database.
+  // The fixture's full run fitted the studio lighting and cached it beside the plan; the database
+  // is only read (it wrote DB/lighting.json into whatever database a plan named, issue 26).
   const Json& lighting = (*full_summary_)["lighting"];
   ASSERT_TRUE(lighting["relight"].get<bool>()) << lighting.dump();
   EXPECT_EQ(lighting["source"], "fitted");
-  ASSERT_TRUE(fs::exists(*dir_ / "db" / "lighting.json"));
+  EXPECT_EQ(lighting["file"], (*dir_ / "lighting.json").string());
+  ASSERT_TRUE(fs::exists(*dir_ / "lighting.json"));
+  EXPECT_FALSE(fs::exists(*dir_ / "db" / "lighting.json"));
   // The lighting explains a good part of how the colours vary, and the key light's self-shadows
   // take light away (a negative coefficient in every channel).
   EXPECT_LT(lighting["median_relative_residual_fitted"].get<double>(),
@@ -440,7 +443,7 @@ TEST_F(SynthTest, RelightingBringsTheModesCloserToTheTruth) {
 
 TEST_F(SynthTest, CorruptLightingCacheIsFittedAgain) {
   // A damaged DB/lighting.json (an interrupted copy, a hand edit) is a warning, not a failure:
-  // the lighting is fitted again and the file rewritten.
+  // the lighting is fitted again and, with --cache-lighting, the file rewritten.
   const fs::path db = *dir_ / "db_lighting";
   fs::remove_all(db);
   CopyFolder(*dir_ / "db", db);
@@ -450,13 +453,47 @@ TEST_F(SynthTest, CorruptLightingCacheIsFittedAgain) {
   }
   SynthCommandOptions o = SynthCommand("lighting_refit", "0:2", 1, SynthMode::kBestFrame);
   o.database = db;
+  o.cache_lighting = true;
   const Json summary = RunSynth(o);
   EXPECT_EQ(summary["lighting"]["source"], "fitted");
   EXPECT_TRUE(summary["lighting"]["relight"].get<bool>());
+  EXPECT_EQ(summary["lighting"]["file"], (db / "lighting.json").string());
   const Json cached = ReadJsonFile(db / "lighting.json");
   EXPECT_TRUE(cached["valid"].get<bool>());
-  // The same model as the original database's (the fit is deterministic).
-  EXPECT_EQ(cached["model"], ReadJsonFile(*dir_ / "db" / "lighting.json")["model"]);
+  // The same model as the one cached beside the plan (the fit is deterministic).
+  EXPECT_EQ(cached["model"], ReadJsonFile(*dir_ / "lighting.json")["model"]);
+  // A database's cache is read by every later run, which writes nothing.
+  o = SynthCommand("lighting_from_db", "0:2", 1, SynthMode::kBestFrame);
+  o.database = db;
+  EXPECT_EQ(RunSynth(o)["lighting"]["source"], "cache");
+}
+
+// Without --cache-lighting, synthesis leaves the database as it was: no file added or changed.
+TEST_F(SynthTest, SynthWritesNothingIntoTheDatabase) {
+  const fs::path db = *dir_ / "db_untouched";
+  fs::remove_all(db);
+  CopyFolder(*dir_ / "db", db);
+  const fs::path plan_dir = *dir_ / "plan_elsewhere";
+  fs::remove_all(plan_dir);
+  fs::create_directories(plan_dir);
+  fs::copy_file(*dir_ / "plan.json", plan_dir / "plan.json");
+  auto listing = [&] {
+    std::map<std::string, std::pair<uintmax_t, fs::file_time_type>> files;
+    for (const auto& e : fs::recursive_directory_iterator(db))
+      if (e.is_regular_file()) files[e.path().string()] = {e.file_size(), e.last_write_time()};
+    return files;
+  };
+  const auto before = listing();
+  SynthCommandOptions o = SynthCommand("db_untouched_out", "0:2", 1, SynthMode::kBestFrame);
+  o.plan = plan_dir / "plan.json";
+  o.database = db;
+  const Json summary = RunSynth(o);
+  EXPECT_EQ(summary["lighting"]["source"], "fitted");  // the cache beside the other plan names another database
+  EXPECT_TRUE(listing() == before) << "synthesis changed the database";
+  EXPECT_TRUE(fs::exists(plan_dir / "lighting.json"));
+  o.overwrite = true;
+  EXPECT_EQ(RunSynth(o)["lighting"]["source"], "cache");
+  EXPECT_TRUE(listing() == before) << "synthesis changed the database";
 }
 
 TEST_F(SynthTest, ActorWithoutRestNormalsIsRelitFromThePosedMesh) {
