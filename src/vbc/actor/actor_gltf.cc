@@ -136,7 +136,7 @@ std::string ActorGlbBytes(const Actor& actor) {
     material.pbrMetallicRoughness.roughnessFactor = 0.8;
     if (src && !src->texture.empty()) {
       std::vector<unsigned char> png;
-      if (!cv::imencode(".png", src->texture, png)) throw InputError(path.string(), "", "cannot encode texture");
+      if (!cv::imencode(".png", src->texture, png)) throw InputError(fmt::format("actor '{}': cannot encode the texture of material '{}'", actor.name, material.name));
       auto& buffer = model.buffers[0].data;
       while (buffer.size() % 4) buffer.push_back(0);
       tinygltf::BufferView view;
