@@ -267,9 +267,13 @@ TEST(CaptureImport, KilledImportIsResumedByRunningItAgain) {
   ImportCapture(options, testing::FreshDatabaseDir("import_kill_reference"));
   const double import_us = std::chrono::duration<double, std::micro>(std::chrono::steady_clock::now() - start).count();
 
+  // Kill a run part-way, again from an empty folder with the kill moved earlier (the run finished)
+  // or later (nothing stored yet), until one leaves a half-imported database.
   const fs::path out = testing::FreshDatabaseDir("import_kill_db");
-  int killed_with_frames = 0;
-  for (const double share : {0.3, 0.5, 0.7}) {
+  bool half_imported = false;
+  double share = 0.4;
+  for (int attempt = 0; attempt < 12 && !half_imported; ++attempt) {
+    fs::remove_all(out);
     const pid_t child = fork();
     ASSERT_GE(child, 0);
     if (child == 0) {
@@ -286,19 +290,22 @@ TEST(CaptureImport, KilledImportIsResumedByRunningItAgain) {
     waitpid(child, &status, 0);
     if (WIFEXITED(status)) {
       EXPECT_EQ(WEXITSTATUS(status), 0);
+      share /= 2;  // finished before the kill
       continue;
     }
-    if (!fs::exists(out / kCatalogFileName)) continue;
-    const Database db = Database::Open(out);
-    if (db.TotalFrameCount() == 0 || db.Sequences().at(0).complete) continue;
-    ++killed_with_frames;
-    EXPECT_FALSE(VerifyDatabase(out).ok()) << "a half-imported database is not OK";
+    const bool stored_some = fs::exists(out / kCatalogFileName) && Database::Open(out).TotalFrameCount() > 0;
+    if (!stored_some) {
+      share *= 1.5;
+      continue;
+    }
+    half_imported = !Database::Open(out).Sequences().at(0).complete;
   }
+  ASSERT_TRUE(half_imported) << "no kill interrupted the import after its first frame";
+  EXPECT_FALSE(VerifyDatabase(out).ok()) << "a half-imported database is not OK";
   const int stored = fs::exists(out / kCatalogFileName) ? static_cast<int>(Database::Open(out).TotalFrameCount()) : 0;
   const ImportSummary summary = ImportCapture(options, out);
   EXPECT_EQ(summary.frames_skipped, stored);
   EXPECT_EQ(summary.images_written, static_cast<int64_t>(cameras.size()) * (num_frames - stored));
-  EXPECT_GE(killed_with_frames, 1) << "no kill interrupted the import after its first frame";
   const VerifyReport report = VerifyDatabase(out);
   EXPECT_TRUE(report.ok()) << report.ToText();
   const Database db = Database::Open(out);
