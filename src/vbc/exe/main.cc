@@ -420,6 +420,7 @@ int main(int argc, char** argv) {
     c->add_flag("--no-part-lighting", no_part_lighting, "Fit one studio lighting for the whole body (default: per body part, drawn toward the whole body's)");
     c->add_flag("--debug", debug_layers, "Also write debug/ layers (sources, holes, ignored source pixels)");
     c->add_flag("--no-video", no_video, "Skip video.mp4");
+    c->add_flag("--cache-lighting", synth_options.cache_lighting, "Cache the fitted studio lighting in the database (DB/lighting.json, for every plan of it; default: beside the plan, the database is only read)");
     c->add_flag("--overwrite", synth_options.overwrite, "Replace an earlier synth result in the output folder (else it is refused): its frames, video.mp4, summary.json and debug/ are removed first");
   }
   synth_cmd->add_option("--plan", synth_options.plan, "plan.json (vbc retrieve)")->required()->check(CLI::ExistingFile);
