@@ -13,6 +13,7 @@
 
 #include "vbc/eval/frame_sequence.h"
 #include "vbc/eval/metrics.h"
+#include "vbc/eval/per_frame_csv.h"
 #include "vbc/report/html.h"
 #include "vbc/report/report_images.h"
 #include "vbc/retrieval/plan_io.h"
@@ -108,35 +109,11 @@ struct PerFrame {
 };
 
 PerFrame ReadPerFrameCsv(const fs::path& file) {
-  if (!fs::exists(file)) throw InputError(file.string(), "", "missing per-frame metrics (vbc eval)");
-  std::istringstream in(ReadFileToString(file));
-  std::string line;
-  if (!std::getline(in, line)) throw InputError(file.string(), "line 1", "header expected");
-  const std::vector<std::string> header = SplitString(Trim(line), ',');
-  // The CSV column of each metric, -1 when absent; frame, psnr, ssim, tof and tde are required.
-  std::array<int, kNumMetrics> column;
-  for (int m = 0; m < kNumMetrics; ++m) {
-    const auto it = std::find(header.begin(), header.end(), kMetrics[m].key);
-    column[m] = it == header.end() ? -1 : static_cast<int>(it - header.begin());
-  }
-  for (const char* required : {"frame", "psnr", "ssim", "tof", "tde"}) {
-    if (std::find(header.begin(), header.end(), required) == header.end())
-      throw InputError(file.string(), "line 1", fmt::format("header with a '{}' column expected", required));
-  }
+  const PerFrameMetrics csv = ReadPerFrameMetrics(file, {"frame", "psnr", "ssim", "tof", "tde"});
   PerFrame p;
-  for (int line_no = 2; std::getline(in, line); ++line_no) {
-    if (Trim(line).empty()) continue;
-    const std::vector<std::string> cells = SplitString(Trim(line), ',');
-    if (cells.size() != header.size())
-      throw InputError(file.string(), fmt::format("line {}", line_no), fmt::format("{} columns expected", header.size()));
-    for (int m = 0; m < kNumMetrics; ++m) {
-      const std::string c = column[m] < 0 ? "" : cells[column[m]];
-      try {
-        p.values[m].push_back(c.empty() ? kNaN : std::stod(c));
-      } catch (const std::exception&) {
-        throw InputError(file.string(), fmt::format("line {}", line_no), "number expected: " + c);
-      }
-    }
+  for (int m = 0; m < kNumMetrics; ++m) {
+    const std::vector<double>* column = csv.Column(kMetrics[m].key);
+    p.values[m] = column ? *column : std::vector<double>(csv.frames(), kNaN);
   }
   return p;
 }

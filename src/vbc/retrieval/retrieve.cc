@@ -36,54 +36,67 @@ Actor LoadDatabaseActor(const Database& database, const fs::path& override_file)
   return actor;
 }
 
-Json RunRetrieve(const RetrieveCommandOptions& options) {
-  options.retrieval.Check();
-  ThreadLimit limit(options.threads);
+Json RetrievePlan(const RetrievalOptions& options, const RetrievalInputs& inputs, int threads) {
+  options.Check();
+  const Database& database = *inputs.database;
+  const Actor& actor = *inputs.actor;
   Json stage_ms = Json::object();
   Timer total;
 
   Timer timer;
-  const Database database = Database::Open(options.database, /*read_only=*/true);
   if (!database.tracked())
-    throw InputError(options.database.string(), "",
+    throw InputError(database.folder().string(), "",
                      "the database has no tracked poses (an untracked import); retrieval needs the "
                      "tracked skeleton of every frame");
-  const Actor actor = LoadDatabaseActor(database, options.actor);
-  const RetrievalDatabase db = LoadRetrievalDatabase(options.retrieval, database, actor.face_faces);
+  const RetrievalDatabase db = LoadRetrievalDatabase(options, database, actor.face_faces);
   stage_ms["load_database"] = timer.ElapsedMs();
 
   timer.Restart();
-  const Query query = ReadQuery(options.query);
   const QueryEvaluation evaluation =
-      EvaluateQuery(query, actor, fs::absolute(options.query).parent_path());
+      EvaluateQuery(*inputs.query, actor, fs::absolute(inputs.query_file).parent_path());
   if (evaluation.frames.empty())
-    throw InputError(options.query.string(), "", "the query selects no frames");
+    throw InputError(inputs.query_file.string(), "", "the query selects no frames");
   if (evaluation.camera_path_held)
     VBC_LOG_WARN("{}: the camera path ends before the motion; its last camera is held",
-                 options.query.string());
+                 inputs.query_file.string());
   std::vector<QueryTarget> targets;
   for (const QueryFrame& f : evaluation.frames) targets.push_back({f.pose, f.camera});
-  const QueryFeatures features = PrepareQueryFeatures(options.retrieval, actor, targets);
+  const QueryFeatures features = PrepareQueryFeatures(options, actor, targets);
   stage_ms["prepare_query"] = timer.ElapsedMs();
 
   timer.Restart();
-  const auto candidates = FindCandidates(options.retrieval, db, features);
+  const auto candidates = FindCandidates(options, db, features);
   stage_ms["candidates"] = timer.ElapsedMs();
   timer.Restart();
-  const RetrievalPlan plan = MatchSequences(options.retrieval, db, features, candidates);
+  const RetrievalPlan plan = MatchSequences(options, db, features, candidates);
   stage_ms["matching"] = timer.ElapsedMs();
   const int n = features.num_frames();
 
   PlanContext context;
-  context.database = fs::absolute(options.database);
-  context.query = fs::absolute(options.query);
-  context.actor = fs::absolute(options.actor.empty() ? options.database / kDatabaseActorFileName : options.actor);
+  context.database = fs::absolute(database.folder());
+  context.query = fs::absolute(inputs.query_file);
+  context.actor = fs::absolute(inputs.actor_file);
   context.camera_path_held = evaluation.camera_path_held;
-  context.threads = options.threads;
+  context.threads = threads;
   context.ms_per_frame = (stage_ms["candidates"].get<double>() + stage_ms["matching"].get<double>()) / n;
   stage_ms["total"] = total.ElapsedMs();
   context.stage_ms = stage_ms;
-  Json json = PlanToJson(options.retrieval, db, features, candidates, plan, context);
+  return PlanToJson(options, db, features, candidates, plan, context);
+}
+
+Json RunRetrieve(const RetrieveCommandOptions& options) {
+  options.retrieval.Check();
+  ThreadLimit limit(options.threads);
+  const Database database = Database::Open(options.database, /*read_only=*/true);
+  const Actor actor = LoadDatabaseActor(database, options.actor);
+  const Query query = ReadQuery(options.query);
+  RetrievalInputs inputs;
+  inputs.database = &database;
+  inputs.actor = &actor;
+  inputs.actor_file = options.actor.empty() ? options.database / kDatabaseActorFileName : options.actor;
+  inputs.query = &query;
+  inputs.query_file = options.query;
+  const Json json = RetrievePlan(options.retrieval, inputs, options.threads);
   WriteJsonFile(options.output, json);
   if (!options.timeline.empty()) WritePlanTimeline(PlanTimelineOptions{}, json, options.timeline);
   return json;

@@ -5,6 +5,8 @@
 #include <string>
 
 #include "vbc/body/actor.h"
+#include "vbc/database/catalog.h"
+#include "vbc/query/query.h"
 #include "vbc/retrieval/retrieval.h"
 #include "vbc/util/json_io.h"
 
@@ -24,6 +26,20 @@ struct RetrieveCommandOptions {
 // The actor a database was captured with: `override_file` when given, else DB/actor.glb. Checks
 // that its skeleton and facet count are the database's (InputError naming both otherwise).
 Actor LoadDatabaseActor(const Database& database, const std::filesystem::path& override_file);
+
+// What a retrieval reads, loaded: the database (tracked), its actor and the query, with the files
+// the plan names (absolute paths are written).
+struct RetrievalInputs {
+  const Database* database = nullptr;
+  const Actor* actor = nullptr;
+  std::filesystem::path actor_file;
+  const Query* query = nullptr;
+  std::filesystem::path query_file;  // relative camera-path files in the query resolve against its folder
+};
+
+// Runs retrieval and returns the plan JSON (nothing is written). InputError when the database
+// has no tracked poses or the query selects no frames. `threads` is recorded in the plan.
+Json RetrievePlan(const RetrievalOptions& options, const RetrievalInputs& inputs, int threads = 0);
 
 // Runs retrieval and writes the plan (and the timeline when asked) atomically. Returns the plan JSON.
 Json RunRetrieve(const RetrieveCommandOptions& options);

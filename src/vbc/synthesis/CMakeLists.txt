@@ -3,7 +3,7 @@ vbc_add_library(NAME vbc_synthesis
        synth_options.cc plan_frames.cc mesh_view.cc shadow_caster.cc relighting.cc database_lighting.cc
        source_views.cc target_view.cc part_warp.cc alternates.cc hole_fill.cc body.cc head.cc color_match.cc
        transition_blend.cc static_texture.cc static_fill.cc ground_shadows.cc compositing.cc synth.cc
-       synth_command.cc
+       background_plate.cc synth_setup.cc synth_command.cc
   DEPS vbc_retrieval vbc_query vbc_database vbc_actor vbc_studio vbc_raster vbc_body vbc_camera vbc_util Eigen3::Eigen ${OpenCV_LIBS})
 
 vbc_add_test(NAME mls_test

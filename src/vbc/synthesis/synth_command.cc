@@ -1,22 +1,17 @@
 #include "vbc/synthesis/synth_command.h"
 
-#include <fmt/ranges.h>
+#include <algorithm>
+
 #include <opencv2/imgcodecs.hpp>
-#include <opencv2/imgproc.hpp>
 #include <opencv2/videoio.hpp>
 
-#include "vbc/actor/actor_gltf.h"
 #include "vbc/database/image_store.h"
-#include "vbc/database/plate_files.h"
-#include "vbc/motion/resample.h"
-#include "vbc/retrieval/plan_io.h"
-#include "vbc/retrieval/retrieve.h"
+#include "vbc/synthesis/synth_setup.h"
 #include "vbc/util/atomic_file.h"
 #include "vbc/util/exception.h"
 #include "vbc/util/logging.h"
 #include "vbc/util/output_folder.h"
 #include "vbc/util/parallel.h"
-#include "vbc/util/paths.h"
 #include "vbc/util/progress.h"
 #include "vbc/util/timer.h"
 
@@ -58,90 +53,8 @@ Json SummarizeColorFits(const std::vector<FrameSynthStats>& stats) {
           {"median_rms_before", median(before)},
           {"median_rms_after", median(after)}};
 }
-// The background plate of target frame t (empty = the options' colour).
-class Background {
- public:
-  Background(const std::string& spec, cv::Size size, SynthOptions* options) : size_(size) {
-    if (spec.empty()) return;
-    if (spec[0] == '#') {
-      unsigned r = 0, g = 0, b = 0;
-      if (spec.size() != 7 || std::sscanf(spec.c_str(), "#%02x%02x%02x", &r, &g, &b) != 3)
-        VBC_THROW_INPUT("--background '{}': a colour is #rrggbb", spec);
-      options->scene.background_color = cv::Vec3b(b, g, r);
-      return;
-    }
-    if (fs::is_directory(spec)) {
-      folder_ = spec;
-      return;
-    }
-    if (!fs::exists(spec)) VBC_THROW_INPUT("--background '{}': no such image, folder or #rrggbb colour", spec);
-    image_ = cv::imread(spec, cv::IMREAD_COLOR);
-    if (image_.empty()) throw InputError(spec, "", "cannot decode the background image");
-    if (image_.size() != size)
-      throw InputError(spec, "", fmt::format("background is {}x{}, the target frames {}x{}", image_.cols,
-                                             image_.rows, size.width, size.height));
-  }
-  // InputError naming the missing plates of a folder among `frames` (before any work is done).
-  void CheckFolder(const std::vector<int>& frames) const {
-    if (folder_.empty()) return;
-    std::vector<std::string> missing;
-    for (int t : frames) {
-      const fs::path file = folder_ / fmt::format("frame_{:06d}.png", t);
-      if (!fs::is_regular_file(file)) missing.push_back(file.filename().string());
-    }
-    if (missing.empty()) return;
-    const size_t shown = std::min<size_t>(missing.size(), 5);
-    throw InputError(folder_.string(), "",
-                     fmt::format("{} background plate(s) missing for the frames to render: {}{}", missing.size(),
-                                 fmt::join(missing.begin(), missing.begin() + shown, ", "),
-                                 missing.size() > shown ? ", ..." : ""));
-  }
-  cv::Mat At(int t) const {
-    if (!folder_.empty()) {
-      const fs::path file = folder_ / fmt::format("frame_{:06d}.png", t);
-      cv::Mat m = cv::imread(file.string(), cv::IMREAD_COLOR);
-      if (m.empty()) throw InputError(file.string(), "", "missing or undecodable background plate");
-      if (m.size() != size_)
-        throw InputError(file.string(), "", fmt::format("background is {}x{}, the target frames {}x{}", m.cols,
-                                                        m.rows, size_.width, size_.height));
-      return m;
-    }
-    return image_;
-  }
-
- private:
-  cv::Size size_;
-  fs::path folder_;
-  cv::Mat image_;
-};
-
-// The main light `vbc db segment` estimated from the database's shadows (its segmentation
-// records), when it did.
-struct MainLight {
-  Vec3d to_light;
-  double floor_y = 0;
-};
-std::optional<MainLight> EstimatedMainLight(const Database& database) {
-  for (const auto& [id, record] : database.Segmentations()) {
-    if (!record.contains("main_light") || !record["main_light"].contains("direction")) continue;
-    const Json& d = record["main_light"]["direction"];
-    if (!d.is_array() || d.size() != 3) continue;
-    const Vec3d v(d[0].get<double>(), d[1].get<double>(), d[2].get<double>());
-    const double floor_y = record["main_light"].value("floor_y", 0.0);
-    if (v.allFinite() && v.y() > 0.1 * v.norm() && std::isfinite(floor_y)) return MainLight{v.normalized(), floor_y};
-  }
-  return std::nullopt;
-}
 
 constexpr const char* kSynthCommand = "vbc synth";
-
-// The plan's path field `key` (a string; relative ones against the plan's folder); empty when absent.
-fs::path PlanPath(const Json& plan, const char* key, const fs::path& plan_file) {
-  if (!plan.contains(key) || plan[key].is_null()) return {};
-  if (!plan[key].is_string())
-    throw InputError(plan_file.string(), fmt::format("field '{}'", key), "expected a path (string)");
-  return PathFromFile(plan_file, plan[key].get<std::string>());
-}
 
 // What synthesis into options.output reads, and who owns that folder (util/output_folder.h).
 OutputFolderOptions SynthOutputFolder(const SynthCommandOptions& options, const fs::path& db_folder) {
@@ -155,6 +68,16 @@ OutputFolderOptions SynthOutputFolder(const SynthCommandOptions& options, const 
   return folder;
 }
 
+SynthSetupOptions SetupOptions(const SynthCommandOptions& options) {
+  SynthSetupOptions setup;
+  setup.database = options.database;
+  setup.actor = options.actor;
+  setup.background = options.background;
+  setup.synth = options.synth;
+  setup.shadow_light_given = options.shadow_light_given;
+  return setup;
+}
+
 }  // namespace
 
 void CheckSynthOutput(const SynthCommandOptions& options, const fs::path& db_folder) {
@@ -165,49 +88,14 @@ Json RunSynth(const SynthCommandOptions& options) {
   options.synth.Check();
   ThreadLimit limit(options.threads);
   Timer total;
-  const Json plan = ReadPlanJson(options.plan);
-  const fs::path plan_database = PlanPath(plan, "database", options.plan);
-  const fs::path db_folder = options.database.empty() ? plan_database : options.database;
-  if (db_folder.empty()) throw InputError(options.plan.string(), "", "names no database; pass --db");
-  const Database database = Database::Open(db_folder, /*read_only=*/true);
-  if (!options.database.empty() && !plan_database.empty() &&
-      fs::weakly_canonical(plan_database) != fs::weakly_canonical(options.database))
-    VBC_LOG_WARN("{}: made for database {}, synthesizing from {}", options.plan.string(), plan_database.string(),
-                 options.database.string());
+  const SynthPlan plan = ReadSynthPlan(options.plan, options.database);
+  const fs::path& db_folder = plan.db_folder;
   const OutputFolderOptions output_folder = SynthOutputFolder(options, db_folder);
   CheckOutputFolder(output_folder, options.output);
-  const Actor actor = LoadDatabaseActor(database, options.actor);
-  const fs::path query_file = PlanPath(plan, "query", options.plan);
-  if (query_file.empty()) throw InputError(options.plan.string(), "", "names no query (field 'query')");
-  const Query query = ReadQuery(query_file);
-  const QueryEvaluation evaluation = EvaluateQuery(query, actor, query_file.parent_path());
-
-  SynthOptions synth = options.synth;
-  if (!options.shadow_light_given) {
-    if (const std::optional<MainLight> light = EstimatedMainLight(database)) {
-      synth.scene.light_dir = light->to_light;
-      synth.scene.floor_y = light->floor_y;
-      VBC_LOG_INFO("{}: the main light estimated from its shadows, toward ({:.3f}, {:.3f}, {:.3f}), floor at y = {:.3f} m",
-                   db_folder.string(), light->to_light.x(), light->to_light.y(), light->to_light.z(), light->floor_y);
-    }
-  }
-  if (options.background.empty()) {
-    if (const std::optional<cv::Vec3b> colour = BackgroundColour(database)) {
-      synth.scene.background_color = *colour;
-      VBC_LOG_INFO("{}: backdrop colour from its background (BGR {}, {}, {}); --background sets one", db_folder.string(),
-                   (*colour)[0], (*colour)[1], (*colour)[2]);
-    }
-  }
-  Background background(options.background, cv::Size(query.width, query.height), &synth);
-  const Synthesizer synthesizer(synth, database, actor, plan, evaluation, query_file, options.plan.string());
-  const int n = synthesizer.num_frames();
-  std::vector<int> frames;
-  if (options.frames.empty()) {
-    for (int i = 0; i < n; ++i) frames.push_back(i);
-  } else {
-    frames = FrameIndices(ParseFrameRange(options.frames, "--frames"), n, "the plan");
-  }
-  background.CheckFolder(synthesizer.FramesNeeded(frames));
+  const SynthSetup setup(SetupOptions(options), plan);
+  const Synthesizer& synthesizer = setup.synthesizer();
+  const SynthOptions& synth = setup.options();
+  const std::vector<int> frames = setup.Frames(options.frames, "--frames");
   const double setup_ms = total.ElapsedMs();
 
   PrepareOutputFolder(output_folder, options.output);
@@ -220,17 +108,11 @@ Json RunSynth(const SynthCommandOptions& options) {
   std::vector<cv::Mat> video(options.write_video ? frames.size() : 0);
   std::atomic<int> empty_frames{0};
   Timer frames_timer;
-  synthesizer.SynthesizeFrames(frames, [&](int t) { return background.At(t); }, [&](int64_t k, FrameSynthResult&& r) {
+  setup.SynthesizeFrames(frames, [&](int64_t k, FrameSynthResult&& r) {
     const int t = frames[k];
     if (r.stats.silhouette_pixels == 0) ++empty_frames;
-    cv::Mat rgba;
-    cv::cvtColor(r.bgr, rgba, cv::COLOR_BGR2BGRA);
-    std::vector<cv::Mat> channels;
-    cv::split(rgba, channels);
-    channels[3] = r.alpha;
-    cv::merge(channels, rgba);
     const std::string name = fmt::format("frame_{:06d}.png", t);
-    WriteEncoded(options.output / name, rgba);
+    WriteEncoded(options.output / name, ComposeBgra(r));
     if (synth.debug_layers) {
       WriteEncoded(options.output / "debug" / fmt::format("sources_{:06d}.png", t), r.debug_sources);
       WriteEncoded(options.output / "debug" / fmt::format("holes_{:06d}.png", t), r.debug_holes);
@@ -246,7 +128,7 @@ Json RunSynth(const SynthCommandOptions& options) {
     VBC_LOG_WARN("{} target frame(s) show nothing of the actor (the camera does not see it): background only",
                  empty_frames.load());
 
-  if (options.write_video) WriteMp4Atomically(options.output / "video.mp4", video, query.fps);
+  if (options.write_video) WriteMp4Atomically(options.output / "video.mp4", video, setup.query().fps);
 
   Json summary;
   summary[kWrittenByKey] = kSynthCommand;
