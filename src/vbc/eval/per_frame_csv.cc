@@ -1,10 +1,10 @@
 #include "vbc/eval/per_frame_csv.h"
 
+#include <fmt/format.h>
+
 #include <algorithm>
 #include <limits>
 #include <sstream>
-
-#include <fmt/format.h>
 
 #include "vbc/util/exception.h"
 #include "vbc/util/file_read.h"
@@ -18,18 +18,21 @@ const std::vector<double>* PerFrameMetrics::Column(const std::string& name) cons
   return it == columns.end() ? nullptr : &values[it - columns.begin()];
 }
 
-PerFrameMetrics ReadPerFrameMetrics(const fs::path& file, const std::vector<std::string>& required) {
-  if (!fs::exists(file)) throw InputError(file.string(), "", "missing per-frame metrics (vbc eval)");
+PerFrameMetrics ReadPerFrameMetrics(const fs::path& file,
+                                    const std::vector<std::string>& required) {
+  if (!fs::exists(file))
+    throw InputError(file.string(), "", "missing per-frame metrics (vbc eval)");
   std::istringstream in(ReadFileToString(file));
   std::string line;
   if (!std::getline(in, line)) throw InputError(file.string(), "line 1", "header expected");
   PerFrameMetrics metrics;
   metrics.columns = SplitString(Trim(line), ',');
+  metrics.values.resize(metrics.columns.size());
   for (const std::string& name : required) {
     if (!metrics.Column(name))
-      throw InputError(file.string(), "line 1", fmt::format("header with a '{}' column expected", name));
+      throw InputError(file.string(), "line 1",
+                       fmt::format("header with a '{}' column expected", name));
   }
-  metrics.values.resize(metrics.columns.size());
   for (int line_no = 2; std::getline(in, line); ++line_no) {
     if (Trim(line).empty()) continue;
     const std::vector<std::string> cells = SplitString(Trim(line), ',');
@@ -38,9 +41,11 @@ PerFrameMetrics ReadPerFrameMetrics(const fs::path& file, const std::vector<std:
                        fmt::format("{} columns expected", metrics.columns.size()));
     for (size_t c = 0; c < cells.size(); ++c) {
       try {
-        metrics.values[c].push_back(cells[c].empty() ? std::numeric_limits<double>::quiet_NaN() : std::stod(cells[c]));
+        metrics.values[c].push_back(cells[c].empty() ? std::numeric_limits<double>::quiet_NaN()
+                                                     : std::stod(cells[c]));
       } catch (const std::exception&) {
-        throw InputError(file.string(), fmt::format("line {}", line_no), "number expected: " + cells[c]);
+        throw InputError(file.string(), fmt::format("line {}", line_no),
+                         "number expected: " + cells[c]);
       }
     }
   }

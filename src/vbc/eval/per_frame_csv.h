@@ -10,8 +10,8 @@ namespace vbc {
 
 // The columns of a per-frame CSV by header name, one value per row (frame), NaN for empty cells.
 struct PerFrameMetrics {
-  std::vector<std::string> columns;          // the header, in file order
-  std::vector<std::vector<double>> values;   // values[c][row]
+  std::vector<std::string> columns;         // the header, in file order
+  std::vector<std::vector<double>> values;  // values[c][row]
 
   int frames() const { return values.empty() ? 0 : static_cast<int>(values[0].size()); }
   // The column named `name`, or nullptr when the file has none (CSVs written before it existed).

@@ -1,8 +1,8 @@
 #include "vbc/synthesis/background_plate.h"
 
-#include <cstdio>
-
 #include <fmt/ranges.h>
+
+#include <cstdio>
 #include <opencv2/imgcodecs.hpp>
 
 #include "vbc/util/exception.h"
@@ -10,7 +10,8 @@
 namespace vbc {
 namespace fs = std::filesystem;
 
-BackgroundPlate::BackgroundPlate(const std::string& spec, cv::Size size, SynthOptions* options) : size_(size) {
+BackgroundPlate::BackgroundPlate(const std::string& spec, cv::Size size, SynthOptions* options)
+    : size_(size) {
   if (spec.empty()) return;
   if (spec[0] == '#') {
     unsigned r = 0, g = 0, b = 0;
@@ -23,12 +24,14 @@ BackgroundPlate::BackgroundPlate(const std::string& spec, cv::Size size, SynthOp
     folder_ = spec;
     return;
   }
-  if (!fs::exists(spec)) VBC_THROW_INPUT("--background '{}': no such image, folder or #rrggbb colour", spec);
+  if (!fs::exists(spec))
+    VBC_THROW_INPUT("--background '{}': no such image, folder or #rrggbb colour", spec);
   image_ = cv::imread(spec, cv::IMREAD_COLOR);
   if (image_.empty()) throw InputError(spec, "", "cannot decode the background image");
   if (image_.size() != size)
-    throw InputError(spec, "", fmt::format("background is {}x{}, the target frames {}x{}", image_.cols,
-                                           image_.rows, size.width, size.height));
+    throw InputError(spec, "",
+                     fmt::format("background is {}x{}, the target frames {}x{}", image_.cols,
+                                 image_.rows, size.width, size.height));
 }
 
 void BackgroundPlate::CheckFolder(const std::vector<int>& frames) const {
@@ -40,10 +43,11 @@ void BackgroundPlate::CheckFolder(const std::vector<int>& frames) const {
   }
   if (missing.empty()) return;
   const size_t shown = std::min<size_t>(missing.size(), 5);
-  throw InputError(folder_.string(), "",
-                   fmt::format("{} background plate(s) missing for the frames to render: {}{}", missing.size(),
-                               fmt::join(missing.begin(), missing.begin() + shown, ", "),
-                               missing.size() > shown ? ", ..." : ""));
+  throw InputError(
+      folder_.string(), "",
+      fmt::format("{} background plate(s) missing for the frames to render: {}{}", missing.size(),
+                  fmt::join(missing.begin(), missing.begin() + shown, ", "),
+                  missing.size() > shown ? ", ..." : ""));
 }
 
 cv::Mat BackgroundPlate::At(int t) const {
@@ -52,8 +56,9 @@ cv::Mat BackgroundPlate::At(int t) const {
     cv::Mat m = cv::imread(file.string(), cv::IMREAD_COLOR);
     if (m.empty()) throw InputError(file.string(), "", "missing or undecodable background plate");
     if (m.size() != size_)
-      throw InputError(file.string(), "", fmt::format("background is {}x{}, the target frames {}x{}", m.cols,
-                                                      m.rows, size_.width, size_.height));
+      throw InputError(file.string(), "",
+                       fmt::format("background is {}x{}, the target frames {}x{}", m.cols, m.rows,
+                                   size_.width, size_.height));
     return m;
   }
   return image_;

@@ -1,10 +1,9 @@
 #include "vbc/synthesis/synth_setup.h"
 
 #include <algorithm>
+#include <opencv2/imgproc.hpp>
 #include <optional>
 #include <set>
-
-#include <opencv2/imgproc.hpp>
 
 #include "vbc/database/plate_files.h"
 #include "vbc/motion/resample.h"
@@ -22,11 +21,13 @@ namespace {
 // Names the plan in errors: its file, or "plan" for one held in memory.
 std::string PlanSource(const fs::path& file) { return file.empty() ? "plan" : file.string(); }
 
-// The plan's path field `key` (a string; relative ones against the plan's folder); empty when absent.
+// The plan's path field `key` (a string; relative ones against the plan's folder); empty when
+// absent.
 fs::path PlanPath(const Json& plan, const char* key, const fs::path& plan_file) {
   if (!plan.contains(key) || plan[key].is_null()) return {};
   if (!plan[key].is_string())
-    throw InputError(PlanSource(plan_file), fmt::format("field '{}'", key), "expected a path (string)");
+    throw InputError(PlanSource(plan_file), fmt::format("field '{}'", key),
+                     "expected a path (string)");
   return PathFromFile(plan_file, plan[key].get<std::string>());
 }
 
@@ -49,7 +50,8 @@ std::optional<MainLight> EstimatedMainLight(const Database& database) {
     if (!d.is_array() || d.size() != 3) continue;
     const Vec3d v(d[0].get<double>(), d[1].get<double>(), d[2].get<double>());
     const double floor_y = record["main_light"].value("floor_y", 0.0);
-    if (v.allFinite() && v.y() > 0.1 * v.norm() && std::isfinite(floor_y)) return MainLight{v.normalized(), floor_y};
+    if (v.allFinite() && v.y() > 0.1 * v.norm() && std::isfinite(floor_y))
+      return MainLight{v.normalized(), floor_y};
   }
   return std::nullopt;
 }
@@ -63,15 +65,18 @@ SynthOptions EffectiveOptions(const SynthSetupOptions& options, const Database& 
     if (const std::optional<MainLight> light = EstimatedMainLight(database)) {
       synth.scene.light_dir = light->to_light;
       synth.scene.floor_y = light->floor_y;
-      VBC_LOG_INFO("{}: the main light estimated from its shadows, toward ({:.3f}, {:.3f}, {:.3f}), floor at y = {:.3f} m",
-                   db, light->to_light.x(), light->to_light.y(), light->to_light.z(), light->floor_y);
+      VBC_LOG_INFO(
+          "{}: the main light estimated from its shadows, toward ({:.3f}, {:.3f}, {:.3f}), floor "
+          "at y = {:.3f} m",
+          db, light->to_light.x(), light->to_light.y(), light->to_light.z(), light->floor_y);
     }
   }
   if (options.background.empty()) {
     if (const std::optional<cv::Vec3b> colour = BackgroundColour(database)) {
       synth.scene.background_color = *colour;
-      VBC_LOG_INFO("{}: backdrop colour from its background (BGR {}, {}, {}); --background sets one", db,
-                   (*colour)[0], (*colour)[1], (*colour)[2]);
+      VBC_LOG_INFO(
+          "{}: backdrop colour from its background (BGR {}, {}, {}); --background sets one", db,
+          (*colour)[0], (*colour)[1], (*colour)[2]);
     }
   }
   return synth;
@@ -84,11 +89,12 @@ SynthPlan ResolveSynthPlan(Json plan, const fs::path& file, const fs::path& data
   resolved.file = file;
   const fs::path plan_database = PlanPath(plan, "database", file);
   resolved.db_folder = database.empty() ? plan_database : database;
-  if (resolved.db_folder.empty()) throw InputError(PlanSource(file), "", "names no database; pass --db");
+  if (resolved.db_folder.empty())
+    throw InputError(PlanSource(file), "", "names no database; pass --db");
   if (!database.empty() && !plan_database.empty() &&
       fs::weakly_canonical(plan_database) != fs::weakly_canonical(database))
-    VBC_LOG_WARN("{}: made for database {}, synthesizing from {}", PlanSource(file), plan_database.string(),
-                 database.string());
+    VBC_LOG_WARN("{}: made for database {}, synthesizing from {}", PlanSource(file),
+                 plan_database.string(), database.string());
   resolved.plan = std::move(plan);
   return resolved;
 }
@@ -106,8 +112,8 @@ SynthSetup::SynthSetup(const SynthSetupOptions& options, const SynthPlan& plan)
       evaluation_(EvaluateQuery(query_, actor_, query_file_.parent_path())),
       synth_(EffectiveOptions(options, database_)),
       background_(options.background, cv::Size(query_.width, query_.height), &synth_) {
-  synthesizer_ = std::make_unique<Synthesizer>(synth_, database_, actor_, plan.plan, evaluation_, query_file_,
-                                               PlanSource(plan.file));
+  synthesizer_ = std::make_unique<Synthesizer>(synth_, database_, actor_, plan.plan, evaluation_,
+                                               query_file_, PlanSource(plan.file));
 }
 
 SynthSetup::~SynthSetup() = default;
@@ -127,16 +133,19 @@ void SynthSetup::CheckFrames(const std::vector<int>& frames) const {
   std::set<int> seen;
   for (int t : frames) {
     if (t < 0 || t >= num_frames())
-      VBC_THROW_INPUT("target frame {} is outside the plan's {} frames (0 to {})", t, num_frames(), num_frames() - 1);
+      VBC_THROW_INPUT("target frame {} is outside the plan's {} frames (0 to {})", t, num_frames(),
+                      num_frames() - 1);
     if (!seen.insert(t).second) VBC_THROW_INPUT("target frame {} is asked for twice", t);
   }
   background_.CheckFolder(synthesizer_->FramesNeeded(frames));
 }
 
-void SynthSetup::SynthesizeFrames(const std::vector<int>& frames,
-                                  const std::function<void(int64_t, FrameSynthResult&&)>& emit) const {
+void SynthSetup::SynthesizeFrames(
+    const std::vector<int>& frames,
+    const std::function<void(int64_t, FrameSynthResult&&)>& emit) const {
   CheckFrames(frames);
-  synthesizer_->SynthesizeFrames(frames, [&](int t) { return background_.At(t); }, emit);
+  synthesizer_->SynthesizeFrames(
+      frames, [&](int t) { return background_.At(t); }, emit);
 }
 
 cv::Mat ComposeBgra(const FrameSynthResult& result) {

@@ -9,10 +9,9 @@
 
 #include <filesystem>
 #include <memory>
+#include <opencv2/core.hpp>
 #include <string>
 #include <vector>
-
-#include <opencv2/core.hpp>
 
 #include "vbc/body/actor.h"
 #include "vbc/database/catalog.h"
@@ -35,16 +34,17 @@ struct SynthSetupOptions {
 
 // A plan and the database folder it is synthesized from.
 struct SynthPlan {
-  Json plan;                            // ReadPlanJson
-  std::filesystem::path file;           // relative paths in the plan resolve against its folder
-  std::filesystem::path db_folder;      // `database` when given, else the plan's
+  Json plan;                        // ReadPlanJson
+  std::filesystem::path file;       // relative paths in the plan resolve against its folder
+  std::filesystem::path db_folder;  // `database` when given, else the plan's
 };
 
 // The plan in `file` (or `plan`, already read from `file`, which may then be empty for a plan held
 // in memory whose paths are absolute) and its database folder: `database` when not empty
 // (a warning when the plan names another), else the plan's. InputError naming the plan when it
 // names none.
-SynthPlan ResolveSynthPlan(Json plan, const std::filesystem::path& file, const std::filesystem::path& database);
+SynthPlan ResolveSynthPlan(Json plan, const std::filesystem::path& file,
+                           const std::filesystem::path& database);
 SynthPlan ReadSynthPlan(const std::filesystem::path& file, const std::filesystem::path& database);
 
 class SynthSetup {
