@@ -22,6 +22,11 @@ Actor LoadDatabaseActor(const Database& database, const fs::path& override_file)
                                  kDatabaseActorFileName));
   }
   Actor actor = LoadActor(file);
+  CheckDatabaseActor(database, actor, file);
+  return actor;
+}
+
+void CheckDatabaseActor(const Database& database, const Actor& actor, const fs::path& file) {
   if (actor.skeleton.joint_names != database.skeleton_joint_names())
     throw InputError(file.string(), "",
                      fmt::format("skeleton ({} joints) differs from the database's ({} joints, actor "
@@ -33,7 +38,6 @@ Actor LoadDatabaseActor(const Database& database, const fs::path& override_file)
                      fmt::format("mesh has {} facets, the database's visibility {}: use the actor "
                                  "the database was captured with",
                                  actor.mesh.num_faces(), database.num_facets()));
-  return actor;
 }
 
 Json RetrievePlan(const RetrievalOptions& options, const RetrievalInputs& inputs, int threads) {

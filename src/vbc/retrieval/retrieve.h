@@ -26,6 +26,8 @@ struct RetrieveCommandOptions {
 // The actor a database was captured with: `override_file` when given, else DB/actor.glb. Checks
 // that its skeleton and facet count are the database's (InputError naming both otherwise).
 Actor LoadDatabaseActor(const Database& database, const std::filesystem::path& override_file);
+// The checks LoadDatabaseActor makes of an actor loaded from `file`.
+void CheckDatabaseActor(const Database& database, const Actor& actor, const std::filesystem::path& file);
 
 // What a retrieval reads, loaded: the database (tracked), its actor and the query, with the files
 // the plan names (absolute paths are written).
