@@ -186,6 +186,20 @@ void BindPlan(py::module_& m) {
 
 }  // namespace
 
+PyActor ActorArg(py::handle actor) {
+  return py::isinstance<PyActor>(actor) ? actor.cast<PyActor>() : LoadPyActor(actor);
+}
+PyDatabase DatabaseArg(py::handle database) {
+  return py::isinstance<PyDatabase>(database) ? database.cast<PyDatabase>()
+                                              : OpenPyDatabase(database);
+}
+PyQuery QueryArg(py::handle query) {
+  return py::isinstance<PyQuery>(query) ? query.cast<PyQuery>() : LoadPyQuery(query);
+}
+PyPlan PlanArg(py::handle plan) {
+  return py::isinstance<PyPlan>(plan) ? plan.cast<PyPlan>() : LoadPyPlan(plan);
+}
+
 void BindData(py::module_& m) {
   BindActor(m);
   BindDatabase(m);

@@ -63,19 +63,23 @@ RetrievalOptions OptionsFromKwargs(const py::kwargs& kwargs) {
   return options;
 }
 
-PyPlan Retrieve(const PyDatabase& database, const PyQuery& query,
-                const std::optional<PyActor>& actor_arg, int threads, const py::kwargs& kwargs) {
+PyPlan Retrieve(const py::object& database_arg, const py::object& query_arg,
+                const py::object& actor_arg, int threads, const py::kwargs& kwargs) {
   const RetrievalOptions options = OptionsFromKwargs(kwargs);
+  const PyDatabase database = DatabaseArg(database_arg);
+  const PyQuery query = QueryArg(query_arg);
+  const std::optional<PyActor> given_actor =
+      actor_arg.is_none() ? std::nullopt : std::optional<PyActor>(ActorArg(actor_arg));
   py::gil_scoped_release release;
   ThreadLimit limit(threads);
   const Database& db = *database.database;
   RetrievalInputs inputs;
   inputs.database = &db;
   std::shared_ptr<const Actor> actor;
-  if (actor_arg) {
-    CheckDatabaseActor(db, *actor_arg->actor, actor_arg->file);
-    actor = actor_arg->actor;
-    inputs.actor_file = actor_arg->file;
+  if (given_actor) {
+    CheckDatabaseActor(db, *given_actor->actor, given_actor->file);
+    actor = given_actor->actor;
+    inputs.actor_file = given_actor->file;
   } else {
     inputs.actor_file = db.folder() / kDatabaseActorFileName;
     actor = std::make_shared<const Actor>(LoadDatabaseActor(db, inputs.actor_file));
@@ -89,16 +93,14 @@ PyPlan Retrieve(const PyDatabase& database, const PyQuery& query,
 }  // namespace
 
 void BindRetrieval(py::module_& m) {
-  m.def(
-      "retrieve", &Retrieve, py::arg("database"), py::arg("query"), py::kw_only(),
-      py::arg("actor") = py::none(), py::arg("threads") = 0,
-      "Retrieval (paper §5): for every target frame of the query, the database frames and cameras "
-      "to "
-      "synthesize it from. The same plan as `vbc retrieve --db DB --query QUERY -o plan.json` (its "
-      "timings aside). `actor`: the database's actor (default DB/actor.glb). `threads`: 0 = all "
-      "cores. "
-      "Further keyword arguments set retrieval options by their names in plan.json's 'options' "
-      "(e.g. num_candidates=100, min_sequence_length=10, **{'lambda': 2.0}).");
+  m.def("retrieve", &Retrieve, py::arg("database"), py::arg("query"), py::kw_only(),
+        py::arg("actor") = py::none(), py::arg("threads") = 0,
+        "Retrieval (paper §5): for every target frame of the query, the database frames and "
+        "cameras to synthesize it from (`database`, `query`, `actor`: the objects or their paths; "
+        "`actor` defaults to DB/actor.glb). The same plan as `vbc retrieve --db DB --query QUERY "
+        "-o plan.json`, its timings aside. `threads`: 0 = all cores. Further keyword arguments set "
+        "retrieval options by their names in plan.json's 'options' "
+        "(e.g. num_candidates=100, min_sequence_length=10, **{'lambda': 2.0}).");
 }
 
 }  // namespace vbc::python

@@ -4,7 +4,6 @@
 
 #include <optional>
 
-#include "vbc/retrieval/plan_io.h"
 #include "vbc/synthesis/synth_setup.h"
 #include "vbc/util/parallel.h"
 #include "vbc_python.h"
@@ -12,14 +11,6 @@
 namespace vbc::python {
 namespace fs = std::filesystem;
 namespace {
-
-// A plan argument: a vbc.Plan, or the path of plan.json.
-PyPlan PlanArg(py::handle plan) {
-  if (py::isinstance<PyPlan>(plan)) return plan.cast<PyPlan>();
-  const fs::path file = PathArg(plan);
-  py::gil_scoped_release release;
-  return PyPlan{ReadPlanJson(file), file};
-}
 
 // A path argument that may be None (empty).
 fs::path OptionalPath(const py::object& path) {

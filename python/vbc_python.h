@@ -51,6 +51,12 @@ void BindSynthesis(py::module_& m);  // Synthesizer, synthesize
 void BindImages(py::module_& m);     // read_image
 void BindMetrics(py::module_& m);    // read_metrics
 
+// An argument that is the object or the path to load it from (str or os.PathLike).
+PyActor ActorArg(py::handle actor);
+PyDatabase DatabaseArg(py::handle database);
+PyQuery QueryArg(py::handle query);
+PyPlan PlanArg(py::handle plan);
+
 // A path argument: str or os.PathLike.
 std::filesystem::path PathArg(py::handle path);
 // A Python object (dict, list, ...) of a JSON value, and back.

@@ -81,7 +81,8 @@ def test_retrieval_equals_vbc_retrieve(studio):
 
 def test_retrieval_options_reach_the_plan(studio):
     db = vbc.Database.open(studio / "db")
-    plan = vbc.retrieve(db, vbc.Query.load(studio / "query.json"), num_candidates=20, **{"lambda": 1.5})
+    plan = vbc.retrieve(studio / "db", str(studio / "query.json"), actor=studio / "actor.glb",
+                        num_candidates=20, **{"lambda": 1.5})  # paths, or the objects
     options = plan.to_dict()["options"]
     assert options["num_candidates"] == 20 and options["lambda"] == 1.5
     with pytest.raises(vbc.Error, match="unknown option 'candidates'.*num_candidates"):

@@ -13,6 +13,17 @@
 namespace vbc {
 namespace fs = std::filesystem;
 
+namespace {
+
+void RequireTracked(const Database& database) {
+  if (!database.tracked())
+    throw InputError(database.folder().string(), "",
+                     "the database has no tracked poses (an untracked import); retrieval needs the "
+                     "tracked skeleton of every frame");
+}
+
+}  // namespace
+
 Actor LoadDatabaseActor(const Database& database, const fs::path& override_file) {
   const fs::path file = override_file.empty() ? database.folder() / kDatabaseActorFileName : override_file;
   if (!fs::exists(file)) {
@@ -48,10 +59,7 @@ Json RetrievePlan(const RetrievalOptions& options, const RetrievalInputs& inputs
   Timer total;
 
   Timer timer;
-  if (!database.tracked())
-    throw InputError(database.folder().string(), "",
-                     "the database has no tracked poses (an untracked import); retrieval needs the "
-                     "tracked skeleton of every frame");
+  RequireTracked(database);
   const RetrievalDatabase db = LoadRetrievalDatabase(options, database, actor.face_faces);
   stage_ms["load_database"] = timer.ElapsedMs();
 
@@ -92,6 +100,7 @@ Json RunRetrieve(const RetrieveCommandOptions& options) {
   options.retrieval.Check();
   ThreadLimit limit(options.threads);
   const Database database = Database::Open(options.database, /*read_only=*/true);
+  RequireTracked(database);  // before its actor is looked for
   const Actor actor = LoadDatabaseActor(database, options.actor);
   const Query query = ReadQuery(options.query);
   RetrievalInputs inputs;
