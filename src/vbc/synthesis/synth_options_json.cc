@@ -107,6 +107,7 @@ SynthOptions SynthOptionsFromJson(const Json& json, const std::string& source, S
     s.Read("lighting_frames", &o.relight.lighting_frames);
     s.Read("per_part", &o.relight.per_part);
     s.Read("max_gain", &o.relight.max_gain);
+    s.Skip("cache_file");  // where the command puts the cache, not a knob
   });
   r.Object("alpha", [&](JsonFieldReader& s) {
     s.Read("band_px", &o.alpha.band_px);
