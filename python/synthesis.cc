@@ -4,6 +4,7 @@
 
 #include <optional>
 
+#include "vbc/synthesis/synth_options_json.h"
 #include "vbc/synthesis/synth_setup.h"
 #include "vbc/util/parallel.h"
 #include "vbc_python.h"
@@ -17,13 +18,33 @@ fs::path OptionalPath(const py::object& path) {
   return path.is_none() ? fs::path() : PathArg(path);
 }
 
+// `options`: None, a dict shaped like summary.json's "options" (whole or in part), or the path of
+// such a JSON file or of a summary.json, as `vbc synth --options` reads them.
+void ApplyTuning(const py::object& tuning, SynthSetupOptions* options) {
+  if (tuning.is_none()) return;
+  Json json;
+  std::string source = "options";
+  if (py::isinstance<py::dict>(tuning)) {
+    json = ToJson(tuning);
+  } else {
+    const fs::path file = PathArg(tuning);
+    json = ReadSynthOptionsJson(file);
+    source = file.string();
+  }
+  options->synth = SynthOptionsFromJson(json, source, options->synth);
+  const bool has_scene = json.contains("scene") && json["scene"].is_object();
+  options->shadow_light_given = has_scene && json["scene"].contains("light_dir");
+  options->background_color_given = has_scene && json["scene"].contains("background_color");
+}
+
 class PySynthesizer {
  public:
   PySynthesizer(const py::object& plan_arg, const std::string& mode, const py::object& background,
-                const py::object& database, const py::object& actor, int threads)
+                const py::object& database, const py::object& actor, int threads, const py::object& tuning)
       : threads_(threads) {
     const PyPlan plan = PlanArg(plan_arg);
     SynthSetupOptions options;
+    ApplyTuning(tuning, &options);
     options.synth.mode = SynthModeFromString(mode);
     options.background = OptionalPath(background).string();
     options.database = OptionalPath(database);
@@ -78,8 +99,9 @@ class PySynthesizer {
 // as N x H x W x 4.
 py::array_t<uint8_t> Synthesize(const py::object& plan, const py::object& frames,
                                 const std::string& mode, const py::object& background,
-                                const py::object& database, const py::object& actor, int threads) {
-  const PySynthesizer synthesizer(plan, mode, background, database, actor, threads);
+                                const py::object& database, const py::object& actor, int threads,
+                                const py::object& tuning) {
+  const PySynthesizer synthesizer(plan, mode, background, database, actor, threads, tuning);
   if (py::isinstance<py::int_>(frames)) return synthesizer.Frame(frames.cast<int>());
   return synthesizer.Frames(frames);
 }
@@ -90,7 +112,9 @@ constexpr const char* kArgsDoc =
     "an image of the target size, a folder of frame_XXXXXX.png (e.g. a ground truth's backdrop/), "
     "or "
     "'#rrggbb' (default: the database's backdrop colour). `database`, `actor`: override the plan's "
-    "database and DB/actor.glb. `threads`: 0 = all cores. Frames are RGBA (the composite over the "
+    "database and DB/actor.glb. `threads`: 0 = all cores. `options`: the tuning options as "
+    "`vbc synth --options` takes them, a dict shaped like summary.json's 'options' (whole or in "
+    "part) or the path of such a file or of a summary.json. Frames are RGBA (the composite over the "
     "background, alpha = the actor), the pixels `vbc synth` writes for the same plan and options, "
     "for any frames asked.";
 
@@ -106,10 +130,10 @@ void BindSynthesis(py::module_& m) {
       kArgsDoc;
   py::class_<PySynthesizer>(m, "Synthesizer", class_doc.c_str())
       .def(py::init<const py::object&, const std::string&, const py::object&, const py::object&,
-                    const py::object&, int>(),
+                    const py::object&, int, const py::object&>(),
            py::arg("plan"), py::kw_only(), py::arg("mode") = "full",
            py::arg("background") = py::none(), py::arg("database") = py::none(),
-           py::arg("actor") = py::none(), py::arg("threads") = 0)
+           py::arg("actor") = py::none(), py::arg("threads") = 0, py::arg("options") = py::none())
       .def_property_readonly("num_frames", &PySynthesizer::num_frames)
       .def_property_readonly("width", &PySynthesizer::width)
       .def_property_readonly("height", &PySynthesizer::height)
@@ -123,7 +147,7 @@ void BindSynthesis(py::module_& m) {
   m.def("synthesize", &Synthesize, py::arg("plan"), py::arg("frames") = py::none(), py::kw_only(),
         py::arg("mode") = "full", py::arg("background") = py::none(),
         py::arg("database") = py::none(), py::arg("actor") = py::none(), py::arg("threads") = 0,
-        function_doc.c_str());
+        py::arg("options") = py::none(), function_doc.c_str());
 }
 
 }  // namespace vbc::python

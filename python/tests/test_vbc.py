@@ -112,6 +112,19 @@ def test_synthesize_one_frame_from_a_plan_in_memory(studio):
     np.testing.assert_array_equal(frame, vbc.read_image(studio / "full" / "frame_000007.png"))
 
 
+def test_tuning_options_as_vbc_synth_options_takes_them(studio):
+    """`options` as a dict or a file, as `vbc synth --options`: a result's own summary.json gives
+    its frames again, and a misspelt key raises naming it."""
+    summary = studio / "full" / "summary.json"
+    synthesizer = vbc.Synthesizer(studio / "plan.json", background=studio / "truth" / "backdrop",
+                                  options=summary)
+    np.testing.assert_array_equal(synthesizer.frame(4), vbc.read_image(studio / "full" / "frame_000004.png"))
+    plain = vbc.Synthesizer(studio / "plan.json", options={"temporal_filter": {"radius": 0}})
+    assert plain.options["temporal_filter"]["radius"] == 0
+    with pytest.raises(vbc.Error, match="temporal_filter.raduis"):
+        vbc.Synthesizer(studio / "plan.json", options={"temporal_filter": {"raduis": 0}})
+
+
 def test_read_metrics_equals_vbc_eval_csv(studio):
     metrics = vbc.read_metrics(studio / "eval")
     assert list(metrics) == ["full"]
