@@ -14,6 +14,7 @@
 #include "vbc/actor/sample_actor.h"
 #include "vbc/camera/calibration_io.h"
 #include "vbc/camera/camera_path.h"
+#include "vbc/exe/command_helpers.h"
 #include "vbc/motion/basic_motions.h"
 #include "vbc/motion/bvh_export.h"
 #include "vbc/motion/joint_map.h"
@@ -759,14 +760,7 @@ int main(int argc, char** argv) {
     } else if (*compare_cmd) {
       std::vector<std::pair<std::string, fs::path>> inputs;
       for (const std::string& spec : compare_specs) inputs.push_back(ParseResultSpec(spec));
-      if (!compare_crop.empty()) {
-        int w = 0, h = 0, x = 0, y = 0;
-        char c1 = 0, c2 = 0, c3 = 0;
-        std::istringstream crop(compare_crop);
-        if (!(crop >> w >> c1 >> h >> c2 >> x >> c3 >> y) || c1 != 'x' || c2 != '+' || c3 != '+' || w <= 0 || h <= 0 || x < 0 || y < 0)
-          throw InputError("--crop '" + compare_crop + "': expected WxH+X+Y, e.g. 320x400+160+40");
-        compare_options.crop = cv::Rect(x, y, w, h);
-      }
+      if (!compare_crop.empty()) compare_options.crop = ParseCrop(compare_crop, "--crop");
       if (compare_frame >= 0) {
         WriteCompareImage(compare_options, inputs, compare_frame, out_file);
         VBC_LOG_INFO("wrote {}: frame {}, {} tiles", out_file, compare_frame, inputs.size());
@@ -778,33 +772,8 @@ int main(int argc, char** argv) {
       demo_options.threads = threads;
       RunDemo(demo_options);
     } else if (*path_cmd) {
-      const Vec3d c(center[0], center[1], center[2]);
-      CameraPath path = CameraPath::Fixed(fixed);
-      switch (CameraPathPresetFromString(preset, "--preset")) {
-        case CameraPathPreset::kFixed:
-          fixed.position_in_world = c + Vec3d(0, height - c.y(), radius);
-          fixed.target_in_world = c;
-          fixed.vertical_fov_deg = fov;
-          path = CameraPath::Fixed(fixed);
-          break;
-        case CameraPathPreset::kOrbit:
-          orbit.center_in_world = c;
-          orbit.radius_m = radius;
-          orbit.height_m = height - c.y();
-          orbit.duration_s = duration;
-          orbit.vertical_fov_deg = fov;
-          path = CameraPath::Orbit(orbit);
-          break;
-        case CameraPathPreset::kDolly:
-          dolly.target_in_world = c;
-          dolly.start_distance_m = radius;
-          dolly.duration_s = duration;
-          dolly.vertical_fov_deg = fov;
-          path = CameraPath::Dolly(dolly);
-          break;
-        default:
-          throw InputError("--preset: keyframe paths are written by hand (see docs); use fixed, orbit or dolly");
-      }
+      const CameraPath path = PresetCameraPath(preset, Vec3d(center[0], center[1], center[2]), radius, height, duration,
+                                               fov, fixed, orbit, dolly);
       WriteCameraPath(out_file, path);
       VBC_LOG_INFO("wrote {}", out_file);
     } else if (*convert) {
@@ -817,15 +786,7 @@ int main(int argc, char** argv) {
       VBC_LOG_INFO("wrote {} camera(s) to {}", cameras.size(), out_file);
     } else if (*calib_info) {
       const std::vector<Camera> cameras = ReadCameras(calib_in);
-      Json j = Json::array();
-      std::string text;
-      for (const Camera& cam : cameras) {
-        j.push_back(CameraToJson(cam));
-        const Vec3d c = cam.CenterInWorld();
-        text += fmt::format("{:<12} {}x{}  f=({:.1f}, {:.1f})  c=({:.1f}, {:.1f})  centre=({:.3f}, {:.3f}, {:.3f})\n",
-                            cam.name, cam.width, cam.height, cam.fx, cam.fy, cam.cx, cam.cy, c.x(), c.y(), c.z());
-      }
-      PrintJsonOrText(json, j, text);
+      PrintJsonOrText(json, CamerasJson(cameras), CamerasText(cameras));
     }
   } catch (const InputError& e) {
     std::fprintf(stderr, "vbc: error: %s\n", e.what());
