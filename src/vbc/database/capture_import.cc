@@ -178,8 +178,8 @@ ImportSummary ImportCapture(const ImportOptions& options, const fs::path& out_db
   ImportSummary summary;
   const Mat3d world_from_calibration = TurnWorldUp(options, &cameras, &summary.notes);
   for (const auto& [camera, path] : options.videos) {
-    if (std::none_of(cameras.begin(), cameras.end(),
-                     [&](const Camera& c) { return c.name == camera; }))
+    const std::string& name = camera;  // clang 14 cannot capture a structured binding
+    if (std::none_of(cameras.begin(), cameras.end(), [&](const Camera& c) { return c.name == name; }))
       throw InputError(path.string(), fmt::format("camera '{}'", camera),
                        fmt::format("not a camera of the calibration {}", options.calibration.string()));
   }
