@@ -231,6 +231,8 @@ RetrievalPlan MatchSequences(const RetrievalOptions& options, const RetrievalDat
 
 // Helpers shared with tests and the plan writer.
 double SkelDistance(const RetrievalDatabase& db, const RegisteredFrame& a, const RegisteredFrame& b);
+// D_cam: |center - C_view|, the distance to the registered camera centre of `view`.
+float CamDistance(const RetrievalDatabase& db, const Vec3f& center, int view);
 // D of one frame-view; target_facing NaN (or a database without facings) leaves out the facing
 // term.
 double ViewDistance(const RetrievalOptions& options, const RetrievalDatabase& db,
