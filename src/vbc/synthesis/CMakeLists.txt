@@ -20,7 +20,7 @@ vbc_add_test(NAME blending_test
 
 # End to end on a small studio capture (needs the pipeline to film one).
 vbc_add_test(NAME synth_test
-  SRCS synth_test.cc
+  SRCS synth_test.cc synth_deghost_test.cc synth_compositing_test.cc synth_input_test.cc synth_test_util.cc
   DEPS vbc_synthesis vbc_pipeline)
 
 vbc_add_test(NAME temporal_filter_test
