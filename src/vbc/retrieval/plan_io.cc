@@ -154,7 +154,8 @@ Json PlanToJson(const RetrievalOptions& options, const RetrievalDatabase& db,
 Json ReadPlanJson(const std::filesystem::path& path) {
   const std::string source = path.string();
   Json json = ReadJsonFile(path);
-  if (!json.is_object() || json.value("format", "") != "vbc-plan")
+  // (value() with a default throws a JSON type_error when the field is not a string.)
+  if (!json.is_object() || !json.contains("format") || json["format"] != "vbc-plan")
     throw InputError(source, "", "not a vbc plan (\"format\": \"vbc-plan\" expected)");
   const int version = GetJsonField<int>(json, "version", source);
   if (version > kPlanFormatVersion)
