@@ -43,18 +43,21 @@ std::vector<PlanFrame> ParsePlanFrames(const Json& plan, const Database& databas
     const std::string where = fmt::format("frames[{}]", i);
     PlanFrame p;
     p.target = static_cast<int>(i);
-    p.sequence_to_sequence = f.value("how", "") == "sequence_to_sequence";
+    // (Not value(): with a default it throws a JSON type_error for a field of another type.)
+    p.sequence_to_sequence = f.contains("how") && f["how"] == "sequence_to_sequence";
     p.match = ref(f.at("match"), where + ".match");
     for (const Json& o : f.value("other_cameras", Json::array())) p.others.push_back(ref(o, where + ".other_cameras"));
     if (f.contains("head") && f["head"].is_object()) p.head = ref(f["head"], where + ".head");
     if (f.contains("transition") && f["transition"].is_object()) {
-      p.partner = ref(f["transition"].at("partner"), where + ".transition.partner");
       const Json& transition = f["transition"];
+      if (!transition.contains("partner")) throw InputError(source, where + ".transition", "has no \"partner\"");
+      p.partner = ref(transition["partner"], where + ".transition.partner");
       if (transition.contains("partner_weight"))
         p.partner_weight = JsonToNumber(transition["partner_weight"], source, where + ".transition.partner_weight", 0, 1);
     }
     if (f.contains("best_frame") && f["best_frame"].is_object()) {
-      p.best_frame = ref(f["best_frame"].at("match"), where + ".best_frame");
+      if (!f["best_frame"].contains("match")) throw InputError(source, where + ".best_frame", "has no \"match\"");
+      p.best_frame = ref(f["best_frame"]["match"], where + ".best_frame");
       for (const Json& o : f["best_frame"].value("other_cameras", Json::array()))
         p.best_frame_others.push_back(ref(o, where + ".best_frame.other_cameras"));
     } else {

@@ -34,6 +34,19 @@ TEST_F(SynthTest, PlanNumbersOutsideTheirRangeAreInputErrors) {
       << message;
 }
 
+// A "how" of another type and a transition without its partner escaped as JSON type_error and
+// out_of_range: "internal error" (issue 26).
+TEST_F(SynthTest, PlanFieldsOfAnotherShapeAreInputErrors) {
+  Json plan = Plan();
+  plan["frames"][0]["how"] = Json::array({1, 2});
+  plan["frames"][1]["transition"] = {{"index", 0}};
+  SynthCommandOptions o = SynthCommand("bad_shape", "0:1", 1);
+  o.plan = WritePlan(plan, "plan_bad_shape.json");
+  const std::string message = testing::InputErrorMessage([&] { RunSynth(o); });
+  EXPECT_NE(message.find("plan_bad_shape.json"), std::string::npos) << message;
+  EXPECT_NE(message.find("frames[1].transition"), std::string::npos) << message;
+}
+
 TEST_F(SynthTest, PlanWithSwappedCameraNamesIsAnInputError) {
   Json plan = Plan();
   Json& match = plan["frames"][0]["match"];
