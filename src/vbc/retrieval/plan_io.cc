@@ -3,6 +3,7 @@
 #include <algorithm>
 
 #include "vbc/util/exception.h"
+#include "vbc/util/limits.h"
 
 namespace vbc {
 
@@ -157,7 +158,8 @@ Json ReadPlanJson(const std::filesystem::path& path) {
   // (value() with a default throws a JSON type_error when the field is not a string.)
   if (!json.is_object() || !json.contains("format") || json["format"] != "vbc-plan")
     throw InputError(source, "", "not a vbc plan (\"format\": \"vbc-plan\" expected)");
-  const int version = GetJsonField<int>(json, "version", source);
+  // Checked: get<int>() of 1e44 is undefined behaviour (UBSan; a plan fuzz finding).
+  const int64_t version = GetJsonInt(json, "version", source, 0, 1 << 20);
   if (version > kPlanFormatVersion)
     throw InputError(source, "",
                      fmt::format("plan format version {} is newer than this vbc ({})", version,
@@ -166,7 +168,7 @@ Json ReadPlanJson(const std::filesystem::path& path) {
   if (!frames.is_array() || frames.empty())
     throw InputError(source, "", "the plan has no \"frames\"");
   const Json summary = GetJsonField<Json>(json, "summary", source);
-  if (GetJsonField<int>(summary, "frames", source) != static_cast<int>(frames.size()))
+  if (GetJsonInt(summary, "frames", source, 0, kMaxMotionFrames) != static_cast<int64_t>(frames.size()))
     throw InputError(source, "", fmt::format("summary.frames {} but {} frame entries",
                                              summary["frames"].dump(), frames.size()));
   for (size_t i = 0; i < frames.size(); ++i) {
