@@ -32,9 +32,9 @@ void ApplyTuning(const py::object& tuning, SynthSetupOptions* options) {
     source = file.string();
   }
   options->synth = SynthOptionsFromJson(json, source, options->synth);
-  const bool has_scene = json.contains("scene") && json["scene"].is_object();
-  options->shadow_light_given = has_scene && json["scene"].contains("light_dir");
-  options->background_color_given = has_scene && json["scene"].contains("background_color");
+  const SceneOptionsGiven given = SceneGivenBy(json);
+  options->shadow_light_given = given.light_dir;
+  options->background_color_given = given.background_color;
 }
 
 class PySynthesizer {

@@ -8,6 +8,7 @@
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
+#include "vbc/raster/image_alpha.h"
 #include "vbc/actor/actor_gltf.h"
 #include "vbc/database/catalog.h"
 #include "vbc/database/db_subset.h"
@@ -150,12 +151,7 @@ Json RunHoldout(const HoldoutOptions& o) {
     const std::string name = fmt::format("frame_{:06d}.png", f - frames.first);
     const cv::Mat image = undistort.Apply(db.ReadImage(sequence.id, f, held), cv::INTER_LINEAR);
     const cv::Mat mask = undistort.Apply(db.ReadMask(sequence.id, f, held), cv::INTER_NEAREST) > 127;
-    cv::Mat rgba;
-    cv::cvtColor(image, rgba, cv::COLOR_BGR2BGRA);
-    std::vector<cv::Mat> channels;
-    cv::split(rgba, channels);
-    channels[3] = mask;
-    cv::merge(channels, rgba);
+    const cv::Mat rgba = BgraWithAlpha(image, mask);
     WritePng(truth / name, rgba);
     WritePng(truth / "masks" / name, mask);
     images.push_back(image);

@@ -105,9 +105,9 @@ void ApplySynthOptionsFile(const std::string& file, SynthCommandOptions* options
   if (file.empty()) return;
   const Json json = ReadSynthOptionsJson(file);
   options->synth = SynthOptionsFromJson(json, file, options->synth);
-  const bool has_scene = json.contains("scene") && json["scene"].is_object();
-  options->shadow_light_given = has_scene && json["scene"].contains("light_dir");
-  options->background_color_given = has_scene && json["scene"].contains("background_color");
+  const SceneOptionsGiven given = SceneGivenBy(json);
+  options->shadow_light_given = given.light_dir;
+  options->background_color_given = given.background_color;
 }
 
 }  // namespace

@@ -4,6 +4,7 @@
 #include <opencv2/imgproc.hpp>
 #include <opencv2/videoio.hpp>
 
+#include "vbc/raster/image_alpha.h"
 #include "vbc/database/image_store.h"
 #include "vbc/motion/resample.h"
 #include "vbc/util/atomic_file.h"
@@ -73,12 +74,7 @@ GroundTruthSummary RenderGroundTruth(const GroundTruthOptions& options, const Ac
   ParallelFor(static_cast<int64_t>(frames.size()), [&](int64_t k) {
     const QueryFrame& f = eval.frames[frames[k]];
     StudioView view = renderer.Render(f.pose, f.camera, neutral, static_cast<uint64_t>(f.index) * 0x9E3779B97F4A7C15ull);
-    cv::Mat rgba;
-    cv::cvtColor(view.image, rgba, cv::COLOR_BGR2BGRA);
-    std::vector<cv::Mat> channels;
-    cv::split(rgba, channels);
-    channels[3] = view.coverage;
-    cv::merge(channels, rgba);
+    const cv::Mat rgba = BgraWithAlpha(view.image, view.coverage);
     const std::string name = fmt::format("frame_{:06d}.png", f.index);
     WritePng(out_dir / name, rgba);
     WritePng(out_dir / "masks" / name, view.mask);

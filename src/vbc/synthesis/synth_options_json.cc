@@ -131,6 +131,15 @@ SynthOptions SynthOptionsFromJson(const Json& json, const std::string& source, S
   return o;
 }
 
+SceneOptionsGiven SceneGivenBy(const Json& json) {
+  SceneOptionsGiven given;
+  if (json.is_object() && json.contains("scene") && json["scene"].is_object()) {
+    given.light_dir = json["scene"].contains("light_dir");
+    given.background_color = json["scene"].contains("background_color");
+  }
+  return given;
+}
+
 Json ReadSynthOptionsJson(const std::filesystem::path& path) {
   const Json json = ReadJsonFile(path);
   if (json.is_object() && json.contains("options")) return json["options"];

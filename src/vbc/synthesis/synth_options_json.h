@@ -15,6 +15,14 @@ namespace vbc {
 // line's).
 SynthOptions SynthOptionsFromJson(const Json& json, const std::string& source, SynthOptions base = {});
 
+// Which of the scene's estimated properties an options object gives (synthesis then uses them
+// instead of what it would take from the database).
+struct SceneOptionsGiven {
+  bool light_dir = false;         // scene.light_dir (with scene.floor_y)
+  bool background_color = false;  // scene.background_color
+};
+SceneOptionsGiven SceneGivenBy(const Json& json);
+
 // The options object of `path`: an options file, or a vbc synth summary.json (its "options", so
 // that a result's effective options can be given back).
 Json ReadSynthOptionsJson(const std::filesystem::path& path);

@@ -5,6 +5,7 @@
 #include <optional>
 #include <set>
 
+#include "vbc/raster/image_alpha.h"
 #include "vbc/database/plate_files.h"
 #include "vbc/motion/resample.h"
 #include "vbc/retrieval/plan_io.h"
@@ -148,14 +149,6 @@ void SynthSetup::SynthesizeFrames(
       frames, [&](int t) { return background_.At(t); }, emit);
 }
 
-cv::Mat ComposeBgra(const FrameSynthResult& result) {
-  cv::Mat bgra;
-  cv::cvtColor(result.bgr, bgra, cv::COLOR_BGR2BGRA);
-  std::vector<cv::Mat> channels;
-  cv::split(bgra, channels);
-  channels[3] = result.alpha;
-  cv::merge(channels, bgra);
-  return bgra;
-}
+cv::Mat ComposeBgra(const FrameSynthResult& result) { return BgraWithAlpha(result.bgr, result.alpha); }
 
 }  // namespace vbc
