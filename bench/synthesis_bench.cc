@@ -48,7 +48,7 @@ constexpr double kActorPixels = 400;
 struct Setup {
   std::unique_ptr<Actor> actor;
   std::unique_ptr<Database> database;
-  Json plan;
+  Plan plan;
   QueryEvaluation query;
   fs::path query_file;
   double actor_px = 0;      // mean projected height of the actor over the query

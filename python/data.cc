@@ -150,7 +150,7 @@ void BindQuery(py::module_& m) {
 PyPlan LoadPyPlan(py::handle path_arg) {
   const fs::path file = PathArg(path_arg);
   py::gil_scoped_release release;
-  return PyPlan{ReadPlanJson(file), file};
+  return PyPlan{ReadPlan(file), file};
 }
 
 void BindPlan(py::module_& m) {
@@ -165,22 +165,22 @@ void BindPlan(py::module_& m) {
           },
           "The file it was read from (None for a plan vbc.retrieve made).")
       .def_property_readonly("num_frames",
-                             [](const PyPlan& p) { return p.json.at("frames").size(); })
+                             [](const PyPlan& p) { return p.plan.num_frames(); })
       .def_property_readonly("summary",
-                             [](const PyPlan& p) { return ToPython(p.json.at("summary")); })
+                             [](const PyPlan& p) { return ToPython(PlanToJson(p.plan).at("summary")); })
       .def(
-          "to_dict", [](const PyPlan& p) { return ToPython(p.json); },
+          "to_dict", [](const PyPlan& p) { return ToPython(PlanToJson(p.plan)); },
           "The plan as a dict (plan.json's content).")
       .def(
-          "to_json", [](const PyPlan& p) { return p.json.dump(2) + "\n"; },
+          "to_json", [](const PyPlan& p) { return PlanToJson(p.plan).dump(2) + "\n"; },
           "The plan as the text `vbc retrieve -o` writes.")
       .def(
-          "save", [](const PyPlan& p, py::handle path) { WriteJsonFile(PathArg(path), p.json); },
+          "save", [](const PyPlan& p, py::handle path) { WritePlan(PathArg(path), p.plan); },
           py::arg("path"), "Writes plan.json (atomically) as `vbc retrieve -o` does.")
       .def("__repr__", [](const PyPlan& p) {
         return fmt::format("vbc.Plan({}, {} frames)",
                            p.file.empty() ? "in memory" : "'" + p.file.string() + "'",
-                           p.json.at("frames").size());
+                           p.plan.num_frames());
       });
 }
 

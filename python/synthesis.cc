@@ -53,7 +53,7 @@ class PySynthesizer {
     options.synth.Check();
     ThreadLimit limit(threads_);
     setup_ = std::make_unique<const SynthSetup>(
-        options, ResolveSynthPlan(plan.json, plan.file, options.database));
+        options, ResolveSynthPlan(plan.plan, plan.file, options.database));
   }
 
   int num_frames() const { return setup_->num_frames(); }

@@ -10,6 +10,7 @@
 #include <opencv2/core.hpp>
 #include <string>
 
+#include "vbc/retrieval/plan.h"
 #include "vbc/body/actor.h"
 #include "vbc/database/catalog.h"
 #include "vbc/query/query.h"
@@ -38,7 +39,7 @@ struct PyQuery {
 // A retrieval plan (vbc.Plan): read from a file, or made by vbc.retrieve (then `file` is empty
 // and the paths it names are absolute).
 struct PyPlan {
-  Json json;
+  Plan plan;
   std::filesystem::path file;
 };
 

@@ -14,6 +14,7 @@
 #include "vbc/pipeline/ground_truth.h"
 #include "vbc/query/query.h"
 #include "vbc/report/report.h"
+#include "vbc/retrieval/plan_io.h"
 #include "vbc/retrieval/retrieve.h"
 #include "vbc/synthesis/synth_command.h"
 #include "vbc/util/atomic_file.h"
@@ -116,13 +117,11 @@ Json RunDemo(const DemoOptions& o) {
   retrieve.timeline = out / "plan.png";
   retrieve.threads = o.threads;
   retrieve.quiet = o.quiet;
-  const Json plan = RunRetrieve(retrieve);
+  const Plan plan = RunRetrieve(retrieve);
   seconds["retrieve"] = timer.ElapsedSeconds();
-  const Json& ps = plan.at("summary");
   if (!o.quiet) {
-    std::printf("    %d frames: %d sequence-to-sequence in %d sequences, %d frame-to-sequence\n",
-                ps.at("frames").get<int>(), ps.at("seq_to_seq_frames").get<int>(), ps.at("sequences").get<int>(),
-                ps.at("frame_to_seq_frames").get<int>());
+    std::printf("    %d frames: %d sequence-to-sequence in %d sequences, %d frame-to-sequence\n", plan.num_frames(),
+                plan.NumSequenceFrames(), static_cast<int>(plan.sequences.size()), plan.NumFrameToSequenceFrames());
   }
 
   // 6. Synthesis in the three modes.
@@ -172,7 +171,7 @@ Json RunDemo(const DemoOptions& o) {
   summary["database"] = {{"frames", captured.frames_total}, {"directions", o.directions},
                          {"frames_per_motion", o.database_frames}, {"rig", "small8"}};
   summary["query"] = {{"motion", o.query_motion.string()}, {"frames", o.query_frames}, {"fps", query.fps}};
-  summary["plan"] = ps;
+  summary["plan"] = PlanToJson(plan).at("summary");
   summary["metrics"] = EvalSummaryJson(eval_options, eval).at("modes");
   summary["synth_ms_per_frame"] = synth_ms;
   summary["seconds"] = seconds;

@@ -22,6 +22,7 @@
 #include "vbc/query/query.h"
 #include "vbc/report/report.h"
 #include "vbc/util/output_folder.h"
+#include "vbc/retrieval/plan_io.h"
 #include "vbc/retrieval/retrieve.h"
 #include "vbc/util/atomic_file.h"
 #include "vbc/util/exception.h"
@@ -186,7 +187,7 @@ Json RunHoldout(const HoldoutOptions& o) {
   retrieve.timeline = out / "plan.png";
   retrieve.threads = o.threads;
   retrieve.quiet = o.quiet;
-  const Json plan = RunRetrieve(retrieve);
+  const Plan plan = RunRetrieve(retrieve);
   seconds["retrieve"] = timer.ElapsedSeconds();
 
   // 5. Synthesis in the three modes.
@@ -220,7 +221,7 @@ Json RunHoldout(const HoldoutOptions& o) {
   summary["frames"] = fmt::format("{}:{}", frames.first, frames.second);
   summary["holdout_frames"] = o.holdout_frames;
   summary["undistorted"] = held_camera.HasDistortion();
-  summary["plan"] = plan.at("summary");
+  summary["plan"] = PlanToJson(plan).at("summary");
   summary["metrics"] = metrics;
   summary["seconds"] = seconds;
   WriteBytesAtomically(out / "summary.json", summary.dump(2) + "\n");

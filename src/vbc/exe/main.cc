@@ -688,15 +688,14 @@ int main(int argc, char** argv) {
     } else if (*retrieve_cmd) {
       retrieve_options.threads = threads;
       ro.blend_holds = !no_blend_holds;
-      const Json plan = RunRetrieve(retrieve_options);
-      const Json& s = plan["summary"];
+      const Plan plan = RunRetrieve(retrieve_options);
       std::cout << PlanText(plan, false);
       VBC_LOG_INFO("wrote {}: {} frames, {} sequence-to-sequence, {} frame-to-sequence, {} sequences, {:.3f} ms/frame",
-                   retrieve_options.output.string(), s["frames"].get<int>(), s["seq_to_seq_frames"].get<int>(),
-                   s["frame_to_seq_frames"].get<int>(), s["sequences"].get<int>(), s["ms_per_frame"].get<double>());
+                   retrieve_options.output.string(), plan.num_frames(), plan.NumSequenceFrames(),
+                   plan.NumFrameToSequenceFrames(), plan.sequences.size(), plan.run.ms_per_frame.value_or(0));
     } else if (*plan_show) {
-      const Json plan = ReadPlanJson(plan_file);
-      PrintJsonOrText(json, plan["summary"], PlanText(plan, per_frame));
+      const Plan plan = ReadPlan(plan_file);
+      PrintJsonOrText(json, PlanToJson(plan)["summary"], PlanText(plan, per_frame));
       if (!out_file.empty()) {
         WritePlanTimeline(PlanTimelineOptions{}, plan, out_file);
         VBC_LOG_INFO("wrote {}", out_file);
@@ -727,8 +726,7 @@ int main(int argc, char** argv) {
         r.retrieval = ro;
         r.retrieval.blend_holds = !no_blend_holds;
         r.timeline = fs::path(synth_options.output) / "plan.png";
-        const Json plan = RunRetrieve(r);
-        std::cout << PlanText(plan, false);
+        std::cout << PlanText(RunRetrieve(r), false);
         synth_options.plan = r.output;
         synth_options.database = run_db;
         synth_options.actor = run_actor;

@@ -8,6 +8,7 @@
 #include <sstream>
 #include <limits>
 #include <map>
+#include <optional>
 #include <opencv2/imgcodecs.hpp>
 #include <set>
 
@@ -213,7 +214,7 @@ std::string KeyValueTable(const Json& json) {
 
 // ---- sections
 
-std::string RunSection(const ReportInputs& inputs, const Json& eval, const Json& plan,
+std::string RunSection(const ReportInputs& inputs, const Json& eval, const Plan* plan,
                        const std::vector<Mode>& modes) {
   std::string h = "<section id=\"run\"><h2>What was run</h2><dl class=\"run\">\n";
   auto row = [&h](const std::string& k, const std::string& v) {
@@ -224,10 +225,10 @@ std::string RunSection(const ReportInputs& inputs, const Json& eval, const Json&
   row("evaluation", inputs.eval_dir.string());
   row("frames", fmt::format("{} at {}×{} pixels", eval.value("frames", 0), eval.value("width", 0),
                             eval.value("height", 0)));
-  if (!plan.is_null()) {
+  if (plan) {
     row("plan", inputs.plan.string());
-    for (const char* key : {"database", "query", "actor"})
-      if (plan.contains(key) && plan[key].is_string()) row(key, plan[key].get<std::string>());
+    for (const auto& [key, value] : {std::pair{"database", plan->database}, {"query", plan->query}, {"actor", plan->actor}})
+      if (!value.empty()) row(key, value);
   } else {
     row("plan", "none given");
   }
@@ -378,28 +379,23 @@ std::string PlotsSection(const ReportOptions& options, const std::vector<Mode>& 
   return h + "</section>\n";
 }
 
-std::string RetrievalSection(const ReportOptions& options, const Json& plan, int* images,
+std::string RetrievalSection(const ReportOptions& options, const Plan* plan, int* images,
                              std::vector<std::string>* notes) {
   std::string h = "<section id=\"retrieval\"><h2>Retrieval</h2>\n";
-  if (plan.is_null()) {
+  if (!plan) {
     notes->push_back("no plan: the retrieval timeline and the share of frames are not shown");
     return h + Note("No plan given (--plan plan.json): the retrieval timeline and the share of "
                     "frames matched sequence-to-sequence are not shown.") +
            "</section>\n";
   }
-  // Share of target frames per kind of match (counted from frames[].how, as PlanText does).
-  int s2s = 0, total = 0;
-  for (const Json& f : plan["frames"]) {
-    ++total;
-    s2s += f.value("how", "") == "sequence_to_sequence";
-  }
+  // Share of target frames per kind of match.
+  const int total = plan->num_frames(), s2s = plan->NumSequenceFrames();
   const int f2s = total - s2s;
   const double s2s_pct = total ? 100.0 * s2s / total : 0;
   h += "<h3>Share of frames</h3>\n";
   h += fmt::format("<div class=\"share\"><div class=\"s2s\" style=\"width:{:.2f}%\"></div>"
                    "<div class=\"f2s\" style=\"width:{:.2f}%\"></div></div>\n",
                    s2s_pct, 100 - s2s_pct);
-  const Json summary = plan.value("summary", Json::object());
   std::string ratio = s2s == 0   ? "no sequence-to-sequence frames"
                       : f2s == 0 ? "0:1 (all sequence-to-sequence)"
                                  : fmt::format("1:{:.2f}", double(s2s) / f2s);
@@ -410,14 +406,12 @@ std::string RetrievalSection(const ReportOptions& options, const Json& plan, int
       "<tr><td class=\"num\">{}</td><td class=\"num\">{} ({:.1f}%)</td><td class=\"num\">{} "
       "({:.1f}%)</td><td class=\"num\">{}</td><td class=\"num\">{}</td><td class=\"num\">{}</td>"
       "<td class=\"num\">{}</td></tr></table>\n",
-      total, s2s, s2s_pct, f2s, 100 - s2s_pct, ratio,
-      Esc(JsonValueText(summary.value("sequences", Json()))),
-      Esc(JsonValueText(summary.value("transitions", Json()))),
-      Esc(JsonValueText(summary.value("holds", Json()))));
+      total, s2s, s2s_pct, f2s, 100 - s2s_pct, ratio, plan->sequences.size(), plan->transitions.size(),
+      plan->NumHolds());
   h += "<h3>Timeline</h3>\n<p class=\"muted\">Target frames left to right, coloured by the "
        "database sequence and camera they come from (paper Fig. 3): sequence-to-sequence "
        "stretches solid, frame-to-sequence stretches hatched.</p>\n";
-  h += Img(ImageDataUri(DrawPlanTimeline(options.timeline, plan), DataUriFormat::kPng),
+  h += Img(ImageDataUri(DrawPlanTimeline(options.timeline, *plan), DataUriFormat::kPng),
            "retrieval timeline", "wide");
   ++*images;
   return h + "</section>\n";
@@ -493,7 +487,7 @@ std::string StripsSection(const ReportOptions& options, const FrameSequence& tru
   return h + "</section>\n";
 }
 
-std::string TimingsSection(const std::vector<Mode>& modes, const Json& plan, const Json& eval) {
+std::string TimingsSection(const std::vector<Mode>& modes, const Plan* plan, const Json& eval) {
   std::string h = "<section id=\"timings\"><h2>Timings</h2>\n<h3>Synthesis, ms per frame</h3>\n";
   std::set<std::string> stages;
   bool any = false;
@@ -531,13 +525,13 @@ std::string TimingsSection(const std::vector<Mode>& modes, const Json& plan, con
       h += Note("Result '" + m.name + "': no summary.json in " + m.folder.string() +
                 ", so no synthesis timings or options.");
   h += "<h3>Retrieval</h3>\n";
-  if (plan.is_null()) {
+  if (!plan) {
     h += Note("No plan given.");
   } else {
-    const Json summary = plan.value("summary", Json::object());
-    Json timings = {{"ms_per_frame", summary.value("ms_per_frame", Json())},
-                    {"threads", summary.value("threads", Json())}};
-    if (summary.contains("stage_ms")) timings["stage_ms"] = summary["stage_ms"];
+    const PlanRunInfo& run = plan->run;
+    Json timings = {{"ms_per_frame", run.ms_per_frame ? Json(*run.ms_per_frame) : Json()},
+                    {"threads", run.threads ? Json(*run.threads) : Json()}};
+    if (!run.stage_ms.empty()) timings["stage_ms"] = run.stage_ms;
     h += KeyValueTable(timings);
   }
   h += "<h3>Evaluation</h3>\n" +
@@ -546,14 +540,14 @@ std::string TimingsSection(const std::vector<Mode>& modes, const Json& plan, con
   return h + "</section>\n";
 }
 
-std::string OptionsSection(const std::vector<Mode>& modes, const Json& plan, const Json& eval) {
+std::string OptionsSection(const std::vector<Mode>& modes, const Plan* plan, const Json& eval) {
   std::string h = "<section id=\"options\"><h2>Effective options</h2>\n<h3>Retrieval</h3>\n";
-  if (plan.is_null()) {
+  if (!plan) {
     h += Note("No plan given.");
-  } else if (!plan.contains("options")) {
+  } else if (plan->options.is_null()) {
     h += Note("The plan has no options.");
   } else {
-    h += KeyValueTable(plan["options"]);
+    h += KeyValueTable(plan->options);
   }
   // Synthesis: one column per mode, rows whose values differ between modes highlighted.
   h += "<h3>Synthesis</h3>\n";
@@ -679,8 +673,9 @@ ReportSummary WriteReport(const ReportOptions& options, const ReportInputs& inpu
   }
 
   // Optional plan.
-  Json plan;
-  if (!inputs.plan.empty()) plan = ReadPlanJson(inputs.plan);
+  std::optional<Plan> read_plan;
+  if (!inputs.plan.empty()) read_plan = ReadPlan(inputs.plan);
+  const Plan* plan = read_plan ? &*read_plan : nullptr;
 
   MetricsOptions metrics;
   if (eval.contains("options") && eval["options"].contains("region_dilation_px"))

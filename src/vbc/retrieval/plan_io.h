@@ -1,4 +1,4 @@
-// plan.json: the result of retrieval, read by synthesis, `vbc plan show` and the report.
+// plan.json: a Plan (plan.h) as a file, the one reader and writer of plans.
 //
 //   {"format": "vbc-plan", "version": 1,
 //    "database": "/abs/db", "query": "/abs/query.json", "actor": "/abs/actor.glb",
@@ -24,33 +24,35 @@
 //                "transition": null | {"index", "partner": REF, "partner_weight"},
 //                "best_frame": {"match": {REF, "rank", "V"}, "other_cameras": [REF...]},
 //                "alternates": [{REF, "rank", "V", "D"}...] (other database frames' best candidates,
-//                best rank first; absent in plans written before them)}]}
+//                best rank first; absent in plans written before them),
+//                "query_visible_facets"}]}
 //   REF = "db_sequence" (name), "db_sequence_id", "frame", "camera" (name), "camera_index".
+//
+// The summary's counts are written from the plan's entries; on reading, summary.frames must
+// equal the number of frame entries. Keys a reader does not know are ignored (a newer vbc of the
+// same version may add some).
 #pragma once
 
 #include <filesystem>
 #include <string>
 
-#include "vbc/retrieval/retrieval.h"
+#include "vbc/retrieval/plan.h"
 #include "vbc/util/json_io.h"
 
 namespace vbc {
 
-inline constexpr int kPlanFormatVersion = 1;
+// Reads and checks a plan file: format, version, every entry's fields, types and ranges, and that
+// indices between entries agree (a frame's sequence, a sequence's target range). InputError naming
+// the file and the entry. Whether the sources exist is the database's question (synthesis asks).
+Plan ReadPlan(const std::filesystem::path& path);
 
-struct PlanContext {
-  std::filesystem::path database, query, actor;
-  bool camera_path_held = false;
-  int threads = 0;
-  Json stage_ms = Json::object();  // stage -> milliseconds
-  double ms_per_frame = 0;
-};
+// The same for JSON already read; `source` names it in errors.
+Plan PlanFromJson(const Json& json, const std::string& source);
 
-Json PlanToJson(const RetrievalOptions& options, const RetrievalDatabase& db,
-                const QueryFeatures& query, const std::vector<std::vector<Candidate>>& candidates,
-                const RetrievalPlan& plan, const PlanContext& context);
+// plan.json's content.
+Json PlanToJson(const Plan& plan);
 
-// Reads and checks a plan file (format, version, one entry per frame). InputError naming the file.
-Json ReadPlanJson(const std::filesystem::path& path);
+// Writes plan.json atomically.
+void WritePlan(const std::filesystem::path& path, const Plan& plan);
 
 }  // namespace vbc

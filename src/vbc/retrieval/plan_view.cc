@@ -12,25 +12,32 @@
 #include <utility>
 #include <vector>
 
-#include "vbc/retrieval/plan_view_parse.h"
 #include "vbc/util/atomic_file.h"
 #include "vbc/util/exception.h"
 
 namespace vbc {
 namespace {
 
-using plan_view_internal::FrameEntry;
-using plan_view_internal::ParsedPlan;
-using plan_view_internal::ParsePlan;
-using plan_view_internal::SequenceEntry;
-using plan_view_internal::SourceRef;
-using plan_view_internal::TransitionEntry;
+constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+
+// What the viewer shows of optional values: NaN (shown as "-") when absent.
+template <typename T>
+double OrNaN(const std::optional<T>& value) {
+  return value ? static_cast<double>(*value) : kNaN;
+}
+double V(const PlanTargetFrame& f) { return OrNaN(f.match.v); }
+// The head's and the transition partner's source, or nullptr.
+const PlanRef* Head(const PlanTargetFrame& f) { return f.head ? &f.head->ref : nullptr; }
+const PlanRef* Partner(const PlanTargetFrame& f) { return f.transition ? &f.transition->partner : nullptr; }
+std::string Name(const std::string& name, const char* prefix, int id) {
+  return name.empty() ? fmt::format("{}{}", prefix, id) : name;
+}
 
 // The paper's share (Sec. 6): frame-to-sequence frames per sequence-to-sequence frames, 1:X.
-std::string RatioText(const ParsedPlan& p) {
-  if (p.seq_frames == 0) return "no sequence-to-sequence frames";
-  if (p.f2s_frames() == 0) return "0:1 (all sequence-to-sequence)";
-  return fmt::format("1:{:.2f}", static_cast<double>(p.seq_frames) / p.f2s_frames());
+std::string RatioText(const Plan& p) {
+  if (p.NumSequenceFrames() == 0) return "no sequence-to-sequence frames";
+  if (p.NumFrameToSequenceFrames() == 0) return "0:1 (all sequence-to-sequence)";
+  return fmt::format("1:{:.2f}", static_cast<double>(p.NumSequenceFrames()) / p.NumFrameToSequenceFrames());
 }
 
 std::string Count(size_t count, const std::string& noun) {
@@ -55,11 +62,11 @@ std::vector<std::pair<int, int>> Runs(int begin, int end, Key key) {
 }
 
 // The held source of frames [begin, end): one frame, a frame range of one source, or a count.
-std::string HeldSource(const ParsedPlan& p, int begin, int end) {
-  const SourceRef& first = p.frames[begin].match;
+std::string HeldSource(const Plan& p, int begin, int end) {
+  const PlanRef& first = p.frames[begin].match.ref;
   int lo = first.frame, hi = first.frame;
   for (int t = begin; t < end; ++t) {
-    const SourceRef& m = p.frames[t].match;
+    const PlanRef& m = p.frames[t].match.ref;
     if (m.key() != first.key()) return "several sources";
     lo = std::min(lo, m.frame), hi = std::max(hi, m.frame);
   }
@@ -112,18 +119,18 @@ const cv::Scalar kWhite(255, 255, 255), kInk(40, 40, 40), kGrid(225, 225, 225);
 struct Palette {
   std::map<std::pair<int, int>, std::pair<std::string, cv::Scalar>> sources;
 
-  explicit Palette(const ParsedPlan& p) {
-    auto add = [&](const SourceRef& r) {
-      if (r.valid) sources.emplace(r.key(), std::make_pair(r.Label(), cv::Scalar()));
+  explicit Palette(const Plan& p) {
+    auto add = [&](const PlanRef* r) {
+      if (r) sources.emplace(r->key(), std::make_pair(r->Label(), cv::Scalar()));
     };
-    for (const SequenceEntry& s : p.sequences) add(s.source);
-    for (const FrameEntry& f : p.frames) add(f.match), add(f.head), add(f.partner);
+    for (const PlanSequence& s : p.sequences) add(&s.source);
+    for (const PlanTargetFrame& f : p.frames) add(&f.match.ref), add(Head(f)), add(Partner(f));
     int i = 0;
     for (auto& [key, value] : sources) value.second = PaletteColour(i++);
   }
-  cv::Scalar Colour(const SourceRef& r) const {
+  cv::Scalar Colour(const PlanRef& r) const {
     const auto it = sources.find(r.key());
-    return r.valid && it != sources.end() ? it->second.second : kUnknownColour;
+    return it != sources.end() ? it->second.second : kUnknownColour;
   }
 };
 
@@ -197,8 +204,8 @@ bool HatchStripe(int x, int y) { return (x + y) % 8 < 3; }
 
 // ---- Text ------------------------------------------------------------------------------------
 
-std::string PlanText(const Json& plan, bool per_frame) {
-  const ParsedPlan p = ParsePlan(plan);
+std::string PlanText(const Plan& plan, bool per_frame) {
+  const Plan& p = plan;
   const int n = p.num_frames();
   std::string out;
   auto line = [&out](const std::string& s) { out += s + "\n"; };
@@ -209,15 +216,15 @@ std::string PlanText(const Json& plan, bool per_frame) {
   if (!p.query.empty()) line("  query         " + p.query);
   line(
       fmt::format("  frames        {} target frames: {} sequence-to-sequence, {} frame-to-sequence",
-                  n, p.seq_frames, p.f2s_frames()));
+                  n, p.NumSequenceFrames(), p.NumFrameToSequenceFrames()));
   line("  share         frame-to-sequence : sequence-to-sequence = " + RatioText(p));
   line(fmt::format("  sequences     {}", p.sequences.size()));
   line(fmt::format("  transitions   {}", p.transitions.size()));
-  line(fmt::format("  holds         {} (frame-to-sequence)", p.holds));
-  line("  ms_per_frame  " + Num(p.ms_per_frame, "{:.3f}"));
-  if (p.stage_ms.is_object() && !p.stage_ms.empty()) {
+  line(fmt::format("  holds         {} (frame-to-sequence)", p.NumHolds()));
+  line("  ms_per_frame  " + Num(OrNaN(p.run.ms_per_frame), "{:.3f}"));
+  if (p.run.stage_ms.is_object() && !p.run.stage_ms.empty()) {
     std::string stages;
-    for (const auto& [stage, ms] : p.stage_ms.items())
+    for (const auto& [stage, ms] : p.run.stage_ms.items())
       stages += fmt::format("{}{} {}", stages.empty() ? "" : ", ", stage,
                             ms.is_number() ? Num(ms.get<double>(), "{:.1f}") : ms.dump());
     line("  stage_ms      " + stages);
@@ -225,8 +232,8 @@ std::string PlanText(const Json& plan, bool per_frame) {
 
   // Chosen sequences.
   size_t name_width = 17;
-  for (const SequenceEntry& s : p.sequences)
-    name_width = std::max(name_width, s.source.sequence.size());
+  for (const PlanSequence& s : p.sequences)
+    name_width = std::max(name_width, Name(s.source.sequence, "seq", s.source.sequence_id).size());
   line("");
   line(fmt::format("Sequences (sequence-to-sequence): {}", p.sequences.size()));
   if (!p.sequences.empty()) {
@@ -234,11 +241,14 @@ std::string PlanText(const Json& plan, bool per_frame) {
                      "target", "length", "database sequence", name_width, "camera", "db frames",
                      "Lambda", "E_dis", "mean rank"));
   }
-  for (const SequenceEntry& s : p.sequences) {
+  for (const PlanSequence& s : p.sequences) {
     line(fmt::format("  {:>4}  {:<11} {:>6}  {:<{}}  {:<8} {:<13} {:>10} {:>10} {:>9}", s.index,
-                     fmt::format("{}-{}", s.first, s.last), s.last - s.first + 1, s.source.sequence,
-                     name_width, s.source.camera, fmt::format("{}-{}", s.db_first, s.db_last),
-                     Num(s.lambda, "{:.3e}"), Num(s.e_dis, "{:.4g}"), Num(s.mean_rank, "{:.2f}")));
+                     fmt::format("{}-{}", s.target_first, s.target_last), s.length(),
+                     Name(s.source.sequence, "seq", s.source.sequence_id), name_width,
+                     Name(s.source.camera, "cam", s.source.camera_index),
+                     fmt::format("{}-{}", s.db_first_frame.value_or(-1), s.db_last_frame.value_or(-1)),
+                     Num(OrNaN(s.lambda), "{:.3e}"), Num(OrNaN(s.e_dis), "{:.4g}"),
+                     Num(OrNaN(s.mean_rank), "{:.2f}")));
   }
 
   // Transitions.
@@ -249,20 +259,20 @@ std::string PlanText(const Json& plan, bool per_frame) {
     return s >= 0 && s < static_cast<int>(p.sequences.size()) ? p.sequences[s].source.Label()
                                                               : std::string("?");
   };
-  for (const TransitionEntry& t : p.transitions) {
+  for (const PlanTransition& t : p.transitions) {
     line(fmt::format("  {:>4}  sequence {} -> {} at {}, window [{}, {}): {} -> {}", t.index, t.from,
-                     t.to, t.at, t.begin, t.end, sequence_label(t.from), sequence_label(t.to)));
+                     t.to, t.at, t.window_begin, t.window_end, sequence_label(t.from), sequence_label(t.to)));
   }
 
   // Frame-to-sequence stretches and their holds.
-  const auto stretches = Runs(0, n, [&p](int t) { return p.frames[t].seq_to_seq; });
+  const auto stretches = Runs(0, n, [&p](int t) { return p.frames[t].sequence_to_sequence; });
   int num_stretches = 0;
-  for (const auto& [b, e] : stretches) num_stretches += !p.frames[b].seq_to_seq;
+  for (const auto& [b, e] : stretches) num_stretches += !p.frames[b].sequence_to_sequence;
   line("");
   line(fmt::format("Frame-to-sequence stretches: {} ({} frames, {} holds)", num_stretches,
-                   p.f2s_frames(), p.holds));
+                   p.NumFrameToSequenceFrames(), p.NumHolds()));
   for (const auto& [begin, end] : stretches) {
-    if (p.frames[begin].seq_to_seq) continue;
+    if (p.frames[begin].sequence_to_sequence) continue;
     line(fmt::format("  target {}-{} ({} frames)", begin, end - 1, end - begin));
     for (const auto& [b, e] : Runs(begin, end, [&p](int t) { return p.frames[t].hold_start; })) {
       line(fmt::format("    hold {:<11} {:>4} frames  held {}", fmt::format("{}-{}", b, e - 1),
@@ -277,18 +287,18 @@ std::string PlanText(const Json& plan, bool per_frame) {
     line(fmt::format("  {:>6}  {:<9} {:<34} {:>5} {:>6} {:>9}  {:<34} {}", "target", "how", "match",
                      "rank", "V", "D", "head", "transition (partner, weight)"));
     for (int t = 0; t < n; ++t) {
-      const FrameEntry& f = p.frames[t];
+      const PlanTargetFrame& f = p.frames[t];
       const std::string how =
-          f.seq_to_seq ? fmt::format("seq {}", f.sequence) : fmt::format("f2s h{}", f.hold_start);
+          f.sequence_to_sequence ? fmt::format("seq {}", f.sequence.value_or(-1))
+                                 : fmt::format("f2s h{}", f.hold_start.value_or(-1));
       std::string transition = "-";
-      if (f.transition >= 0) {
-        transition =
-            fmt::format("T{} {} w={:.2f}", f.transition,
-                        f.partner.valid ? f.partner.LabelWithFrame() : "?", f.partner_weight);
+      if (f.transition) {
+        transition = fmt::format("T{} {} w={:.2f}", f.transition->transition, f.transition->partner.LabelWithFrame(),
+                                 f.transition->partner_weight.value_or(0));
       }
       line(fmt::format("  {:>6}  {:<9} {:<34} {:>5} {:>6} {:>9}  {:<34} {}", t, how,
-                       f.match.LabelWithFrame(), f.rank, Num(f.v, "{:.0f}"), Num(f.d, "{:.4g}"),
-                       f.head.valid ? f.head.LabelWithFrame() : "-", transition));
+                       f.match.ref.LabelWithFrame(), f.match.rank.value_or(0), Num(V(f), "{:.0f}"),
+                       Num(OrNaN(f.match.d), "{:.4g}"), f.head ? f.head->ref.LabelWithFrame() : "-", transition));
     }
   }
   return out;
@@ -310,7 +320,7 @@ int PlanTimelineLayout::FrameCentreX(int target) const {
 
 namespace {
 
-PlanTimelineLayout Layout(const PlanTimelineOptions& options, const ParsedPlan& p,
+PlanTimelineLayout Layout(const PlanTimelineOptions& options, const Plan& p,
                           const std::vector<LegendEntry>& legend) {
   options.Check();
   PlanTimelineLayout l;
@@ -407,20 +417,19 @@ int TickStep(double pixels_per_frame) {
 
 }  // namespace
 
-PlanTimelineLayout LayoutPlanTimeline(const PlanTimelineOptions& options, const Json& plan) {
-  const ParsedPlan p = ParsePlan(plan);
+PlanTimelineLayout LayoutPlanTimeline(const PlanTimelineOptions& options, const Plan& plan) {
+  const Plan& p = plan;
   return Layout(options, p, LegendEntries(Palette(p)));
 }
 
-cv::Scalar PlanSourceColour(const Json& plan, int db_sequence_id, int camera_index) {
-  SourceRef ref;
-  ref.valid = true;
+cv::Scalar PlanSourceColour(const Plan& plan, int db_sequence_id, int camera_index) {
+  PlanRef ref;
   ref.sequence_id = db_sequence_id, ref.camera_index = camera_index;
-  return Palette(ParsePlan(plan)).Colour(ref);
+  return Palette(plan).Colour(ref);
 }
 
-cv::Mat DrawPlanTimeline(const PlanTimelineOptions& options, const Json& plan) {
-  const ParsedPlan p = ParsePlan(plan);
+cv::Mat DrawPlanTimeline(const PlanTimelineOptions& options, const Plan& plan) {
+  const Plan& p = plan;
   const int n = p.num_frames();
   const Palette palette(p);
   const std::vector<LegendEntry> legend = LegendEntries(palette);
@@ -431,7 +440,7 @@ cv::Mat DrawPlanTimeline(const PlanTimelineOptions& options, const Json& plan) {
   std::string title =
       fmt::format("Retrieval plan: {}   frame-to-sequence : sequence-to-sequence = {}   {}, {}, {}",
                   Count(n, "target frame"), RatioText(p), Count(p.sequences.size(), "sequence"),
-                  Count(p.transitions.size(), "transition"), Count(p.holds, "hold"));
+                  Count(p.transitions.size(), "transition"), Count(p.NumHolds(), "hold"));
   if (!p.query.empty()) title += "   query " + std::filesystem::path(p.query).filename().string();
   PutText(&image, title, {12, 21}, kTitleScale);
   DrawLegend(legend, &image);
@@ -451,9 +460,9 @@ cv::Mat DrawPlanTimeline(const PlanTimelineOptions& options, const Json& plan) {
   // plan): solid for sequence-to-sequence, hatched for frame-to-sequence.
   const cv::Rect& mr = l.match_row;
   for (int x = mr.x; x < mr.br().x; ++x) {
-    const FrameEntry& f = p.frames[FrameAt(l, x)];
-    const cv::Scalar colour = palette.Colour(f.match);
-    if (f.seq_to_seq) {
+    const PlanTargetFrame& f = p.frames[FrameAt(l, x)];
+    const cv::Scalar colour = palette.Colour(f.match.ref);
+    if (f.sequence_to_sequence) {
       FillColumn(&image, x, mr, colour);
       continue;
     }
@@ -465,11 +474,11 @@ cv::Mat DrawPlanTimeline(const PlanTimelineOptions& options, const Json& plan) {
   }
   // Sequence bars: a thin white gap between neighbours (which may share a colour), an outline
   // and the sequence index when it fits.
-  for (const SequenceEntry& s : p.sequences) {
-    const int x0 = FrameX(l, s.first), x1 = std::max(x0 + 1, FrameX(l, s.last + 1));
+  for (const PlanSequence& s : p.sequences) {
+    const int x0 = FrameX(l, s.target_first), x1 = std::max(x0 + 1, FrameX(l, s.target_last + 1));
     const cv::Scalar colour = palette.Colour(s.source);
     cv::rectangle(image, cv::Rect(x0, mr.y, x1 - x0, mr.height), colour * 0.6, 1);
-    if (s.first > 0) FillColumn(&image, x0, mr, kWhite);
+    if (s.target_first > 0) FillColumn(&image, x0, mr, kWhite);
     const std::string label = fmt::format("S{}", s.index);
     const cv::Size size = TextSize(label, kLabelScale);
     if (size.width + 6 <= x1 - x0) {
@@ -480,8 +489,8 @@ cv::Mat DrawPlanTimeline(const PlanTimelineOptions& options, const Json& plan) {
   // Hold starts: dark ticks across the match row. Each frame-to-sequence stretch starts with
   // one; a later hold gets one only when it is at least kMinMarkSpacing px wide, so that the many
   // short holds of a long plan leave the hatching visible instead of merging into a black bar.
-  for (const auto& [begin, end] : Runs(0, n, [&p](int t) { return p.frames[t].seq_to_seq; })) {
-    if (p.frames[begin].seq_to_seq) continue;
+  for (const auto& [begin, end] : Runs(0, n, [&p](int t) { return p.frames[t].sequence_to_sequence; })) {
+    if (p.frames[begin].sequence_to_sequence) continue;
     for (const auto& [b, e] : Runs(begin, end, [&p](int t) { return p.frames[t].hold_start; })) {
       if (b != begin && FrameX(l, e) - FrameX(l, b) < kMinMarkSpacing) continue;
       cv::line(image, {FrameX(l, b), mr.y - 3}, {FrameX(l, b), mr.br().y - 1}, kInk, 2);
@@ -493,9 +502,10 @@ cv::Mat DrawPlanTimeline(const PlanTimelineOptions& options, const Json& plan) {
   // whose stem marks the first frame of the new sequence.
   const cv::Rect& tr = l.transition_row;
   int label_end = 0;
-  for (const TransitionEntry& tn : p.transitions) {
-    if (tn.end <= tn.begin) continue;
-    const int x0 = FrameX(l, tn.begin), x1 = std::max(x0 + 1, FrameX(l, tn.end));
+  for (const PlanTransition& tn : p.transitions) {
+    const int begin = std::clamp(tn.window_begin, 0, n), end = std::clamp(tn.window_end, begin, n);
+    if (end <= begin) continue;
+    const int x0 = FrameX(l, begin), x1 = std::max(x0 + 1, FrameX(l, end));
     const cv::Scalar from = tn.from >= 0 && tn.from < static_cast<int>(p.sequences.size())
                                 ? palette.Colour(p.sequences[tn.from].source)
                                 : kUnknownColour;
@@ -504,10 +514,11 @@ cv::Mat DrawPlanTimeline(const PlanTimelineOptions& options, const Json& plan) {
                               : kUnknownColour;
     const cv::Rect fill(x0, tr.y + 4, x1 - x0, tr.height - 6);
     for (int x = x0; x < x1; ++x) {
-      const FrameEntry& f = p.frames[FrameAt(l, x)];
+      const PlanTargetFrame& f = p.frames[FrameAt(l, x)];
       const cv::Scalar c =
-          f.transition == tn.index && f.partner.valid
-              ? Mix(palette.Colour(f.match), palette.Colour(f.partner), f.partner_weight)
+          f.transition && f.transition->transition == tn.index
+              ? Mix(palette.Colour(f.match.ref), palette.Colour(f.transition->partner),
+                    f.transition->partner_weight.value_or(0))
               : Mix(from, to, (x - x0 + 0.5) / (x1 - x0));
       FillColumn(&image, x, fill, c);
     }
@@ -528,14 +539,15 @@ cv::Mat DrawPlanTimeline(const PlanTimelineOptions& options, const Json& plan) {
   // Head row: the head source's colour, with a white gap where the source or its hold changes.
   const cv::Rect& hr = l.head_row;
   for (int x = hr.x; x < hr.br().x; ++x) {
-    const FrameEntry& f = p.frames[FrameAt(l, x)];
-    FillColumn(&image, x, hr, f.head.valid ? palette.Colour(f.head) : cv::Scalar(235, 235, 235));
+    const PlanTargetFrame& f = p.frames[FrameAt(l, x)];
+    FillColumn(&image, x, hr, f.head ? palette.Colour(f.head->ref) : cv::Scalar(235, 235, 235));
   }
   // No gap yet: x >= 0, so the first change always gets one.
   int last_gap = -kMinMarkSpacing;
   for (int t = 1; t < n; ++t) {
-    const SourceRef& a = p.frames[t - 1].head;
-    const SourceRef& b = p.frames[t].head;
+    const PlanRef none;  // no head source: the same as another frame without one
+    const PlanRef& a = Head(p.frames[t - 1]) ? *Head(p.frames[t - 1]) : none;
+    const PlanRef& b = Head(p.frames[t]) ? *Head(p.frames[t]) : none;
     if (a.key() == b.key() && std::abs(b.frame - a.frame) <= 1) continue;
     const int x = FrameX(l, t);
     if (x - last_gap < kMinMarkSpacing) continue;  // see the hold ticks
@@ -546,12 +558,12 @@ cv::Mat DrawPlanTimeline(const PlanTimelineOptions& options, const Json& plan) {
   // V plot of the match, frame-to-sequence frames on a grey background, y from 0 to the top V.
   const cv::Rect& vr = l.v_row;
   for (int x = vr.x; x < vr.br().x; ++x) {
-    if (!p.frames[FrameAt(l, x)].seq_to_seq) FillColumn(&image, x, vr, cv::Scalar(242, 242, 242));
+    if (!p.frames[FrameAt(l, x)].sequence_to_sequence) FillColumn(&image, x, vr, cv::Scalar(242, 242, 242));
   }
   // y spans the observed V (not from 0): the dips of frame-to-sequence frames are what matters.
   double v_lo = std::numeric_limits<double>::infinity(), v_hi = -v_lo;
-  for (const FrameEntry& f : p.frames) {
-    if (std::isfinite(f.v)) v_lo = std::min(v_lo, f.v), v_hi = std::max(v_hi, f.v);
+  for (const PlanTargetFrame& f : p.frames) {
+    if (std::isfinite(V(f))) v_lo = std::min(v_lo, V(f)), v_hi = std::max(v_hi, V(f));
   }
   if (!(v_lo <= v_hi)) v_lo = 0, v_hi = 1;
   v_lo = std::floor(v_lo), v_hi = std::max(std::ceil(v_hi), v_lo + 1);
@@ -571,14 +583,14 @@ cv::Mat DrawPlanTimeline(const PlanTimelineOptions& options, const Json& plan) {
   constexpr int kShift = 3;  // sub-pixel precision for cv::line
   auto v_point = [&](int t) {
     const double x = l.plot_left + (t + 0.5) * l.pixels_per_frame;
-    const double y = v_y(p.frames[t].v);
+    const double y = v_y(V(p.frames[t]));
     return cv::Point(static_cast<int>(std::lround(x * (1 << kShift))),
                      static_cast<int>(std::lround(y * (1 << kShift))));
   };
   const cv::Scalar v_colour(140, 70, 20);
   for (int t = 0; t < n; ++t) {
-    if (!std::isfinite(p.frames[t].v)) continue;
-    if (t + 1 < n && std::isfinite(p.frames[t + 1].v)) {
+    if (!std::isfinite(V(p.frames[t]))) continue;
+    if (t + 1 < n && std::isfinite(V(p.frames[t + 1]))) {
       cv::line(image, v_point(t), v_point(t + 1), v_colour, 1, cv::LINE_AA, kShift);
     }
     if (l.pixels_per_frame >= 8 || n == 1) {
@@ -604,7 +616,7 @@ cv::Mat DrawPlanTimeline(const PlanTimelineOptions& options, const Json& plan) {
   return image;
 }
 
-void WritePlanTimeline(const PlanTimelineOptions& options, const Json& plan,
+void WritePlanTimeline(const PlanTimelineOptions& options, const Plan& plan,
                        const std::filesystem::path& path) {
   std::string extension = path.extension().string();
   std::transform(extension.begin(), extension.end(), extension.begin(),

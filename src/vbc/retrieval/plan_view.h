@@ -4,16 +4,15 @@
 // camera it was retrieved from, sequence-to-sequence stretches solid and frame-to-sequence
 // stretches hatched.
 //
-// Both work on the Json of a plan rather than on RetrievalPlan, so that a plan file can be viewed
-// without the database it came from. Only "frames" (with target, how and match) is required; the
-// other sections are shown when present. A malformed plan throws InputError naming the entry.
+// Both work on a Plan (plan.h, read by ReadPlan) rather than on RetrievalPlan, so that a plan file
+// can be viewed without the database it came from. Sections a plan lacks are left out.
 #pragma once
 
 #include <filesystem>
 #include <opencv2/core.hpp>
 #include <string>
 
-#include "vbc/util/json_io.h"
+#include "vbc/retrieval/plan.h"
 
 namespace vbc {
 
@@ -24,7 +23,7 @@ namespace vbc {
 // frame-to-sequence stretches with their holds and held sources, and with `per_frame` one line per
 // target frame (target, how, match sequence/frame/camera, rank, V, D, head source, transition
 // partner and weight).
-std::string PlanText(const Json& plan, bool per_frame);
+std::string PlanText(const Plan& plan, bool per_frame);
 
 struct PlanTimelineOptions {
   // Width of one target frame, pixels; >= 0. 0 = automatic: the frame axis is ~1600 px wide.
@@ -56,22 +55,22 @@ struct PlanTimelineLayout {
   int FrameCentreX(int target) const;
 };
 
-PlanTimelineLayout LayoutPlanTimeline(const PlanTimelineOptions& options, const Json& plan);
+PlanTimelineLayout LayoutPlanTimeline(const PlanTimelineOptions& options, const Plan& plan);
 
 // The timeline colour (BGR) of a database sequence seen from one camera: golden-ratio hue steps
 // over the (db_sequence_id, camera_index) pairs the plan uses, in sorted order, so that colours are
 // distinct within a plan and the same every time it is drawn. Grey for a pair the plan never uses.
-cv::Scalar PlanSourceColour(const Json& plan, int db_sequence_id, int camera_index);
+cv::Scalar PlanSourceColour(const Plan& plan, int db_sequence_id, int camera_index);
 
 // Draws the retrieval timeline: a title and a legend (database sequence + camera per colour);
 // the match row with sequence-to-sequence stretches as solid bars labelled with their index and
 // frame-to-sequence stretches hatched, with hold starts as dark ticks; the transition windows as
 // brackets filled with the per-frame blend of the two sources; the head source row; a line plot
 // of the match's V; the frame axis with ticks every 1/2/5 x 10^k frames as fits. BGR CV_8UC3.
-cv::Mat DrawPlanTimeline(const PlanTimelineOptions& options, const Json& plan);
+cv::Mat DrawPlanTimeline(const PlanTimelineOptions& options, const Plan& plan);
 
 // Writes DrawPlanTimeline to a .png or .jpg file atomically; InputError naming the path on failure.
-void WritePlanTimeline(const PlanTimelineOptions& options, const Json& plan,
+void WritePlanTimeline(const PlanTimelineOptions& options, const Plan& plan,
                        const std::filesystem::path& path);
 
 }  // namespace vbc

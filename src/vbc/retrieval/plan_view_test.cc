@@ -8,6 +8,7 @@
 #include <tuple>
 #include <sstream>
 
+#include "vbc/retrieval/plan_io.h"
 #include "vbc/util/exception.h"
 #include "vbc/util/test_paths.h"
 
@@ -94,6 +95,8 @@ Json SyntheticPlan() {
   return plan;
 }
 
+Plan Parsed(const Json& plan) { return PlanFromJson(plan, "plan"); }
+
 int CountLines(const std::string& text) {
   return static_cast<int>(std::count(text.begin(), text.end(), '\n'));
 }
@@ -101,7 +104,7 @@ int CountLines(const std::string& text) {
 cv::Vec3b ToVec(const cv::Scalar& c) { return cv::Vec3b(c[0], c[1], c[2]); }
 
 TEST(PlanViewTest, TextNamesSequencesShareAndOneLinePerFrame) {
-  const Json plan = SyntheticPlan();
+  const Plan plan = Parsed(SyntheticPlan());
   const std::string text = PlanText(plan, false);
   EXPECT_NE(text.find("walk_dir000"), std::string::npos) << text;
   EXPECT_NE(text.find("run_dir000"), std::string::npos) << text;
@@ -128,7 +131,7 @@ TEST(PlanViewTest, TextNamesSequencesShareAndOneLinePerFrame) {
 }
 
 TEST(PlanViewTest, TimelineColoursFramesBySourceAndHatchesFrameToSequence) {
-  const Json plan = SyntheticPlan();
+  const Plan plan = Parsed(SyntheticPlan());
   const PlanTimelineOptions options;
   const cv::Mat image = DrawPlanTimeline(options, plan);
   ASSERT_FALSE(image.empty());
@@ -187,7 +190,7 @@ TEST(PlanViewTest, TimelineColoursFramesBySourceAndHatchesFrameToSequence) {
 }
 
 TEST(PlanViewTest, WritesDecodablePngAtomically) {
-  const Json plan = SyntheticPlan();
+  const Plan plan = Parsed(SyntheticPlan());
   const auto path = TempDir("plan_view") / "timeline.png";
   std::filesystem::remove(path);
   WritePlanTimeline(PlanTimelineOptions(), plan, path);
@@ -219,49 +222,72 @@ TEST(PlanViewTest, HandlesOneFrameAndTenThousandFrames) {
       frames.push_back(f);
     }
     plan["frames"] = frames;
+    plan["summary"]["frames"] = n;
+    const Plan parsed = Parsed(plan);
     for (int ppf : {0, 3}) {
       PlanTimelineOptions options;
       options.pixels_per_frame = ppf;
-      const cv::Mat image = DrawPlanTimeline(options, plan);
+      const cv::Mat image = DrawPlanTimeline(options, parsed);
       ASSERT_FALSE(image.empty());
       EXPECT_LE(image.cols, 4000) << n << " frames";
       if (ppf == 0) {
         EXPECT_GE(image.cols, 1200) << n << " frames";
       }
     }
-    EXPECT_NE(PlanText(plan, false).find("no sequence-to-sequence frames"), std::string::npos);
+    EXPECT_NE(PlanText(parsed, false).find("no sequence-to-sequence frames"), std::string::npos);
   }
 }
 
 TEST(PlanViewTest, MalformedPlanThrowsInputError) {
   Json plan = SyntheticPlan();
   plan.erase("frames");
-  EXPECT_THROW(PlanText(plan, false), InputError);
-  EXPECT_THROW(DrawPlanTimeline(PlanTimelineOptions(), plan), InputError);
-  EXPECT_NE(InputErrorMessage([&] { PlanText(plan, false); }).find("frames"), std::string::npos);
-  const auto path = TempDir("plan_view") / "malformed.png";
-  EXPECT_NE(InputErrorMessage([&] {
-              WritePlanTimeline(PlanTimelineOptions(), plan, path);
-            }).find(path.string()),
-            std::string::npos);
-  EXPECT_FALSE(std::filesystem::exists(path));
+  EXPECT_THROW(Parsed(plan), InputError);
+  EXPECT_NE(InputErrorMessage([&] { Parsed(plan); }).find("frames"), std::string::npos);
 
   Json bad_how = SyntheticPlan();
   bad_how["frames"][7]["how"] = "sideways";
-  EXPECT_NE(InputErrorMessage([&] { PlanText(bad_how, true); }).find("frames[7]"),
-            std::string::npos);
+  EXPECT_NE(InputErrorMessage([&] { Parsed(bad_how); }).find("frames[7]"), std::string::npos);
   Json no_camera = SyntheticPlan();
   no_camera["frames"][3]["match"].erase("camera_index");
-  EXPECT_NE(InputErrorMessage([&] {
-              DrawPlanTimeline(PlanTimelineOptions(), no_camera);
-            }).find("frames[3].match"),
-            std::string::npos);
+  EXPECT_NE(InputErrorMessage([&] { Parsed(no_camera); }).find("frames[3].match"), std::string::npos);
+  Json bad_sequence = SyntheticPlan();
+  bad_sequence["frames"][3]["sequence"] = 2;  // the plan has 2 sequences
+  EXPECT_NE(InputErrorMessage([&] { Parsed(bad_sequence); }).find("frames[3]"), std::string::npos);
+  Json bad_range = SyntheticPlan();
+  bad_range["sequences"][1]["target_last"] = 40;  // 40 target frames
+  EXPECT_NE(InputErrorMessage([&] { Parsed(bad_range); }).find("sequences[1]"), std::string::npos);
 
   PlanTimelineOptions options;
   options.row_height = 5;
-  EXPECT_NE(
-      InputErrorMessage([&] { DrawPlanTimeline(options, SyntheticPlan()); }).find("row_height"),
-      std::string::npos);
+  EXPECT_NE(InputErrorMessage([&] { DrawPlanTimeline(options, Parsed(SyntheticPlan())); }).find("row_height"),
+            std::string::npos);
+  // The image's path is named when it cannot be drawn, and nothing is written.
+  const auto path = TempDir("plan_view") / "malformed.png";
+  std::filesystem::remove(path);
+  EXPECT_NE(InputErrorMessage([&] { WritePlanTimeline(options, Parsed(SyntheticPlan()), path); }).find(path.string()),
+            std::string::npos);
+  EXPECT_FALSE(std::filesystem::exists(path));
+}
+
+// What vbc writes is read back as it was: the plan's file does not change by a round trip.
+TEST(PlanViewTest, PlanRoundTripsThroughItsJson) {
+  Json plan = SyntheticPlan();
+  const Json written = PlanToJson(Parsed(plan));
+  EXPECT_EQ(PlanToJson(Parsed(written)), written);
+  // What the synthetic plan has is kept (what it lacks is written as absent: null, [] or left
+  // out), and the summary's counts are computed on writing.
+  for (const char* key : {"sequences", "database", "query"}) EXPECT_EQ(written[key], plan[key]) << key;
+  for (int t : {0, 12, 33}) {
+    Json match = written["frames"][t]["match"], expected = plan["frames"][t]["match"];
+    EXPECT_NEAR(match["D"].get<double>(), expected["D"].get<double>(), 1e-7) << t;  // D is a float
+    match.erase("D"), expected.erase("D");
+    EXPECT_EQ(match, expected) << t;
+    EXPECT_EQ(written["frames"][t]["transition"], plan["frames"][t]["transition"]) << t;
+    EXPECT_EQ(written["frames"][t]["hold_start"], plan["frames"][t]["hold_start"]) << t;
+  }
+  EXPECT_EQ(written["transitions"][0]["window"], plan["transitions"][0]["window"]);
+  EXPECT_EQ(written["summary"]["holds"], 2);
+  EXPECT_EQ(written["summary"]["seq_to_seq_frames"], 30);
 }
 
 }  // namespace

@@ -519,9 +519,10 @@ TEST_F(RetrieveCommandTest, WritesAPlanWithEveryFrameMatched) {
   o.database = folder;
   o.query = WriteMotionQuery(folder.parent_path(), "orbit", "0:50");
   o.output = folder.parent_path() / "plan.json";
-  const Json plan = RunRetrieve(o);
-  const Json read = ReadPlanJson(o.output);
-  EXPECT_EQ(read, plan);
+  const Json plan = PlanToJson(RunRetrieve(o));
+  // The file is the plan, and reading it gives it back unchanged.
+  EXPECT_EQ(ReadJsonFile(o.output), plan);
+  EXPECT_EQ(PlanToJson(ReadPlan(o.output)), plan);
   const Json& s = plan["summary"];
   EXPECT_EQ(s["frames"], 50);
   EXPECT_EQ(s["seq_to_seq_frames"].get<int>() + s["frame_to_seq_frames"].get<int>(), 50);
@@ -580,8 +581,8 @@ TEST_F(RetrieveCommandTest, BadInputsAreClearErrors) {
     WriteQuery(dir / "held.json", held);
   }
   o.query = dir / "held.json";
-  const Json plan = RunRetrieve(o);
-  EXPECT_TRUE(plan["summary"]["camera_path_held"].get<bool>());
+  const Plan plan = RunRetrieve(o);
+  EXPECT_TRUE(plan.run.camera_path_held.value_or(false));
 
   // A database without tracked poses.
   o.database = WriteDatabase("db_untracked", false, 0);

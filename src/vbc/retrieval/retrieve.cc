@@ -3,6 +3,7 @@
 #include "vbc/actor/actor_gltf.h"
 #include "vbc/database/catalog.h"
 #include "vbc/query/query.h"
+#include "vbc/retrieval/make_plan.h"
 #include "vbc/retrieval/plan_io.h"
 #include "vbc/retrieval/plan_view.h"
 #include "vbc/util/exception.h"
@@ -51,7 +52,7 @@ void CheckDatabaseActor(const Database& database, const Actor& actor, const fs::
                                  actor.mesh.num_faces(), database.num_facets()));
 }
 
-Json RetrievePlan(const RetrievalOptions& options, const RetrievalInputs& inputs, int threads) {
+Plan RetrievePlan(const RetrievalOptions& options, const RetrievalInputs& inputs, int threads) {
   options.Check();
   const Database& database = *inputs.database;
   const Actor& actor = *inputs.actor;
@@ -93,10 +94,10 @@ Json RetrievePlan(const RetrievalOptions& options, const RetrievalInputs& inputs
   context.ms_per_frame = (stage_ms["candidates"].get<double>() + stage_ms["matching"].get<double>()) / n;
   stage_ms["total"] = total.ElapsedMs();
   context.stage_ms = stage_ms;
-  return PlanToJson(options, db, features, candidates, plan, context);
+  return MakePlan(options, db, features, candidates, plan, context);
 }
 
-Json RunRetrieve(const RetrieveCommandOptions& options) {
+Plan RunRetrieve(const RetrieveCommandOptions& options) {
   options.retrieval.Check();
   ThreadLimit limit(options.threads);
   const Database database = Database::Open(options.database, /*read_only=*/true);
@@ -109,10 +110,10 @@ Json RunRetrieve(const RetrieveCommandOptions& options) {
   inputs.actor_file = options.actor.empty() ? options.database / kDatabaseActorFileName : options.actor;
   inputs.query = &query;
   inputs.query_file = options.query;
-  const Json json = RetrievePlan(options.retrieval, inputs, options.threads);
-  WriteJsonFile(options.output, json);
-  if (!options.timeline.empty()) WritePlanTimeline(PlanTimelineOptions{}, json, options.timeline);
-  return json;
+  Plan plan = RetrievePlan(options.retrieval, inputs, options.threads);
+  WritePlan(options.output, plan);
+  if (!options.timeline.empty()) WritePlanTimeline(PlanTimelineOptions{}, plan, options.timeline);
+  return plan;
 }
 
 }  // namespace vbc

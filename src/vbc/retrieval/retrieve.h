@@ -7,6 +7,7 @@
 #include "vbc/body/actor.h"
 #include "vbc/database/catalog.h"
 #include "vbc/query/query.h"
+#include "vbc/retrieval/plan.h"
 #include "vbc/retrieval/retrieval.h"
 #include "vbc/util/json_io.h"
 
@@ -39,11 +40,11 @@ struct RetrievalInputs {
   std::filesystem::path query_file;  // relative camera-path files in the query resolve against its folder
 };
 
-// Runs retrieval and returns the plan JSON (nothing is written). InputError when the database
+// Runs retrieval and returns the plan (nothing is written). InputError when the database
 // has no tracked poses or the query selects no frames. `threads` is recorded in the plan.
-Json RetrievePlan(const RetrievalOptions& options, const RetrievalInputs& inputs, int threads = 0);
+Plan RetrievePlan(const RetrievalOptions& options, const RetrievalInputs& inputs, int threads = 0);
 
-// Runs retrieval and writes the plan (and the timeline when asked) atomically. Returns the plan JSON.
-Json RunRetrieve(const RetrieveCommandOptions& options);
+// Runs retrieval and writes the plan (and the timeline when asked) atomically. Returns the plan.
+Plan RunRetrieve(const RetrieveCommandOptions& options);
 
 }  // namespace vbc

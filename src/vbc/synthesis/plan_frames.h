@@ -1,4 +1,4 @@
-// What synthesis needs of a retrieval plan (plan.json, docs/formats.md): per target frame the
+// What synthesis needs of a retrieval plan (plan.h, docs/formats.md): per target frame the
 // database frame-views it is made from.
 #pragma once
 
@@ -8,7 +8,7 @@
 #include <vector>
 
 #include "vbc/database/catalog.h"
-#include "vbc/util/json_io.h"
+#include "vbc/retrieval/plan.h"
 
 namespace vbc {
 
@@ -38,9 +38,9 @@ struct PlanFrame {
   std::vector<SourceRef> alternates;  // other database frames' best candidates, best first
 };
 
-// Parses the frames of a plan JSON into PlanFrames; InputError naming `source` on malformed
-// entries, unknown sequences or cameras of `database`.
-std::vector<PlanFrame> ParsePlanFrames(const Json& plan, const Database& database,
+// The frames of a plan as synthesis uses them; InputError naming `source` and the entry for a
+// source that is not in `database` (unknown sequence, frame or camera, another camera name).
+std::vector<PlanFrame> ParsePlanFrames(const Plan& plan, const Database& database,
                                        const std::string& source);
 
 }  // namespace vbc

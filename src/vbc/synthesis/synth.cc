@@ -126,7 +126,7 @@ void StartFrame(const SynthContext& ctx, int t, const cv::Mat& background, Frame
 
 using synthesis::SynthContext;
 
-Synthesizer::Synthesizer(const SynthOptions& options, const Database& database, const Actor& actor, const Json& plan,
+Synthesizer::Synthesizer(const SynthOptions& options, const Database& database, const Actor& actor, const Plan& plan,
                          const QueryEvaluation& query, std::filesystem::path query_source,
                          const std::string& plan_source)
     : options_(options), ctx_(std::make_unique<SynthContext>()) {

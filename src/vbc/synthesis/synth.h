@@ -75,11 +75,11 @@ struct SynthContext;  // synth_context.h
 class Synthesizer {
  public:
   // Loads what every frame shares: the plan's frames, the evaluated query, constraint vertices,
-  // F_static. `plan` is the plan JSON (ReadPlanJson); the database must be the plan's (its
+  // F_static. `plan` is the retrieval plan (ReadPlan); the database must be the plan's (its
   // sequences and cameras are checked), `query` the plan's query. InputError otherwise.
   // `plan_source` names the plan file in errors.
   Synthesizer(const SynthOptions& options, const Database& database, const Actor& actor,
-              const Json& plan, const QueryEvaluation& query, std::filesystem::path query_source,
+              const Plan& plan, const QueryEvaluation& query, std::filesystem::path query_source,
               const std::string& plan_source = "plan");
   ~Synthesizer();
 

@@ -40,7 +40,7 @@ TEST_F(SynthTest, SurfaceCheckKeepsTheBackOffTheFront) {
     o.warp.surface_px = surface_px;
     o.shadows.lights = 0;
     o.debug_layers = true;
-    const Synthesizer synth(o, db, *actor_, plan, query, "surface_query");
+    const Synthesizer synth(o, db, *actor_, PlanOf(plan), query, "surface_query");
     const FrameSynthResult r = synth.SynthesizeFrame(0, cv::Mat());
     cv::Mat match_pixels;
     cv::inRange(r.debug_sources, cv::Scalar(60, 180, 60), cv::Scalar(60, 180, 60), match_pixels);
@@ -82,7 +82,7 @@ TEST_F(SynthTest, HeadSourceOnlyWhereTheFaceIsSeen) {
     SynthOptions o;
     o.head.face_share = face_share;
     o.shadows.lights = 0;
-    const Synthesizer synth(o, db, *actor_, plan, query, "head_query");
+    const Synthesizer synth(o, db, *actor_, PlanOf(plan), query, "head_query");
     const FrameSynthResult r = synth.SynthesizeFrame(0, cv::Mat());
     for (const auto& [label, n] : r.stats.filled_by) {
       if (label == "head") return n;
@@ -115,7 +115,7 @@ TEST_F(SynthTest, AlphaIsTheMeshCoverageInsideAndTheWarpedMasksInTheBand) {
     o.alpha.band_px = band;
     o.alpha.band_inside_px = band_inside;
     o.shadows.lights = 0;
-    const Synthesizer synth(o, db, *actor_, Plan(), eval, *dir_ / "query.json");
+    const Synthesizer synth(o, db, *actor_, PlanOf(Plan()), eval, *dir_ / "query.json");
     return synth.SynthesizeFrame(0, cv::Mat()).alpha;
   };
   cv::Mat band3;
@@ -153,7 +153,7 @@ TEST_F(SynthTest, PartlyCoveredEdgePixelsKeepTheMeshCoverage) {
     o.mode = mode;
     o.alpha.band_px = 0;
     o.shadows.lights = 0;
-    const Synthesizer synth(o, db, *actor_, Plan(), eval, *dir_ / "query.json");
+    const Synthesizer synth(o, db, *actor_, PlanOf(Plan()), eval, *dir_ / "query.json");
     const FrameSynthResult r = synth.SynthesizeFrame(0, cv::Mat());
     EXPECT_EQ(cv::countNonZero((r.alpha != coverage) & faint), 0);
     if (mode != SynthMode::kStatic) EXPECT_GT(r.stats.static_edge_pixels, 0);
@@ -218,13 +218,13 @@ TEST_F(SynthTest, AlphaBandShowsWhatTheMeshLacks) {
     cv::Mat near_head;
     cv::dilate(head, near_head, cv::getStructuringElement(cv::MORPH_ELLIPSE, cv::Size(7, 7)));
     {
-      const Synthesizer synth(o, exact, *actor_, Plan(), eval, *dir_ / "query.json");
+      const Synthesizer synth(o, exact, *actor_, PlanOf(Plan()), eval, *dir_ / "query.json");
       const FrameSynthResult r = synth.SynthesizeFrame(t, cv::Mat());
       misplaced += cv::countNonZero((r.alpha > coverage) & outside);
       covered_outside += cv::countNonZero((coverage > 0) & outside);
     }
     {
-      const Synthesizer synth(o, hair, *actor_, Plan(), eval, *dir_ / "query.json");
+      const Synthesizer synth(o, hair, *actor_, PlanOf(Plan()), eval, *dir_ / "query.json");
       const FrameSynthResult r = synth.SynthesizeFrame(t, cv::Mat());
       hair_shown += CountGreen(r.bgr, outside & near_head & (r.alpha > 128));
     }
@@ -279,7 +279,7 @@ TEST_F(SynthTest, AlternatesVoteDownOneSourcesSpillInTheBand) {
       o.shadows.lights = 0;
       o.head.enabled = false;
       o.body.alternates = alternates;
-      const Synthesizer synth(o, db, *actor_, plan, eval, "spill_query");
+      const Synthesizer synth(o, db, *actor_, PlanOf(plan), eval, "spill_query");
       const FrameSynthResult r = synth.SynthesizeFrame(0, cv::Mat());
       return CountGreen(r.bgr, outside & (r.alpha > 128));
     };
@@ -305,7 +305,7 @@ TEST_F(SynthTest, GroundShadowFallsAwayFromTheLight) {
     SynthOptions o;
     o.scene.light_dir = light;
     o.shadows.strength = 0.5;
-    const Synthesizer synth(o, db, *actor_, Plan(), eval, *dir_ / "query.json");
+    const Synthesizer synth(o, db, *actor_, PlanOf(Plan()), eval, *dir_ / "query.json");
     const FrameSynthResult r = synth.SynthesizeFrame(0, grey);
     double sx = 0, sy = 0;
     int n = 0;
@@ -347,7 +347,7 @@ TEST_F(SynthTest, PointLightCastsAHardGroundShadow) {
   o.shadows.lights = 1;
   o.shadows.spread_deg = 0;
   o.shadows.strength = 0.5;
-  const Synthesizer synth(o, db, *actor_, Plan(), eval, *dir_ / "query.json");
+  const Synthesizer synth(o, db, *actor_, PlanOf(Plan()), eval, *dir_ / "query.json");
   const FrameSynthResult r = synth.SynthesizeFrame(0, grey);
   int lit = 0, shadowed = 0, between = 0;
   for (int y = 0; y < kHeight; ++y) {

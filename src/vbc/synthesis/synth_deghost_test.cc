@@ -122,7 +122,7 @@ TEST_F(SynthTest, DeghostingRemovesAPlantedGhost) {
     SynthOptions o;
     o.sources.deghost_px = deghost_px;
     o.shadows.lights = 0;
-    const Synthesizer synth(o, database, *actor_, plan, query, "deghost_query");
+    const Synthesizer synth(o, database, *actor_, PlanOf(plan), query, "deghost_query");
     const FrameSynthResult r = synth.SynthesizeFrame(0, cv::Mat());
     if (ghost_pixels) *ghost_pixels = r.stats.ghost_pixels;
     return CountGreen(r.bgr, target_torso);
@@ -190,7 +190,7 @@ TEST_F(SynthTest, StaticTextureAvoidsAPlantedGhost) {
     o.mode = SynthMode::kStatic;
     o.sources.deghost_px = deghost_px;
     o.shadows.lights = 0;
-    const Synthesizer synth(o, ghost, *actor_, plan, query, "static_ghost_query");
+    const Synthesizer synth(o, ghost, *actor_, PlanOf(plan), query, "static_ghost_query");
     return CountGreen(synth.SynthesizeFrame(0, cv::Mat()).bgr, target_torso);
   };
   // deghost_px 20 is 5 px in these 320-wide sources, wider than the planted band. F_static takes
@@ -253,7 +253,7 @@ TEST_F(SynthTest, StaticTextureOutvotesACameraThatDisagrees) {
     o.mode = SynthMode::kStatic;
     o.shadows.lights = 0;
     o.f_static.vote = vote;
-    const Synthesizer synth(o, db, *actor_, plan, query, "static_vote_query");
+    const Synthesizer synth(o, db, *actor_, PlanOf(plan), query, "static_vote_query");
     return CountGreen(synth.SynthesizeFrame(0, cv::Mat()).bgr, actor);
   };
   const int actor_pixels = cv::countNonZero(actor), alone = green_on_actor(1), voted = green_on_actor(3);
@@ -291,7 +291,7 @@ TEST_F(SynthTest, StaticTextureKeepsToTheSourceMasks) {
   o.mode = SynthMode::kStatic;
   o.shadows.lights = 0;
   const Database green_backdrop = Database::Open(green_db, true);
-  const Synthesizer synth(o, green_backdrop, *actor_, plan, query, "static_backdrop_query");
+  const Synthesizer synth(o, green_backdrop, *actor_, PlanOf(plan), query, "static_backdrop_query");
   const int green = CountGreen(synth.SynthesizeFrame(0, cv::Mat()).bgr, actor);
   std::cout << "green pixels on the static result's actor: " << green << " of " << cv::countNonZero(actor) << "\n";
   EXPECT_EQ(green, 0);
@@ -323,7 +323,7 @@ TEST_F(SynthTest, AlternatesOutvoteAMatchThatDisagrees) {
     o.shadows.lights = 0;
     o.head.enabled = false;
     o.body.alternates = alternates;
-    const Synthesizer synth(o, db, *actor_, plan, eval, "first_frame_query");
+    const Synthesizer synth(o, db, *actor_, PlanOf(plan), eval, "first_frame_query");
     return synth.SynthesizeFrame(0, cv::Mat());
   };
   const FrameSynthResult alone = synthesize(0), one = synthesize(1), two = synthesize(2);
@@ -380,7 +380,7 @@ TEST_F(SynthTest, TransitionBlendMixesThePartnerByItsWeight) {
     o.f_static.poisson = false;  // F_static's pixels then stay as they are
     o.transition.enabled = blend;
     o.transition.flow = flow;
-    const Synthesizer synth(o, db, *actor_, plan, eval, "transition_query");
+    const Synthesizer synth(o, db, *actor_, PlanOf(plan), eval, "transition_query");
     return synth.SynthesizeFrame(0, cv::Mat());
   };
   const FrameSynthResult plain = synthesize(false, false);

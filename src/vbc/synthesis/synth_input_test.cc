@@ -39,10 +39,15 @@ TEST_F(SynthTest, PlanNumbersOutsideTheirRangeAreInputErrors) {
 TEST_F(SynthTest, PlanFieldsOfAnotherShapeAreInputErrors) {
   Json plan = Plan();
   plan["frames"][0]["how"] = Json::array({1, 2});
-  plan["frames"][1]["transition"] = {{"index", 0}};
   SynthCommandOptions o = SynthCommand("bad_shape", "0:1", 1);
   o.plan = WritePlan(plan, "plan_bad_shape.json");
-  const std::string message = testing::InputErrorMessage([&] { RunSynth(o); });
+  std::string message = testing::InputErrorMessage([&] { RunSynth(o); });
+  EXPECT_NE(message.find("plan_bad_shape.json"), std::string::npos) << message;
+  EXPECT_NE(message.find("frames[0]: \"how\""), std::string::npos) << message;
+  plan = Plan();
+  plan["frames"][1]["transition"] = {{"index", 0}};
+  o.plan = WritePlan(plan, "plan_bad_shape.json");
+  message = testing::InputErrorMessage([&] { RunSynth(o); });
   EXPECT_NE(message.find("plan_bad_shape.json"), std::string::npos) << message;
   EXPECT_NE(message.find("frames[1].transition"), std::string::npos) << message;
 }
@@ -136,7 +141,7 @@ TEST_F(SynthTest, BackgroundOfTheWrongSizeIsAnInputError) {
   // The same through the library: a plate of another size for one frame.
   const Database db = Database::Open(*dir_ / "db", true);
   const QueryEvaluation eval = EvaluateQuery(ReadQuery(*dir_ / "query.json"), *actor_);
-  const Synthesizer synth(SynthOptions{}, db, *actor_, Plan(), eval, *dir_ / "query.json");
+  const Synthesizer synth(SynthOptions{}, db, *actor_, PlanOf(Plan()), eval, *dir_ / "query.json");
   EXPECT_THROW(synth.SynthesizeFrame(0, cv::Mat(kHeight, kWidth + 2, CV_8UC3)), InputError);
 }
 

@@ -22,18 +22,13 @@ namespace {
 // Names the plan in errors: its file, or "plan" for one held in memory.
 std::string PlanSource(const fs::path& file) { return file.empty() ? "plan" : file.string(); }
 
-// The plan's path field `key` (a string; relative ones against the plan's folder); empty when
-// absent.
-fs::path PlanPath(const Json& plan, const char* key, const fs::path& plan_file) {
-  if (!plan.contains(key) || plan[key].is_null()) return {};
-  if (!plan[key].is_string())
-    throw InputError(PlanSource(plan_file), fmt::format("field '{}'", key),
-                     "expected a path (string)");
-  return PathFromFile(plan_file, plan[key].get<std::string>());
+// A path the plan names (relative ones against the plan's folder); empty when it names none.
+fs::path PlanPath(const std::string& path, const fs::path& plan_file) {
+  return path.empty() ? fs::path() : PathFromFile(plan_file, path);
 }
 
 fs::path QueryFile(const SynthPlan& plan) {
-  const fs::path file = PlanPath(plan.plan, "query", plan.file);
+  const fs::path file = PlanPath(plan.plan.query, plan.file);
   if (file.empty()) throw InputError(PlanSource(plan.file), "", "names no query (field 'query')");
   return file;
 }
@@ -85,10 +80,10 @@ SynthOptions EffectiveOptions(const SynthSetupOptions& options, const Database& 
 
 }  // namespace
 
-SynthPlan ResolveSynthPlan(Json plan, const fs::path& file, const fs::path& database) {
+SynthPlan ResolveSynthPlan(Plan plan, const fs::path& file, const fs::path& database) {
   SynthPlan resolved;
   resolved.file = file;
-  const fs::path plan_database = PlanPath(plan, "database", file);
+  const fs::path plan_database = PlanPath(plan.database, file);
   resolved.db_folder = database.empty() ? plan_database : database;
   if (resolved.db_folder.empty())
     throw InputError(PlanSource(file), "", "names no database; pass --db");
@@ -101,7 +96,7 @@ SynthPlan ResolveSynthPlan(Json plan, const fs::path& file, const fs::path& data
 }
 
 SynthPlan ReadSynthPlan(const fs::path& file, const fs::path& database) {
-  return ResolveSynthPlan(ReadPlanJson(file), file, database);
+  return ResolveSynthPlan(ReadPlan(file), file, database);
 }
 
 SynthSetup::SynthSetup(const SynthSetupOptions& options, const SynthPlan& plan)

@@ -16,6 +16,7 @@
 #include "vbc/body/actor.h"
 #include "vbc/database/catalog.h"
 #include "vbc/query/query.h"
+#include "vbc/retrieval/plan.h"
 #include "vbc/synthesis/background_plate.h"
 #include "vbc/synthesis/synth.h"
 #include "vbc/util/json_io.h"
@@ -37,7 +38,7 @@ struct SynthSetupOptions {
 
 // A plan and the database folder it is synthesized from.
 struct SynthPlan {
-  Json plan;                        // ReadPlanJson
+  Plan plan;                        // ReadPlan
   std::filesystem::path file;       // relative paths in the plan resolve against its folder
   std::filesystem::path db_folder;  // `database` when given, else the plan's
 };
@@ -46,7 +47,7 @@ struct SynthPlan {
 // in memory whose paths are absolute) and its database folder: `database` when not empty
 // (a warning when the plan names another), else the plan's. InputError naming the plan when it
 // names none.
-SynthPlan ResolveSynthPlan(Json plan, const std::filesystem::path& file,
+SynthPlan ResolveSynthPlan(Plan plan, const std::filesystem::path& file,
                            const std::filesystem::path& database);
 SynthPlan ReadSynthPlan(const std::filesystem::path& file, const std::filesystem::path& database);
 

@@ -279,8 +279,8 @@ TEST_F(SynthTest, ActorWithoutRestNormalsIsRelitFromThePosedMesh) {
   bare.mesh.normals.clear();
   SynthOptions o;
   o.mode = SynthMode::kBestFrame;
-  const Synthesizer with(o, db, *actor_, Plan(), eval, *dir_ / "query.json");
-  const Synthesizer without(o, db, bare, Plan(), eval, *dir_ / "query.json");
+  const Synthesizer with(o, db, *actor_, PlanOf(Plan()), eval, *dir_ / "query.json");
+  const Synthesizer without(o, db, bare, PlanOf(Plan()), eval, *dir_ / "query.json");
   ASSERT_TRUE(without.lighting().valid());
   const FrameSynthResult a = with.SynthesizeFrame(10, cv::Mat()), b = without.SynthesizeFrame(10, cv::Mat());
   const cv::Mat actor = a.alpha > 0;

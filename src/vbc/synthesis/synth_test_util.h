@@ -30,6 +30,19 @@ namespace vbc::synth_test {
 
 namespace fs = std::filesystem;
 
+// The typed plan of a plan's JSON; the tests' hand-made plans hold only their frames, so the
+// format and version are added when missing, and the frame count is set.
+inline vbc::Plan PlanOf(Json json) {
+  if (!json.contains("format")) json["format"] = "vbc-plan";
+  if (!json.contains("version")) json["version"] = kPlanFormatVersion;
+  // Plans cut to a few frames: synthesis reads the frames alone, so the sequences and
+  // transitions (whose target ranges a cut leaves outside the plan) are dropped.
+  json["summary"]["frames"] = json["frames"].size();
+  json.erase("sequences");
+  json.erase("transitions");
+  return PlanFromJson(json, "plan");
+}
+
 inline const fs::path kBoxing = "/usr/share/assimp/models/BVH/Boxing_Toes.bvh";
 inline constexpr int kWidth = 320, kHeight = 240;
 inline constexpr int kQueryFrames = 60;
@@ -119,7 +132,7 @@ class SynthTest : public ::testing::Test {
     fs::remove_all(o.output);
     return o;
   }
-  static Json Plan() { return ReadPlanJson(*dir_ / "plan.json"); }
+  static Json Plan() { return ReadJsonFile(*dir_ / "plan.json"); }
   // The plan cut to its target frame t alone, as frame 0; without its transition window unless
   // `keep_transition`. FrameQuery(t) is the query cut the same way.
   static Json FramePlan(int t, bool keep_transition = false) {
