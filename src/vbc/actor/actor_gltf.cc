@@ -321,15 +321,15 @@ Actor LoadActorGlb(const fs::path& path) {
     throw InputError(source, "", "not a vbc actor (no vbc extras); import it with `vbc actor import`");
   }
   const nlohmann::json vbc = ValueToJson(model.scenes[0].extras.Get("vbc"));
-  if (vbc.value("format", "") != "vbc-actor" || vbc.value("version", 0) != 1) {
+  if (!JsonStringIs(vbc, "format", "vbc-actor") || !vbc.contains("version") || vbc["version"] != 1) {
     throw InputError(source, "extras.vbc", "unsupported format or version");
   }
   if (model.meshes.size() != 1 || model.meshes[0].primitives.empty() || model.skins.size() != 1) {
     throw InputError(source, "", "expected one skinned mesh");
   }
   Actor actor;
-  actor.name = vbc.value("name", "");
-  actor.joint_convention = vbc.value("joint_convention", "");
+  actor.name = GetJsonFieldOr<std::string>(vbc, "name", "", source);
+  actor.joint_convention = GetJsonFieldOr<std::string>(vbc, "joint_convention", "", source);
   actor.metadata = vbc.value("metadata", nlohmann::json::object());
   Mesh& mesh = actor.mesh;
   const tinygltf::Primitive& first = model.meshes[0].primitives[0];
@@ -408,10 +408,10 @@ Actor LoadActorGlb(const fs::path& path) {
   } catch (const LogicError& e) {
     throw InputError(source, "", std::string("inconsistent actor: ") + e.what());
   }
-  const nlohmann::json canonical = vbc.value("canonical_joints", nlohmann::json::object());
+  const nlohmann::json canonical = GetJsonFieldOr<nlohmann::json>(vbc, "canonical_joints", nlohmann::json::object(), source);
   for (int c = 0; c < kNumCanonicalJoints; ++c) {
     const char* name = CanonicalJointName(static_cast<CanonicalJoint>(c));
-    const int j = skel.FindJoint(canonical.value(name, ""));
+    const int j = skel.FindJoint(GetJsonFieldOr<std::string>(canonical, name, "", source));
     if (j < 0) throw InputError(source, "extras.vbc.canonical_joints", std::string("no joint for ") + name);
     actor.canonical_joints[c] = j;
   }

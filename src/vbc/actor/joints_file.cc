@@ -35,7 +35,7 @@ JointsFile ReadJointsFile(const std::filesystem::path& path) {
     throw InputError(source, "", "expected an object with a non-empty 'joints' array");
   }
   JointsFile out;
-  out.convention = json.value("convention", "");
+  out.convention = GetJsonFieldOr<std::string>(json, "convention", "", source);
   std::map<std::string, int> index;
   Skeleton& s = out.skeleton;
   for (size_t i = 0; i < json["joints"].size(); ++i) {
@@ -45,7 +45,7 @@ JointsFile ReadJointsFile(const std::filesystem::path& path) {
       throw InputError(source, where, "needs a string 'name'");
     }
     const std::string name = j["name"];
-    const std::string parent = j.value("parent", "");
+    const std::string parent = GetJsonFieldOr<std::string>(j, "parent", "", source);
     const std::string at = "joint '" + name + "'";
     if (index.count(name)) throw InputError(source, at, "listed twice");
     const Vec3d head = ReadVec3(j, "head", source, at);

@@ -120,8 +120,8 @@ std::vector<std::array<Vec3d, kNumCanonicalJoints>> ReadPosesJson(const fs::path
   const Json* chosen = nullptr;
   std::vector<std::string> names;
   for (const Json& s : json["sequences"]) {
-    names.push_back(s.value("name", ""));
-    if (s.value("name", "") == sequence) chosen = &s;
+    names.push_back(GetJsonFieldOr<std::string>(s, "name", "", source));
+    if (names.back() == sequence) chosen = &s;
   }
   if (chosen == nullptr && json["sequences"].size() == 1) chosen = &json["sequences"][0];
   if (chosen == nullptr)

@@ -44,7 +44,7 @@ Json Query::ToJson() const {
 }
 
 Query Query::FromJson(const Json& json, const std::string& source) {
-  if (!json.is_object() || json.value("format", "") != "vbc-query") {
+  if (!JsonStringIs(json, "format", "vbc-query")) {
     throw InputError(source, "", "not a vbc query (expected \"format\": \"vbc-query\")");
   }
   const int64_t version = json.contains("version") ? GetJsonInt(json, "version", source, 0, INT32_MAX) : 0;

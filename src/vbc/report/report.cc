@@ -223,8 +223,9 @@ std::string RunSection(const ReportInputs& inputs, const Json& eval, const Plan*
   row("ground truth", inputs.truth.string());
   for (const Mode& m : modes) row("result " + m.name, m.folder.string());
   row("evaluation", inputs.eval_dir.string());
-  row("frames", fmt::format("{} at {}×{} pixels", eval.value("frames", 0), eval.value("width", 0),
-                            eval.value("height", 0)));
+  // (value() with a Json default: a field of another type is shown, not a JSON type_error.)
+  row("frames", fmt::format("{} at {}×{} pixels", JsonValueText(eval.value("frames", Json())),
+                            JsonValueText(eval.value("width", Json())), JsonValueText(eval.value("height", Json()))));
   if (plan) {
     row("plan", inputs.plan.string());
     for (const auto& [key, value] : {std::pair{"database", plan->database}, {"query", plan->query}, {"actor", plan->actor}})
@@ -293,10 +294,11 @@ std::string HeadTable(const std::vector<Mode>& modes, const Json& eval) {
   for (const Mode& mode : modes) {
     const Json* head = mode.eval && mode.eval->contains("head") ? &(*mode.eval)["head"] : nullptr;
     heads.push_back(head);
-    any = any || (head && head->value("frames", 0) > 0);
+    any = any || (head && head->is_object() && head->contains("frames") && (*head)["frames"].is_number() &&
+                  (*head)["frames"].get<double>() > 0);
   }
   if (!any) {
-    return eval.value("head_masks", false)
+    return eval.contains("head_masks") && eval["head_masks"] == true
                ? Note("No frame shows the truth's head: no head metrics.")
                : Note("The truth has no head_masks/ (rendered before vbc wrote them): no head metrics.");
   }
@@ -623,7 +625,7 @@ ReportSummary WriteReport(const ReportOptions& options, const ReportInputs& inpu
   std::vector<std::pair<std::string, fs::path>> specs = inputs.results;
   if (specs.empty()) {
     for (const auto& [name, mode] : eval["modes"].items())
-      specs.emplace_back(name, PathFromFile(eval_file, mode.value("result", "")));
+      specs.emplace_back(name, PathFromFile(eval_file, GetJsonFieldOr<std::string>(mode, "result", "", eval_file.string())));
   }
   if (specs.empty()) throw InputError(eval_file.string(), "", "no modes and no results given");
   std::vector<Mode> modes;

@@ -1,6 +1,7 @@
 #include "vbc/synthesis/synth_setup.h"
 
 #include <algorithm>
+#include <cmath>
 #include <opencv2/imgproc.hpp>
 #include <optional>
 #include <set>
@@ -43,9 +44,10 @@ std::optional<MainLight> EstimatedMainLight(const Database& database) {
   for (const auto& [id, record] : database.Segmentations()) {
     if (!record.contains("main_light") || !record["main_light"].contains("direction")) continue;
     const Json& d = record["main_light"]["direction"];
-    if (!d.is_array() || d.size() != 3) continue;
+    if (!d.is_array() || d.size() != 3 || !d[0].is_number() || !d[1].is_number() || !d[2].is_number()) continue;
     const Vec3d v(d[0].get<double>(), d[1].get<double>(), d[2].get<double>());
-    const double floor_y = record["main_light"].value("floor_y", 0.0);
+    const Json& floor = record["main_light"].value("floor_y", Json(0.0));
+    const double floor_y = floor.is_number() ? floor.get<double>() : std::nan("");
     if (v.allFinite() && v.y() > 0.1 * v.norm() && std::isfinite(floor_y))
       return MainLight{v.normalized(), floor_y};
   }

@@ -30,7 +30,9 @@ Person3d ReadPerson(const Json& object, const std::string& file, size_t index) {
   if (!object.is_object() || !object.contains("keypoints3d") || !object["keypoints3d"].is_array())
     throw InputError(file, where, "expected an object with a \"keypoints3d\" array");
   Person3d person;
-  person.id = object.value("id", static_cast<int>(index));
+  person.id = object.contains("id") && !object["id"].is_null()
+                  ? static_cast<int>(JsonToInt(object["id"], file, where + ": id", INT32_MIN, INT32_MAX))
+                  : static_cast<int>(index);
   for (const Json& point : object["keypoints3d"]) {
     if (!point.is_array() || (point.size() != 3 && point.size() != 4))
       throw InputError(file, where, "a keypoint must be [x, y, z] or [x, y, z, confidence]");

@@ -34,6 +34,12 @@ namespace {
 
 }  // namespace
 
+bool JsonStringIs(const Json& object, const char* key, const std::string& expected) {
+  if (!object.is_object()) return false;
+  const auto it = object.find(key);
+  return it != object.end() && it->is_string() && it->get_ref<const std::string&>() == expected;
+}
+
 int64_t JsonToInt(const Json& value, const std::string& source, const std::string& field,
                   int64_t min, int64_t max) {
   const std::string range = fmt::format("[{}, {}]", min, max);

@@ -39,6 +39,11 @@ T GetJsonFieldOr(const Json& object, const std::string& key, const T& fallback,
   return GetJsonField<T>(object, key, source);
 }
 
+// True when `object` is an object whose `key` is the string `expected`; false for a field of
+// another type (where json.value(key, "") would throw a JSON type_error), absent, or a non-object.
+// For format tags: a tag of another type is another format.
+bool JsonStringIs(const Json& object, const char* key, const std::string& expected);
+
 // Checked numbers. nlohmann's get<int>() wraps 4294967456 to 160 and get<double>() takes 1e308 as
 // is; these throw InputError(source, "field '<field>'", ...) naming the value and the allowed
 // range instead. An integer must be integral (5 or 5.0, not 5.5 or "5").

@@ -149,7 +149,7 @@ std::string ResultWrittenBy(const fs::path& folder) {
   if (summary.contains("mode") && summary.contains("plan")) return "vbc synth";
   if (summary.contains("studio_seed")) return "vbc studio render";
   if (summary.contains("modes") && summary.contains("truth")) return "vbc eval";
-  if (summary.value("format", "") == "vbc-holdout") return "vbc eval holdout";
+  if (JsonStringIs(summary, "format", "vbc-holdout")) return "vbc eval holdout";
   return "unknown";
 }
 
