@@ -149,6 +149,25 @@ Database::Database(Database&&) noexcept = default;
 Database& Database::operator=(Database&&) noexcept = default;
 Database::~Database() = default;
 
+// ---- Meta --------------------------------------------------------------------------------------
+
+void Database::Impl::LoadMeta() {
+  try {
+    actor_name = MetaJson("actor").get<std::string>();
+    joint_names = MetaJson("skeleton_joint_names").get<std::vector<std::string>>();
+    tracked = MetaJson("tracked").get<bool>();
+    num_facets = MetaJson("num_facets").get<int>();
+    image_options.format =
+        ImageFormatFromName(MetaJson("image_format").get<std::string>());
+    image_options.jpeg_quality = MetaJson("jpeg_quality").get<int>();
+    image_options.png_compression = MetaJson("png_compression").get<int>();
+    provenance = MetaJson("provenance");
+    if (HasMeta(kActorDigestKey)) actor_digest = MetaJson(kActorDigestKey).get<std::string>();
+  } catch (const Json::exception& e) {
+    throw InputError(catalog, "meta", std::string("wrong value type: ") + e.what());
+  }
+}
+
 // ---- Create / Open -----------------------------------------------------------------------------
 
 namespace {
@@ -202,21 +221,7 @@ std::unique_ptr<Database::Impl> OpenImpl(const fs::path& folder, bool read_only,
                      fmt::format("invalid database format version {}", impl->format_version));
   }
 
-  // Meta.
-  try {
-    impl->actor_name = impl->MetaJson("actor").get<std::string>();
-    impl->joint_names = impl->MetaJson("skeleton_joint_names").get<std::vector<std::string>>();
-    impl->tracked = impl->MetaJson("tracked").get<bool>();
-    impl->num_facets = impl->MetaJson("num_facets").get<int>();
-    impl->image_options.format =
-        ImageFormatFromName(impl->MetaJson("image_format").get<std::string>());
-    impl->image_options.jpeg_quality = impl->MetaJson("jpeg_quality").get<int>();
-    impl->image_options.png_compression = impl->MetaJson("png_compression").get<int>();
-    impl->provenance = impl->MetaJson("provenance");
-    if (impl->HasMeta(kActorDigestKey)) impl->actor_digest = impl->MetaJson(kActorDigestKey).get<std::string>();
-  } catch (const Json::exception& e) {
-    throw InputError(impl->catalog, "meta", std::string("wrong value type: ") + e.what());
-  }
+  impl->LoadMeta();
 
   // Cameras.
   {

@@ -281,6 +281,21 @@ class Database {
   void WriteSegmentation(int sequence_id, const Json& summary);
   std::vector<std::pair<int, Json>> Segmentations() const;
 
+  // ---- Shards (vbc db merge; shard.h, catalog_merge.cc) ----
+  // Fold a staged database (a shard's folder: a vbc database of its own) into this one. Meant to
+  // run inside the caller's Transaction, files first (FoldShardFiles), then rows.
+  // Links (or copies) every file of the shard's folder but its catalog and shard.json to the same
+  // path here, atomically, replacing what is there.
+  void FoldShardFiles(const std::filesystem::path& shard_folder);
+  // The shard's rows of sequence `name` replace this database's in every table that has a
+  // sequence_id column (tables this one lacks are created as the shard has them); a sequence this
+  // database lacks is added (ids are given in the order of the calls, as a single run adds them).
+  // InputError naming the shard's catalog when it has no such sequence.
+  void FoldShardSequence(const std::filesystem::path& shard_folder, const std::string& name);
+  // The shard's meta rows replace this database's (but "tracked", which is recomputed: every frame
+  // has a pose and every view its retrieval data).
+  void FoldShardMeta(const std::filesystem::path& shard_folder);
+
   // Pixels of a frame-view (BGR CV_8UC3 / CV_8UC1, the camera's size). Missing or undecodable
   // files throw InputError naming the file.
   cv::Mat ReadImage(int sequence_id, int frame, int camera) const;

@@ -56,6 +56,9 @@ struct Database::Impl {
     if (lock_fd >= 0) ::close(lock_fd);  // releases the flock
   }
 
+  // Reads the meta rows into the fields above (catalog.cc); InputError on a wrong value type.
+  void LoadMeta();
+
   std::string MetaValue(const std::string& key) {
     SqliteStatement& s = sql->Prepare("SELECT value FROM meta WHERE key = ?");
     s.Bind(1, key);
@@ -96,6 +99,19 @@ struct Database::Impl {
     SequenceInfo info = ReadSequence(s);
     s.Reset();
     return info;
+  }
+
+  // Tracked once every frame of every sequence has a pose and every view its retrieval data.
+  bool AllFramesTracked() {
+    auto none = [&](const char* query) {
+      SqliteStatement& s = sql->Prepare(query);
+      s.Step();
+      const bool zero = s.Int(0) == 0;
+      s.Reset();
+      return zero;
+    };
+    return none("SELECT COUNT(*) FROM frames WHERE joints IS NULL") &&
+           none("SELECT COUNT(*) FROM frame_views WHERE registered_joints IS NULL");
   }
 
   void RequireWritable() const {

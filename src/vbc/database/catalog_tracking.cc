@@ -122,8 +122,7 @@ void Database::WriteTrackedSequence(int sequence_id, const std::vector<TrackedFr
       .Bind(2, summary.dump())
       .Run();
   // Tracked once every frame of every sequence has a pose.
-  const bool all = Count(sql, "SELECT COUNT(*) FROM frames WHERE joints IS NULL") == 0 &&
-                   Count(sql, "SELECT COUNT(*) FROM frame_views WHERE registered_joints IS NULL") == 0;
+  const bool all = impl.AllFramesTracked();
   PutMeta(sql, "tracked", all);
   transaction.Commit();
   impl.tracked = all;

@@ -95,6 +95,18 @@ std::string SqliteStatement::Blob(int column) const {
               : std::string();
 }
 
+int SqliteStatement::ColumnCount() const { return sqlite3_column_count(stmt_); }
+
+SqliteStatement& SqliteStatement::BindColumn(int index, const SqliteStatement& from, int column) {
+  switch (sqlite3_column_type(from.stmt_, column)) {
+    case SQLITE_INTEGER: return Bind(index, from.Int(column));
+    case SQLITE_FLOAT: return Bind(index, from.Double(column));
+    case SQLITE_TEXT: return Bind(index, from.Text(column));
+    case SQLITE_BLOB: return BindBlob(index, from.Blob(column));
+    default: return BindNull(index);
+  }
+}
+
 // ---- SqliteConnection --------------------------------------------------------------------------
 
 SqliteConnection::SqliteConnection(const std::string& path, bool read_only) : path_(path) {

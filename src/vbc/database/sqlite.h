@@ -42,6 +42,10 @@ class SqliteStatement {
   double Double(int column) const;
   std::string Text(int column) const;
   std::string Blob(int column) const;  // bytes; empty for NULL
+  int ColumnCount() const;
+  // Binds column `column` of the current row of `from` to parameter `index`, with its type
+  // (integer, real, text, blob or NULL): a row copied between catalogs stays as it was.
+  SqliteStatement& BindColumn(int index, const SqliteStatement& from, int column);
 
  private:
   sqlite3* db_;

@@ -15,6 +15,7 @@
 #include "vbc/camera/calibration_io.h"
 #include "vbc/camera/camera_path.h"
 #include "vbc/exe/command_helpers.h"
+#include "vbc/exe/command_inputs.h"
 #include "vbc/motion/basic_motions.h"
 #include "vbc/motion/bvh_export.h"
 #include "vbc/motion/joint_map.h"
@@ -25,6 +26,7 @@
 #include "vbc/database/db_export.h"
 #include "vbc/database/catalog.h"
 #include "vbc/database/db_info.h"
+#include "vbc/database/db_merge.h"
 #include "vbc/demo/compare_video.h"
 #include "vbc/demo/demo.h"
 #include "vbc/demo/holdout.h"
@@ -65,49 +67,6 @@ void PrintJsonOrText(bool json, const Json& j, const std::string& text) {
   } else {
     std::cout << text;
   }
-}
-
-void WriteImage(const fs::path& path, const cv::Mat& image) {
-  WriteFileAtomically(path, [&](const fs::path& tmp) {
-    if (!cv::imwrite(tmp.string(), image)) throw InputError(path.string(), "", "cannot write image (unsupported extension?)");
-  });
-}
-
-// "WxH" -> width and height (both > 0); InputError naming the option otherwise.
-void ParseImageSize(const std::string& text, const std::string& option, int* width, int* height) {
-  int w = 0, h = 0;
-  char x = 0;
-  std::istringstream stream(text);
-  if (!(stream >> w >> x >> h) || x != 'x' || w <= 0 || h <= 0 || !stream.eof()) {
-    throw InputError(option + " '" + text + "': expected WxH, e.g. 640x480");
-  }
-  CheckImageSize("", option, w, h);
-  *width = w;
-  *height = h;
-}
-
-// Motion file -> motion on the actor's skeleton, optionally resampled and cut to a range.
-Motion LoadMotionForActor(const Actor& actor, const fs::path& motion_file, const std::string& joint_map,
-                          double fps, const std::string& frames, RetargetSummary* summary) {
-  if (fps > 0) CheckFrameRate("", "--fps", fps);
-  Motion source = ImportMotion(MotionImportOptions{}, motion_file);
-  if (fps > 0) source = ResampleMotion(source, fps);
-  RetargetOptions options;
-  if (!joint_map.empty()) options.joint_map = ReadJointMap(joint_map);
-  Motion motion = RetargetMotion(options, source, actor, summary);
-  if (!frames.empty()) motion = SelectFrames(motion, ParseFrameRange(frames, "--frames"));
-  return motion;
-}
-
-// `vbc synth --options FILE`: the tuning options from FILE (an options object or a summary.json);
-// the scene's light and backdrop colour it gives replace what synthesis would estimate.
-void ApplySynthOptionsFile(const std::string& file, SynthCommandOptions* options) {
-  if (file.empty()) return;
-  const Json json = ReadSynthOptionsJson(file);
-  options->synth = SynthOptionsFromJson(json, file, options->synth);
-  const SceneOptionsGiven given = SceneGivenBy(json);
-  options->shadow_light_given = given.light_dir;
-  options->background_color_given = given.background_color;
 }
 
 }  // namespace
@@ -247,6 +206,8 @@ int main(int argc, char** argv) {
   capture->add_option("--seed", capture_options.studio.seed, "Seed of the studio (sensor noise, colour responses)")->capture_default_str();
   capture->add_option("--format", image_format, "Image storage: png, jpeg or mp4 (masks are always PNG)")->capture_default_str();
   capture->add_flag("--untracked", capture_options.untracked, "Store no tracked poses: images, masks and calibration as a real studio gives them (track with vbc track); true poses are kept for measuring");
+  std::string capture_shard;
+  capture->add_option("--shard", capture_shard, "I/N (0-based): film only sequences I, I+N, ... into DB/shards/capture-I-of-N; vbc db merge DB folds the N shards in (docs/cluster.md)");
   capture->add_option("-o,--output", out_file, "Database folder (created, or resumed when it exists)")->required();
 
   CLI::App* render = studio_cmd->add_subcommand("render", "Ground truth for a query: RGBA frames, masks, mp4");
@@ -292,6 +253,11 @@ int main(int argc, char** argv) {
   db_import->add_option("--format", import_format, "Image storage: png, jpeg or mp4")->capture_default_str();
   db_import->add_option("--world-up", import_capture.world_up, "The calibration's up axis (+x ... -z), turned onto vbc's +Y; auto = the cameras' image-up, keep = no change")->capture_default_str();
   db_import->add_option("-o,--output", out_file, "Database folder to create, or to add the sequence to (same calibration)")->required();
+  CLI::App* db_merge = db_cmd->add_subcommand("merge", "Fold the N shards of a sharded capture, track or segment (--shard I/N: DB/shards/<kind>-I-of-N) into the catalog in one transaction, then remove them; refuses missing, incomplete or foreign shards");
+  MergeOptions merge_options;
+  db_merge->add_option("database", db_dir, "Database folder")->required()->check(CLI::ExistingDirectory);
+  db_merge->add_flag("--keep-shards", merge_options.keep_shards, "Leave the shard folders in place after the merge");
+  db_merge->add_flag("--json", json, "Print the summary as JSON");
   CLI::App* db_segment = db_cmd->add_subcommand(
       "segment", "Foreground masks from background plates (given, stored, or a temporal median that leaves out the people of the keypoints the database keeps), refined by the tracked mesh when the database is tracked, else by the actor's keypoints; replaces the masks");
   SegmentDatabaseOptions segment_options;
@@ -628,9 +594,10 @@ int main(int argc, char** argv) {
       capture_options.in_place = !travel;
       if (!capture_size.empty()) ParseImageSize(capture_size, "--size", &capture_options.width, &capture_options.height);
       capture_options.images.format = ImageFormatFromName(image_format);
+      if (!capture_shard.empty()) capture_options.shard = ParseShardSpec(capture_shard);
       const CaptureSummary summary = CaptureDatabase(capture_options, actor, out_file);
       std::cout << "capture: " << summary.ToText() << "\n";
-      const Database db = Database::Open(out_file, /*read_only=*/true);
+      const Database db = Database::Open(capture_options.shard.sharded() ? ShardFolder(out_file, ShardKind::kCapture, capture_options.shard) : fs::path(out_file), /*read_only=*/true);
       std::cout << DatabaseInfoText(db);
     } else if (*render) {
       gt_options.write_video = !no_video;
@@ -649,6 +616,9 @@ int main(int argc, char** argv) {
       const VerifyReport report = VerifyDatabase(db_dir, verify_options);
       PrintJsonOrText(json, report.ToJson(), report.ToText());
       if (!report.ok()) return 1;
+    } else if (*db_merge) {
+      const MergeSummary summary = MergeShards(merge_options, db_dir);
+      PrintJsonOrText(json, summary.ToJson(), summary.ToText());
     } else if (*db_import) {
       import_capture.store.format = ImageFormatFromName(import_format);
       const ImportTakesSummary summary = ImportTakes(import_capture, import_keypoints, out_file);

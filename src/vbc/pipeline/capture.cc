@@ -1,4 +1,5 @@
 #include "vbc/pipeline/capture.h"
+#include "vbc/pipeline/capture_plan.h"
 
 #include <algorithm>
 #include <cmath>
@@ -60,14 +61,6 @@ nlohmann::json CaptureSummary::ToJson() const {
 }
 
 namespace {
-
-struct PlannedSequence {
-  std::string name;
-  std::string source;
-  double direction_deg = 0;
-  Motion truth;    // on the actor's skeleton, recentred, selected frames
-  Motion tracked;  // truth + tracking noise
-};
 
 // ExpandMotionSpecs gives basic motions as bare names ("walk") and files as paths.
 std::string MotionLabel(const std::string& spec) {
@@ -186,15 +179,29 @@ void WriteMissingPlates(const StudioOptions& studio, const Actor& actor,
   }
 }
 
-CaptureSummary CaptureDatabase(const CaptureOptions& options, const Actor& actor, const fs::path& folder) {
-  options.Check();
-  Timer timer;
-  CaptureSummary summary;
+Json CaptureProvenance(const CaptureOptions& options, double fps, const std::vector<Camera>& cameras) {
+  return {{"created_by", "vbc studio capture"},
+          {"rig", options.rig},
+          {"fps", fps},
+          {"width", cameras.front().width},
+          {"height", cameras.front().height},
+          {"directions", options.directions},
+          {"frames", options.frames},
+          {"in_place", options.in_place},
+          {"untracked", options.untracked},
+          {"tracking_noise_m", options.noise.mean_joint_error_m},
+          {"noise_seed", options.noise.seed},
+          {"studio_seed", options.studio.seed}};
+}
 
+CapturePlan PlanCapture(const CaptureOptions& options, const Actor& actor) {
+  options.Check();
+  CapturePlan result;
   const double fps = options.fps > 0 ? options.fps : (IsRigPresetName(options.rig) ? RigFps(RigPresetFromString(options.rig)) : 45.0);
 
   // Sequences: every motion in every direction, retargeted, recentred, cut, with tracking noise.
-  std::vector<PlannedSequence> plan;
+  result.fps = fps;
+  std::vector<PlannedSequence>& plan = result.sequences;
   RetargetOptions retarget_options;
   if (!options.joint_map_file.empty()) retarget_options.joint_map = ReadJointMap(options.joint_map_file);
   for (const std::string& spec : ExpandMotionSpecs(options.motions)) {
@@ -214,7 +221,7 @@ CaptureSummary CaptureDatabase(const CaptureOptions& options, const Actor& actor
   }
   // Rig: a calibration as it is, or a preset framed to the capture volume the sequences need
   // (the widest horizontal reach of any joint, plus the body's girth).
-  std::vector<Camera> cameras;
+  std::vector<Camera>& cameras = result.cameras;
   if (IsRigPresetName(options.rig)) {
     double reach = 0;
     for (const PlannedSequence& s : plan) {
@@ -237,7 +244,22 @@ CaptureSummary CaptureDatabase(const CaptureOptions& options, const Actor& actor
   // Check the rig sees the actor standing in the middle of the studio.
   const AlignedBox3 box = BoundingBox(actor.mesh.positions);
   CheckRigSeesActor(cameras, box, options.rig);
+  return result;
+}
 
+CaptureSummary CaptureDatabase(const CaptureOptions& options, const Actor& actor, const fs::path& folder) {
+  const CapturePlan plan = PlanCapture(options, actor);
+  if (options.shard.sharded()) return CaptureShard(options, actor, plan, folder);
+  return FilmCapture(options, actor, plan, folder);
+}
+
+CaptureSummary FilmCapture(const CaptureOptions& options, const Actor& actor, const CapturePlan& capture_plan,
+                           const fs::path& folder) {
+  Timer timer;
+  CaptureSummary summary;
+  const double fps = capture_plan.fps;
+  const std::vector<PlannedSequence>& plan = capture_plan.sequences;
+  const std::vector<Camera>& cameras = capture_plan.cameras;
   // Database: open to resume (the same actor and storage), or create.
   const std::string actor_glb = ActorGlbBytes(actor);
   const std::string actor_digest = Sha256Hex(actor_glb);
@@ -263,18 +285,7 @@ CaptureSummary CaptureDatabase(const CaptureOptions& options, const Actor& actor
     create.tracked = !options.untracked;
     create.num_facets = options.untracked ? 0 : actor.mesh.num_faces();
     create.images = options.images;
-    create.provenance = {{"created_by", "vbc studio capture"},
-                         {"rig", options.rig},
-                         {"fps", fps},
-                         {"width", cameras.front().width},
-                         {"height", cameras.front().height},
-                         {"directions", options.directions},
-                         {"frames", options.frames},
-                         {"in_place", options.in_place},
-                         {"untracked", options.untracked},
-                         {"tracking_noise_m", options.noise.mean_joint_error_m},
-                         {"noise_seed", options.noise.seed},
-                         {"studio_seed", options.studio.seed}};
+    create.provenance = CaptureProvenance(options, fps, cameras);
     db.emplace(Database::Create(folder, create));
   }
   // The tracked template mesh travels with the database: retrieval poses it for the query.

@@ -15,6 +15,7 @@
 
 #include "vbc/body/actor.h"
 #include "vbc/database/image_store.h"
+#include "vbc/database/shard.h"
 #include "vbc/pipeline/tracking_noise.h"
 #include "vbc/studio/appearance.h"
 
@@ -48,6 +49,10 @@ struct CaptureOptions {
   StudioOptions studio;
   ImageStoreOptions images;
   bool quiet = false;  // no progress bar
+  // --shard I/N: film only the sequences whose number (in capture order, 0-based) is I modulo N,
+  // into DB/shards/capture-I-of-N (shard.h); `vbc db merge DB` folds the shards into DB. Every
+  // shard plans the whole run, so the rig is framed alike. Not sharded by default.
+  ShardSpec shard;
   void Check() const;
 };
 

@@ -1,0 +1,141 @@
+#include "vbc/database/shard.h"
+
+#include <fmt/format.h>
+
+#include <sstream>
+
+#include "vbc/camera/calibration_io.h"
+#include "vbc/database/catalog.h"
+#include "vbc/util/exception.h"
+#include "vbc/util/sha256.h"
+
+namespace vbc {
+namespace fs = std::filesystem;
+
+namespace {
+constexpr const char* kManifestFormat = "vbc shard";
+constexpr int kManifestVersion = 1;
+constexpr int kMaxShards = 10000;
+}  // namespace
+
+std::string ShardSpec::ToString() const { return fmt::format("{}/{}", index, count); }
+
+ShardSpec ParseShardSpec(const std::string& text, const std::string& flag) {
+  std::istringstream stream(text);
+  int index = -1, count = 0;
+  char slash = 0;
+  if (!(stream >> index >> slash >> count) || slash != '/' || !stream.eof() || count < 1 || count > kMaxShards ||
+      index < 0 || index >= count)
+    throw InputError(fmt::format("{} '{}': expected I/N with 0 <= I < N <= {} (0-based, e.g. 0/4 ... 3/4)", flag, text,
+                                 kMaxShards));
+  return ShardSpec{index, count};
+}
+
+const char* ShardKindName(ShardKind kind) {
+  switch (kind) {
+    case ShardKind::kCapture: return "capture";
+    case ShardKind::kTrack: return "track";
+    case ShardKind::kSegment: return "segment";
+  }
+  return "?";
+}
+
+ShardKind ShardKindFromName(const std::string& name) {
+  for (ShardKind k : {ShardKind::kCapture, ShardKind::kTrack, ShardKind::kSegment})
+    if (name == ShardKindName(k)) return k;
+  throw InputError(fmt::format("shard kind '{}': expected capture, track or segment", name));
+}
+
+fs::path ShardFolder(const fs::path& database_folder, ShardKind kind, const ShardSpec& spec) {
+  return database_folder / kShardsFolderName / fmt::format("{}-{}-of-{}", ShardKindName(kind), spec.index, spec.count);
+}
+
+std::string ShardManifest::SettingsDigest() const { return Sha256Hex(settings.dump()); }
+
+Json ShardManifest::ToJson() const {
+  return {{"format", kManifestFormat},   {"version", kManifestVersion},  {"kind", ShardKindName(kind)},
+          {"index", spec.index},         {"count", spec.count},          {"database", database},
+          {"calibration", calibration},  {"actor", actor},               {"settings", settings},
+          {"settings_digest", SettingsDigest()}, {"sequences", sequences}, {"owned", owned},
+          {"complete", complete}};
+}
+
+ShardManifest ShardManifest::FromJson(const Json& json, const std::string& source) {
+  if (!json.is_object() || json.value("format", Json()) != kManifestFormat)
+    throw InputError(source, "", "not a vbc shard manifest");
+  const int64_t version = GetJsonInt(json, "version", source, 1, 1 << 20);
+  if (version > kManifestVersion)
+    throw InputError(source, "version", fmt::format("{} is newer than this vbc reads ({})", version, kManifestVersion));
+  ShardManifest m;
+  m.kind = ShardKindFromName(GetJsonField<std::string>(json, "kind", source));
+  m.spec.count = static_cast<int>(GetJsonInt(json, "count", source, 1, kMaxShards));
+  m.spec.index = static_cast<int>(GetJsonInt(json, "index", source, 0, m.spec.count - 1));
+  m.database = GetJsonField<std::string>(json, "database", source);
+  m.calibration = GetJsonField<std::string>(json, "calibration", source);
+  m.actor = GetJsonField<std::string>(json, "actor", source);
+  m.settings = GetJsonField<Json>(json, "settings", source);
+  m.sequences = GetJsonField<std::vector<std::string>>(json, "sequences", source);
+  m.owned = GetJsonField<std::vector<std::string>>(json, "owned", source);
+  m.complete = GetJsonField<bool>(json, "complete", source);
+  return m;
+}
+
+std::vector<std::string> OwnedSequences(const std::vector<std::string>& all, const ShardSpec& spec) {
+  std::vector<std::string> owned;
+  for (size_t i = 0; i < all.size(); ++i)
+    if (spec.Owns(static_cast<int>(i))) owned.push_back(all[i]);
+  return owned;
+}
+
+std::string CalibrationDigest(const std::vector<Camera>& cameras) {
+  Json json = Json::array();
+  for (const Camera& c : cameras) json.push_back(CameraToJson(c));
+  return Sha256Hex(json.dump());
+}
+
+std::string DatabaseFingerprint(const Database& db) {
+  Json sequences = Json::array();
+  for (const SequenceInfo& s : db.Sequences()) sequences.push_back({s.name, s.num_frames, s.complete});
+  Json tracked = Json::array(), segmented = Json::array();
+  for (const auto& [id, summary] : db.TrackedSequences()) tracked.push_back(id);
+  for (const auto& [id, summary] : db.Segmentations()) segmented.push_back(id);
+  const Json j = {{"cameras", CalibrationDigest(db.Cameras())}, {"actor", db.actor_digest()},
+                  {"tracked", db.tracked()}, {"provenance", db.provenance()}, {"sequences", sequences},
+                  {"tracked_sequences", tracked}, {"segmented_sequences", segmented}};
+  return Sha256Hex(j.dump());
+}
+
+ShardManifest ReadShardManifest(const fs::path& shard_folder) {
+  const fs::path file = shard_folder / kShardManifestFileName;
+  if (!fs::exists(file)) throw InputError(shard_folder.string(), "", "not a shard: no shard.json");
+  return ShardManifest::FromJson(ReadJsonFile(file), file.string());
+}
+
+void WriteShardManifest(const fs::path& shard_folder, const ShardManifest& manifest) {
+  WriteJsonFile(shard_folder / kShardManifestFileName, manifest.ToJson());
+}
+
+void BeginShard(const fs::path& shard_folder, ShardManifest manifest) {
+  manifest.complete = false;
+  if (fs::exists(shard_folder / kShardManifestFileName)) {
+    const ShardManifest old = ReadShardManifest(shard_folder);
+    const bool same = old.kind == manifest.kind && old.spec.index == manifest.spec.index &&
+                      old.spec.count == manifest.spec.count && old.database == manifest.database &&
+                      old.calibration == manifest.calibration && old.actor == manifest.actor &&
+                      old.SettingsDigest() == manifest.SettingsDigest() && old.sequences == manifest.sequences;
+    if (!same)
+      throw InputError(shard_folder.string(), "",
+                       "holds a shard of another run (other database, calibration, actor or settings): remove the "
+                       "folder to start this shard over");
+    if (old.complete) return;  // a rerun of a finished shard changes nothing
+  }
+  WriteShardManifest(shard_folder, manifest);
+}
+
+void FinishShard(const fs::path& shard_folder) {
+  ShardManifest m = ReadShardManifest(shard_folder);
+  m.complete = true;
+  WriteShardManifest(shard_folder, m);
+}
+
+}  // namespace vbc
