@@ -9,14 +9,15 @@
 
 #include "vbc/database/catalog.h"
 #include "vbc/database/sqlite.h"
-#include "vbc/util/file_read.h"
 #include "vbc/util/sha256.h"
 
 namespace vbc::testing {
 
 // Every row of every table of DB's catalog (sorted, columns as SQLite quotes them, blobs in hex),
 // and the SHA-256 of every file of the folder but the catalog and its lock, by relative path.
-inline std::map<std::string, std::vector<std::string>> DatabaseContent(const std::filesystem::path& folder) {
+// Tables in `skip` are left out.
+inline std::map<std::string, std::vector<std::string>> DatabaseContent(const std::filesystem::path& folder,
+                                                                       const std::vector<std::string>& skip = {}) {
   namespace fs = std::filesystem;
   std::map<std::string, std::vector<std::string>> content;
   SqliteConnection sql((folder / kCatalogFileName).string(), /*read_only=*/true);
@@ -26,6 +27,7 @@ inline std::map<std::string, std::vector<std::string>> DatabaseContent(const std
     while (s.Step()) tables.push_back(s.Text(0));
   }
   for (const std::string& t : tables) {
+    if (std::find(skip.begin(), skip.end(), t) != skip.end()) continue;
     SqliteStatement& s = sql.Prepare("SELECT * FROM \"" + t + "\"");
     while (s.Step()) {
       std::string row;

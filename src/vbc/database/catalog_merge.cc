@@ -95,16 +95,6 @@ bool IsShardBookkeeping(const fs::path& relative) {
          name.starts_with(".catalog.sqlite.tmp") || relative.begin()->string() == kShardsFolderName;
 }
 
-// `to` becomes a link to (or a copy of) `from`, atomically.
-void LinkOrCopy(const fs::path& from, const fs::path& to) {
-  WriteFileAtomically(to, [&](const fs::path& tmp) {
-    std::error_code ec;
-    fs::create_hard_link(from, tmp, ec);
-    if (ec) fs::copy_file(from, tmp, fs::copy_options::overwrite_existing, ec);
-    if (ec) throw InputError(from.string(), "", "cannot copy to " + to.string() + ": " + ec.message());
-  });
-}
-
 }  // namespace
 
 void Database::FoldShardFiles(const fs::path& shard_folder) {
@@ -114,7 +104,7 @@ void Database::FoldShardFiles(const fs::path& shard_folder) {
     if (it->is_symlink() || !it->is_regular_file()) continue;  // a track or segment shard links DB's files
     const fs::path relative = fs::relative(it->path(), shard_folder);
     if (IsShardBookkeeping(relative) || IsAtomicTemporaryName(relative.filename().string())) continue;
-    LinkOrCopy(it->path(), impl_->folder / relative);
+    LinkOrCopyAtomically(it->path(), impl_->folder / relative);
   }
   if (ec) throw InputError(shard_folder.string(), "", "cannot list: " + ec.message());
 }

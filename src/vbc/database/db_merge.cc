@@ -103,8 +103,8 @@ void CheckSameRun(const std::vector<ShardManifest>& shards, const fs::path& fold
 // The catalog the shards merge into, checked against them; created for a capture into a new DB.
 Database OpenTarget(const fs::path& folder, const ShardRun& run, const ShardManifest& first) {
   const bool exists = fs::exists(folder / kCatalogFileName);
-  if (!exists && run.kind != ShardKind::kCapture)
-    throw InputError(folder.string(), "", "not a vbc database: no catalog.sqlite to merge the shards into");
+  if (!exists && (run.kind != ShardKind::kCapture || !first.database.empty()))
+    throw InputError(folder.string(), "", "no catalog.sqlite: the shards ran on a database that is no longer there");
   if (!exists) {
     const Database shard0 = Database::Open(ShardFolder(folder, run.kind, {0, run.count}), /*read_only=*/true);
     DatabaseCreateOptions create;
@@ -123,8 +123,8 @@ Database OpenTarget(const fs::path& folder, const ShardRun& run, const ShardMani
   const bool fresh = first.database.empty() && db.Sequences().empty();  // created by an interrupted merge
   if (!fresh && DatabaseFingerprint(db) != first.database)
     throw InputError(folder.string(), "",
-                     fmt::format("is not the database the {} shards ran on (another database, or this one changed "
-                                 "since, e.g. by another merge): run the shards again", run.Name()));
+                     fmt::format("is not the database the shards ran on (the {} run: another database, or this one "
+                                 "changed since, e.g. by another merge): run the shards again", run.Name()));
   return db;
 }
 

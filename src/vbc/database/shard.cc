@@ -105,6 +105,27 @@ std::string DatabaseFingerprint(const Database& db) {
   return Sha256Hex(j.dump());
 }
 
+void StageDatabaseCopy(const fs::path& database_folder, const fs::path& shard_folder) {
+  const fs::path catalog = database_folder / kCatalogFileName;
+  if (!fs::exists(catalog)) throw InputError(database_folder.string(), "", "not a vbc database: no catalog.sqlite");
+  if (fs::exists(catalog.string() + "-journal"))
+    throw InputError(database_folder.string(), "", "its catalog has the journal of an interrupted write: run vbc db info on it once, then the shard");
+  fs::create_directories(shard_folder);
+  if (!fs::exists(shard_folder / kCatalogFileName)) {
+    const fs::path tmp = shard_folder / ".catalog.sqlite.tmp-stage";
+    fs::copy_file(catalog, tmp, fs::copy_options::overwrite_existing);
+    fs::rename(tmp, shard_folder / kCatalogFileName);
+  }
+  const fs::path back = fs::path("..") / "..";  // from DB/shards/<name>/ to DB/
+  for (const auto& entry : fs::directory_iterator(database_folder)) {
+    const std::string name = entry.path().filename().string();
+    if (name == kShardsFolderName || name.starts_with(kCatalogFileName) || name.starts_with(".")) continue;
+    const fs::path link = shard_folder / name;
+    if (fs::exists(fs::symlink_status(link))) continue;
+    fs::create_symlink(back / name, link);
+  }
+}
+
 ShardManifest ReadShardManifest(const fs::path& shard_folder) {
   const fs::path file = shard_folder / kShardManifestFileName;
   if (!fs::exists(file)) throw InputError(shard_folder.string(), "", "not a shard: no shard.json");

@@ -78,6 +78,14 @@ std::string CalibrationDigest(const std::vector<Camera>& cameras);
 // shards of another database, or of this one before another merge changed it.
 std::string DatabaseFingerprint(const Database& db);
 
+// The staging area of a track or segment shard: a copy of DB's catalog in `shard_folder`, and a
+// relative symbolic link there to every other entry of DB's folder (images, videos, masks,
+// plates, actor.glb, ...; not shards/), so that the staging folder opens as the database itself
+// and what the shard writes (rows, files replaced atomically) stays in it. An existing staging
+// catalog is kept (a rerun resumes). InputError naming DB when its catalog has a hot journal (a
+// writer was interrupted: open DB once to recover it).
+void StageDatabaseCopy(const std::filesystem::path& database_folder, const std::filesystem::path& shard_folder);
+
 // Reads FOLDER/shard.json; InputError naming the file when absent or malformed.
 ShardManifest ReadShardManifest(const std::filesystem::path& shard_folder);
 // Writes FOLDER/shard.json atomically (creating FOLDER).

@@ -48,6 +48,7 @@
 #include "vbc/retrieval/retrieve.h"
 #include "vbc/synthesis/synth_command.h"
 #include "vbc/synthesis/synth_options_json.h"
+#include "vbc/synthesis/synth_shards.h"
 #include "vbc/util/atomic_file.h"
 #include "vbc/util/exception.h"
 #include "vbc/util/json_io.h"
@@ -325,6 +326,8 @@ int main(int argc, char** argv) {
   track_cmd->add_option("--flow-points", track_options.tracker.flow_points_per_camera, "Surface points followed by optical flow per camera (0 = no appearance term)")->capture_default_str();
   track_cmd->add_option("--image-scale", track_options.tracker.image_scale, "Track on images, masks and keypoints scaled by this, [0, 1]; 0 = auto (the largest side at most 1024 px)")->capture_default_str();
   track_cmd->add_option("--recover-iou", track_options.tracker.recover_iou, "Re-initialize a time step whose mean silhouette IoU falls below this")->capture_default_str();
+  std::string track_shard;
+  track_cmd->add_option("--shard", track_shard, "I/N (0-based): track only sequences I, I+N, ... into DB/shards/track-I-of-N; vbc db merge DB folds the N shards in (docs/cluster.md)");
   track_cmd->add_flag("--errors", track_errors, "Afterwards, print the joint error against the database's true poses (virtual studio)");
   track_cmd->add_flag("--json", json, "Print the summary as JSON");
 
@@ -390,7 +393,11 @@ int main(int argc, char** argv) {
     c->add_flag("--cache-lighting", synth_options.cache_lighting, "Cache the fitted studio lighting in the database (DB/lighting.json, for every plan of it; default: beside the plan, the database is only read)");
     c->add_flag("--overwrite", synth_options.overwrite, "Replace an earlier synth result in the output folder (else it is refused): its frames, video.mp4, summary.json and debug/ are removed first");
   }
-  synth_cmd->add_option("--plan", synth_options.plan, "plan.json (vbc retrieve)")->required()->check(CLI::ExistingFile);
+  synth_cmd->add_option("--plan", synth_options.plan, "plan.json (vbc retrieve) (required, but with --assemble)")->check(CLI::ExistingFile);
+  std::string synth_shard;
+  bool synth_assemble = false;
+  synth_cmd->add_option("--shard", synth_shard, "I/N (0-based): only the I-th of N contiguous blocks of the frames, into OUT/shards/frames-I-of-N (same pixels); then vbc synth --assemble -o OUT");
+  synth_cmd->add_flag("--assemble", synth_assemble, "Assemble OUT from its N frame ranges (OUT/shards/frames-I-of-N, all complete): frames, video.mp4 and summary.json as one run writes them");
   synth_cmd->add_option("--db", synth_options.database, "Database folder (default: the plan's)")->check(CLI::ExistingDirectory);
   synth_cmd->add_option("--actor", synth_options.actor, "Actor (default: DB/actor.glb)")->check(CLI::ExistingFile);
   synth_cmd->add_option("-o,--output", synth_options.output, "Output folder")->required();
@@ -646,6 +653,7 @@ int main(int argc, char** argv) {
       overlay_options.frames = overlay_frames;
       for (const fs::path& p : WriteTrackingOverlays(overlay_options, db_dir, out_file)) std::cout << p.string() << "\n";
     } else if (*track_cmd) {
+      if (!track_shard.empty()) track_options.shard = ParseShardSpec(track_shard);
       const TrackDatabaseSummary summary = TrackDatabase(track_options, track_db);
       Json j = summary.ToJson();
       std::string text = summary.ToText();
@@ -670,6 +678,9 @@ int main(int argc, char** argv) {
         WritePlanTimeline(PlanTimelineOptions{}, plan, out_file);
         VBC_LOG_INFO("wrote {}", out_file);
       }
+    } else if (*synth_cmd && synth_assemble) {
+      const Json summary = AssembleSynth({synth_options.output, !no_video, synth_options.overwrite});
+      VBC_LOG_INFO("assembled {} frames of {} ranges in {}", summary["frames"].get<int>(), summary["assembled_from"].get<int>(), synth_options.output.string());
     } else if (*synth_cmd || *run_cmd) {
       synth_options.threads = threads;
       ApplySynthOptionsFile(synth_options_file, &synth_options);
@@ -685,6 +696,8 @@ int main(int argc, char** argv) {
       if (no_relight) so.relight.enabled = false;
       if (no_part_lighting) so.relight.per_part = false;
       if (debug_layers) so.debug_layers = true;
+      if (*synth_cmd && synth_options.plan.empty()) throw InputError("vbc synth: --plan is required (or --assemble -o OUT)");
+      if (!synth_shard.empty()) synth_options.shard = ParseShardSpec(synth_shard);
       if (*run_cmd) {
         CheckSynthOutput(synth_options, run_db);  // before the retrieval writes OUT/plan.json
         RetrieveCommandOptions r;

@@ -74,6 +74,7 @@ nlohmann::json TrackDatabaseSummary::ToJson() const {
 
 TrackDatabaseSummary TrackDatabase(const TrackDatabaseOptions& options, const fs::path& folder) {
   options.Check();
+  if (options.shard.sharded()) return TrackShard(options, folder);
   Timer timer;
   TrackDatabaseSummary summary;
   Database db = Database::Open(folder, /*read_only=*/false);

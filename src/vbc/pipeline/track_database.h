@@ -12,6 +12,7 @@
 #include <nlohmann/json.hpp>
 
 #include "vbc/body/actor.h"
+#include "vbc/database/shard.h"
 #include "vbc/tracking/frame_tracker.h"
 
 namespace vbc {
@@ -36,6 +37,11 @@ struct TrackDatabaseOptions {
   bool replace = false;
   TrackerOptions tracker;
   bool quiet = false;  // no progress bar
+  // --shard I/N: track only sequences I, I+N, ... of the run's (--sequences, else all, in the
+  // database's order) into DB/shards/track-I-of-N (a copy of the catalog beside links to DB's
+  // files; shard.h); `vbc db merge DB` folds the shards in. Tracking runs forward through a
+  // sequence, so shards split by sequence, never within one. Not sharded by default.
+  ShardSpec shard;
   void Check() const;
 };
 
@@ -66,6 +72,8 @@ struct TrackDatabaseSummary {
 
 TrackDatabaseSummary TrackDatabase(const TrackDatabaseOptions& options,
                                    const std::filesystem::path& database_folder);
+// TrackDatabase of one shard (options.shard; track_shard.cc).
+TrackDatabaseSummary TrackShard(const TrackDatabaseOptions& options, const std::filesystem::path& database_folder);
 
 // The tracked poses' canonical joints against the true poses (virtual studio databases).
 struct TrackingErrorSummary {

@@ -3,7 +3,7 @@ vbc_add_library(NAME vbc_synthesis
        synth_options.cc synth_options_json.cc plan_frames.cc mesh_view.cc shadow_caster.cc relighting.cc database_lighting.cc
        source_views.cc target_view.cc part_warp.cc alternates.cc hole_fill.cc body.cc head.cc color_match.cc
        transition_blend.cc static_texture.cc static_fill.cc ground_shadows.cc compositing.cc synth.cc
-       background_plate.cc synth_setup.cc synth_command.cc
+       background_plate.cc synth_setup.cc synth_command.cc synth_summary.cc synth_shards.cc
   DEPS vbc_retrieval vbc_query vbc_database vbc_actor vbc_studio vbc_raster vbc_body vbc_camera vbc_util Eigen3::Eigen ${OpenCV_LIBS})
 
 vbc_add_test(NAME mls_test
@@ -20,7 +20,7 @@ vbc_add_test(NAME blending_test
 
 # End to end on a small studio capture (needs the pipeline to film one).
 vbc_add_test(NAME synth_test
-  SRCS synth_test.cc synth_deghost_test.cc synth_compositing_test.cc synth_input_test.cc synth_test_util.cc
+  SRCS synth_test.cc synth_deghost_test.cc synth_compositing_test.cc synth_input_test.cc synth_shards_test.cc synth_test_util.cc
   DEPS vbc_synthesis vbc_pipeline)
 
 vbc_add_test(NAME temporal_filter_test

@@ -7,6 +7,8 @@
 
 #include "vbc/database/image_store.h"
 #include "vbc/synthesis/synth_setup.h"
+#include "vbc/synthesis/synth_shards.h"
+#include "vbc/synthesis/synth_summary.h"
 #include "vbc/util/atomic_file.h"
 #include "vbc/util/exception.h"
 #include "vbc/util/logging.h"
@@ -24,34 +26,6 @@ void WriteEncoded(const fs::path& path, const cv::Mat& image) {
   std::vector<uchar> bytes;
   if (!cv::imencode(".png", image, bytes)) throw InputError(path.string(), "", "cannot encode PNG");
   WriteBytesAtomically(path, std::string_view(reinterpret_cast<const char*>(bytes.data()), bytes.size()));
-}
-
-// The colour fits of all frames (filling cameras and head, `--no-color-adjust`: none) in brief:
-// how many were fitted, and the medians of their overlap RMS before and after the transform.
-Json SummarizeColorFits(const std::vector<FrameSynthStats>& stats) {
-  std::vector<double> before, after, pixels;
-  int64_t skipped = 0;
-  for (const FrameSynthStats& s : stats) {
-    for (const Json& fit : s.color_fits) {
-      if (!fit.value("fitted", false)) {
-        ++skipped;
-        continue;
-      }
-      before.push_back(fit.at("rms_before").get<double>());
-      after.push_back(fit.at("rms_after").get<double>());
-      pixels.push_back(fit.at("num_pixels").get<double>());
-    }
-  }
-  auto median = [](std::vector<double> v) -> Json {
-    if (v.empty()) return nullptr;
-    std::nth_element(v.begin(), v.begin() + v.size() / 2, v.end());
-    return v[v.size() / 2];
-  };
-  return {{"fitted", before.size()},
-          {"not_fitted", skipped},
-          {"median_overlap_pixels", median(pixels)},
-          {"median_rms_before", median(before)},
-          {"median_rms_after", median(after)}};
 }
 
 constexpr const char* kSynthCommand = "vbc synth";
@@ -92,7 +66,9 @@ Json RunSynth(const SynthCommandOptions& options) {
   const SynthPlan plan = ReadSynthPlan(options.plan, options.database);
   const fs::path& db_folder = plan.db_folder;
   const OutputFolderOptions output_folder = SynthOutputFolder(options, db_folder);
-  CheckOutputFolder(output_folder, options.output);
+  const fs::path output = options.shard.sharded() ? SynthShardFolder(options.output, options.shard) : options.output;
+  const bool write_video = options.write_video && !options.shard.sharded();
+  CheckOutputFolder(output_folder, output);
   SynthSetupOptions setup_options = SetupOptions(options);
   // The lighting cache: beside the plan, or in the database when asked (--cache-lighting).
   setup_options.synth.relight.cache_file =
@@ -100,30 +76,31 @@ Json RunSynth(const SynthCommandOptions& options) {
   const SynthSetup setup(setup_options, plan);
   const Synthesizer& synthesizer = setup.synthesizer();
   const SynthOptions& synth = setup.options();
-  const std::vector<int> frames = setup.Frames(options.frames, "--frames");
+  const std::vector<int> all_frames = setup.Frames(options.frames, "--frames");
+  const std::vector<int> frames = options.shard.sharded() ? FrameBlock(all_frames, options.shard) : all_frames;
   const double setup_ms = total.ElapsedMs();
 
-  PrepareOutputFolder(output_folder, options.output);
-  if (synth.debug_layers) CreateFolder(options.output / "debug");
+  PrepareOutputFolder(output_folder, output);
+  if (synth.debug_layers) CreateFolder(output / "debug");
   ProgressOptions progress_options;
   progress_options.quiet = options.quiet;
   ProgressBar progress(fmt::format("synth {}", ToString(synth.mode)), static_cast<int64_t>(frames.size()),
                        progress_options);
   std::vector<FrameSynthStats> stats(frames.size());
-  std::vector<cv::Mat> video(options.write_video ? frames.size() : 0);
+  std::vector<cv::Mat> video(write_video ? frames.size() : 0);
   std::atomic<int> empty_frames{0};
   Timer frames_timer;
   setup.SynthesizeFrames(frames, [&](int64_t k, FrameSynthResult&& r) {
     const int t = frames[k];
     if (r.stats.silhouette_pixels == 0) ++empty_frames;
     const std::string name = fmt::format("frame_{:06d}.png", t);
-    WriteEncoded(options.output / name, ComposeBgra(r));
+    WriteEncoded(output / name, ComposeBgra(r));
     if (synth.debug_layers) {
-      WriteEncoded(options.output / "debug" / fmt::format("sources_{:06d}.png", t), r.debug_sources);
-      WriteEncoded(options.output / "debug" / fmt::format("holes_{:06d}.png", t), r.debug_holes);
-      WriteEncoded(options.output / "debug" / fmt::format("ignored_{:06d}.png", t), r.debug_ignored);
+      WriteEncoded(output / "debug" / fmt::format("sources_{:06d}.png", t), r.debug_sources);
+      WriteEncoded(output / "debug" / fmt::format("holes_{:06d}.png", t), r.debug_holes);
+      WriteEncoded(output / "debug" / fmt::format("ignored_{:06d}.png", t), r.debug_ignored);
     }
-    if (options.write_video) video[k] = r.bgr;
+    if (write_video) video[k] = r.bgr;
     stats[k] = std::move(r.stats);
     progress.Advance();
   });
@@ -133,7 +110,7 @@ Json RunSynth(const SynthCommandOptions& options) {
     VBC_LOG_WARN("{} target frame(s) show nothing of the actor (the camera does not see it): background only",
                  empty_frames.load());
 
-  if (options.write_video) WriteMp4Atomically(options.output / "video.mp4", video, setup.query().fps);
+  if (write_video) WriteMp4Atomically(output / "video.mp4", video, setup.query().fps);
 
   Json summary;
   summary[kWrittenByKey] = kSynthCommand;
@@ -142,37 +119,7 @@ Json RunSynth(const SynthCommandOptions& options) {
   summary["ms_per_frame"] = frames_ms / std::max<size_t>(1, frames.size());
   summary["setup_ms"] = setup_ms;
   summary["threads"] = options.threads;
-  std::map<std::string, double> stage_ms;
-  std::map<std::string, int64_t> filled;
-  int64_t silhouette = 0, static_pixels = 0, static_edge = 0, holes = 0, ghosts = 0, hidden = 0, alternate_pixels = 0;
-  int blended = 0, filtered = 0;
-  for (const FrameSynthStats& s : stats) {
-    filtered += s.filtered_pixels > 0;
-    for (const auto& [k, v] : s.stage_ms) stage_ms[k] += v;
-    for (const auto& [k, v] : s.filled_by) filled[k] += v;
-    silhouette += s.silhouette_pixels;
-    static_pixels += s.static_pixels;
-    static_edge += s.static_edge_pixels;
-    holes += s.hole_pixels;
-    ghosts += s.ghost_pixels;
-    hidden += s.hidden_pixels;
-    blended += s.blended;
-    alternate_pixels += s.alternate_pixels;
-  }
-  for (auto& [k, v] : stage_ms) v /= std::max<size_t>(1, frames.size());
-  summary["stage_ms"] = stage_ms;  // per frame, summed over threads
-  summary["holes"] = {{"silhouette_pixels", silhouette},
-                      {"filled_by_source", filled},
-                      {"static_pixels", static_pixels},
-                      {"static_edge_pixels", static_edge},
-                      {"unfilled_pixels", holes},
-                      {"deghosted_source_pixels", ghosts},
-                      {"surface_rejected_pixels", hidden},
-                      {"alternate_pixels", alternate_pixels}};
-  summary["color_fits"] = SummarizeColorFits(stats);
-  summary["blended_frames"] = blended;
-  summary["filtered_frames"] = filtered;  // temporal filter along the surface (full mode)
-  summary["empty_frames"] = empty_frames.load();
+  summary.update(SummarizeFrameStats(stats));
   const Synthesizer::SourceCacheStats cache = synthesizer.source_cache_stats();
   summary["source_views"] = {{"loaded", cache.loads}, {"reused", cache.hits}, {"cached_mb", cache.used_mb}};
   summary["lighting"] = synthesizer.LightingSummary();
@@ -180,8 +127,15 @@ Json RunSynth(const SynthCommandOptions& options) {
   summary["database"] = fs::absolute(db_folder).string();
   summary["options"] = synth.ToJson();
   summary["frame_range"] = options.frames;
-  WriteJsonFile(options.output / "summary.json", summary);
-  FinishOutputFolder(options.output);
+  if (options.shard.sharded()) {
+    summary["shard"] = {{"index", options.shard.index}, {"count", options.shard.count}, {"frames", frames},
+                        {"all_frames", all_frames.size()}, {"fps", setup.query().fps}};
+    Json per_frame = Json::array();
+    for (const FrameSynthStats& s : stats) per_frame.push_back(FrameStatsToJson(s));
+    WriteJsonFile(output / kFrameStatsFileName, per_frame);
+  }
+  WriteJsonFile(output / "summary.json", summary);
+  FinishOutputFolder(output);
   return summary;
 }
 

@@ -16,6 +16,7 @@
 #include <filesystem>
 #include <string>
 
+#include "vbc/database/shard.h"
 #include "vbc/synthesis/synth.h"
 
 namespace vbc {
@@ -45,6 +46,9 @@ struct SynthCommandOptions {
   // default it is cached beside the plan (lighting.json) and the database is only read.
   bool cache_lighting = false;
   bool quiet = false;
+  // --shard I/N: the I-th of N contiguous blocks of the frames, into OUT/shards/frames-I-of-N
+  // (synth_shards.h); `vbc synth --assemble OUT` makes the video and summary of all blocks.
+  ShardSpec shard;
 };
 
 // The checks RunSynth makes of the output folder for a synthesis from `db_folder`

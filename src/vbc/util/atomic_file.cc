@@ -108,4 +108,13 @@ void WriteBytesAtomically(const fs::path& path, std::string_view bytes) {
   });
 }
 
+void LinkOrCopyAtomically(const std::filesystem::path& from, const std::filesystem::path& to) {
+  WriteFileAtomically(to, [&](const std::filesystem::path& tmp) {
+    std::error_code ec;
+    std::filesystem::create_hard_link(from, tmp, ec);
+    if (ec) std::filesystem::copy_file(from, tmp, std::filesystem::copy_options::overwrite_existing, ec);
+    if (ec) throw InputError(from.string(), "", "cannot link or copy to " + to.string() + ": " + ec.message());
+  });
+}
+
 }  // namespace vbc

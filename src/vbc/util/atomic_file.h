@@ -16,6 +16,10 @@ namespace vbc {
 void WriteFileAtomically(const std::filesystem::path& path,
                          const std::function<void(const std::filesystem::path& tmp_path)>& write);
 
+// `to` becomes a hard link to `from` (a copy when linking fails, e.g. across filesystems),
+// atomically; InputError naming both when neither works.
+void LinkOrCopyAtomically(const std::filesystem::path& from, const std::filesystem::path& to);
+
 // Writes bytes (text or binary) atomically.
 void WriteBytesAtomically(const std::filesystem::path& path, std::string_view bytes);
 
