@@ -18,7 +18,7 @@ std::vector<ShardRun> FindShardRuns(const fs::path& database_folder) {
   std::map<std::pair<std::string, int>, ShardRun> runs;
   const fs::path shards = database_folder / kShardsFolderName;
   if (!fs::is_directory(shards)) return {};
-  const std::regex pattern("(capture|track|segment)-([0-9]+)-of-([0-9]+)");
+  const std::regex pattern("(capture|track)-([0-9]+)-of-([0-9]+)");
   for (const auto& entry : fs::directory_iterator(shards)) {
     std::smatch m;
     const std::string name = entry.path().filename().string();

@@ -35,15 +35,14 @@ const char* ShardKindName(ShardKind kind) {
   switch (kind) {
     case ShardKind::kCapture: return "capture";
     case ShardKind::kTrack: return "track";
-    case ShardKind::kSegment: return "segment";
   }
   return "?";
 }
 
 ShardKind ShardKindFromName(const std::string& name) {
-  for (ShardKind k : {ShardKind::kCapture, ShardKind::kTrack, ShardKind::kSegment})
+  for (ShardKind k : {ShardKind::kCapture, ShardKind::kTrack})
     if (name == ShardKindName(k)) return k;
-  throw InputError(fmt::format("shard kind '{}': expected capture, track or segment", name));
+  throw InputError(fmt::format("shard kind '{}': expected capture or track", name));
 }
 
 fs::path ShardFolder(const fs::path& database_folder, ShardKind kind, const ShardSpec& spec) {

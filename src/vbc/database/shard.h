@@ -1,5 +1,5 @@
-// Shards of a database run (DESIGN.md §9, issue 27): `vbc studio capture`, `vbc track` and
-// `vbc db segment` with `--shard I/N` do the sequences whose index in the run's sequence list is
+// Shards of a database run (DESIGN.md §9, issue 27): `vbc studio capture` and `vbc track` with
+// `--shard I/N` do the sequences whose index in the run's sequence list is
 // I modulo N, and write them into a staging area of their own, DB/shards/<kind>-I-of-N/ (a small
 // vbc database: its own catalog.sqlite and files, plus shard.json), never into DB's catalog: SQLite
 // cannot take many writers on a shared filesystem. `vbc db merge` (shard_merge.h) folds the staging
@@ -39,8 +39,10 @@ struct ShardSpec {
 ShardSpec ParseShardSpec(const std::string& text, const std::string& flag = "--shard");
 
 // What a shard ran.
-enum class ShardKind { kCapture, kTrack, kSegment };
-const char* ShardKindName(ShardKind kind);  // "capture", "track", "segment"
+// (`vbc db segment` is not sharded: its median plates and its main-light estimate are over all
+// the sequences it segments.)
+enum class ShardKind { kCapture, kTrack };
+const char* ShardKindName(ShardKind kind);  // "capture", "track"
 ShardKind ShardKindFromName(const std::string& name);  // InputError listing the names
 
 inline constexpr const char* kShardsFolderName = "shards";
@@ -72,13 +74,13 @@ std::vector<std::string> OwnedSequences(const std::vector<std::string>& all, con
 // SHA-256 of the cameras' JSON (CameraToJson, in order).
 std::string CalibrationDigest(const std::vector<Camera>& cameras);
 
-// What a track or segment shard read of DB's catalog, as a SHA-256: its cameras, actor digest,
+// What a shard read of DB's catalog, as a SHA-256: its cameras, actor digest,
 // tracked state, provenance, sequences (names, frame counts, completeness) and which of them are
 // tracked and segmented. A merge refuses shards whose database digest is not the catalog's now:
 // shards of another database, or of this one before another merge changed it.
 std::string DatabaseFingerprint(const Database& db);
 
-// The staging area of a track or segment shard: a copy of DB's catalog in `shard_folder`, and a
+// The staging area of a track shard: a copy of DB's catalog in `shard_folder`, and a
 // relative symbolic link there to every other entry of DB's folder (images, videos, masks,
 // plates, actor.glb, ...; not shards/), so that the staging folder opens as the database itself
 // and what the shard writes (rows, files replaced atomically) stays in it. An existing staging

@@ -1,5 +1,6 @@
 #include "vbc/exe/command_inputs.h"
 
+#include <iostream>
 #include <sstream>
 
 #include <opencv2/imgcodecs.hpp>
@@ -7,6 +8,7 @@
 #include "vbc/motion/joint_map.h"
 #include "vbc/motion/motion_import.h"
 #include "vbc/motion/resample.h"
+#include "vbc/retrieval/plan_view.h"
 #include "vbc/synthesis/synth_options_json.h"
 #include "vbc/util/atomic_file.h"
 #include "vbc/util/exception.h"
@@ -56,6 +58,23 @@ void ApplySynthOptionsFile(const std::string& file, SynthCommandOptions* options
   const SceneOptionsGiven given = SceneGivenBy(json);
   options->shadow_light_given = given.light_dir;
   options->background_color_given = given.background_color;
+}
+
+void RetrieveForRun(const RetrievalOptions& retrieval, const std::string& database, const std::string& query,
+                    const std::string& actor, int threads, SynthCommandOptions* synth) {
+  CheckSynthOutput(*synth, database);  // before the retrieval writes OUT/plan.json
+  RetrieveCommandOptions r;
+  r.database = database;
+  r.query = query;
+  r.actor = actor;
+  r.output = synth->output / "plan.json";
+  r.threads = threads;
+  r.retrieval = retrieval;
+  r.timeline = synth->output / "plan.png";
+  std::cout << PlanText(RunRetrieve(r), false);
+  synth->plan = r.output;
+  synth->database = database;
+  synth->actor = actor;
 }
 
 }  // namespace vbc

@@ -11,6 +11,7 @@
 #include "vbc/body/actor.h"
 #include "vbc/motion/motion.h"
 #include "vbc/motion/retarget.h"
+#include "vbc/retrieval/retrieve.h"
 #include "vbc/synthesis/synth_command.h"
 
 namespace vbc {
@@ -28,5 +29,10 @@ Motion LoadMotionForActor(const Actor& actor, const std::filesystem::path& motio
 // `vbc synth --options FILE`: the tuning options from FILE (an options object or a summary.json);
 // the scene's light and backdrop colour it gives replace what synthesis would estimate.
 void ApplySynthOptionsFile(const std::string& file, SynthCommandOptions* options);
+
+// `vbc run`: checks the output folder, retrieves into OUT/plan.json (and its timeline OUT/plan.png)
+// and prints the plan; the synthesis then reads that plan from `database` with `actor`.
+void RetrieveForRun(const RetrievalOptions& retrieval, const std::string& database, const std::string& query,
+                    const std::string& actor, int threads, SynthCommandOptions* synth);
 
 }  // namespace vbc

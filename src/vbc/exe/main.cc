@@ -16,6 +16,7 @@
 #include "vbc/camera/camera_path.h"
 #include "vbc/exe/command_helpers.h"
 #include "vbc/exe/command_inputs.h"
+#include "vbc/exe/slurm_command.h"
 #include "vbc/motion/basic_motions.h"
 #include "vbc/motion/bvh_export.h"
 #include "vbc/motion/joint_map.h"
@@ -254,7 +255,7 @@ int main(int argc, char** argv) {
   db_import->add_option("--format", import_format, "Image storage: png, jpeg or mp4")->capture_default_str();
   db_import->add_option("--world-up", import_capture.world_up, "The calibration's up axis (+x ... -z), turned onto vbc's +Y; auto = the cameras' image-up, keep = no change")->capture_default_str();
   db_import->add_option("-o,--output", out_file, "Database folder to create, or to add the sequence to (same calibration)")->required();
-  CLI::App* db_merge = db_cmd->add_subcommand("merge", "Fold the N shards of a sharded capture, track or segment (--shard I/N: DB/shards/<kind>-I-of-N) into the catalog in one transaction, then remove them; refuses missing, incomplete or foreign shards");
+  CLI::App* db_merge = db_cmd->add_subcommand("merge", "Fold the N shards of a sharded capture or track (--shard I/N: DB/shards/<kind>-I-of-N) into the catalog in one transaction, then remove them; refuses missing, incomplete or foreign shards");
   MergeOptions merge_options;
   db_merge->add_option("database", db_dir, "Database folder")->required()->check(CLI::ExistingDirectory);
   db_merge->add_flag("--keep-shards", merge_options.keep_shards, "Leave the shard folders in place after the merge");
@@ -506,6 +507,25 @@ int main(int argc, char** argv) {
   calib_info->add_option("input", calib_in, "cameras.json, intri.yml or a folder")->required()->check(CLI::ExistingPath);
   calib_info->add_flag("--json", json, "Print JSON");
 
+  // ---- vbc slurm ...
+  CLI::App* slurm_cmd = app.add_subcommand("slurm", "Run a capture, tracking or synthesis on a Slurm cluster: a job array of N shards (--shard I/N) and a merge or assembly job after it (docs/cluster.md)");
+  slurm_cmd->require_subcommand(1);
+  SlurmOptions slurm_options;
+  std::vector<CLI::App*> slurm_runs;
+  for (const char* kind : {"capture", "track", "synth"}) {
+    CLI::App* c = slurm_runs.emplace_back(slurm_cmd->add_subcommand(kind, fmt::format("vbc {} ARGS... in --tasks array tasks, then its merge or assembly; ARGS are the command's own options (its -o or --db names the target, TARGET/slurm/ gets the scripts and logs)", kind == std::string("capture") ? "studio capture" : kind)));
+    c->allow_extras();
+    c->add_option("--tasks", slurm_options.tasks, "Array tasks: the shards N")->required();
+    c->add_option("--partition", slurm_options.partition, "Slurm partition (default: the cluster's)");
+    c->add_option("--time", slurm_options.time, "Time limit per task, e.g. 1:00:00");
+    c->add_option("--mem", slurm_options.mem, "Memory per task, e.g. 4G");
+    c->add_option("--cpus-per-task", slurm_options.cpus_per_task, "CPUs per task (vbc's threads)");
+    c->add_flag("--dry-run", slurm_options.dry_run, "Write the sbatch scripts, submit nothing");
+  }
+  CLI::App* slurm_status = slurm_cmd->add_subcommand("status", "Progress of a vbc slurm run from its staging area: each shard done, incomplete (running or killed) or not started, and the merge or assembly");
+  slurm_status->add_option("target", out_file, "The run's target: the database (capture, track) or the synth output folder")->required()->check(CLI::ExistingDirectory);
+  slurm_status->add_flag("--json", json, "Print JSON");
+
   // Every subcommand's help names the global options, which go before the subcommand.
   std::function<void(CLI::App*)> add_footer = [&](CLI::App* parent) {
     for (CLI::App* c : parent->get_subcommands({})) {
@@ -699,20 +719,8 @@ int main(int argc, char** argv) {
       if (*synth_cmd && synth_options.plan.empty()) throw InputError("vbc synth: --plan is required (or --assemble -o OUT)");
       if (!synth_shard.empty()) synth_options.shard = ParseShardSpec(synth_shard);
       if (*run_cmd) {
-        CheckSynthOutput(synth_options, run_db);  // before the retrieval writes OUT/plan.json
-        RetrieveCommandOptions r;
-        r.database = run_db;
-        r.query = run_query;
-        r.actor = run_actor;
-        r.output = fs::path(synth_options.output) / "plan.json";
-        r.threads = threads;
-        r.retrieval = ro;
-        r.retrieval.blend_holds = !no_blend_holds;
-        r.timeline = fs::path(synth_options.output) / "plan.png";
-        std::cout << PlanText(RunRetrieve(r), false);
-        synth_options.plan = r.output;
-        synth_options.database = run_db;
-        synth_options.actor = run_actor;
+        ro.blend_holds = !no_blend_holds;
+        RetrieveForRun(ro, run_db, run_query, run_actor, threads, &synth_options);
       }
       const Json summary = RunSynth(synth_options);
       VBC_LOG_INFO("wrote {} frames ({}) to {} ({:.1f} ms/frame)", summary["frames"].get<int>(),
@@ -765,6 +773,16 @@ int main(int argc, char** argv) {
         WriteCamerasEasyMocap(cameras, fs::path(out_file) / "intri.yml", fs::path(out_file) / "extri.yml");
       }
       VBC_LOG_INFO("wrote {} camera(s) to {}", cameras.size(), out_file);
+    } else if (*slurm_status) {
+      const Json status = SlurmStatus(out_file);
+      PrintJsonOrText(json, status, SlurmStatusText(status));
+    } else if (*slurm_cmd) {
+      for (CLI::App* c : slurm_runs) {
+        if (!*c) continue;
+        slurm_options.kind = SlurmKindFromName(c->get_name());
+        slurm_options.args = c->remaining();
+        std::cout << SubmitSlurm(slurm_options).ToText();
+      }
     } else if (*calib_info) {
       const std::vector<Camera> cameras = ReadCameras(calib_in);
       PrintJsonOrText(json, CamerasJson(cameras), CamerasText(cameras));
