@@ -11,3 +11,10 @@ add_test(NAME docs_commands_test
 add_test(NAME readme_test
   COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/docs/readme_test.sh $<TARGET_FILE:vbc>)
 set_tests_properties(readme_test PROPERTIES TIMEOUT 900)
+
+# Issue 27's acceptance: a single-node Slurm cluster started on this machine runs a sharded capture
+# and synthesis (job arrays + merge/assembly) equal to single-process runs (about 1 minute).
+# Skipped without root or slurm-wlm + munge (scripts/packages-test.txt installs them).
+add_test(NAME slurm_cluster_test
+  COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/slurm/cluster_test.sh $<TARGET_FILE:vbc>)
+set_tests_properties(slurm_cluster_test PROPERTIES LABELS slurm SKIP_RETURN_CODE 77 RUN_SERIAL TRUE TIMEOUT 900)
