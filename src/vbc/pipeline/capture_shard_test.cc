@@ -1,6 +1,7 @@
 // `vbc studio capture --shard I/N` and `vbc db merge`: a sharded capture merged equals a
-// single-process capture (rows and file bytes); the merge refuses missing, incomplete and foreign
-// shards; a killed or removed shard run again merges to the same result.
+// single-process capture (rows and file bytes); the merge refuses missing and incomplete shards,
+// shards of another calibration or other settings, and two runs' shards side by side; a killed or
+// removed shard run again merges to the same result.
 #include <gtest/gtest.h>
 
 #include "vbc/actor/sample_actor.h"
@@ -116,6 +117,15 @@ TEST_F(CaptureShardTest, MergeRefusesAShardOfAnotherCalibrationOrDatabase) {
   const std::string message = testing::InputErrorMessage([&] { MergeShards(MergeOptions{}, db); });
   EXPECT_NE(message.find("capture-1-of-3"), std::string::npos) << message;
   EXPECT_NE(message.find("another calibration"), std::string::npos) << message;
+
+  // A shard of other settings (2 frames per sequence instead of 3) is refused too.
+  fs::remove_all(db / "shards" / "capture-1-of-3");
+  CaptureOptions fewer = Options();
+  fewer.frames = "2";
+  fewer.shard = {1, 3};
+  CaptureDatabase(fewer, *actor_, db);
+  const std::string settings = testing::InputErrorMessage([&] { MergeShards(MergeOptions{}, db); });
+  EXPECT_NE(settings.find("other settings"), std::string::npos) << settings;
 
   // A rerun of shard 1 into a folder holding another run's shard is refused too.
   EXPECT_NE(testing::InputErrorMessage([&] { CaptureShards(db, 3, {1}); }).find("another run"), std::string::npos);
