@@ -51,8 +51,8 @@ void EnsureTable(SqliteConnection& from, SqliteConnection& to, const std::string
   to.Exec(create);
 }
 
-// Copies the rows `select` (one parameter: `from_id`) of `from` into `table` of `to`, the
-// sequence_id column set to `to_id`.
+// Copies the rows of sequence `from_id` in `table` of `from` into `table` of `to` (replacing rows
+// of the same key), their sequence_id set to `to_id`; InputError when the tables' columns differ.
 void CopyRows(SqliteConnection& from, SqliteConnection& to, const std::string& table, int from_id, int to_id) {
   const std::vector<std::string> columns = Columns(from, table);
   if (Columns(to, table) != columns)
@@ -101,7 +101,7 @@ void Database::FoldShardFiles(const fs::path& shard_folder) {
   impl_->RequireWritable();
   std::error_code ec;
   for (auto it = fs::recursive_directory_iterator(shard_folder, ec); !ec && it != fs::recursive_directory_iterator(); it.increment(ec)) {
-    if (it->is_symlink() || !it->is_regular_file()) continue;  // a track or segment shard links DB's files
+    if (it->is_symlink() || !it->is_regular_file()) continue;  // a track shard links DB's files
     const fs::path relative = fs::relative(it->path(), shard_folder);
     if (IsShardBookkeeping(relative) || IsAtomicTemporaryName(relative.filename().string())) continue;
     LinkOrCopyAtomically(it->path(), impl_->folder / relative);
