@@ -15,6 +15,8 @@
 #include "vbc/camera/calibration_io.h"
 #include "vbc/camera/camera_path.h"
 #include "vbc/exe/command_helpers.h"
+#include "vbc/exe/command_inputs.h"
+#include "vbc/exe/slurm_command.h"
 #include "vbc/motion/basic_motions.h"
 #include "vbc/motion/bvh_export.h"
 #include "vbc/motion/joint_map.h"
@@ -25,6 +27,7 @@
 #include "vbc/database/db_export.h"
 #include "vbc/database/catalog.h"
 #include "vbc/database/db_info.h"
+#include "vbc/database/db_merge.h"
 #include "vbc/demo/compare_video.h"
 #include "vbc/demo/demo.h"
 #include "vbc/demo/holdout.h"
@@ -46,6 +49,7 @@
 #include "vbc/retrieval/retrieve.h"
 #include "vbc/synthesis/synth_command.h"
 #include "vbc/synthesis/synth_options_json.h"
+#include "vbc/synthesis/synth_shards.h"
 #include "vbc/util/atomic_file.h"
 #include "vbc/util/exception.h"
 #include "vbc/util/json_io.h"
@@ -65,49 +69,6 @@ void PrintJsonOrText(bool json, const Json& j, const std::string& text) {
   } else {
     std::cout << text;
   }
-}
-
-void WriteImage(const fs::path& path, const cv::Mat& image) {
-  WriteFileAtomically(path, [&](const fs::path& tmp) {
-    if (!cv::imwrite(tmp.string(), image)) throw InputError(path.string(), "", "cannot write image (unsupported extension?)");
-  });
-}
-
-// "WxH" -> width and height (both > 0); InputError naming the option otherwise.
-void ParseImageSize(const std::string& text, const std::string& option, int* width, int* height) {
-  int w = 0, h = 0;
-  char x = 0;
-  std::istringstream stream(text);
-  if (!(stream >> w >> x >> h) || x != 'x' || w <= 0 || h <= 0 || !stream.eof()) {
-    throw InputError(option + " '" + text + "': expected WxH, e.g. 640x480");
-  }
-  CheckImageSize("", option, w, h);
-  *width = w;
-  *height = h;
-}
-
-// Motion file -> motion on the actor's skeleton, optionally resampled and cut to a range.
-Motion LoadMotionForActor(const Actor& actor, const fs::path& motion_file, const std::string& joint_map,
-                          double fps, const std::string& frames, RetargetSummary* summary) {
-  if (fps > 0) CheckFrameRate("", "--fps", fps);
-  Motion source = ImportMotion(MotionImportOptions{}, motion_file);
-  if (fps > 0) source = ResampleMotion(source, fps);
-  RetargetOptions options;
-  if (!joint_map.empty()) options.joint_map = ReadJointMap(joint_map);
-  Motion motion = RetargetMotion(options, source, actor, summary);
-  if (!frames.empty()) motion = SelectFrames(motion, ParseFrameRange(frames, "--frames"));
-  return motion;
-}
-
-// `vbc synth --options FILE`: the tuning options from FILE (an options object or a summary.json);
-// the scene's light and backdrop colour it gives replace what synthesis would estimate.
-void ApplySynthOptionsFile(const std::string& file, SynthCommandOptions* options) {
-  if (file.empty()) return;
-  const Json json = ReadSynthOptionsJson(file);
-  options->synth = SynthOptionsFromJson(json, file, options->synth);
-  const SceneOptionsGiven given = SceneGivenBy(json);
-  options->shadow_light_given = given.light_dir;
-  options->background_color_given = given.background_color;
 }
 
 }  // namespace
@@ -247,6 +208,8 @@ int main(int argc, char** argv) {
   capture->add_option("--seed", capture_options.studio.seed, "Seed of the studio (sensor noise, colour responses)")->capture_default_str();
   capture->add_option("--format", image_format, "Image storage: png, jpeg or mp4 (masks are always PNG)")->capture_default_str();
   capture->add_flag("--untracked", capture_options.untracked, "Store no tracked poses: images, masks and calibration as a real studio gives them (track with vbc track); true poses are kept for measuring");
+  std::string capture_shard;
+  capture->add_option("--shard", capture_shard, "I/N (0-based): film only sequences I, I+N, ... into DB/shards/capture-I-of-N; vbc db merge DB folds the N shards in (docs/cluster.md)");
   capture->add_option("-o,--output", out_file, "Database folder (created, or resumed when it exists)")->required();
 
   CLI::App* render = studio_cmd->add_subcommand("render", "Ground truth for a query: RGBA frames, masks, mp4");
@@ -292,6 +255,11 @@ int main(int argc, char** argv) {
   db_import->add_option("--format", import_format, "Image storage: png, jpeg or mp4")->capture_default_str();
   db_import->add_option("--world-up", import_capture.world_up, "The calibration's up axis (+x ... -z), turned onto vbc's +Y; auto = the cameras' image-up, keep = no change")->capture_default_str();
   db_import->add_option("-o,--output", out_file, "Database folder to create, or to add the sequence to (same calibration)")->required();
+  CLI::App* db_merge = db_cmd->add_subcommand("merge", "Fold the N shards of a sharded capture or track (--shard I/N: DB/shards/<kind>-I-of-N) into the catalog in one transaction, then remove them; refuses missing, incomplete or foreign shards");
+  MergeOptions merge_options;
+  db_merge->add_option("database", db_dir, "Database folder")->required()->check(CLI::ExistingDirectory);
+  db_merge->add_flag("--keep-shards", merge_options.keep_shards, "Leave the shard folders in place after the merge");
+  db_merge->add_flag("--json", json, "Print the summary as JSON");
   CLI::App* db_segment = db_cmd->add_subcommand(
       "segment", "Foreground masks from background plates (given, stored, or a temporal median that leaves out the people of the keypoints the database keeps), refined by the tracked mesh when the database is tracked, else by the actor's keypoints; replaces the masks");
   SegmentDatabaseOptions segment_options;
@@ -359,6 +327,8 @@ int main(int argc, char** argv) {
   track_cmd->add_option("--flow-points", track_options.tracker.flow_points_per_camera, "Surface points followed by optical flow per camera (0 = no appearance term)")->capture_default_str();
   track_cmd->add_option("--image-scale", track_options.tracker.image_scale, "Track on images, masks and keypoints scaled by this, [0, 1]; 0 = auto (the largest side at most 1024 px)")->capture_default_str();
   track_cmd->add_option("--recover-iou", track_options.tracker.recover_iou, "Re-initialize a time step whose mean silhouette IoU falls below this")->capture_default_str();
+  std::string track_shard;
+  track_cmd->add_option("--shard", track_shard, "I/N (0-based): track only sequences I, I+N, ... into DB/shards/track-I-of-N; vbc db merge DB folds the N shards in (docs/cluster.md)");
   track_cmd->add_flag("--errors", track_errors, "Afterwards, print the joint error against the database's true poses (virtual studio)");
   track_cmd->add_flag("--json", json, "Print the summary as JSON");
 
@@ -424,7 +394,11 @@ int main(int argc, char** argv) {
     c->add_flag("--cache-lighting", synth_options.cache_lighting, "Cache the fitted studio lighting in the database (DB/lighting.json, for every plan of it; default: beside the plan, the database is only read)");
     c->add_flag("--overwrite", synth_options.overwrite, "Replace an earlier synth result in the output folder (else it is refused): its frames, video.mp4, summary.json and debug/ are removed first");
   }
-  synth_cmd->add_option("--plan", synth_options.plan, "plan.json (vbc retrieve)")->required()->check(CLI::ExistingFile);
+  synth_cmd->add_option("--plan", synth_options.plan, "plan.json (vbc retrieve) (required, but with --assemble)")->check(CLI::ExistingFile);
+  std::string synth_shard;
+  bool synth_assemble = false;
+  synth_cmd->add_option("--shard", synth_shard, "I/N (0-based): only the I-th of N contiguous blocks of the frames, into OUT/shards/frames-I-of-N (same pixels); then vbc synth --assemble -o OUT");
+  synth_cmd->add_flag("--assemble", synth_assemble, "Assemble OUT from its N frame ranges (OUT/shards/frames-I-of-N, all complete): frames, video.mp4 and summary.json as one run writes them");
   synth_cmd->add_option("--db", synth_options.database, "Database folder (default: the plan's)")->check(CLI::ExistingDirectory);
   synth_cmd->add_option("--actor", synth_options.actor, "Actor (default: DB/actor.glb)")->check(CLI::ExistingFile);
   synth_cmd->add_option("-o,--output", synth_options.output, "Output folder")->required();
@@ -533,6 +507,25 @@ int main(int argc, char** argv) {
   calib_info->add_option("input", calib_in, "cameras.json, intri.yml or a folder")->required()->check(CLI::ExistingPath);
   calib_info->add_flag("--json", json, "Print JSON");
 
+  // ---- vbc slurm ...
+  CLI::App* slurm_cmd = app.add_subcommand("slurm", "Run a capture, tracking or synthesis on a Slurm cluster: a job array of N shards (--shard I/N) and a merge or assembly job after it (docs/cluster.md)");
+  slurm_cmd->require_subcommand(1);
+  SlurmOptions slurm_options;
+  std::vector<CLI::App*> slurm_runs;
+  for (const char* kind : {"capture", "track", "synth"}) {
+    CLI::App* c = slurm_runs.emplace_back(slurm_cmd->add_subcommand(kind, fmt::format("vbc {} ARGS... in --tasks array tasks, then its merge or assembly; ARGS are the command's own options (its -o or --db names the target, TARGET/slurm/ gets the scripts and logs)", kind == std::string("capture") ? "studio capture" : kind)));
+    c->allow_extras();
+    c->add_option("--tasks", slurm_options.tasks, "Array tasks: the shards N")->required();
+    c->add_option("--partition", slurm_options.partition, "Slurm partition (default: the cluster's)");
+    c->add_option("--time", slurm_options.time, "Time limit per task, e.g. 1:00:00");
+    c->add_option("--mem", slurm_options.mem, "Memory per task, e.g. 4G");
+    c->add_option("--cpus-per-task", slurm_options.cpus_per_task, "CPUs per task (vbc's threads)");
+    c->add_flag("--dry-run", slurm_options.dry_run, "Write the sbatch scripts, submit nothing");
+  }
+  CLI::App* slurm_status = slurm_cmd->add_subcommand("status", "Progress of a vbc slurm run from its staging area: each shard done, incomplete (running or killed) or not started, and the merge or assembly");
+  slurm_status->add_option("target", out_file, "The run's target: the database (capture, track) or the synth output folder")->required()->check(CLI::ExistingDirectory);
+  slurm_status->add_flag("--json", json, "Print JSON");
+
   // Every subcommand's help names the global options, which go before the subcommand.
   std::function<void(CLI::App*)> add_footer = [&](CLI::App* parent) {
     for (CLI::App* c : parent->get_subcommands({})) {
@@ -628,9 +621,10 @@ int main(int argc, char** argv) {
       capture_options.in_place = !travel;
       if (!capture_size.empty()) ParseImageSize(capture_size, "--size", &capture_options.width, &capture_options.height);
       capture_options.images.format = ImageFormatFromName(image_format);
+      if (!capture_shard.empty()) capture_options.shard = ParseShardSpec(capture_shard);
       const CaptureSummary summary = CaptureDatabase(capture_options, actor, out_file);
       std::cout << "capture: " << summary.ToText() << "\n";
-      const Database db = Database::Open(out_file, /*read_only=*/true);
+      const Database db = Database::Open(capture_options.shard.sharded() ? ShardFolder(out_file, ShardKind::kCapture, capture_options.shard) : fs::path(out_file), /*read_only=*/true);
       std::cout << DatabaseInfoText(db);
     } else if (*render) {
       gt_options.write_video = !no_video;
@@ -649,6 +643,9 @@ int main(int argc, char** argv) {
       const VerifyReport report = VerifyDatabase(db_dir, verify_options);
       PrintJsonOrText(json, report.ToJson(), report.ToText());
       if (!report.ok()) return 1;
+    } else if (*db_merge) {
+      const MergeSummary summary = MergeShards(merge_options, db_dir);
+      PrintJsonOrText(json, summary.ToJson(), summary.ToText());
     } else if (*db_import) {
       import_capture.store.format = ImageFormatFromName(import_format);
       const ImportTakesSummary summary = ImportTakes(import_capture, import_keypoints, out_file);
@@ -676,6 +673,7 @@ int main(int argc, char** argv) {
       overlay_options.frames = overlay_frames;
       for (const fs::path& p : WriteTrackingOverlays(overlay_options, db_dir, out_file)) std::cout << p.string() << "\n";
     } else if (*track_cmd) {
+      if (!track_shard.empty()) track_options.shard = ParseShardSpec(track_shard);
       const TrackDatabaseSummary summary = TrackDatabase(track_options, track_db);
       Json j = summary.ToJson();
       std::string text = summary.ToText();
@@ -700,6 +698,9 @@ int main(int argc, char** argv) {
         WritePlanTimeline(PlanTimelineOptions{}, plan, out_file);
         VBC_LOG_INFO("wrote {}", out_file);
       }
+    } else if (*synth_cmd && synth_assemble) {
+      const Json summary = AssembleSynth({synth_options.output, !no_video, synth_options.overwrite});
+      VBC_LOG_INFO("assembled {} frames of {} ranges in {}", summary["frames"].get<int>(), summary["assembled_from"].get<int>(), synth_options.output.string());
     } else if (*synth_cmd || *run_cmd) {
       synth_options.threads = threads;
       ApplySynthOptionsFile(synth_options_file, &synth_options);
@@ -715,21 +716,11 @@ int main(int argc, char** argv) {
       if (no_relight) so.relight.enabled = false;
       if (no_part_lighting) so.relight.per_part = false;
       if (debug_layers) so.debug_layers = true;
+      if (*synth_cmd && synth_options.plan.empty()) throw InputError("vbc synth: --plan is required (or --assemble -o OUT)");
+      if (!synth_shard.empty()) synth_options.shard = ParseShardSpec(synth_shard);
       if (*run_cmd) {
-        CheckSynthOutput(synth_options, run_db);  // before the retrieval writes OUT/plan.json
-        RetrieveCommandOptions r;
-        r.database = run_db;
-        r.query = run_query;
-        r.actor = run_actor;
-        r.output = fs::path(synth_options.output) / "plan.json";
-        r.threads = threads;
-        r.retrieval = ro;
-        r.retrieval.blend_holds = !no_blend_holds;
-        r.timeline = fs::path(synth_options.output) / "plan.png";
-        std::cout << PlanText(RunRetrieve(r), false);
-        synth_options.plan = r.output;
-        synth_options.database = run_db;
-        synth_options.actor = run_actor;
+        ro.blend_holds = !no_blend_holds;
+        RetrieveForRun(ro, run_db, run_query, run_actor, threads, &synth_options);
       }
       const Json summary = RunSynth(synth_options);
       VBC_LOG_INFO("wrote {} frames ({}) to {} ({:.1f} ms/frame)", summary["frames"].get<int>(),
@@ -782,6 +773,16 @@ int main(int argc, char** argv) {
         WriteCamerasEasyMocap(cameras, fs::path(out_file) / "intri.yml", fs::path(out_file) / "extri.yml");
       }
       VBC_LOG_INFO("wrote {} camera(s) to {}", cameras.size(), out_file);
+    } else if (*slurm_status) {
+      const Json status = SlurmStatus(out_file);
+      PrintJsonOrText(json, status, SlurmStatusText(status));
+    } else if (*slurm_cmd) {
+      for (CLI::App* c : slurm_runs) {
+        if (!*c) continue;
+        slurm_options.kind = SlurmKindFromName(c->get_name());
+        slurm_options.args = c->remaining();
+        std::cout << SubmitSlurm(slurm_options).ToText();
+      }
     } else if (*calib_info) {
       const std::vector<Camera> cameras = ReadCameras(calib_in);
       PrintJsonOrText(json, CamerasJson(cameras), CamerasText(cameras));
