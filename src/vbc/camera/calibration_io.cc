@@ -6,6 +6,7 @@
 #include <opencv2/core.hpp>
 #include <set>
 
+#include "vbc/camera/yaml_lines.h"
 #include "vbc/util/atomic_file.h"
 #include "vbc/util/file_read.h"
 #include "vbc/util/logging.h"
@@ -74,7 +75,7 @@ int GetInt(const Json& object, const std::string& key, const std::string& source
 // ---- YAML helpers ------------------------------------------------------------------------------
 
 cv::FileStorage OpenYaml(const fs::path& path) {
-  CheckInputFile(path);
+  CheckYamlLines(ReadFileToString(path), path.string());  // before OpenCV's parser, which can hang
   cv::FileStorage storage;
   try {
     storage.open(path.string(), cv::FileStorage::READ | cv::FileStorage::FORMAT_YAML);

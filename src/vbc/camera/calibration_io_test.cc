@@ -294,6 +294,11 @@ TEST(CalibrationIoTest, MissingFileNamesAndNotYamlAreReported) {
   WriteText(bad / "extri.yml", kExtriRodrigues);
   ExpectInputError([&] { ReadCameras(bad); }, {"intri.yml", "YAML"});
 
+  // A file on which OpenCV 4.6's YAML parser never returns (a fuzz finding): refused before it,
+  // naming the line.
+  WriteText(bad / "intri.yml", "%YAML:1.0\n e:a\nnms  - cam00\n   ro");
+  ExpectInputError([&] { ReadCameras(bad); }, {"intri.yml", "line 2", "e:a"});
+
   // YAML without a names list, and with an empty one.
   WriteText(bad / "intri.yml", std::string("%YAML:1.0\n---\n") + kGoodK);
   ExpectInputError([&] { ReadCameras(bad); }, {"intri.yml", "names"});
