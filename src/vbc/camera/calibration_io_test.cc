@@ -298,6 +298,8 @@ TEST(CalibrationIoTest, MissingFileNamesAndNotYamlAreReported) {
   // naming the line.
   WriteText(bad / "intri.yml", "%YAML:1.0\n e:a\nnms  - cam00\n   ro");
   ExpectInputError([&] { ReadCameras(bad); }, {"intri.yml", "line 2", "e:a"});
+  WriteText(bad / "intri.yml", "%YAML:1.\n   - 3\n...-\n");  // another one
+  ExpectInputError([&] { ReadCameras(bad); }, {"intri.yml", "line 3", "...-"});
 
   // YAML without a names list, and with an empty one.
   WriteText(bad / "intri.yml", std::string("%YAML:1.0\n---\n") + kGoodK);

@@ -48,6 +48,15 @@ int DepthChange(std::string_view line) {
   return depth;
 }
 
+// A document marker ("---" or "...") alone on its line, or "---" before a blank or a comment.
+bool IsDocumentMarker(std::string_view line) {
+  const std::string_view marker = line.substr(0, 3);
+  if (marker != "---" && marker != "...") return false;
+  const std::string_view rest = line.substr(3);
+  const size_t next = rest.find_first_not_of(" \t\r");
+  return next == std::string_view::npos || rest[next] == '#' || (marker == "---" && next > 0);
+}
+
 }  // namespace
 
 void CheckYamlLines(const std::string& text, const std::string& source) {
@@ -63,8 +72,8 @@ void CheckYamlLines(const std::string& text, const std::string& source) {
     line.remove_prefix(first);
     const bool continuation = depth > 0;
     depth = std::max(0, depth + DepthChange(line));
-    if (continuation || line.front() == '#' || line.front() == '%' || line.substr(0, 3) == "---" ||
-        line.substr(0, 3) == "..." || line == "-" || line.substr(0, 2) == "- " || IsMappingLine(line))
+    if (continuation || line.front() == '#' || line.front() == '%' || IsDocumentMarker(line) || line == "-" ||
+        line.substr(0, 2) == "- " || IsMappingLine(line))
       continue;
     throw InputError(source, fmt::format("line {}", number),
                      fmt::format("'{}' is not a YAML line OpenCV reads here (key: value, - item, or "
