@@ -300,6 +300,8 @@ TEST(CalibrationIoTest, MissingFileNamesAndNotYamlAreReported) {
   ExpectInputError([&] { ReadCameras(bad); }, {"intri.yml", "line 2", "e:a"});
   WriteText(bad / "intri.yml", "%YAML:1.\n   - 3\n...-\n");  // another one
   ExpectInputError([&] { ReadCameras(bad); }, {"intri.yml", "line 3", "...-"});
+  WriteText(bad / "intri.yml", std::string("%YAML:1.0\n---\0\x1bnames:\n   - cam01\n", 33));  // a third
+  ExpectInputError([&] { ReadCameras(bad); }, {"intri.yml", "control character"});
 
   // YAML without a names list, and with an empty one.
   WriteText(bad / "intri.yml", std::string("%YAML:1.0\n---\n") + kGoodK);

@@ -60,6 +60,12 @@ bool IsDocumentMarker(std::string_view line) {
 }  // namespace
 
 void CheckYamlLines(const std::string& text, const std::string& source) {
+  for (size_t i = 0; i < text.size(); ++i) {
+    const unsigned char c = static_cast<unsigned char>(text[i]);
+    if ((c < 0x20 && c != '\t' && c != '\n' && c != '\r') || c == 0x7f)
+      throw InputError(source, fmt::format("byte {}", i),
+                       fmt::format("a control character (0x{:02x}): not a YAML text file", c));
+  }
   int depth = 0;  // of the flow collections open at the start of a line
   size_t begin = 0;
   for (int number = 1; begin <= text.size(); ++number) {

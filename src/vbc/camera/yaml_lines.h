@@ -11,7 +11,8 @@
 
 namespace vbc {
 
-// Throws InputError naming `source` and the first line that is none of the above.
+// Throws InputError naming `source` and the first line that is none of the above, or the first
+// control character (a NUL in a third file that hung OpenCV's parser).
 void CheckYamlLines(const std::string& text, const std::string& source);
 
 }  // namespace vbc
