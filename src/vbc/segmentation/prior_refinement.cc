@@ -28,6 +28,19 @@ cv::Mat Disc(int radius) {
   return cv::getStructuringElement(cv::MORPH_ELLIPSE, cv::Size(2 * radius + 1, 2 * radius + 1));
 }
 
+// GrabCut's colour models start from k-means++, which draws from OpenCV's thread-local RNG: seeded
+// the same for every view, a view's mask does not depend on which views its thread did before
+// (nor on how a run is split into processes).
+constexpr uint64_t kGrabCutSeed = 0x9e3779b97f4a7c15ull;
+void GrabCutSeeded(const cv::Mat& image, cv::Mat& labels, int iterations) {
+  cv::RNG& rng = cv::theRNG();
+  const cv::RNG saved = rng;
+  rng = cv::RNG(kGrabCutSeed);
+  cv::Mat bgd_model, fgd_model;
+  cv::grabCut(image, labels, cv::Rect(), bgd_model, fgd_model, iterations, cv::GC_INIT_WITH_MASK);
+  rng = saved;
+}
+
 }  // namespace
 
 ShapePrior MeshShapePrior(const PriorRefinementOptions& options, const cv::Mat& projection) {
@@ -101,10 +114,9 @@ cv::Mat RefineWithPrior(const PriorRefinementOptions& options, const cv::Mat& im
   const bool has_fg = cv::countNonZero((labels == cv::GC_FGD) | (labels == cv::GC_PR_FGD)) > 0;
   const bool has_bg = cv::countNonZero((labels == cv::GC_BGD) | (labels == cv::GC_PR_BGD)) > 0;
   if (has_fg && has_bg) {
-    cv::Mat bgd_model, fgd_model;
     const double scale = std::sqrt(static_cast<double>(options.max_grabcut_pixels) / roi.area());
     if (scale >= 1) {
-      cv::grabCut(image(roi), labels, cv::Rect(), bgd_model, fgd_model, options.iterations, cv::GC_INIT_WITH_MASK);
+      GrabCutSeeded(image(roi), labels, options.iterations);
     } else {
       // GrabCut on a smaller copy; its answer, brought back up, decides the probable pixels, and
       // the certain ones keep their full-resolution labels.
@@ -112,7 +124,7 @@ cv::Mat RefineWithPrior(const PriorRefinementOptions& options, const cv::Mat& im
       cv::Mat small_image, small_labels;
       cv::resize(image(roi), small_image, small, 0, 0, cv::INTER_AREA);
       cv::resize(labels, small_labels, small, 0, 0, cv::INTER_NEAREST);
-      cv::grabCut(small_image, small_labels, cv::Rect(), bgd_model, fgd_model, options.iterations, cv::GC_INIT_WITH_MASK);
+      GrabCutSeeded(small_image, small_labels, options.iterations);
       cv::Mat small_actor = (small_labels == cv::GC_FGD) | (small_labels == cv::GC_PR_FGD), actor;
       cv::resize(small_actor, actor, roi.size(), 0, 0, cv::INTER_LINEAR);
       for (int y = 0; y < roi.height; ++y) {
