@@ -18,7 +18,7 @@ std::vector<ShardRun> FindShardRuns(const fs::path& database_folder) {
   std::map<std::pair<std::string, int>, ShardRun> runs;
   const fs::path shards = database_folder / kShardsFolderName;
   if (!fs::is_directory(shards)) return {};
-  const std::regex pattern("(capture|track)-([0-9]+)-of-([0-9]+)");
+  const std::regex pattern("(capture|track|segment)-([0-9]+)-of-([0-9]+)");
   for (const auto& entry : fs::directory_iterator(shards)) {
     std::smatch m;
     const std::string name = entry.path().filename().string();
@@ -133,6 +133,7 @@ Database OpenTarget(const fs::path& folder, const ShardRun& run, const ShardMani
 MergeSummary MergeShards(const MergeOptions& options, const fs::path& folder) {
   Timer timer;
   const ShardRun run = TheRun(folder);
+  VBC_CHECK(run.kind != ShardKind::kSegment || options.finish_run);  // MergeDatabaseShards merges segment runs
   const std::vector<ShardManifest> shards = ReadCompleteShards(folder, run);
   CheckSameRun(shards, folder);
   Database db = OpenTarget(folder, run, shards.front());
@@ -152,6 +153,7 @@ MergeSummary MergeShards(const MergeOptions& options, const fs::path& folder) {
       ++summary.sequences;
     }
     for (int i = 0; i < run.count; ++i) db.FoldShardMeta(shard_folder(i));
+    if (options.finish_run) options.finish_run(shards.front(), &db);
     transaction.Commit();
   }
   if (!options.keep_shards) {

@@ -8,6 +8,7 @@
 #pragma once
 
 #include <filesystem>
+#include <functional>
 #include <map>
 #include <string>
 #include <vector>
@@ -28,8 +29,15 @@ struct ShardRun {
 // Every run with shard folders under DB/shards (none when there is no such folder), by kind and N.
 std::vector<ShardRun> FindShardRuns(const std::filesystem::path& database_folder);
 
+class Database;
+
 struct MergeOptions {
   bool keep_shards = false;  // leave the staging folders in place after the merge
+  // Runs inside the merge's transaction once every sequence's rows are folded, given shard 0's
+  // manifest (the run's kind and sequences): what a run computes over all its sequences and no
+  // shard can alone (vbc db segment's main light; the pipeline's MergeDatabaseShards sets it).
+  // Required to merge a segment run.
+  std::function<void(const ShardManifest& shard0, Database* db)> finish_run;
 };
 
 struct MergeSummary {

@@ -6,6 +6,7 @@
 
 #include "vbc/camera/calibration_io.h"
 #include "vbc/database/catalog.h"
+#include "vbc/database/sqlite.h"
 #include "vbc/util/exception.h"
 #include "vbc/util/sha256.h"
 
@@ -35,14 +36,15 @@ const char* ShardKindName(ShardKind kind) {
   switch (kind) {
     case ShardKind::kCapture: return "capture";
     case ShardKind::kTrack: return "track";
+    case ShardKind::kSegment: return "segment";
   }
   return "?";
 }
 
 ShardKind ShardKindFromName(const std::string& name) {
-  for (ShardKind k : {ShardKind::kCapture, ShardKind::kTrack})
+  for (ShardKind k : {ShardKind::kCapture, ShardKind::kTrack, ShardKind::kSegment})
     if (name == ShardKindName(k)) return k;
-  throw InputError(fmt::format("shard kind '{}': expected capture or track", name));
+  throw InputError(fmt::format("shard kind '{}': expected capture, track or segment", name));
 }
 
 fs::path ShardFolder(const fs::path& database_folder, ShardKind kind, const ShardSpec& spec) {
@@ -86,6 +88,33 @@ std::vector<std::string> OwnedSequences(const std::vector<std::string>& all, con
   return owned;
 }
 
+fs::path NonDefaultActor(const fs::path& actor_file, const fs::path& database_folder) {
+  std::error_code ec;
+  if (!actor_file.empty() && fs::weakly_canonical(actor_file, ec) == fs::weakly_canonical(database_folder / kDatabaseActorFileName, ec))
+    return {};
+  return actor_file;
+}
+
+ShardManifest DatabaseShardManifest(ShardKind kind, const ShardSpec& spec, const fs::path& database_folder,
+                                    const std::vector<std::string>& sequences, const fs::path& actor_file, Json settings) {
+  ShardManifest manifest;
+  manifest.kind = kind;
+  manifest.spec = spec;
+  {
+    const Database db = Database::Open(database_folder, /*read_only=*/true);
+    manifest.database = DatabaseFingerprint(db);
+    manifest.calibration = CalibrationDigest(db.Cameras());
+    manifest.sequences = sequences;
+    if (manifest.sequences.empty())
+      for (const SequenceInfo& s : db.Sequences()) manifest.sequences.push_back(s.name);
+  }
+  const fs::path actor = actor_file.empty() ? database_folder / kDatabaseActorFileName : actor_file;
+  manifest.actor = fs::exists(actor) ? FileSha256Hex(actor) : "";
+  manifest.settings = std::move(settings);
+  manifest.owned = OwnedSequences(manifest.sequences, spec);
+  return manifest;
+}
+
 std::string CalibrationDigest(const std::vector<Camera>& cameras) {
   Json json = Json::array();
   for (const Camera& c : cameras) json.push_back(CameraToJson(c));
@@ -104,7 +133,49 @@ std::string DatabaseFingerprint(const Database& db) {
   return Sha256Hex(j.dump());
 }
 
-void StageDatabaseCopy(const fs::path& database_folder, const fs::path& shard_folder) {
+namespace {
+
+// True when `prefix` is `path` or one of its parent folders (component by component).
+bool IsWithin(const fs::path& path, const fs::path& prefix) {
+  auto p = path.begin();
+  for (auto q = prefix.begin(); q != prefix.end(); ++q, ++p)
+    if (p == path.end() || *p != *q) return false;
+  return true;
+}
+
+// Stages DB/`relative` in the shard folder: a relative link to it, or, when it is a folder the
+// shard writes into (or holds one), a real folder whose entries are staged in turn.
+void StageEntry(const fs::path& database_folder, const fs::path& shard_folder, const fs::path& relative,
+                const std::vector<fs::path>& written_folders) {
+  const fs::path target = database_folder / relative, staged = shard_folder / relative;
+  bool mirror = false;
+  for (const fs::path& w : written_folders) mirror = mirror || IsWithin(w, relative) || IsWithin(relative, w);
+  if (mirror && fs::is_directory(target)) {
+    fs::create_directories(staged);
+    for (const auto& entry : fs::directory_iterator(target))
+      if (!entry.path().filename().string().starts_with("."))
+        StageEntry(database_folder, shard_folder, relative / entry.path().filename(), written_folders);
+    return;
+  }
+  if (fs::exists(fs::symlink_status(staged))) return;  // linked before, or written by the shard
+  fs::path back = fs::path("..") / "..";  // from DB/shards/<name>/ to DB/
+  for (auto it = relative.begin(); std::next(it) != relative.end(); ++it) back /= "..";
+  fs::create_symlink(back / relative, staged);
+}
+
+// Removes the segmentation records of `names` from the catalog `catalog`.
+void ForgetSegmentations(const fs::path& catalog, const std::vector<std::string>& names) {
+  SqliteConnection sql(catalog.string(), /*read_only=*/false);
+  if (!sql.TableExists("segmentation_sequences")) return;
+  for (const std::string& name : names)
+    sql.Prepare("DELETE FROM segmentation_sequences WHERE sequence_id IN (SELECT sequence_id FROM sequences WHERE name = ?)")
+        .Bind(1, name)
+        .Run();
+}
+
+}  // namespace
+
+void StageDatabaseCopy(const fs::path& database_folder, const fs::path& shard_folder, const StageOptions& options) {
   const fs::path catalog = database_folder / kCatalogFileName;
   if (!fs::exists(catalog)) throw InputError(database_folder.string(), "", "not a vbc database: no catalog.sqlite");
   if (fs::exists(catalog.string() + "-journal"))
@@ -113,15 +184,13 @@ void StageDatabaseCopy(const fs::path& database_folder, const fs::path& shard_fo
   if (!fs::exists(shard_folder / kCatalogFileName)) {
     const fs::path tmp = shard_folder / ".catalog.sqlite.tmp-stage";
     fs::copy_file(catalog, tmp, fs::copy_options::overwrite_existing);
+    if (!options.unsegmented.empty()) ForgetSegmentations(tmp, options.unsegmented);
     fs::rename(tmp, shard_folder / kCatalogFileName);
   }
-  const fs::path back = fs::path("..") / "..";  // from DB/shards/<name>/ to DB/
   for (const auto& entry : fs::directory_iterator(database_folder)) {
     const std::string name = entry.path().filename().string();
     if (name == kShardsFolderName || name.starts_with(kCatalogFileName) || name.starts_with(".")) continue;
-    const fs::path link = shard_folder / name;
-    if (fs::exists(fs::symlink_status(link))) continue;
-    fs::create_symlink(back / name, link);
+    StageEntry(database_folder, shard_folder, name, options.written_folders);
   }
 }
 
