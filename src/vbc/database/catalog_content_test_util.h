@@ -9,6 +9,7 @@
 
 #include "vbc/database/catalog.h"
 #include "vbc/database/sqlite.h"
+#include "vbc/util/json_io.h"
 #include "vbc/util/sha256.h"
 
 namespace vbc::testing {
@@ -40,10 +41,22 @@ inline std::map<std::string, std::vector<std::string>> DatabaseContent(const std
     if (!entry.is_regular_file()) continue;
     const std::string name = entry.path().filename().string();
     if (name.starts_with(kCatalogFileName)) continue;
-    content["files"].push_back(fs::relative(entry.path(), folder).string() + " " + FileSha256Hex(entry.path()));
+    content["files"].push_back(entry.path().lexically_relative(folder).string() + " " + FileSha256Hex(entry.path()));
   }
   std::sort(content["files"].begin(), content["files"].end());
   return content;
+}
+
+// Per-sequence records (Database::TrackedSequences, Segmentations) as [id, record], each without
+// the field at JSON pointer `timing` (e.g. "/seconds_per_frame"), which differs between runs.
+inline std::vector<Json> UntimedRecords(std::vector<std::pair<int, Json>> records, const std::string& timing) {
+  const Json::json_pointer pointer(timing);
+  std::vector<Json> out;
+  for (auto& [id, record] : records) {
+    record[pointer.parent_pointer()].erase(pointer.back());
+    out.push_back({id, record});
+  }
+  return out;
 }
 
 }  // namespace vbc::testing

@@ -5,7 +5,6 @@
 #include "vbc/database/shard.h"
 #include "vbc/pipeline/track_database.h"
 #include "vbc/util/logging.h"
-#include "vbc/util/sha256.h"
 
 namespace vbc {
 namespace fs = std::filesystem;
@@ -26,28 +25,11 @@ Json TrackSettings(const TrackDatabaseOptions& o) {
 }  // namespace
 
 TrackDatabaseSummary TrackShard(const TrackDatabaseOptions& options, const fs::path& folder) {
-  ShardManifest manifest;
-  manifest.kind = ShardKind::kTrack;
-  manifest.spec = options.shard;
   TrackDatabaseOptions shard_options = options;
   shard_options.shard = {};
-  // The database's own actor.glb, given by path, is the default (no actor replaced).
-  std::error_code ec;
-  if (!options.actor_file.empty() &&
-      fs::weakly_canonical(options.actor_file, ec) == fs::weakly_canonical(folder / kDatabaseActorFileName, ec))
-    shard_options.actor_file.clear();
-  {
-    const Database db = Database::Open(folder, /*read_only=*/true);
-    manifest.database = DatabaseFingerprint(db);
-    manifest.calibration = CalibrationDigest(db.Cameras());
-    manifest.sequences = options.sequences;
-    if (manifest.sequences.empty())
-      for (const SequenceInfo& s : db.Sequences()) manifest.sequences.push_back(s.name);
-  }
-  const fs::path actor = shard_options.actor_file.empty() ? folder / kDatabaseActorFileName : shard_options.actor_file;
-  manifest.actor = fs::exists(actor) ? FileSha256Hex(actor) : "";
-  manifest.settings = TrackSettings(options);
-  manifest.owned = OwnedSequences(manifest.sequences, options.shard);
+  shard_options.actor_file = NonDefaultActor(options.actor_file, folder);  // DB's actor.glb is the default
+  const ShardManifest manifest = DatabaseShardManifest(ShardKind::kTrack, options.shard, folder, options.sequences,
+                                                       shard_options.actor_file, TrackSettings(options));
 
   const fs::path staging = ShardFolder(folder, ShardKind::kTrack, options.shard);
   BeginShard(staging, manifest);

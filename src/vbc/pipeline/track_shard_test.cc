@@ -17,16 +17,6 @@ namespace {
 
 namespace fs = std::filesystem;
 
-// Each tracked sequence's summary without its timing.
-std::vector<Json> UntimedSummaries(const fs::path& folder) {
-  std::vector<Json> out;
-  for (auto [id, summary] : Database::Open(folder).TrackedSequences()) {
-    summary.erase("seconds_per_frame");
-    out.push_back({id, summary});
-  }
-  return out;
-}
-
 TEST(TrackShard, MergedShardsEqualASingleProcessTracking) {
   if (!fs::exists(SampleActorOptions{}.mesh_file)) GTEST_SKIP() << "human.zae absent (install assimp-testmodels)";
   const Actor actor = BuildSampleActor(SampleActorOptions{}, nullptr);
@@ -61,7 +51,8 @@ TEST(TrackShard, MergedShardsEqualASingleProcessTracking) {
   EXPECT_TRUE(report.ok()) << report.ToText();
   EXPECT_TRUE(Database::Open(sharded).tracked());
   EXPECT_EQ(testing::DatabaseContent(single, {"tracking_sequences"}), testing::DatabaseContent(sharded, {"tracking_sequences"}));
-  EXPECT_EQ(UntimedSummaries(single), UntimedSummaries(sharded));
+  EXPECT_EQ(testing::UntimedRecords(Database::Open(single).TrackedSequences(), "/seconds_per_frame"),
+            testing::UntimedRecords(Database::Open(sharded).TrackedSequences(), "/seconds_per_frame"));
 }
 
 }  // namespace
