@@ -27,7 +27,6 @@
 #include "vbc/database/db_export.h"
 #include "vbc/database/catalog.h"
 #include "vbc/database/db_info.h"
-#include "vbc/database/db_merge.h"
 #include "vbc/demo/compare_video.h"
 #include "vbc/demo/demo.h"
 #include "vbc/demo/holdout.h"
@@ -40,6 +39,7 @@
 #include "vbc/pipeline/track_database.h"
 #include "vbc/pipeline/tracking_check.h"
 #include "vbc/pipeline/segment_database.h"
+#include "vbc/pipeline/shard_merge.h"
 #include "vbc/pipeline/import_takes.h"
 #include "vbc/pipeline/tracking_overlay.h"
 #include "vbc/query/query.h"
@@ -255,7 +255,7 @@ int main(int argc, char** argv) {
   db_import->add_option("--format", import_format, "Image storage: png, jpeg or mp4")->capture_default_str();
   db_import->add_option("--world-up", import_capture.world_up, "The calibration's up axis (+x ... -z), turned onto vbc's +Y; auto = the cameras' image-up, keep = no change")->capture_default_str();
   db_import->add_option("-o,--output", out_file, "Database folder to create, or to add the sequence to (same calibration)")->required();
-  CLI::App* db_merge = db_cmd->add_subcommand("merge", "Fold the N shards of a sharded capture or track (--shard I/N: DB/shards/<kind>-I-of-N) into the catalog in one transaction, then remove them; refuses missing, incomplete or foreign shards");
+  CLI::App* db_merge = db_cmd->add_subcommand("merge", "Fold the N shards of a sharded capture, track or segment (--shard I/N: DB/shards/<kind>-I-of-N) into the catalog in one transaction, then remove them; refuses missing, incomplete or foreign shards");
   MergeOptions merge_options;
   db_merge->add_option("database", db_dir, "Database folder")->required()->check(CLI::ExistingDirectory);
   db_merge->add_flag("--keep-shards", merge_options.keep_shards, "Leave the shard folders in place after the merge");
@@ -272,6 +272,8 @@ int main(int argc, char** argv) {
   db_segment->add_option("--median-frames", segment_options.median_frames, "Frames per camera in the temporal median plate (without plates)")->capture_default_str();
   db_segment->add_option("--threshold", segment_options.segmentation.subtraction.threshold_sigmas, "Foreground when this many noise sigmas from the plate")->capture_default_str();
   db_segment->add_flag("!--no-shadows", segment_options.segmentation.subtraction.suppress_shadows, "Do not recognize cast shadows (every change is foreground)");
+  std::string segment_shard;
+  db_segment->add_option("--shard", segment_shard, "I/N (0-based): segment only sequences I, I+N, ... (of --sequences, else all) into DB/shards/segment-I-of-N, plates and prior decided over all of them; vbc db merge DB folds the N shards in (docs/cluster.md)");
   db_segment->add_flag("--json", json, "Print the summary as JSON");
   CLI::App* db_export = db_cmd->add_subcommand(
       "export", "Write a database out as plain files: EasyMocap calibration, images and masks per sequence and camera, plates, and the vbc db import commands that read it back");
@@ -644,7 +646,7 @@ int main(int argc, char** argv) {
       PrintJsonOrText(json, report.ToJson(), report.ToText());
       if (!report.ok()) return 1;
     } else if (*db_merge) {
-      const MergeSummary summary = MergeShards(merge_options, db_dir);
+      const MergeSummary summary = MergeDatabaseShards(merge_options, db_dir);
       PrintJsonOrText(json, summary.ToJson(), summary.ToText());
     } else if (*db_import) {
       import_capture.store.format = ImageFormatFromName(import_format);
@@ -663,6 +665,7 @@ int main(int argc, char** argv) {
       std::cout << ExportDatabase(export_options, db_dir, out_file).ToJson().dump(2) << "\n";
     } else if (*db_segment) {
       segment_options.prior = PriorModeFromName(segment_prior);
+      if (!segment_shard.empty()) segment_options.shard = ParseShardSpec(segment_shard);
       const SegmentDatabaseSummary summary = SegmentDatabase(segment_options, db_dir);
       if (json) {
         std::cout << summary.ToJson().dump(2) << "\n";

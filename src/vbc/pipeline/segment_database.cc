@@ -58,6 +58,7 @@ std::string SegmentDatabaseSummary::ToText() const {
     s += fmt::format("main light (from the actor's shadows): toward ({:.3f}, {:.3f}, {:.3f}), {} time steps, spread {:.1f} deg\n",
                      d[0], d[1], d[2], main_light["time_steps"].get<int>(), main_light["spread_deg"].get<double>());
   }
+  if (already_segmented > 0) s += fmt::format("{} sequence(s) segmented by an earlier run of the shard\n", already_segmented);
   s += fmt::format("segmented {} sequence(s) in {:.1f} s\n", sequences.size(), seconds);
   return s;
 }
@@ -65,11 +66,13 @@ std::string SegmentDatabaseSummary::ToText() const {
 nlohmann::json SegmentDatabaseSummary::ToJson() const {
   nlohmann::json seqs = nlohmann::json::array();
   for (const SequenceSegmentSummary& q : sequences) seqs.push_back(q.ToJson());
-  return {{"plates", plates}, {"sequences", seqs}, {"main_light", main_light}, {"seconds", seconds}};
+  return {{"plates", plates}, {"sequences", seqs}, {"main_light", main_light}, {"already_segmented", already_segmented},
+          {"seconds", seconds}};
 }
 
 SegmentDatabaseSummary SegmentDatabase(const SegmentDatabaseOptions& options, const fs::path& folder) {
   options.Check();
+  if (options.shard.sharded()) return SegmentShard(options, folder);
   Timer timer;
   Database db = Database::Open(folder, /*read_only=*/false);
   const SegmentRun run = PrepareSegmentRun(options, &db);

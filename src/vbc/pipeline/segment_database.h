@@ -10,7 +10,9 @@
 // --keypoints) gets the keypoints' region of the actor as prior, and its median plate leaves the
 // people out (keypoint_regions.h).
 // Each mask is written atomically; the per-sequence record (segmentation_sequences) is written
-// once the sequence is done, so a killed run is redone by running it again.
+// once the sequence is done, so a killed run is redone by running it again. With --shard I/N only
+// sequences I, I+N, ... are segmented, into DB/shards/segment-I-of-N (segment_shard.cc), and a
+// rerun of the shard resumes after its finished sequences; `vbc db merge DB` folds the shards in.
 #pragma once
 
 #include <filesystem>
@@ -19,6 +21,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "vbc/database/shard.h"
 #include "vbc/segmentation/segment_view.h"
 
 namespace vbc {
@@ -44,6 +47,12 @@ struct SegmentDatabaseOptions {
   // Frames per camera the temporal median is taken over (spread over the sequences), >= 3.
   int median_frames = 31;
   SegmentationOptions segmentation;
+  // --shard I/N: segment only sequences I, I+N, ... of the run's (--sequences, else all, in the
+  // database's order) into DB/shards/segment-I-of-N (a copy of the catalog beside links to DB's
+  // files, its own masks and given plates; shard.h); `vbc db merge DB` folds the shards in. The
+  // plates and the prior are decided over all the run's sequences, as without shards, and the
+  // main light is estimated at the merge (main_light.h). Not sharded by default.
+  ShardSpec shard;
   bool quiet = false;  // no progress bar
   void Check() const;
 };
@@ -67,6 +76,8 @@ struct SegmentDatabaseSummary {
   // With the prior: the main light's direction estimated from the actor's shadows
   // (shadow_light.h: direction, time_steps, spread_deg, floor_y), also in each sequence's record.
   nlohmann::json main_light = nlohmann::json::object();
+  // A shard's sequences its earlier, interrupted run had segmented (a rerun resumes after them).
+  int already_segmented = 0;
   double seconds = 0;
   std::string ToText() const;
   nlohmann::json ToJson() const;
@@ -74,5 +85,8 @@ struct SegmentDatabaseSummary {
 
 SegmentDatabaseSummary SegmentDatabase(const SegmentDatabaseOptions& options,
                                        const std::filesystem::path& database);
+
+// SegmentDatabase of one shard (options.shard; segment_shard.cc).
+SegmentDatabaseSummary SegmentShard(const SegmentDatabaseOptions& options, const std::filesystem::path& database);
 
 }  // namespace vbc
