@@ -1,8 +1,8 @@
 #!/usr/bin/env bash
 # Issue 27's acceptance test on a single-node Slurm cluster started here (local_cluster.sh): a
-# capture of the sample actor as 4 array tasks plus its merge, then a synthesis in 4 frame ranges
-# plus its assembly, checked against single-process runs (db verify, equal catalog rows and file
-# bytes, byte-identical frames); then a capture whose task 1 is cancelled with scancel while it
+# capture of the sample actor as 4 array tasks plus its merge, its segmentation as 2 array tasks
+# plus its merge, then a synthesis in 4 frame ranges plus its assembly, checked against
+# single-process runs (db verify, equal catalog rows and file bytes, byte-identical frames); then a capture whose task 1 is cancelled with scancel while it
 # runs, resubmitted, merged to the same result. Stops the daemons it started and removes its
 # folder. Exits 77 (skipped) without Slurm (apt-get install slurm-wlm munge) or when not root.
 #   tests/slurm/cluster_test.sh [VBC]
@@ -19,13 +19,15 @@ trap cleanup EXIT
 eval "$("$here/local_cluster.sh" start "$work/cluster")"
 cd "$work"
 
-# The folder's catalog rows (every table, sorted) and its files' digests, but the slurm/ scripts.
+# The folder's catalog rows (every table but $2, sorted) and its files' digests, but the slurm/
+# scripts.
 content() {
-  /usr/bin/python3 - "$1" <<'PY'
+  /usr/bin/python3 - "$1" "${2:-}" <<'PY'
 import hashlib, os, sqlite3, sys
 root = sys.argv[1]
 db = sqlite3.connect(f"file:{root}/catalog.sqlite?mode=ro", uri=True)
 for (table,) in sorted(db.execute("SELECT name FROM sqlite_master WHERE type = 'table'")):
+    if table == sys.argv[2]: continue
     for row in sorted(repr(r) for r in db.execute(f'SELECT * FROM "{table}"')):
         print(table, hashlib.sha256(row.encode()).hexdigest())
 for d, _, files in sorted(os.walk(root)):
@@ -44,6 +46,17 @@ wait_jobs() {
   done
   echo "cluster_test: jobs still queued after $1 s:" >&2; squeue >&2; return 1
 }
+# The segmentation records of a database, but their timing.
+records() {
+  /usr/bin/python3 - "$1" <<'PY'
+import json, sqlite3, sys
+db = sqlite3.connect(f"file:{sys.argv[1]}/catalog.sqlite?mode=ro", uri=True)
+for sequence_id, summary in sorted(db.execute("SELECT sequence_id, summary FROM segmentation_sequences")):
+    record = json.loads(summary)
+    del record["summary"]["seconds"]
+    print(sequence_id, json.dumps(record, sort_keys=True))
+PY
+}
 frames() { for f in "$1"/frame_*.png; do echo "$(basename "$f") $(sha256sum < "$f")"; done; }
 
 capture=(--actor actor.glb --rig small8 --size 160x120 --motion builtin:walk --motion builtin:wave --directions 2 --frames 4)
@@ -55,6 +68,17 @@ wait_jobs 300
 "$vbc" db verify db
 diff <(content single_db) <(content db)
 echo "cluster_test: the capture in 4 array tasks + merge equals the single-process capture"
+
+cp -a single_db single_seg
+cp -a single_db seg
+"$vbc" db segment single_seg > /dev/null
+"$vbc" slurm segment seg --tasks 2
+wait_jobs 300
+"$vbc" slurm status seg
+"$vbc" db verify seg
+diff <(content single_seg segmentation_sequences) <(content seg segmentation_sequences)
+diff <(records single_seg) <(records seg)
+echo "cluster_test: the segmentation in 2 array tasks + merge equals the single-process segmentation"
 
 "$vbc" query create --actor actor.glb --motion /usr/share/assimp/models/BVH/Boxing_Toes.bvh --camera-path orbit \
   --fps 30 --size 160x120 --frames 75:95 -o query.json

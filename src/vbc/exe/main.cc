@@ -510,12 +510,13 @@ int main(int argc, char** argv) {
   calib_info->add_flag("--json", json, "Print JSON");
 
   // ---- vbc slurm ...
-  CLI::App* slurm_cmd = app.add_subcommand("slurm", "Run a capture, tracking or synthesis on a Slurm cluster: a job array of N shards (--shard I/N) and a merge or assembly job after it (docs/cluster.md)");
+  CLI::App* slurm_cmd = app.add_subcommand("slurm", "Run a capture, tracking, segmentation or synthesis on a Slurm cluster: a job array of N shards (--shard I/N) and a merge or assembly job after it (docs/cluster.md)");
   slurm_cmd->require_subcommand(1);
   SlurmOptions slurm_options;
   std::vector<CLI::App*> slurm_runs;
-  for (const char* kind : {"capture", "track", "synth"}) {
-    CLI::App* c = slurm_runs.emplace_back(slurm_cmd->add_subcommand(kind, fmt::format("vbc {} ARGS... in --tasks array tasks, then its merge or assembly; ARGS are the command's own options (its -o or --db names the target, TARGET/slurm/ gets the scripts and logs)", kind == std::string("capture") ? "studio capture" : kind)));
+  for (const char* kind : {"capture", "track", "segment", "synth"}) {
+    const std::string command = kind == std::string("capture") ? "studio capture" : kind == std::string("segment") ? "db segment DB" : kind;
+    CLI::App* c = slurm_runs.emplace_back(slurm_cmd->add_subcommand(kind, fmt::format("vbc {} ARGS... in --tasks array tasks, then its merge or assembly; ARGS are the command's own options (its -o or --db, for segment its database DB first, names the target, TARGET/slurm/ gets the scripts and logs)", command)));
     c->allow_extras();
     c->add_option("--tasks", slurm_options.tasks, "Array tasks: the shards N")->required();
     c->add_option("--partition", slurm_options.partition, "Slurm partition (default: the cluster's)");
@@ -525,7 +526,7 @@ int main(int argc, char** argv) {
     c->add_flag("--dry-run", slurm_options.dry_run, "Write the sbatch scripts, submit nothing");
   }
   CLI::App* slurm_status = slurm_cmd->add_subcommand("status", "Progress of a vbc slurm run from its staging area: each shard done, incomplete (running or killed) or not started, and the merge or assembly");
-  slurm_status->add_option("target", out_file, "The run's target: the database (capture, track) or the synth output folder")->required()->check(CLI::ExistingDirectory);
+  slurm_status->add_option("target", out_file, "The run's target: the database (capture, track, segment) or the synth output folder")->required()->check(CLI::ExistingDirectory);
   slurm_status->add_flag("--json", json, "Print JSON");
 
   // Every subcommand's help names the global options, which go before the subcommand.

@@ -43,6 +43,7 @@ std::vector<std::string> TaskCommand(SlurmKind kind) {
   switch (kind) {
     case SlurmKind::kCapture: return {"studio", "capture"};
     case SlurmKind::kTrack: return {"track"};
+    case SlurmKind::kSegment: return {"db", "segment"};
     case SlurmKind::kSynth: return {"synth"};
   }
   return {};
@@ -54,6 +55,21 @@ std::vector<std::string> FinalCommand(const SlurmOptions& o, const fs::path& tar
   for (const char* passed : {"--no-video", "--overwrite"})
     if (std::find(o.args.begin(), o.args.end(), passed) != o.args.end()) c.push_back(passed);
   return c;
+}
+
+// The run's target: the command's --db (track), its database DB, the first argument as in
+// `vbc db segment DB ...` (segment), or its -o; InputError when absent.
+std::string Target(const SlurmOptions& o) {
+  if (o.kind == SlurmKind::kSegment) {
+    if (o.args.empty() || o.args.front().starts_with("-"))
+      throw InputError("vbc slurm segment: the database is required first, as in vbc db segment DB ...");
+    return o.args.front();
+  }
+  const bool track = o.kind == SlurmKind::kTrack;
+  const std::string target = FlagValue(o.args, track ? std::vector<std::string>{"--db"} : std::vector<std::string>{"-o", "--output"});
+  if (target.empty())
+    throw InputError(fmt::format("vbc slurm {}: the command's {} is required", SlurmKindName(o.kind), track ? "--db" : "-o"));
+  return target;
 }
 
 std::string Header(const SlurmOptions& o, const std::string& name, const fs::path& log) {
@@ -94,21 +110,33 @@ std::string Sbatch(const std::string& args, const fs::path& script) {
   return out.substr(0, out.find(';'));
 }
 
+// The shards a database run stages (not synth).
+ShardKind ShardKindOf(SlurmKind kind) {
+  switch (kind) {
+    case SlurmKind::kCapture: return ShardKind::kCapture;
+    case SlurmKind::kTrack: return ShardKind::kTrack;
+    case SlurmKind::kSegment: return ShardKind::kSegment;
+    case SlurmKind::kSynth: break;
+  }
+  throw LogicError("vbc slurm synth stages frame ranges, not database shards");
+}
+
 }  // namespace
 
 const char* SlurmKindName(SlurmKind kind) {
   switch (kind) {
     case SlurmKind::kCapture: return "capture";
     case SlurmKind::kTrack: return "track";
+    case SlurmKind::kSegment: return "segment";
     case SlurmKind::kSynth: return "synth";
   }
   return "?";
 }
 
 SlurmKind SlurmKindFromName(const std::string& name) {
-  for (SlurmKind k : {SlurmKind::kCapture, SlurmKind::kTrack, SlurmKind::kSynth})
+  for (SlurmKind k : {SlurmKind::kCapture, SlurmKind::kTrack, SlurmKind::kSegment, SlurmKind::kSynth})
     if (name == SlurmKindName(k)) return k;
-  throw InputError(fmt::format("vbc slurm '{}': expected capture, track or synth", name));
+  throw InputError(fmt::format("vbc slurm '{}': expected capture, track, segment or synth", name));
 }
 
 std::string SlurmSubmission::ToText() const {
@@ -126,11 +154,7 @@ SlurmSubmission SubmitSlurm(const SlurmOptions& options) {
   SlurmOptions o = options;
   if (o.tasks < 1 || o.tasks > 10000) throw InputError(fmt::format("--tasks {}: must be in 1..10000", o.tasks));
   if (FlagValue(o.args, {"--shard"}) != "") throw InputError("vbc slurm: drop --shard, each array task adds its own");
-  const std::string target = FlagValue(o.args, o.kind == SlurmKind::kTrack ? std::vector<std::string>{"--db"}
-                                                                             : std::vector<std::string>{"-o", "--output"});
-  if (target.empty())
-    throw InputError(fmt::format("vbc slurm {}: the command's {} is required", SlurmKindName(o.kind),
-                                 o.kind == SlurmKind::kTrack ? "--db" : "-o"));
+  const std::string target = Target(o);
   if (o.vbc.empty()) o.vbc = fs::read_symlink("/proc/self/exe");
   SlurmSubmission s;
   s.target = fs::absolute(target);
@@ -174,7 +198,7 @@ Json SlurmStatus(const fs::path& target) {
       const fs::path block = SynthShardFolder(target, spec);
       if (fs::exists(block)) state = ResultWrittenBy(block) == "vbc synth" && !fs::exists(block / kUnfinishedMarker) ? "done" : "incomplete";
     } else {
-      const fs::path shard = ShardFolder(target, kind == SlurmKind::kCapture ? ShardKind::kCapture : ShardKind::kTrack, spec);
+      const fs::path shard = ShardFolder(target, ShardKindOf(kind), spec);
       if (fs::exists(shard / kShardManifestFileName)) state = ReadShardManifest(shard).complete ? "done" : "incomplete";
     }
     done += state == "done";

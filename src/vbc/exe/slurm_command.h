@@ -1,8 +1,10 @@
-// `vbc slurm capture|track|synth ARGS... --tasks N` (DESIGN.md §9, issue 27): the vbc command
-// (`vbc studio capture`, `vbc track`, `vbc synth`, with ARGS) as a Slurm job array of N tasks,
-// task I running it with --shard I/N, and a job that depends on the array (--dependency=afterok)
-// running `vbc db merge DB` (capture, track) or `vbc synth --assemble -o OUT` (synth). The sbatch
-// scripts and the jobs' logs go to TARGET/slurm/ (TARGET = the command's -o or --db), submitted
+// `vbc slurm capture|track|segment|synth ARGS... --tasks N` (DESIGN.md §9, issue 27): the vbc
+// command (`vbc studio capture`, `vbc track`, `vbc db segment`, `vbc synth`, with ARGS) as a Slurm
+// job array of N tasks, task I running it with --shard I/N, and a job that depends on the array
+// (--dependency=afterok) running `vbc db merge DB` (capture, track, segment) or `vbc synth
+// --assemble -o OUT` (synth). The sbatch scripts and the jobs' logs go to TARGET/slurm/ (TARGET =
+// the command's -o or --db; for segment the database, ARGS' first argument as in `vbc db segment
+// DB ...`), submitted
 // with `sbatch --parsable` unless --dry-run; jobs.json there records the job ids. Jobs run in the
 // submitting folder (--chdir), so relative paths keep their meaning; the database and outputs
 // must be on a filesystem every node shares. `vbc slurm status TARGET` shows each task's shard
@@ -17,8 +19,8 @@
 
 namespace vbc {
 
-enum class SlurmKind { kCapture, kTrack, kSynth };
-const char* SlurmKindName(SlurmKind kind);           // "capture", "track", "synth"
+enum class SlurmKind { kCapture, kTrack, kSegment, kSynth };
+const char* SlurmKindName(SlurmKind kind);           // "capture", "track", "segment", "synth"
 SlurmKind SlurmKindFromName(const std::string& name);  // InputError listing the names
 
 struct SlurmOptions {
@@ -42,7 +44,7 @@ struct SlurmSubmission {
 };
 
 // Writes the scripts (atomically) and, unless dry_run, submits them. InputError when ARGS name no
-// output (-o / --db), hold --shard, or sbatch is missing or refuses a script (its message).
+// output (-o / --db; for segment, no database first), hold --shard, or sbatch is missing or refuses a script (its message).
 SlurmSubmission SubmitSlurm(const SlurmOptions& options);
 
 // The progress of the run in `target` (its slurm/jobs.json and staging area).

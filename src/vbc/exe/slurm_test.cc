@@ -3,6 +3,7 @@
 // (label slurm).
 #include <gtest/gtest.h>
 
+#include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
@@ -21,6 +22,16 @@ std::string Read(const fs::path& file) {
   std::stringstream s;
   s << in.rdbuf();
   return s.str();
+}
+
+// What `vbc COMMAND` prints (a shell command line after the binary).
+std::string Output(const std::string& command) {
+  FILE* pipe = ::popen((std::string(VBC_EXE) + " " + command + " 2>/dev/null").c_str(), "r");
+  std::string out;
+  char buffer[256];
+  while (pipe != nullptr && std::fgets(buffer, sizeof buffer, pipe)) out += buffer;
+  if (pipe != nullptr) EXPECT_EQ(::pclose(pipe), 0) << command;
+  return out;
 }
 
 TEST(Slurm, DryRunWritesAnArrayAndAJobThatDependsOnIt) {
@@ -43,6 +54,27 @@ TEST(Slurm, DryRunWritesAnArrayAndAJobThatDependsOnIt) {
   const Json jobs = ReadJsonFile(db / "slurm" / "jobs.json");
   EXPECT_EQ(jobs["tasks"], 4);
   EXPECT_EQ(jobs["array_job"], "");
+
+  // Segmentation: the database first, as in vbc db segment DB ...; its merge; its status from the
+  // (empty) staging area: every shard not started, the merge waiting.
+  const fs::path seg = dir / "seg";
+  ASSERT_EQ(testing::WaitVbc(testing::SpawnVbc({"slurm", "segment", seg.string(), "--prior", "off", "--tasks", "3",
+                                                "--partition", "big", "--dry-run"})),
+            0);
+  const std::string seg_array = Read(seg / "slurm" / "segment-array.sbatch");
+  EXPECT_NE(seg_array.find("#SBATCH --array=0-2\n"), std::string::npos) << seg_array;
+  EXPECT_NE(seg_array.find("#SBATCH --partition=big\n"), std::string::npos) << seg_array;
+  EXPECT_NE(seg_array.find("'db' 'segment' '" + seg.string() + "' '--prior' 'off' '--shard' \"${SLURM_ARRAY_TASK_ID}/3\""),
+            std::string::npos)
+      << seg_array;
+  const std::string seg_merge = Read(seg / "slurm" / "segment-merge.sbatch");
+  EXPECT_NE(seg_merge.find("'db' 'merge' '" + fs::absolute(seg).string() + "'"), std::string::npos) << seg_merge;
+  const Json status = Json::parse(Output("slurm status '" + seg.string() + "' --json"));
+  EXPECT_EQ(status["kind"], "segment");
+  EXPECT_EQ(status["shards"], Json({"not started", "not started", "not started"}));
+  EXPECT_EQ(status["final"], "waiting");
+  // Without the database first it is refused.
+  EXPECT_EQ(testing::WaitVbc(testing::SpawnVbc({"slurm", "segment", "--prior", "off", "--tasks", "2", "--dry-run"})), 2);
 
   // Synthesis: the assembly job; status from the (empty) staging area.
   const fs::path out = dir / "out";
