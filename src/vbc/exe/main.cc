@@ -515,8 +515,10 @@ int main(int argc, char** argv) {
   SlurmOptions slurm_options;
   std::vector<CLI::App*> slurm_runs;
   for (const char* kind : {"capture", "track", "segment", "synth"}) {
-    const std::string command = kind == std::string("capture") ? "studio capture" : kind == std::string("segment") ? "db segment DB" : kind;
-    CLI::App* c = slurm_runs.emplace_back(slurm_cmd->add_subcommand(kind, fmt::format("vbc {} ARGS... in --tasks array tasks, then its merge or assembly; ARGS are the command's own options (its -o or --db, for segment its database DB first, names the target, TARGET/slurm/ gets the scripts and logs)", command)));
+    const std::string k = kind;
+    const std::string command = k == "capture" ? "studio capture" : k == "segment" ? "db segment DB" : k;
+    const std::string target = k == "track" ? "its --db" : k == "segment" ? "its database DB, first," : "its -o";
+    CLI::App* c = slurm_runs.emplace_back(slurm_cmd->add_subcommand(kind, fmt::format("vbc {} ARGS... in --tasks array tasks, then its merge or assembly; ARGS are the command's own options ({} names the target, TARGET/slurm/ gets the scripts and logs)", command, target)));
     c->allow_extras();
     c->add_option("--tasks", slurm_options.tasks, "Array tasks: the shards N")->required();
     c->add_option("--partition", slurm_options.partition, "Slurm partition (default: the cluster's)");
