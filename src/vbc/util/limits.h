@@ -23,6 +23,11 @@ inline constexpr int kMaxBvhJoints = 4096;
 inline constexpr int kMaxBvhDepth = 256;
 // Size of any one file vbc reads (JSON, BVH, glTF, YAML, XML, ...), bytes.
 inline constexpr std::uintmax_t kMaxInputFileBytes = std::uintmax_t{2} << 30;  // 2 GiB
+// OpenCV YAML (calibrations, camera/opencv_yaml.h): the size of one file, bytes; the values
+// (scalars, list items, matrix entries) it may hold; and the entries of one !!opencv-matrix.
+inline constexpr std::uintmax_t kMaxYamlFileBytes = std::uintmax_t{64} << 20;  // 64 MiB
+inline constexpr int64_t kMaxYamlValues = 2'000'000;
+inline constexpr int64_t kMaxYamlMatrixValues = 1'000'000;
 
 // Throws InputError(source, field, ...) unless 1 <= width, height <= kMaxImageSide.
 void CheckImageSize(const std::string& source, const std::string& field, int64_t width,
