@@ -328,7 +328,8 @@ std::vector<YamlScalar> Parser::ParseFlowList(int* line_number, std::string_view
 
 // The fields of "key: !!opencv-matrix", indented below it.
 YamlValue Parser::ParseMatrix(const Line& key_line, const std::string& key) {
-  const std::string name = fmt::format("the matrix '{}' (line {})", key, key_line.number);
+  const std::string matrix = fmt::format("the matrix '{}'", key);  // for errors on its own line
+  const std::string name = fmt::format("{} (line {})", matrix, key_line.number);
   std::optional<int64_t> rows, cols;
   std::optional<char> depth;
   std::optional<std::vector<YamlScalar>> data;
@@ -376,11 +377,11 @@ YamlValue Parser::ParseMatrix(const Line& key_line, const std::string& key) {
   }
   for (const auto& [present, field] : {std::pair{rows.has_value(), "rows"}, {cols.has_value(), "cols"},
                                        {depth.has_value(), "dt"}, {data.has_value(), "data"}})
-    if (!present) Fail(key_line.number, fmt::format("{} lacks '{}' (rows, cols, dt and data expected)", name, field));
+    if (!present) Fail(key_line.number, fmt::format("{} lacks '{}' (rows, cols, dt and data expected)", matrix, field));
 
   const int64_t count = *rows * *cols;
   if (count > kMaxYamlMatrixValues)
-    Fail(key_line.number, fmt::format("{} is {} x {} = {} values, more than the {} vbc reads", name, *rows,
+    Fail(key_line.number, fmt::format("{} is {} x {} = {} values, more than the {} vbc reads", matrix, *rows,
                                       *cols, count, kMaxYamlMatrixValues));
   if (count != static_cast<int64_t>(data->size()))
     Fail(data_line, fmt::format("{} is {} x {} but its data holds {} values: rows x cols = {} expected", name,
