@@ -6,9 +6,8 @@
 #include <opencv2/core.hpp>
 #include <set>
 
-#include "vbc/camera/yaml_lines.h"
+#include "vbc/camera/opencv_yaml.h"
 #include "vbc/util/atomic_file.h"
-#include "vbc/util/file_read.h"
 #include "vbc/util/logging.h"
 #include "vbc/util/strings.h"
 
@@ -74,61 +73,50 @@ int GetInt(const Json& object, const std::string& key, const std::string& source
 
 // ---- YAML helpers ------------------------------------------------------------------------------
 
-cv::FileStorage OpenYaml(const fs::path& path) {
-  CheckYamlLines(ReadFileToString(path), path.string());  // before OpenCV's parser, which can hang
-  cv::FileStorage storage;
-  try {
-    storage.open(path.string(), cv::FileStorage::READ | cv::FileStorage::FORMAT_YAML);
-  } catch (const cv::Exception& e) {
-    throw InputError(path.string(), "", "not an OpenCV YAML file: " + e.msg);
-  } catch (const std::exception& e) {  // OpenCV's parser throws std::length_error on some inputs
-    throw InputError(path.string(), "", std::string("not an OpenCV YAML file (") + e.what() + ")");
-  }
-  if (!storage.isOpened()) throw InputError(path.string(), "", "cannot be opened as OpenCV YAML");
-  return storage;
+// The place of a value in error messages: the camera and the value's line.
+std::string ValuePlace(const std::string& where, const YamlValue& value) {
+  return fmt::format("{} (line {})", where, value.line);
 }
 
 // The most values a calibration matrix or vector may hold (K is 9, a distortion at most 14).
 constexpr int64_t kMaxCalibrationMatrixElements = 64;
 
-// Reads a node as a CV_64F matrix: an !!opencv-matrix, a sequence of numbers (N x 1) or a number.
-// Returns an empty matrix when the node is absent.
-cv::Mat ReadMatrix(const cv::FileNode& node, const std::string& source, const std::string& where,
+// Reads a value as a CV_64F matrix: an !!opencv-matrix, a list of numbers (N x 1) or a number.
+// Returns an empty matrix when the value is absent.
+cv::Mat ReadMatrix(const YamlValue* value, const std::string& source, const std::string& camera,
                    const std::string& key) {
   cv::Mat m;
-  if (node.empty() || node.isNone()) return m;
-  if (node.isInt() || node.isReal()) {
-    m = cv::Mat(1, 1, CV_64F, cv::Scalar(static_cast<double>(node)));
-  } else if (node.isSeq()) {
-    m = cv::Mat(static_cast<int>(node.size()), 1, CV_64F);
-    int i = 0;
-    for (const cv::FileNode& v : node) {
-      if (!v.isInt() && !v.isReal())
-        throw InputError(source, where, "'" + key + "' holds a non-number in its sequence");
-      m.at<double>(i++) = static_cast<double>(v);
+  if (value == nullptr) return m;
+  const std::string where = ValuePlace(camera, *value);
+  switch (value->kind) {
+    case YamlValue::Kind::kScalar:
+      if (!value->scalar.IsNumber())
+        throw InputError(source, where, "'" + key + "' is not a matrix or number");
+      m = cv::Mat(1, 1, CV_64F, cv::Scalar(value->scalar.number));
+      break;
+    case YamlValue::Kind::kList:
+      if (value->list.empty() || static_cast<int64_t>(value->list.size()) > kMaxCalibrationMatrixElements)
+        throw InputError(source, where,
+                         fmt::format("'{}' is a list of {} values: 1 to {} expected", key, value->list.size(),
+                                     kMaxCalibrationMatrixElements));
+      m = cv::Mat(static_cast<int>(value->list.size()), 1, CV_64F);
+      for (size_t i = 0; i < value->list.size(); ++i) {
+        if (!value->list[i].IsNumber())
+          throw InputError(source, where, "'" + key + "' holds a non-number in its sequence");
+        m.at<double>(static_cast<int>(i)) = value->list[i].number;
+      }
+      break;
+    case YamlValue::Kind::kMatrix: {
+      const YamlMatrix& matrix = value->matrix;  // the reader checked rows x cols = data count
+      const int64_t count = int64_t{matrix.rows} * matrix.cols;
+      if (matrix.rows < 1 || matrix.cols < 1 || count > kMaxCalibrationMatrixElements)
+        throw InputError(source, where,
+                         fmt::format("'{}' is a {}x{} opencv-matrix: 1 to {} values expected", key, matrix.rows,
+                                     matrix.cols, kMaxCalibrationMatrixElements));
+      m = cv::Mat(matrix.rows, matrix.cols, CV_64F);
+      for (int64_t i = 0; i < count; ++i) m.at<double>(static_cast<int>(i)) = matrix.data[i];
+      break;
     }
-  } else if (node.isMap()) {
-    // OpenCV allocates rows x cols before it reads the data: a calibration's matrices are small.
-    const cv::FileNode rows = node["rows"], cols = node["cols"], data = node["data"];
-    if (!rows.isInt() || !cols.isInt() || !data.isSeq())
-      throw InputError(source, where, "'" + key + "' is not a valid opencv-matrix (rows, cols and data expected)");
-    const int64_t r = static_cast<int>(rows), c = static_cast<int>(cols);
-    if (r < 1 || c < 1 || r * c > kMaxCalibrationMatrixElements || r * c != static_cast<int64_t>(data.size()))
-      throw InputError(source, where,
-                       fmt::format("'{}' is a {}x{} opencv-matrix with {} values: expected at most {} values, as many "
-                                   "as rows x cols",
-                                   key, r, c, data.size(), kMaxCalibrationMatrixElements));
-    cv::Mat raw;
-    try {
-      node >> raw;
-    } catch (const cv::Exception& e) {
-      throw InputError(source, where, "'" + key + "' is not a valid opencv-matrix: " + e.msg);
-    }
-    if (raw.empty() || raw.channels() != 1)
-      throw InputError(source, where, "'" + key + "' is not a single-channel opencv-matrix");
-    raw.convertTo(m, CV_64F);
-  } else {
-    throw InputError(source, where, "'" + key + "' is not a matrix or number");
   }
   for (int i = 0; i < m.rows; ++i)
     for (int j = 0; j < m.cols; ++j)
@@ -140,10 +128,10 @@ cv::Mat ReadMatrix(const cv::FileNode& node, const std::string& source, const st
 std::string Shape(const cv::Mat& m) { return fmt::format("{}x{}", m.rows, m.cols); }
 
 // A vector given as 1xN or Nx1, N in `sizes`; empty result when absent.
-std::vector<double> ReadVector(const cv::FileNode& node, const std::vector<int>& sizes,
+std::vector<double> ReadVector(const YamlValue* value, const std::vector<int>& sizes,
                                const std::string& source, const std::string& where,
                                const std::string& key) {
-  const cv::Mat m = ReadMatrix(node, source, where, key);
+  const cv::Mat m = ReadMatrix(value, source, where, key);
   if (m.empty()) return {};
   const int n = static_cast<int>(m.total());
   bool size_ok = false;
@@ -152,7 +140,7 @@ std::vector<double> ReadVector(const cv::FileNode& node, const std::vector<int>&
     std::vector<std::string> accepted;
     for (int s : sizes) accepted.push_back(fmt::format("1x{0} or {0}x1", s));
     throw InputError(
-        source, where,
+        source, ValuePlace(where, *value),
         fmt::format("'{}' has shape {}, expected {}", key, Shape(m), JoinNames(accepted, ", ")));
   }
   std::vector<double> v(n);
@@ -188,41 +176,41 @@ Vec3d RodriguesFromRotation(const Mat3d& rotation) {
 }
 
 // An optional integer scalar; returns false when absent.
-bool ReadOptionalInt(const cv::FileNode& node, const std::string& source, const std::string& where,
-                     const std::string& key, int* value) {
-  if (node.empty() || node.isNone()) return false;
-  if (!node.isInt() && !node.isReal())
+bool ReadOptionalInt(const YamlValue* value, const std::string& source, const std::string& camera,
+                     const std::string& key, int* result) {
+  if (value == nullptr) return false;
+  const std::string where = ValuePlace(camera, *value);
+  if (value->kind != YamlValue::Kind::kScalar || !value->scalar.IsNumber())
     throw InputError(source, where, "'" + key + "' must be an integer");
-  const double v = static_cast<double>(node);
+  const double v = value->scalar.number;
   if (v != std::round(v) || !(v > 0) || v > 1e6)
     throw InputError(source, where, fmt::format("'{}' = {} is not a positive integer", key, v));
-  *value = static_cast<int>(v);
+  *result = static_cast<int>(v);
   return true;
 }
 
-std::vector<std::string> ReadNames(const cv::FileStorage& storage, const std::string& source,
-                                   bool required) {
-  const cv::FileNode node = storage["names"];
-  if (node.empty() || node.isNone()) {
+std::vector<std::string> ReadNames(const YamlDocument& document, bool required) {
+  const std::string& source = document.source;
+  const YamlValue* value = document.Find("names");
+  if (value == nullptr) {
     if (required) throw InputError(source, "", "missing 'names' (the list of camera names)");
     return {};
   }
-  if (!node.isSeq()) throw InputError(source, "'names'", "must be a sequence of camera names");
+  const std::string where = ValuePlace("'names'", *value);
+  if (value->kind != YamlValue::Kind::kList) throw InputError(source, where, "must be a sequence of camera names");
   std::vector<std::string> names;
-  for (const cv::FileNode& v : node) {
-    if (v.isString()) {
-      names.push_back(static_cast<std::string>(v));
-    } else if (v.isInt()) {
-      names.push_back(std::to_string(static_cast<int>(v)));
+  for (const YamlScalar& item : value->list) {
+    const std::string item_place = fmt::format("'names' item {} (line {})", names.size(), item.line);
+    if (item.kind == YamlScalar::Kind::kString) {
+      names.push_back(item.text);
+    } else if (item.kind == YamlScalar::Kind::kInteger) {
+      names.push_back(std::to_string(item.integer));
     } else {
-      throw InputError(source, fmt::format("'names' item {}", names.size()),
-                       "camera names must be strings");
+      throw InputError(source, item_place, "camera names must be strings");
     }
-    if (names.back().empty())
-      throw InputError(source, fmt::format("'names' item {}", names.size() - 1),
-                       "camera name is empty");
+    if (names.back().empty()) throw InputError(source, item_place, "camera name is empty");
   }
-  if (required && names.empty()) throw InputError(source, "'names'", "the list is empty");
+  if (required && names.empty()) throw InputError(source, where, "the list is empty");
   return names;
 }
 
@@ -338,10 +326,10 @@ std::vector<Camera> ReadCamerasEasyMocap(const CalibrationReadOptions& options,
   options.Check();
   const std::string intri_source = intri_path.string();
   const std::string extri_source = extri_path.string();
-  cv::FileStorage intri = OpenYaml(intri_path);
-  cv::FileStorage extri = OpenYaml(extri_path);
-  const std::vector<std::string> names = ReadNames(intri, intri_source, /*required=*/true);
-  const std::vector<std::string> extri_names = ReadNames(extri, extri_source, false);
+  const YamlDocument intri = ReadOpenCvYaml(intri_path);
+  const YamlDocument extri = ReadOpenCvYaml(extri_path);
+  const std::vector<std::string> names = ReadNames(intri, /*required=*/true);
+  const std::vector<std::string> extri_names = ReadNames(extri, /*required=*/false);
   if (!extri_names.empty()) {
     // The same cameras in another order is fine (the intrinsics' order is used); different
     // cameras mean the two files do not belong together.
@@ -363,7 +351,7 @@ std::vector<Camera> ReadCamerasEasyMocap(const CalibrationReadOptions& options,
 
     // Intrinsics.
     const std::string k_key = "K_" + name;
-    const cv::Mat k = ReadMatrix(intri[k_key], intri_source, where, k_key);
+    const cv::Mat k = ReadMatrix(intri.Find(k_key), intri_source, where, k_key);
     if (k.empty()) throw InputError(intri_source, where, "missing '" + k_key + "'");
     if (k.rows != 3 || k.cols != 3)
       throw InputError(intri_source, where,
@@ -382,9 +370,9 @@ std::vector<Camera> ReadCamerasEasyMocap(const CalibrationReadOptions& options,
     camera.cy = k.at<double>(1, 2);
 
     std::string dist_key = "dist_" + name;
-    if (intri[dist_key].empty() && !intri["D_" + name].empty()) dist_key = "D_" + name;
+    if (!intri.Find(dist_key) && intri.Find("D_" + name)) dist_key = "D_" + name;
     const std::vector<double> dist =
-        ReadVector(intri[dist_key], {4, 5, 8}, intri_source, where, dist_key);
+        ReadVector(intri.Find(dist_key), {4, 5, 8}, intri_source, where, dist_key);
     for (size_t i = 0; i < dist.size(); ++i) {
       if (i < 5) {
         camera.dist[i] = dist[i];
@@ -398,9 +386,9 @@ std::vector<Camera> ReadCamerasEasyMocap(const CalibrationReadOptions& options,
 
     int width = 0, height = 0;
     const bool has_w =
-        ReadOptionalInt(intri["W_" + name], intri_source, where, "W_" + name, &width);
+        ReadOptionalInt(intri.Find("W_" + name), intri_source, where, "W_" + name, &width);
     const bool has_h =
-        ReadOptionalInt(intri["H_" + name], intri_source, where, "H_" + name, &height);
+        ReadOptionalInt(intri.Find("H_" + name), intri_source, where, "H_" + name, &height);
     if (has_w != has_h)
       throw InputError(intri_source, where,
                        fmt::format("has '{}' but no '{}'", has_w ? "W_" + name : "H_" + name,
@@ -416,8 +404,8 @@ std::vector<Camera> ReadCamerasEasyMocap(const CalibrationReadOptions& options,
 
     // Extrinsics.
     const std::string rot_key = "Rot_" + name, r_key = "R_" + name, t_key = "T_" + name;
-    const cv::Mat rot = ReadMatrix(extri[rot_key], extri_source, where, rot_key);
-    const cv::Mat r = ReadMatrix(extri[r_key], extri_source, where, r_key);
+    const cv::Mat rot = ReadMatrix(extri.Find(rot_key), extri_source, where, rot_key);
+    const cv::Mat r = ReadMatrix(extri.Find(r_key), extri_source, where, r_key);
     if (rot.empty() && r.empty())
       throw InputError(extri_source, where,
                        "missing rotation: neither '" + rot_key + "' nor '" + r_key + "'");
@@ -445,7 +433,7 @@ std::vector<Camera> ReadCamerasEasyMocap(const CalibrationReadOptions& options,
                          fmt::format("'{}' and '{}' disagree (|difference| = {:.3g} > {:.3g})",
                                      rot_key, r_key, diff, options.rotation_agreement_tol));
     }
-    const std::vector<double> t = ReadVector(extri[t_key], {3}, extri_source, where, t_key);
+    const std::vector<double> t = ReadVector(extri.Find(t_key), {3}, extri_source, where, t_key);
     if (t.empty()) throw InputError(extri_source, where, "missing '" + t_key + "'");
     camera.cam_from_world.linear() = rotation;
     camera.cam_from_world.translation() = Vec3d(t[0], t[1], t[2]);

@@ -9,7 +9,9 @@
 //    "dist" may be omitted (no distortion). Camera names must be unique and non-empty.
 //
 // 2. EasyMocap (https://github.com/zju3dv/EasyMocap, mytools/camera_utils.py): two cv::FileStorage
-//    YAML files, usually intri.yml and extri.yml in one folder.
+//    YAML files, usually intri.yml and extri.yml in one folder. They are read by vbc's reader of
+//    the YAML subset OpenCV writes (opencv_yaml.h; no OpenCV parser reads them) and written with
+//    cv::FileStorage.
 //      intri.yml:  names: ["c0", ...]      sequence of camera names (strings; integers are taken
 //                                          in their decimal form)
 //                  K_<name>:    3x3 intrinsic matrix (skew must be zero)
@@ -31,7 +33,8 @@
 //    atomically; camera names must then be valid YAML keys (letters, digits, '_' and '-').
 //
 // Every reader validates each camera with Camera::Check and throws InputError naming the file,
-// the camera and the problem (missing key, wrong matrix shape, NaN, not a rotation).
+// the camera (and for YAML the line) and the problem (missing key, wrong matrix shape, NaN, not a
+// rotation).
 #pragma once
 
 #include <filesystem>

@@ -292,16 +292,20 @@ TEST(CalibrationIoTest, MissingFileNamesAndNotYamlAreReported) {
   fs::create_directories(bad);
   WriteText(bad / "intri.yml", "this is: [not, closed\n::\n");
   WriteText(bad / "extri.yml", kExtriRodrigues);
-  ExpectInputError([&] { ReadCameras(bad); }, {"intri.yml", "YAML"});
+  ExpectInputError([&] { ReadCameras(bad); }, {"intri.yml", "line 2", "',' or ']' expected"});
 
-  // A file on which OpenCV 4.6's YAML parser never returns (a fuzz finding): refused before it,
-  // naming the line.
+  // The files on which OpenCV 4.6's YAML parser never returned (fuzz findings): vbc's reader
+  // refuses them, naming the line.
   WriteText(bad / "intri.yml", "%YAML:1.0\n e:a\nnms  - cam00\n   ro");
   ExpectInputError([&] { ReadCameras(bad); }, {"intri.yml", "line 2", "e:a"});
   WriteText(bad / "intri.yml", "%YAML:1.\n   - 3\n...-\n");  // another one
-  ExpectInputError([&] { ReadCameras(bad); }, {"intri.yml", "line 3", "...-"});
+  ExpectInputError([&] { ReadCameras(bad); }, {"intri.yml", "line 1", "%YAML:1."});
+  WriteText(bad / "intri.yml", "%YAML:1.0\n   - 3\n...-\n");
+  ExpectInputError([&] { ReadCameras(bad); }, {"intri.yml", "line 2", "- 3"});
+  WriteText(bad / "intri.yml", "%YAML:1.0\nnames:\n   - 3\n...-\n");
+  ExpectInputError([&] { ReadCameras(bad); }, {"intri.yml", "line 4", "...-"});
   WriteText(bad / "intri.yml", std::string("%YAML:1.0\n---\0\x1bnames:\n   - cam01\n", 33));  // a third
-  ExpectInputError([&] { ReadCameras(bad); }, {"intri.yml", "control character"});
+  ExpectInputError([&] { ReadCameras(bad); }, {"intri.yml", "line 2", "control character"});
 
   // YAML without a names list, and with an empty one.
   WriteText(bad / "intri.yml", std::string("%YAML:1.0\n---\n") + kGoodK);
