@@ -95,10 +95,11 @@ cv::Mat ReadMatrix(const YamlValue* value, const std::string& source, const std:
       m = cv::Mat(1, 1, CV_64F, cv::Scalar(value->scalar.number));
       break;
     case YamlValue::Kind::kList:
-      if (value->list.empty() || static_cast<int64_t>(value->list.size()) > kMaxCalibrationMatrixElements)
+      if (value->list.empty() ||
+          static_cast<int64_t>(value->list.size()) > kMaxCalibrationMatrixElements)
         throw InputError(source, where,
-                         fmt::format("'{}' is a list of {} values: 1 to {} expected", key, value->list.size(),
-                                     kMaxCalibrationMatrixElements));
+                         fmt::format("'{}' is a list of {} values: 1 to {} expected", key,
+                                     value->list.size(), kMaxCalibrationMatrixElements));
       m = cv::Mat(static_cast<int>(value->list.size()), 1, CV_64F);
       for (size_t i = 0; i < value->list.size(); ++i) {
         if (!value->list[i].IsNumber())
@@ -111,8 +112,8 @@ cv::Mat ReadMatrix(const YamlValue* value, const std::string& source, const std:
       const int64_t count = int64_t{matrix.rows} * matrix.cols;
       if (matrix.rows < 1 || matrix.cols < 1 || count > kMaxCalibrationMatrixElements)
         throw InputError(source, where,
-                         fmt::format("'{}' is a {}x{} opencv-matrix: 1 to {} values expected", key, matrix.rows,
-                                     matrix.cols, kMaxCalibrationMatrixElements));
+                         fmt::format("'{}' is a {}x{} opencv-matrix: 1 to {} values expected", key,
+                                     matrix.rows, matrix.cols, kMaxCalibrationMatrixElements));
       m = cv::Mat(matrix.rows, matrix.cols, CV_64F);
       for (int64_t i = 0; i < count; ++i) m.at<double>(static_cast<int>(i)) = matrix.data[i];
       break;
@@ -197,10 +198,12 @@ std::vector<std::string> ReadNames(const YamlDocument& document, bool required) 
     return {};
   }
   const std::string where = ValuePlace("'names'", *value);
-  if (value->kind != YamlValue::Kind::kList) throw InputError(source, where, "must be a sequence of camera names");
+  if (value->kind != YamlValue::Kind::kList)
+    throw InputError(source, where, "must be a sequence of camera names");
   std::vector<std::string> names;
   for (const YamlScalar& item : value->list) {
-    const std::string item_place = fmt::format("'names' item {} (line {})", names.size(), item.line);
+    const std::string item_place =
+        fmt::format("'names' item {} (line {})", names.size(), item.line);
     if (item.kind == YamlScalar::Kind::kString) {
       names.push_back(item.text);
     } else if (item.kind == YamlScalar::Kind::kInteger) {

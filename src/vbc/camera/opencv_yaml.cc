@@ -63,7 +63,8 @@ bool SplitKey(std::string_view content, std::string* key, std::string_view* rest
 char ParseMatrixDepth(const YamlScalar& dt, const std::string& name, const std::string& source) {
   std::string_view text = dt.text;
   if (text.size() == 2 && text[0] == '1') text.remove_prefix(1);
-  if (text.size() == 1 && std::string_view("ucwsifd").find(text[0]) != std::string_view::npos) return text[0];
+  if (text.size() == 1 && std::string_view("ucwsifd").find(text[0]) != std::string_view::npos)
+    return text[0];
   const bool channels = text.size() >= 2 && text[0] >= '2' && text[0] <= '9';
   throw InputError(source, fmt::format("line {}", dt.line),
                    fmt::format("'dt: {}' in {}: {}", Excerpt(dt.text), name,
@@ -73,16 +74,17 @@ char ParseMatrixDepth(const YamlScalar& dt, const std::string& name, const std::
 
 // A matrix's data as numbers: integers for the integer depths (u, c, w, s, i), and for f the
 // float nearest the number written, as OpenCV reads it.
-std::vector<double> MatrixEntries(const std::vector<YamlScalar>& data, char depth, const std::string& name,
-                                  const std::string& source) {
+std::vector<double> MatrixEntries(const std::vector<YamlScalar>& data, char depth,
+                                  const std::string& name, const std::string& source) {
   const bool integers = std::string_view("ucwsi").find(depth) != std::string_view::npos;
   std::vector<double> entries;
   entries.reserve(data.size());
   for (const YamlScalar& v : data) {
     if (!v.IsNumber() || (integers && v.kind != YamlScalar::Kind::kInteger))
-      throw InputError(source, fmt::format("line {}", v.line),
-                       fmt::format("'{}' in the data of {}: {} expected", Excerpt(v.text), name,
-                                   integers ? fmt::format("an integer (dt: {})", depth) : "a number"));
+      throw InputError(
+          source, fmt::format("line {}", v.line),
+          fmt::format("'{}' in the data of {}: {} expected", Excerpt(v.text), name,
+                      integers ? fmt::format("an integer (dt: {})", depth) : "a number"));
     entries.push_back(depth == 'f' ? static_cast<double>(static_cast<float>(v.number)) : v.number);
   }
   return entries;
@@ -115,8 +117,8 @@ class Parser {
   void ParseEntry(const Line& line);
   YamlValue ParseBlockList(const Line& key_line, const std::string& key);
   YamlValue ParseMatrix(const Line& key_line, const std::string& key);
-  std::vector<YamlScalar> ParseFlowList(int* line_number, std::string_view* rest,
-                                        int64_t max_items, const std::string& what);
+  std::vector<YamlScalar> ParseFlowList(int* line_number, std::string_view* rest, int64_t max_items,
+                                        const std::string& what);
   YamlScalar ParseScalarCounted(std::string_view* rest, int line, ScalarContext context);
 
   std::string_view text_;
@@ -140,12 +142,15 @@ bool Parser::NextLine(Line* line) {
   for (size_t i = 0; i < raw.size(); ++i) {
     const unsigned char c = static_cast<unsigned char>(raw[i]);
     if ((c < 0x20 && c != '\t') || c == 0x7f)
-      Fail(line_number_, fmt::format("a control character (0x{:02x}) at column {}: not a YAML text file", c, i + 1));
+      Fail(line_number_,
+           fmt::format("a control character (0x{:02x}) at column {}: not a YAML text file", c,
+                       i + 1));
   }
   size_t indent = 0;
   while (indent < raw.size() && raw[indent] == ' ') ++indent;
   if (indent < raw.size() && raw[indent] == '\t' && !TrimBlanks(raw).empty())
-    Fail(line_number_, fmt::format("a tab in the indentation (column {}): YAML indents with spaces", indent + 1));
+    Fail(line_number_,
+         fmt::format("a tab in the indentation (column {}): YAML indents with spaces", indent + 1));
   line->number = line_number_;
   line->indent = static_cast<int>(indent);
   line->content = raw.substr(indent);
@@ -184,10 +189,12 @@ YamlDocument Parser::Parse() {
     const std::string_view content = line.content;
     if (line.indent == 0 && content[0] == '%') {
       if (stage != Stage::kPreamble)
-        Fail(line.number, fmt::format("directive '{}' after the document's start: directives come first",
-                                      Excerpt(content)));
+        Fail(line.number,
+             fmt::format("directive '{}' after the document's start: directives come first",
+                         Excerpt(content)));
       if (!IsYamlDirective(content))
-        Fail(line.number, fmt::format("'{}' is not a directive vbc reads: '%YAML:1.0' expected", Excerpt(content)));
+        Fail(line.number, fmt::format("'{}' is not a directive vbc reads: '%YAML:1.0' expected",
+                                      Excerpt(content)));
       continue;
     }
     if (line.indent == 0 && IsMarker(content, "---")) {
@@ -217,9 +224,11 @@ void Parser::ParseEntry(const Line& line) {
   std::string key;
   std::string_view rest;
   if (!SplitKey(line.content, &key, &rest))
-    Fail(line.number, fmt::format("'{}' is not a top-level entry: {}", Excerpt(line.content), kTopLevelForms));
+    Fail(line.number,
+         fmt::format("'{}' is not a top-level entry: {}", Excerpt(line.content), kTopLevelForms));
   if (const auto it = document_.values.find(key); it != document_.values.end())
-    Fail(line.number, fmt::format("key '{}' appears twice (first on line {})", key, it->second.line));
+    Fail(line.number,
+         fmt::format("key '{}' appears twice (first on line {})", key, it->second.line));
 
   YamlValue value;
   if (IsEmptyOrComment(rest)) {
@@ -255,23 +264,27 @@ YamlValue Parser::ParseBlockList(const Line& key_line, const std::string& key) {
   while (NextContentLine(&line)) {
     if (!IsItem(line.content)) {
       if (item_indent < 0)
-        Fail(key_line.number, fmt::format("'{}:' has no value: a value on its line or '- item' lines "
-                                          "below it expected (line {} is '{}')",
-                                          key, line.number, Excerpt(line.content)));
+        Fail(key_line.number,
+             fmt::format("'{}:' has no value: a value on its line or '- item' lines "
+                         "below it expected (line {} is '{}')",
+                         key, line.number, Excerpt(line.content)));
       if (line.indent == 0) {
         PushBack(line);
         break;
       }
-      Fail(line.number, fmt::format("'{}' in the list '{}' (line {}): '- item' at column {} expected",
-                                    Excerpt(line.content), key, key_line.number, item_indent + 1));
+      Fail(line.number,
+           fmt::format("'{}' in the list '{}' (line {}): '- item' at column {} expected",
+                       Excerpt(line.content), key, key_line.number, item_indent + 1));
     }
     if (item_indent < 0) item_indent = line.indent;
     if (line.indent != item_indent)
-      Fail(line.number, fmt::format("a list item at column {}; the items of '{}' (line {}) are at column {}",
-                                    line.indent + 1, key, key_line.number, item_indent + 1));
+      Fail(line.number,
+           fmt::format("a list item at column {}; the items of '{}' (line {}) are at column {}",
+                       line.indent + 1, key, key_line.number, item_indent + 1));
     std::string_view rest = TrimBlanks(line.content.substr(1));
     if (IsEmptyOrComment(rest))
-      Fail(line.number, fmt::format("an empty item in the list '{}': a value after '-' expected", key));
+      Fail(line.number,
+           fmt::format("an empty item in the list '{}': a value after '-' expected", key));
     value.list.push_back(ParseScalarCounted(&rest, line.number, ScalarContext::kBlock));
     ExpectLineEnd(rest, line.number, "an item of the list '" + key + "'");
   }
@@ -302,15 +315,17 @@ std::vector<YamlScalar> Parser::ParseFlowList(int* line_number, std::string_view
     }
     if (s[0] == ']') {
       if (expect_item && !items.empty())
-        Fail(*line_number, fmt::format("']' right after ',' in the list {} (opened on line {}): a value expected",
-                                       what, open_line));
+        Fail(*line_number,
+             fmt::format("']' right after ',' in the list {} (opened on line {}): a value expected",
+                         what, open_line));
       *rest = s.substr(1);
       return items;
     }
     if (s[0] == ',') {
       if (expect_item)
-        Fail(*line_number, fmt::format("',' without a value before it in the list {} (opened on line {})",
-                                       what, open_line));
+        Fail(*line_number,
+             fmt::format("',' without a value before it in the list {} (opened on line {})", what,
+                         open_line));
       expect_item = true;
       s.remove_prefix(1);
       continue;
@@ -319,8 +334,8 @@ std::vector<YamlScalar> Parser::ParseFlowList(int* line_number, std::string_view
       Fail(*line_number, fmt::format("'{}' in the list {} (opened on line {}): ',' or ']' expected",
                                      Excerpt(s), what, open_line));
     if (static_cast<int64_t>(items.size()) >= max_items)
-      Fail(*line_number, fmt::format("the list {} (opened on line {}) holds more than {} values", what,
-                                     open_line, max_items));
+      Fail(*line_number, fmt::format("the list {} (opened on line {}) holds more than {} values",
+                                     what, open_line, max_items));
     items.push_back(ParseScalarCounted(&s, *line_number, ScalarContext::kFlow));
     expect_item = false;
   }
@@ -347,16 +362,19 @@ YamlValue Parser::ParseMatrix(const Line& key_line, const std::string& key) {
     std::string field;
     std::string_view rest;
     if (!SplitKey(line.content, &field, &rest))
-      Fail(line.number, fmt::format("'{}' in {}: 'rows: N', 'cols: N', 'dt: d' or 'data: [...]' expected",
-                                    Excerpt(line.content), name));
+      Fail(line.number,
+           fmt::format("'{}' in {}: 'rows: N', 'cols: N', 'dt: d' or 'data: [...]' expected",
+                       Excerpt(line.content), name));
     const bool seen = (field == "rows" && rows) || (field == "cols" && cols) ||
                       (field == "dt" && depth) || (field == "data" && data);
     if (seen) Fail(line.number, fmt::format("'{}' appears twice in {}", field, name));
-    if (IsEmptyOrComment(rest)) Fail(line.number, fmt::format("'{}:' in {} has no value", field, name));
+    if (IsEmptyOrComment(rest))
+      Fail(line.number, fmt::format("'{}:' in {} has no value", field, name));
     if (field == "rows" || field == "cols") {
       const YamlScalar size = ParseScalarCounted(&rest, line.number, ScalarContext::kBlock);
       ExpectLineEnd(rest, line.number, "'" + field + "'");
-      if (size.kind != YamlScalar::Kind::kInteger || size.integer < 0 || size.integer > kMaxYamlMatrixValues)
+      if (size.kind != YamlScalar::Kind::kInteger || size.integer < 0 ||
+          size.integer > kMaxYamlMatrixValues)
         Fail(line.number, fmt::format("'{}: {}' in {}: an integer in [0, {}] expected", field,
                                       Excerpt(size.text), name, kMaxYamlMatrixValues));
       (field == "rows" ? rows : cols) = size.integer;
@@ -372,20 +390,26 @@ YamlValue Parser::ParseMatrix(const Line& key_line, const std::string& key) {
       data = ParseFlowList(&end_line, &rest, kMaxYamlMatrixValues, "'data' of " + name);
       ExpectLineEnd(rest, end_line, "the data of " + name);
     } else {
-      Fail(line.number, fmt::format("unknown field '{}' in {}: rows, cols, dt and data expected", field, name));
+      Fail(line.number,
+           fmt::format("unknown field '{}' in {}: rows, cols, dt and data expected", field, name));
     }
   }
-  for (const auto& [present, field] : {std::pair{rows.has_value(), "rows"}, {cols.has_value(), "cols"},
-                                       {depth.has_value(), "dt"}, {data.has_value(), "data"}})
-    if (!present) Fail(key_line.number, fmt::format("{} lacks '{}' (rows, cols, dt and data expected)", matrix, field));
+  for (const auto& [present, field] : {std::pair{rows.has_value(), "rows"},
+                                       {cols.has_value(), "cols"},
+                                       {depth.has_value(), "dt"},
+                                       {data.has_value(), "data"}})
+    if (!present)
+      Fail(key_line.number,
+           fmt::format("{} lacks '{}' (rows, cols, dt and data expected)", matrix, field));
 
   const int64_t count = *rows * *cols;
   if (count > kMaxYamlMatrixValues)
-    Fail(key_line.number, fmt::format("{} is {} x {} = {} values, more than the {} vbc reads", matrix, *rows,
-                                      *cols, count, kMaxYamlMatrixValues));
+    Fail(key_line.number, fmt::format("{} is {} x {} = {} values, more than the {} vbc reads",
+                                      matrix, *rows, *cols, count, kMaxYamlMatrixValues));
   if (count != static_cast<int64_t>(data->size()))
-    Fail(data_line, fmt::format("{} is {} x {} but its data holds {} values: rows x cols = {} expected", name,
-                                *rows, *cols, data->size(), count));
+    Fail(data_line,
+         fmt::format("{} is {} x {} but its data holds {} values: rows x cols = {} expected", name,
+                     *rows, *cols, data->size(), count));
   YamlValue value;
   value.kind = YamlValue::Kind::kMatrix;
   value.matrix.rows = static_cast<int>(*rows);

@@ -72,9 +72,9 @@ struct YamlValue {
 
 // A parsed file: its top-level keys and their values.
 struct YamlDocument {
-  std::string source;  // the file, for error messages
-  std::vector<std::string> keys;                           // in file order
-  std::map<std::string, YamlValue, std::less<>> values;    // by key
+  std::string source;                                    // the file, for error messages
+  std::vector<std::string> keys;                         // in file order
+  std::map<std::string, YamlValue, std::less<>> values;  // by key
 
   // The value of `key`, or nullptr when the file lacks it.
   const YamlValue* Find(std::string_view key) const;

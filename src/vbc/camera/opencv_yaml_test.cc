@@ -37,8 +37,8 @@ void ExpectMatrix(const YamlValue& value, const cv::Mat& expected, char depth) {
 
 TEST(OpenCvYamlTest, ReadsWhatFileStorageWrites) {
   const fs::path path = testing::TempDir("opencv_yaml_written") / "written.yml";
-  const std::vector<std::string> names = {"01", "cam b", "q\"uote", "back\\slash", "tab\there",
-                                          "colon: x", "#hash", "-dash", "a'b"};
+  const std::vector<std::string> names = {
+      "01", "cam b", "q\"uote", "back\\slash", "tab\there", "colon: x", "#hash", "-dash", "a'b"};
   cv::Mat m(10, 10, CV_64F);
   cv::RNG rng(7);
   rng.fill(m, cv::RNG::UNIFORM, -1e5, 1e5);
@@ -47,12 +47,16 @@ TEST(OpenCvYamlTest, ReadsWhatFileStorageWrites) {
   const cv::Mat ints(1, 3, CV_32S, cv::Scalar(-3));
   {
     cv::FileStorage storage(path.string(), cv::FileStorage::WRITE);
-    storage << "names" << "[";
+    storage << "names"
+            << "[";
     for (const std::string& name : names) storage << name;
     storage << "]";
-    storage << "flow" << "[:" << 1 << 2.5 << "s" << "]";
+    storage << "flow"
+            << "[:" << 1 << 2.5 << "s"
+            << "]";
     storage << "i" << 42 << "r" << 1e300 << "nan" << std::nan("") << "inf" << HUGE_VAL << "ninf"
-            << -HUGE_VAL << "tiny" << 4.9406564584124654e-324 << "s" << "hello world";
+            << -HUGE_VAL << "tiny" << 4.9406564584124654e-324 << "s"
+            << "hello world";
     storage << "M" << m << "M8" << bytes << "Mf" << floats << "Mi" << ints << "empty" << cv::Mat();
   }
   const YamlDocument document = ReadOpenCvYaml(path);
@@ -95,8 +99,9 @@ TEST(OpenCvYamlTest, AgreesWithFileStorageOnTheCalibrationsVbcWrites) {
   const fs::path dir = testing::TempDir("opencv_yaml_vbc");
   std::vector<Camera> rig;
   for (int i = 0; i < 3; ++i) {
-    Camera camera = LookAtCamera("c" + std::to_string(i), Vec3d(3 * std::sin(i), 1.2, 3 * std::cos(i)),
-                                 Vec3d(0, 1, 0), Vec3d::UnitY(), 40 + 3 * i, 640 + 2 * i, 480);
+    Camera camera =
+        LookAtCamera("c" + std::to_string(i), Vec3d(3 * std::sin(i), 1.2, 3 * std::cos(i)),
+                     Vec3d(0, 1, 0), Vec3d::UnitY(), 40 + 3 * i, 640 + 2 * i, 480);
     camera.dist = {-0.2 + 0.01 * i, 0.05, 1e-3, -2e-3, 1e-17};
     rig.push_back(camera);
   }
@@ -121,7 +126,8 @@ TEST(OpenCvYamlTest, AgreesWithFileStorageOnTheCalibrationsVbcWrites) {
         EXPECT_EQ(value.scalar.integer, static_cast<int>(node));
       }
     }
-    EXPECT_EQ(document.keys.size(), 1 + 4 * rig.size() - (file == std::string("extri.yml") ? rig.size() : 0));
+    EXPECT_EQ(document.keys.size(),
+              1 + 4 * rig.size() - (file == std::string("extri.yml") ? rig.size() : 0));
   }
 }
 
@@ -190,26 +196,35 @@ TEST(OpenCvYamlTest, MalformedInputsNameTheFileTheLineAndTheProblem) {
   const std::vector<Malformed> cases = {
       {"truncated matrix data", matrix + "   data: [ 1., 2.,\n", 5, "not closed"},
       {"truncated matrix fields", "M: !!opencv-matrix\n   rows: 3\n", 1, "lacks 'cols'"},
-      {"rows x cols mismatch", matrix + "   data: [ 1, 2, 3, 4, 5, 6, 7, 8 ]\n", 5, "rows x cols = 9"},
-      {"unknown tag", "M: !!opencv-nd-matrix\n   sizes: [ 1 ]\n", 1, "unknown tag '!!opencv-nd-matrix'"},
+      {"rows x cols mismatch", matrix + "   data: [ 1, 2, 3, 4, 5, 6, 7, 8 ]\n", 5,
+       "rows x cols = 9"},
+      {"unknown tag", "M: !!opencv-nd-matrix\n   sizes: [ 1 ]\n", 1,
+       "unknown tag '!!opencv-nd-matrix'"},
       {"tab indentation", "M: !!opencv-matrix\n\trows: 3\n", 2, "tab in the indentation"},
       {"unterminated flow list", "names: [ a, b\n", 1, "not closed"},
-      {"flow list running into the next key", "names: [ a, b\nK_a: 1\n", 2, "(opened on line 1): ',' or ']' expected"},
+      {"flow list running into the next key", "names: [ a, b\nK_a: 1\n", 2,
+       "(opened on line 1): ',' or ']' expected"},
       {"NUL byte", std::string("names:\n  - a\0b\n", 15), 2, "control character (0x00)"},
       {"escape byte", "a: \x1b\n", 1, "control character (0x1b)"},
       {"huge rows", "M: !!opencv-matrix\n   rows: 100000000\n", 2, "an integer in [0, 1000000]"},
-      {"huge rows x cols", "M: !!opencv-matrix\n   rows: 1000000\n   cols: 1000000\n   dt: d\n   data: []\n",
-       1, "more than the 1000000"},
+      {"huge rows x cols",
+       "M: !!opencv-matrix\n   rows: 1000000\n   cols: 1000000\n   dt: d\n   data: []\n", 1,
+       "more than the 1000000"},
       {"negative cols", "M: !!opencv-matrix\n   rows: 1\n   cols: -1\n", 3, "an integer in [0"},
       {"unknown matrix field", matrix + "   step: 8\n", 5, "unknown field 'step'"},
-      {"matrix data of strings", "M: !!opencv-matrix\n   rows: 1\n   cols: 2\n   dt: d\n   data: [ 1, x ]\n", 5,
+      {"matrix data of strings",
+       "M: !!opencv-matrix\n   rows: 1\n   cols: 2\n   dt: d\n   data: [ 1, x ]\n", 5,
        "'x' in the data"},
-      {"real data in an integer matrix", "M: !!opencv-matrix\n   rows: 1\n   cols: 1\n   dt: i\n   data: [ 1.5 ]\n",
-       5, "an integer (dt: i)"},
-      {"multi-channel matrix", "M: !!opencv-matrix\n   rows: 1\n   cols: 1\n   dt: 3d\n", 4, "one channel"},
-      {"block data", matrix + "   data:\n      - 1\n", 5, "'data:' in the matrix 'M' (line 1) has no value"},
+      {"real data in an integer matrix",
+       "M: !!opencv-matrix\n   rows: 1\n   cols: 1\n   dt: i\n   data: [ 1.5 ]\n", 5,
+       "an integer (dt: i)"},
+      {"multi-channel matrix", "M: !!opencv-matrix\n   rows: 1\n   cols: 1\n   dt: 3d\n", 4,
+       "one channel"},
+      {"block data", matrix + "   data:\n      - 1\n", 5,
+       "'data:' in the matrix 'M' (line 1) has no value"},
       {"scalar data", matrix + "   data: 1\n", 5, "a list '[ ... ]' of numbers expected"},
-      {"rows without a value", "M: !!opencv-matrix\n   rows:\n", 2, "'rows:' in the matrix 'M' (line 1) has no value"},
+      {"rows without a value", "M: !!opencv-matrix\n   rows:\n", 2,
+       "'rows:' in the matrix 'M' (line 1) has no value"},
       {"duplicate key", "a: 1\na: 2\n", 2, "appears twice (first on line 1)"},
       {"second document", "a: 1\n---\nb: 2\n", 2, "second document"},
       {"content after the end", "a: 1\n...\nb: 2\n", 3, "after the document's end"},
@@ -237,23 +252,26 @@ TEST(OpenCvYamlTest, MalformedInputsNameTheFileTheLineAndTheProblem) {
   };
   for (const Malformed& c : cases) {
     SCOPED_TRACE(c.what);
-    const std::string message = testing::InputErrorMessage([&] { ParseOpenCvYaml(c.text, "bad.yml"); });
-    EXPECT_NE(message.find(fmt::format("bad.yml: line {}: ", c.line)), std::string::npos) << message;
+    const std::string message =
+        testing::InputErrorMessage([&] { ParseOpenCvYaml(c.text, "bad.yml"); });
+    EXPECT_NE(message.find(fmt::format("bad.yml: line {}: ", c.line)), std::string::npos)
+        << message;
     EXPECT_NE(message.find(c.problem), std::string::npos) << message;
   }
 }
 
 TEST(OpenCvYamlTest, MatricesUpToTheLimitAreRead) {
   const auto matrix_text = [](int rows, int cols, int64_t values) {
-    std::string text = fmt::format("M: !!opencv-matrix\n   rows: {}\n   cols: {}\n   dt: d\n   data: [ 0", rows, cols);
+    std::string text = fmt::format(
+        "M: !!opencv-matrix\n   rows: {}\n   cols: {}\n   dt: d\n   data: [ 0", rows, cols);
     text.reserve(text.size() + 3 * values);
     for (int64_t i = 1; i < values; ++i) text += i % 16 ? ", 0" : ",\n 0";
     return text + " ]\n";
   };
   const YamlDocument document = ParseOpenCvYaml(matrix_text(1000, 1000, 1'000'000), "big.yml");
   EXPECT_EQ(Get(document, "M").matrix.data.size(), 1'000'000u);
-  const std::string message =
-      testing::InputErrorMessage([&] { ParseOpenCvYaml(matrix_text(1000, 1001, 1'001'000), "big.yml"); });
+  const std::string message = testing::InputErrorMessage(
+      [&] { ParseOpenCvYaml(matrix_text(1000, 1001, 1'001'000), "big.yml"); });
   EXPECT_NE(message.find("more than 1000000 values"), std::string::npos) << message;
 }
 
@@ -269,13 +287,16 @@ TEST(OpenCvYamlTest, FuzzRegressionInputsAreHandledAtOnce) {
     std::ifstream in(file.path(), std::ios::binary);
     const std::string bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
     if (bytes.empty()) continue;
-    const size_t split = 1 + static_cast<size_t>(static_cast<unsigned char>(bytes[0])) * (bytes.size() - 1) / 255;
+    const size_t split =
+        1 + static_cast<size_t>(static_cast<unsigned char>(bytes[0])) * (bytes.size() - 1) / 255;
     const auto start = std::chrono::steady_clock::now();
-    for (const std::string_view half : {std::string_view(bytes).substr(1, split - 1), std::string_view(bytes).substr(split)}) {
+    for (const std::string_view half :
+         {std::string_view(bytes).substr(1, split - 1), std::string_view(bytes).substr(split)}) {
       try {
         ParseOpenCvYaml(half, "regression.yml");
       } catch (const InputError& e) {
-        EXPECT_NE(std::string(e.what()).find("regression.yml: line "), std::string::npos) << e.what();
+        EXPECT_NE(std::string(e.what()).find("regression.yml: line "), std::string::npos)
+            << e.what();
       }
     }
     // A hang guard, not a measurement: these took OpenCV forever.
@@ -291,7 +312,8 @@ TEST(OpenCvYamlTest, ReadsEasyMocapCalibrationsOfTheSharedData) {
   std::vector<fs::path> intri_files;
   if (fs::is_directory(root))
     for (const fs::directory_entry& entry : fs::recursive_directory_iterator(root))
-      if (entry.is_regular_file() && entry.path().filename() == "intri.yml") intri_files.push_back(entry.path());
+      if (entry.is_regular_file() && entry.path().filename() == "intri.yml")
+        intri_files.push_back(entry.path());
   if (intri_files.empty()) GTEST_SKIP() << "no EasyMocap intri.yml under " << root;
   for (const fs::path& intri : intri_files) {
     SCOPED_TRACE(intri.string());
@@ -305,7 +327,8 @@ TEST(OpenCvYamlTest, ReadsEasyMocapCalibrationsOfTheSharedData) {
       SCOPED_TRACE(key);
       ExpectMatrix(value, m, value.matrix.depth);
     }
-    if (fs::exists(intri.parent_path() / "extri.yml")) EXPECT_FALSE(ReadCameras(intri.parent_path()).empty());
+    if (fs::exists(intri.parent_path() / "extri.yml"))
+      EXPECT_FALSE(ReadCameras(intri.parent_path()).empty());
   }
 }
 

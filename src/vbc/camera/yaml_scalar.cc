@@ -37,17 +37,33 @@ std::string ReadDoubleQuoted(std::string_view* rest, const std::string& source, 
     }
     if (++i == s.size()) break;
     switch (s[i]) {
-      case '"': text += '"'; break;
-      case '\\': text += '\\'; break;
-      case '/': text += '/'; break;
-      case '\'': text += '\''; break;  // OpenCV writes a' as "a\'"
-      case 'n': text += '\n'; break;
-      case 't': text += '\t'; break;
-      case 'r': text += '\r'; break;
+      case '"':
+        text += '"';
+        break;
+      case '\\':
+        text += '\\';
+        break;
+      case '/':
+        text += '/';
+        break;
+      case '\'':
+        text += '\'';
+        break;  // OpenCV writes a' as "a\'"
+      case 'n':
+        text += '\n';
+        break;
+      case 't':
+        text += '\t';
+        break;
+      case 'r':
+        text += '\r';
+        break;
       default:
-        Fail(source, line, fmt::format("unknown escape '\\{}' in a quoted string: \\\", \\', \\\\, \\/, \\n, \\t or "
-                                       "\\r expected",
-                                       s[i]));
+        Fail(source, line,
+             fmt::format(
+                 "unknown escape '\\{}' in a quoted string: \\\", \\', \\\\, \\/, \\n, \\t or "
+                 "\\r expected",
+                 s[i]));
     }
   }
   Fail(source, line, "a string opened with '\"' is not closed on its line");
@@ -72,7 +88,8 @@ std::string ReadSingleQuoted(std::string_view* rest, const std::string& source, 
 }
 
 // Refuses a plain scalar that starts with one of YAML's indicators outside the subset.
-void CheckPlainStart(std::string_view s, ScalarContext context, const std::string& source, int line) {
+void CheckPlainStart(std::string_view s, ScalarContext context, const std::string& source,
+                     int line) {
   const char c = s[0];
   const bool before_blank = s.size() == 1 || IsBlank(s[1]);
   std::string what;
@@ -107,13 +124,16 @@ size_t PlainEnd(std::string_view s, ScalarContext context, const std::string& so
     const char c = s[i];
     if (c == '#' && i > 0 && IsBlank(s[i - 1])) return i;
     if (flow && (c == ',' || c == ']')) return i;
-    const bool at_end = i + 1 == s.size() || IsBlank(s[i + 1]) || (flow && (s[i + 1] == ',' || s[i + 1] == ']'));
+    const bool at_end =
+        i + 1 == s.size() || IsBlank(s[i + 1]) || (flow && (s[i + 1] == ',' || s[i + 1] == ']'));
     if (c == ':' && at_end)
-      Fail(source, line, fmt::format("'{}': a ': ' inside a value (a mapping) {}; quote the string",
-                                     Excerpt(s), kSubset));
+      Fail(source, line,
+           fmt::format("'{}': a ': ' inside a value (a mapping) {}; quote the string", Excerpt(s),
+                       kSubset));
     if (flow && (c == '[' || c == '{' || c == '}'))
-      Fail(source, line, fmt::format("'{}': a '{}' inside a list item (a nested collection) {}", Excerpt(s), c,
-                                     kSubset));
+      Fail(source, line,
+           fmt::format("'{}': a '{}' inside a list item (a nested collection) {}", Excerpt(s), c,
+                       kSubset));
   }
   return s.size();
 }
@@ -163,7 +183,8 @@ void ClassifyNumber(YamlScalar* scalar, const std::string& source) {
   const std::string_view digits = s[0] == '+' ? body : s;
   if (!real) {
     int64_t integer = 0;
-    const auto [end, error] = std::from_chars(digits.data(), digits.data() + digits.size(), integer);
+    const auto [end, error] =
+        std::from_chars(digits.data(), digits.data() + digits.size(), integer);
     if (error == std::errc() && end == digits.data() + digits.size()) {
       scalar->kind = YamlScalar::Kind::kInteger;
       scalar->integer = integer;
@@ -202,7 +223,8 @@ std::string Excerpt(std::string_view s) {
   return s.size() <= kMax ? std::string(s) : std::string(s.substr(0, kMax)) + "...";
 }
 
-YamlScalar ParseYamlScalar(std::string_view* rest, ScalarContext context, const std::string& source, int line) {
+YamlScalar ParseYamlScalar(std::string_view* rest, ScalarContext context, const std::string& source,
+                           int line) {
   YamlScalar scalar;
   scalar.line = line;
   const char first = (*rest)[0];
