@@ -1,5 +1,6 @@
 #include "vbc/exe/command_helpers.h"
 
+#include <iostream>
 #include <sstream>
 
 #include <fmt/format.h>
@@ -8,6 +9,14 @@
 #include "vbc/util/exception.h"
 
 namespace vbc {
+
+void PrintJsonOrText(bool json, const Json& j, const std::string& text) {
+  if (json) {
+    std::cout << j.dump(2) << "\n";
+  } else {
+    std::cout << text;
+  }
+}
 
 CameraPath PresetCameraPath(const std::string& preset, const Vec3d& centre, double radius, double height,
                             double duration_s, double fov_deg, FixedPathOptions fixed, OrbitPathOptions orbit,

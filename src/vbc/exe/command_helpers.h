@@ -13,6 +13,14 @@
 
 namespace vbc {
 
+// `--json`: `j` as indented JSON and a newline on stdout, else `text` as it is.
+void PrintJsonOrText(bool json, const Json& j, const std::string& text);
+// The same for a summary or report with ToJson() and ToText().
+template <typename Summary>
+void PrintSummary(bool json, const Summary& summary) {
+  PrintJsonOrText(json, summary.ToJson(), summary.ToText());
+}
+
 // `vbc camera path --preset P`: the preset's path around `centre` (world, metres) at `radius`
 // (dolly: its start distance), the camera at `height` above the floor, over `duration_s` (orbit:
 // one turn), with `fov_deg`; the option structs give the rest. InputError for a keyframe preset.

@@ -61,18 +61,6 @@
 namespace fs = std::filesystem;
 using namespace vbc;
 
-namespace {
-
-void PrintJsonOrText(bool json, const Json& j, const std::string& text) {
-  if (json) {
-    std::cout << j.dump(2) << "\n";
-  } else {
-    std::cout << text;
-  }
-}
-
-}  // namespace
-
 int main(int argc, char** argv) {
   CLI::App app{"vbc: video-based characters. Photo-realistic video of a captured actor performing new "
                "motions from new viewpoints, assembled from a multi-view video database (Xu et al. 2011)."};
@@ -780,14 +768,13 @@ int main(int argc, char** argv) {
       }
       VBC_LOG_INFO("wrote {} camera(s) to {}", cameras.size(), out_file);
     } else if (*slurm_status) {
-      const Json status = SlurmStatus(out_file);
-      PrintJsonOrText(json, status, SlurmStatusText(status));
+      return SlurmStatusCommand({out_file, json});
     } else if (*slurm_cmd) {
       for (CLI::App* c : slurm_runs) {
         if (!*c) continue;
         slurm_options.kind = SlurmKindFromName(c->get_name());
         slurm_options.args = c->remaining();
-        std::cout << SubmitSlurm(slurm_options).ToText();
+        return SlurmSubmitCommand(slurm_options);
       }
     } else if (*calib_info) {
       const std::vector<Camera> cameras = ReadCameras(calib_in);

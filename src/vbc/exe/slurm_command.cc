@@ -3,10 +3,12 @@
 #include <fmt/format.h>
 
 #include <cstdio>
+#include <iostream>
 #include <unistd.h>
 
 #include "vbc/database/catalog.h"
 #include "vbc/database/shard.h"
+#include "vbc/exe/command_helpers.h"
 #include "vbc/synthesis/synth_shards.h"
 #include "vbc/util/atomic_file.h"
 #include "vbc/util/exception.h"
@@ -222,6 +224,17 @@ std::string SlurmStatusText(const Json& status) {
   for (size_t i = 0; i < status["shards"].size(); ++i)
     s += fmt::format("  shard {}/{}: {}\n", i, status["tasks"].get<int>(), status["shards"][i].get<std::string>());
   return s;
+}
+
+int SlurmSubmitCommand(const SlurmOptions& options) {
+  std::cout << SubmitSlurm(options).ToText();
+  return 0;
+}
+
+int SlurmStatusCommand(const SlurmStatusArgs& args) {
+  const Json status = SlurmStatus(args.target);
+  PrintJsonOrText(args.json, status, SlurmStatusText(status));
+  return 0;
 }
 
 }  // namespace vbc

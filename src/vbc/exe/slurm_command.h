@@ -51,4 +51,14 @@ SlurmSubmission SubmitSlurm(const SlurmOptions& options);
 Json SlurmStatus(const std::filesystem::path& target);
 std::string SlurmStatusText(const Json& status);
 
+// `vbc slurm capture|track|segment|synth`: submits (or with dry_run writes) and prints the jobs.
+int SlurmSubmitCommand(const SlurmOptions& options);
+
+struct SlurmStatusArgs {
+  std::string target;  // the run's database or synth output folder
+  bool json = false;
+};
+// `vbc slurm status TARGET`: prints the run's progress.
+int SlurmStatusCommand(const SlurmStatusArgs& args);
+
 }  // namespace vbc
