@@ -22,25 +22,28 @@ int ActorBuildCommand(const ActorBuildArgs& args) {
   ActorBuildSummary summary;
   Actor actor;
   if (args.sample) {
-    if (!args.mesh_file.empty() || !args.joints_file.empty()) throw InputError("--sample builds the sample actor; drop --mesh/--joints");
+    if (!args.mesh_file.empty() || !args.joints_file.empty())
+      throw InputError("--sample builds the sample actor; drop --mesh/--joints");
     VBC_LOG_INFO("building the sample actor from {}", args.sample_options.mesh_file.string());
     actor = BuildSampleActor(args.sample_options, &summary);
   } else {
-    if (args.mesh_file.empty() || args.joints_file.empty()) throw InputError("actor build needs --sample, or both --mesh and --joints");
+    if (args.mesh_file.empty() || args.joints_file.empty())
+      throw InputError("actor build needs --sample, or both --mesh and --joints");
     ActorBuildOptions options = args.sample_options.build;
     actor = BuildActorFromMesh(options, args.mesh_file, args.joints_file, &summary);
   }
   SaveActorGlb(actor, args.output);
   VBC_LOG_INFO("bone heat: {}", summary.bone_heat.ToString());
-  VBC_LOG_INFO("wrote {} ({} vertices, {} joints) in {:.1f} s", args.output, actor.mesh.num_vertices(),
-               actor.skeleton.num_joints(), timer.ElapsedSeconds());
+  VBC_LOG_INFO("wrote {} ({} vertices, {} joints) in {:.1f} s", args.output,
+               actor.mesh.num_vertices(), actor.skeleton.num_joints(), timer.ElapsedSeconds());
   return 0;
 }
 
 int ActorImportCommand(const ActorImportArgs& args) {
   const Actor actor = ImportRiggedActor(args.import, args.file);
   SaveActorGlb(actor, args.output);
-  VBC_LOG_INFO("wrote {} ({} vertices, {} joints)", args.output, actor.mesh.num_vertices(), actor.skeleton.num_joints());
+  VBC_LOG_INFO("wrote {} ({} vertices, {} joints)", args.output, actor.mesh.num_vertices(),
+               actor.skeleton.num_joints());
   return 0;
 }
 
@@ -65,7 +68,8 @@ int MotionInfoCommand(const MotionInfoArgs& args) {
 int MotionRetargetCommand(const MotionRetargetArgs& args) {
   const Actor actor = LoadActor(args.actor_file);
   RetargetSummary summary;
-  const Motion motion = LoadMotionForActor(actor, args.motion_file, args.joint_map, args.fps, args.frames, &summary);
+  const Motion motion =
+      LoadMotionForActor(actor, args.motion_file, args.joint_map, args.fps, args.frames, &summary);
   if (fs::path(args.output).extension() == ".json") {
     WriteJsonFile(args.output, summary.ToJson());
   } else {
@@ -80,7 +84,8 @@ int PreviewCommand(const PreviewArgs& args) {
   Timer timer;
   const Actor actor = LoadActor(args.actor_file);
   RetargetSummary retarget_summary;
-  const Motion motion = LoadMotionForActor(actor, args.motion_file, args.joint_map, args.fps, "", &retarget_summary);
+  const Motion motion =
+      LoadMotionForActor(actor, args.motion_file, args.joint_map, args.fps, "", &retarget_summary);
   PreviewOptions options = args.preview;
   options.view = PreviewViewFromString(args.view);
   options.shading = PreviewShadingFromString(args.shading);
@@ -89,8 +94,9 @@ int PreviewCommand(const PreviewArgs& args) {
   PreviewSummary summary;
   const cv::Mat sheet = RenderPreviewSheet(options, actor, motion, &summary);
   WriteImage(args.output, sheet);
-  VBC_LOG_INFO("wrote {} ({} frames of {}; lowest vertex at {:.3f} m) in {:.1f} s", args.output, summary.cells,
-               motion.num_frames(), summary.min_vertex_height_m, timer.ElapsedSeconds());
+  VBC_LOG_INFO("wrote {} ({} frames of {}; lowest vertex at {:.3f} m) in {:.1f} s", args.output,
+               summary.cells, motion.num_frames(), summary.min_vertex_height_m,
+               timer.ElapsedSeconds());
   return 0;
 }
 

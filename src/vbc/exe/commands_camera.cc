@@ -10,9 +10,9 @@ namespace vbc {
 namespace fs = std::filesystem;
 
 int CameraPathCommand(const CameraPathArgs& args) {
-  const CameraPath path =
-      PresetCameraPath(args.preset, Vec3d(args.center[0], args.center[1], args.center[2]), args.radius, args.height,
-                       args.duration, args.fov, args.fixed, args.orbit, args.dolly);
+  const CameraPath path = PresetCameraPath(
+      args.preset, Vec3d(args.center[0], args.center[1], args.center[2]), args.radius, args.height,
+      args.duration, args.fov, args.fixed, args.orbit, args.dolly);
   WriteCameraPath(args.output, path);
   VBC_LOG_INFO("wrote {}", args.output);
   return 0;
@@ -23,7 +23,8 @@ int CameraConvertCommand(const CameraConvertArgs& args) {
   if (fs::path(args.output).extension() == ".json") {
     WriteCamerasJson(args.output, cameras);
   } else {
-    WriteCamerasEasyMocap(cameras, fs::path(args.output) / "intri.yml", fs::path(args.output) / "extri.yml");
+    WriteCamerasEasyMocap(cameras, fs::path(args.output) / "intri.yml",
+                          fs::path(args.output) / "extri.yml");
   }
   VBC_LOG_INFO("wrote {} camera(s) to {}", cameras.size(), args.output);
   return 0;

@@ -10,13 +10,13 @@
 namespace vbc {
 
 struct CameraPathArgs {
-  std::string preset = "orbit";              // --preset: fixed, orbit or dolly
-  std::vector<double> center = {0, 1.0, 0};  // --center x y z, metres
+  std::string preset = "orbit";                                 // --preset: fixed, orbit or dolly
+  std::vector<double> center = {0, 1.0, 0};                     // --center x y z, metres
   double radius = 3.5, height = 1.4, duration = 4.0, fov = 40;  // metres, metres, seconds, degrees
   FixedPathOptions fixed;
   OrbitPathOptions orbit;
   DollyPathOptions dolly;
-  std::string output;                        // -o: the camera path (.json)
+  std::string output;  // -o: the camera path (.json)
 };
 int CameraPathCommand(const CameraPathArgs& args);
 
@@ -27,7 +27,7 @@ struct CameraConvertArgs {
 int CameraConvertCommand(const CameraConvertArgs& args);
 
 struct CameraInfoArgs {
-  std::string input;   // cameras.json, intri.yml or a folder
+  std::string input;  // cameras.json, intri.yml or a folder
   bool json = false;
 };
 int CameraInfoCommand(const CameraInfoArgs& args);

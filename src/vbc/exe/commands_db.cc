@@ -55,7 +55,8 @@ int DbSegmentCommand(const DbSegmentArgs& args) {
 }
 
 int DbExportCommand(const DbExportArgs& args) {
-  std::cout << ExportDatabase(args.export_options, args.database, args.output).ToJson().dump(2) << "\n";
+  std::cout << ExportDatabase(args.export_options, args.database, args.output).ToJson().dump(2)
+            << "\n";
   return 0;
 }
 
@@ -70,7 +71,8 @@ int DbPosesCommand(const DbPosesArgs& args) {
 int DbOverlayCommand(const DbOverlayArgs& args) {
   OverlayOptions options = args.overlay;
   options.frames = args.frames;
-  for (const fs::path& p : WriteTrackingOverlays(options, args.database, args.output)) std::cout << p.string() << "\n";
+  for (const fs::path& p : WriteTrackingOverlays(options, args.database, args.output))
+    std::cout << p.string() << "\n";
   return 0;
 }
 

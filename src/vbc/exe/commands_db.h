@@ -23,17 +23,17 @@ int DbInfoCommand(const DbInfoArgs& args);
 
 struct DbVerifyArgs {
   std::string database;
-  bool presence_only = false;     // --presence-only: files exist, not decoded
+  bool presence_only = false;  // --presence-only: files exist, not decoded
   bool json = false;
 };
 // Exits 1 when the report finds a problem.
 int DbVerifyCommand(const DbVerifyArgs& args);
 
 struct DbImportArgs {
-  ImportOptions capture;          // calibration, images, masks, plates, frames, ...
-  std::string keypoints;          // --keypoints folder
+  ImportOptions capture;             // calibration, images, masks, plates, frames, ...
+  std::string keypoints;             // --keypoints folder
   std::string image_format = "png";  // --format
-  std::string output;             // -o: the database folder
+  std::string output;                // -o: the database folder
 };
 int DbImportCommand(const DbImportArgs& args);
 
@@ -47,8 +47,8 @@ int DbMergeCommand(const DbMergeArgs& args);
 struct DbSegmentArgs {
   std::string database;
   SegmentDatabaseOptions segment;
-  std::string prior = "auto";     // --prior: auto, on, off
-  std::string shard;              // --shard I/N
+  std::string prior = "auto";  // --prior: auto, on, off
+  std::string shard;           // --shard I/N
   bool json = false;
 };
 int DbSegmentCommand(const DbSegmentArgs& args);
@@ -56,7 +56,7 @@ int DbSegmentCommand(const DbSegmentArgs& args);
 struct DbExportArgs {
   std::string database;
   ExportOptions export_options;
-  std::string output;             // -o: a folder that does not exist yet
+  std::string output;  // -o: a folder that does not exist yet
 };
 int DbExportCommand(const DbExportArgs& args);
 
@@ -70,9 +70,9 @@ int DbPosesCommand(const DbPosesArgs& args);
 
 struct DbOverlayArgs {
   std::string database;
-  OverlayOptions overlay;         // sequence, tile height, true pose, full frame
-  std::string frames;             // --frames a:b:step
-  std::string output;             // -o: the folder of PNGs
+  OverlayOptions overlay;  // sequence, tile height, true pose, full frame
+  std::string frames;      // --frames a:b:step
+  std::string output;      // -o: the folder of PNGs
 };
 int DbOverlayCommand(const DbOverlayArgs& args);
 
@@ -84,10 +84,10 @@ struct DbCheckTrackingArgs {
 int DbCheckTrackingCommand(const DbCheckTrackingArgs& args);
 
 struct TrackArgs {
-  std::string database;           // --db
+  std::string database;  // --db
   TrackDatabaseOptions track;
-  std::string shard;              // --shard I/N
-  bool errors = false;            // --errors: joint errors against the true poses afterwards
+  std::string shard;    // --shard I/N
+  bool errors = false;  // --errors: joint errors against the true poses afterwards
   bool json = false;
 };
 int TrackCommand(const TrackArgs& args);

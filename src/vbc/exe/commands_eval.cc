@@ -13,7 +13,8 @@ namespace fs = std::filesystem;
 
 int EvalCommand(const EvalArgs& args) {
   if (args.results.empty() || args.truth.empty() || args.output.empty())
-    throw InputError("", "vbc eval", "--result, --truth and -o are required (or vbc eval holdout ...)");
+    throw InputError("", "vbc eval",
+                     "--result, --truth and -o are required (or vbc eval holdout ...)");
   const EvalSummary summary = RunEvalCommand(args.eval, args.results, args.truth, args.output);
   std::cout << EvalSummaryText(summary);
   return 0;
@@ -37,9 +38,10 @@ int ReportCommand(const ReportArgs& args) {
   const ReportSummary summary = WriteReport(options, inputs, args.output);
   for (const std::string& note : summary.notes) VBC_LOG_WARN("report: {}", note);
   std::string frames_text;
-  for (const int f : summary.frames) frames_text += (frames_text.empty() ? "" : ",") + std::to_string(f);
-  VBC_LOG_INFO("wrote {} ({:.1f} MB, {} images, frames {}) in {:.1f} s", summary.file.string(), summary.bytes / 1e6,
-               summary.images, frames_text, summary.seconds);
+  for (const int f : summary.frames)
+    frames_text += (frames_text.empty() ? "" : ",") + std::to_string(f);
+  VBC_LOG_INFO("wrote {} ({:.1f} MB, {} images, frames {}) in {:.1f} s", summary.file.string(),
+               summary.bytes / 1e6, summary.images, frames_text, summary.seconds);
   return 0;
 }
 

@@ -17,7 +17,7 @@ struct EvalArgs {
   std::vector<std::string> results;  // --result name=FOLDER, repeatable
   std::string truth;                 // --truth
   EvalOptions eval;
-  std::string output;                // -o
+  std::string output;  // -o
 };
 // InputError unless --result, --truth and -o are all given.
 int EvalCommand(const EvalArgs& args);
@@ -35,11 +35,11 @@ struct ReportArgs {
 int ReportCommand(const ReportArgs& args);
 
 struct CompareArgs {
-  CompareVideoOptions compare;       // fps, tile scale
-  std::vector<std::string> inputs;   // --input label=FOLDER, repeatable
-  std::string crop;                  // --crop WxH+X+Y
-  int frame = -1;                    // --frame: one image of this frame instead of the video
-  std::string output;                // -o
+  CompareVideoOptions compare;      // fps, tile scale
+  std::vector<std::string> inputs;  // --input label=FOLDER, repeatable
+  std::string crop;                 // --crop WxH+X+Y
+  int frame = -1;                   // --frame: one image of this frame instead of the video
+  std::string output;               // -o
 };
 int CompareCommand(const CompareArgs& args);
 

@@ -25,8 +25,9 @@ int QueryCreateCommand(const QueryCreateArgs& args) {
   const Query query = CreateQuery(options, actor, args.motion_file, args.camera_path);
   WriteQuery(args.output, query);
   const QueryEvaluation eval = EvaluateQuery(query, actor);
-  VBC_LOG_INFO("wrote {}: {} frames at {:g} fps, {}x{}, camera {}{}", args.output, eval.frames.size(), query.fps, w,
-               h, args.camera_path, eval.camera_path_held ? " (the path ends early: its last pose is held)" : "");
+  VBC_LOG_INFO("wrote {}: {} frames at {:g} fps, {}x{}, camera {}{}", args.output,
+               eval.frames.size(), query.fps, w, h, args.camera_path,
+               eval.camera_path_held ? " (the path ends early: its last pose is held)" : "");
   return 0;
 }
 
@@ -40,9 +41,10 @@ int StudioCaptureCommand(const StudioCaptureArgs& args) {
   if (!args.shard.empty()) options.shard = ParseShardSpec(args.shard);
   const CaptureSummary summary = CaptureDatabase(options, actor, args.output);
   std::cout << "capture: " << summary.ToText() << "\n";
-  const Database db = Database::Open(options.shard.sharded() ? ShardFolder(args.output, ShardKind::kCapture, options.shard)
-                                                             : fs::path(args.output),
-                                     /*read_only=*/true);
+  const Database db = Database::Open(
+      options.shard.sharded() ? ShardFolder(args.output, ShardKind::kCapture, options.shard)
+                              : fs::path(args.output),
+      /*read_only=*/true);
   std::cout << DatabaseInfoText(db);
   return 0;
 }
@@ -52,10 +54,12 @@ int StudioRenderCommand(const StudioRenderArgs& args) {
   options.write_video = !args.no_video;
   const Actor actor = LoadActor(args.actor_file);
   options.query_dir = fs::absolute(args.query_file).parent_path();
-  const GroundTruthSummary summary = RenderGroundTruth(options, actor, ReadQuery(args.query_file), args.output);
-  VBC_LOG_INFO("wrote {} ground-truth frames ({}x{}) to {} ({:.1f} ms/frame){}", summary.frames, summary.width,
-               summary.height, args.output, summary.ms_per_frame,
-               summary.camera_path_held ? "; the camera path ends early and holds its last pose" : "");
+  const GroundTruthSummary summary =
+      RenderGroundTruth(options, actor, ReadQuery(args.query_file), args.output);
+  VBC_LOG_INFO(
+      "wrote {} ground-truth frames ({}x{}) to {} ({:.1f} ms/frame){}", summary.frames,
+      summary.width, summary.height, args.output, summary.ms_per_frame,
+      summary.camera_path_held ? "; the camera path ends early and holds its last pose" : "");
   return 0;
 }
 

@@ -37,7 +37,8 @@ SynthCommandOptions EffectiveSynthOptions(const SynthArgs& args, int threads) {
 int SynthesizeAndLog(const SynthCommandOptions& options) {
   const Json summary = RunSynth(options);
   VBC_LOG_INFO("wrote {} frames ({}) to {} ({:.1f} ms/frame)", summary["frames"].get<int>(),
-               summary["mode"].get<std::string>(), options.output.string(), summary["ms_per_frame"].get<double>());
+               summary["mode"].get<std::string>(), options.output.string(),
+               summary["ms_per_frame"].get<double>());
   return 0;
 }
 
@@ -49,9 +50,11 @@ int RetrieveCommand(const RetrieveArgs& args, int threads) {
   options.retrieval.blend_holds = !args.no_blend_holds;
   const Plan plan = RunRetrieve(options);
   std::cout << PlanText(plan, false);
-  VBC_LOG_INFO("wrote {}: {} frames, {} sequence-to-sequence, {} frame-to-sequence, {} sequences, {:.3f} ms/frame",
-               options.output.string(), plan.num_frames(), plan.NumSequenceFrames(), plan.NumFrameToSequenceFrames(),
-               plan.sequences.size(), plan.run.ms_per_frame.value_or(0));
+  VBC_LOG_INFO(
+      "wrote {}: {} frames, {} sequence-to-sequence, {} frame-to-sequence, {} sequences, {:.3f} "
+      "ms/frame",
+      options.output.string(), plan.num_frames(), plan.NumSequenceFrames(),
+      plan.NumFrameToSequenceFrames(), plan.sequences.size(), plan.run.ms_per_frame.value_or(0));
   return 0;
 }
 
@@ -73,7 +76,8 @@ int SynthCommand(const SynthArgs& args, int threads) {
     return 0;
   }
   SynthCommandOptions options = EffectiveSynthOptions(args, threads);
-  if (options.plan.empty()) throw InputError("vbc synth: --plan is required (or --assemble -o OUT)");
+  if (options.plan.empty())
+    throw InputError("vbc synth: --plan is required (or --assemble -o OUT)");
   if (!args.shard.empty()) options.shard = ParseShardSpec(args.shard);
   return SynthesizeAndLog(options);
 }

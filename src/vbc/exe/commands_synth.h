@@ -18,30 +18,31 @@ int RetrieveCommand(const RetrieveArgs& args, int threads);
 
 struct PlanShowArgs {
   std::string plan;
-  bool per_frame = false;           // --frames: one line per target frame
+  bool per_frame = false;  // --frames: one line per target frame
   bool json = false;
-  std::string output;               // -o: the timeline picture (empty: none)
+  std::string output;  // -o: the timeline picture (empty: none)
 };
 int PlanShowCommand(const PlanShowArgs& args);
 
 // The synthesis options of `vbc synth` and `vbc run`.
 struct SynthArgs {
-  SynthCommandOptions synth;        // plan, database, actor, output, background, frames, ...
-  std::string mode = "full";        // --mode
-  std::string options_file;         // --options: tuning options (JSON)
+  SynthCommandOptions synth;  // plan, database, actor, output, background, frames, ...
+  std::string mode = "full";  // --mode
+  std::string options_file;   // --options: tuning options (JSON)
   // The switches; they override the options file.
-  bool no_color_adjust = false, no_temporal_blend = false, transition_flow = false, no_color_match = false,
-       no_head = false, no_relight = false, no_part_lighting = false, debug_layers = false, no_video = false;
-  std::string shard;                // --shard I/N (vbc synth only)
-  bool assemble = false;            // --assemble (vbc synth only)
+  bool no_color_adjust = false, no_temporal_blend = false, transition_flow = false,
+       no_color_match = false, no_head = false, no_relight = false, no_part_lighting = false,
+       debug_layers = false, no_video = false;
+  std::string shard;      // --shard I/N (vbc synth only)
+  bool assemble = false;  // --assemble (vbc synth only)
 };
 int SynthCommand(const SynthArgs& args, int threads);
 
 struct RunArgs {
-  SynthArgs synth;                  // without plan, shard and assemble
+  SynthArgs synth;                     // without plan, shard and assemble
   std::string database, query, actor;  // --db, --query, --actor
   RetrievalOptions retrieval;
-  bool no_blend_holds = false;      // --no-blend-holds
+  bool no_blend_holds = false;  // --no-blend-holds
 };
 int RunCommand(const RunArgs& args, int threads);
 
