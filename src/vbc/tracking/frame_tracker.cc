@@ -33,6 +33,9 @@ void TrackerOptions::Check() const {
   non_negative(limb_search_drop, "limb_search_drop");
   non_negative(limb_search_margin, "limb_search_margin");
   non_negative(recover_margin, "recover_margin");
+  non_negative(revise_iou_tie, "revise_iou_tie");
+  if (!(revise_colour_gain >= 0 && revise_colour_gain < 1))
+    VBC_THROW_INPUT("tracker option revise_colour_gain = {} must be in [0, 1)", revise_colour_gain);
   positive(colour_sigma, "colour_sigma");
   positive(colour_huber, "colour_huber");
   non_negative(colour_blur_px, "colour_blur_px");

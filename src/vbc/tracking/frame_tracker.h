@@ -64,6 +64,12 @@ struct TrackerOptions {
                                     // when that is lower) is re-initialized
   double recover_margin = 0.2;      // see recover_iou, >= 0
   bool backward_pass = true;        // fit the sequence again from its end, keep the better fits
+  double revise_iou_tie = 0.003;    // the backward pass's refit within this mean silhouette IoU
+                                    // below the kept fit is a tie, broken by the colours: the fit
+                                    // whose surface colours differ less from the sequence's
+                                    // appearance model (by revise_colour_gain) is kept; >= 0
+  double revise_colour_gain = 0.05; // see revise_iou_tie: the relative drop of the mean colour
+                                    // difference that breaks a tie, [0, 1)
   int search_orientations = 8;      // root orientations tried by the global search, >= 1
   int min_cameras = 2;              // cameras that must see the actor for a time step to be tracked
   int min_markers = 4;              // ... or 3D markers it must have (tracked from them alone), >= 1

@@ -158,6 +158,32 @@ void SearchLastFrameAgain(const FrameTracker& tracker, const FrameObservation& o
   kept->confidence = kept->fit.mean_iou;
 }
 
+// Whether the backward pass's refit `again` replaces the kept fit of the same time step: it
+// explains the silhouettes better, or as well (within revise_iou_tie) and its surface colours
+// agree better with what the sequence has shown of the surface. Silhouettes alone leave a
+// forearm in front of the body ambiguous, and a first time step's colours, learned from its own
+// fit, cannot correct that fit; the appearance model after a whole pass can.
+bool Revises(const FrameTracker& tracker, const FrameObservation& observation, const PassState& state,
+             const TrackedFrame& kept, const TrackedFrame& again, std::string* why) {
+  const TrackerOptions& options = tracker.options();
+  if (again.fit.mean_iou > kept.fit.mean_iou + 1e-3) {
+    *why = fmt::format("silhouette IoU {:.3f} ({}) -> {:.3f} fitted from the next time step", kept.fit.mean_iou,
+                       FrameStatusName(kept.status), again.fit.mean_iou);
+    return true;
+  }
+  if (again.fit.mean_iou < kept.fit.mean_iou - options.revise_iou_tie || state.colours.empty() ||
+      observation.CamerasWithMasks() == 0)
+    return false;
+  const double kept_mismatch = ColourMismatch(tracker, observation, kept.fit.pose, state.colours);
+  const double again_mismatch = ColourMismatch(tracker, observation, again.fit.pose, state.colours);
+  if (kept_mismatch < 0 || again_mismatch < 0 || again_mismatch > (1 - options.revise_colour_gain) * kept_mismatch)
+    return false;
+  *why = fmt::format("silhouette IoU {:.3f} ({}) -> {:.3f} fitted from the next time step, colour difference "
+                     "{:.4f} -> {:.4f}", kept.fit.mean_iou, FrameStatusName(kept.status), again.fit.mean_iou,
+                     kept_mismatch, again_mismatch);
+  return true;
+}
+
 }  // namespace
 
 std::vector<TrackedFrame> TrackSequence(const FrameTracker& tracker, int num_frames,
@@ -203,9 +229,8 @@ std::vector<TrackedFrame> TrackSequence(const FrameTracker& tracker, int num_fra
     } else {
       FrameObservation observation = source(f);
       TrackedFrame again = Step(tracker, f, observation, backward);
-      if (again.fit.mean_iou > kept.fit.mean_iou + 1e-3) {
-        again.note = fmt::format("silhouette IoU {:.3f} ({}) -> {:.3f} fitted from the next time step",
-                                 kept.fit.mean_iou, FrameStatusName(kept.status), again.fit.mean_iou);
+      if (std::string why; Revises(tracker, observation, backward, kept, again, &why)) {
+        again.note = std::move(why);
         again.status = FrameStatus::kRevised;
         again.confidence = again.fit.mean_iou;
         again.seconds = kept.seconds;

@@ -7,7 +7,9 @@
 // margin): a template fitted to a real person explains his masks less well than the studio's
 // own actor does its renderings, and that is no reason to search every time step. Then, unless
 // TrackerOptions::backward_pass is off, the sequence is fitted again from its last time step
-// backwards, each time step from the one after it, keeping the better fit of the two.
+// backwards, each time step from the one after it, keeping the better fit of the two: the one
+// that explains the silhouettes better, or, when they tie, whose surface colours agree better with
+// the appearance model the whole forward pass has learned.
 #pragma once
 
 #include <functional>

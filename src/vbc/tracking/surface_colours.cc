@@ -97,6 +97,34 @@ SurfaceColours ObserveSurfaceColours(const FrameTracker& tracker,
   return out;
 }
 
+double ColourMismatch(const FrameTracker& tracker, const FrameObservation& observation, const Pose& pose,
+                      const SurfaceColours& reference) {
+  if (reference.empty()) return -1;
+  const Actor& actor = tracker.actor();
+  const int num_cameras = static_cast<int>(tracker.cameras().size());
+  std::vector<Vec3f> positions;
+  SkinMesh(actor.mesh.positions, {}, actor.weights, SkinningTransforms(actor.skeleton, pose), &positions, nullptr);
+  std::vector<double> sum(num_cameras, 0);
+  std::vector<int> count(num_cameras, 0);
+  ParallelFor(num_cameras, [&](int64_t c) {
+    if (observation.colour.size() <= static_cast<size_t>(c) || observation.colour[c].empty()) return;
+    const RasterBuffers buffers = RasterizeDepth(tracker.cameras()[c], positions, actor.mesh.faces);
+    for (const ColourSample& s : tracker.VisibleColourSamples(static_cast<int>(c), positions, buffers, reference)) {
+      Vec2d pixel;
+      Vec3d colour;
+      if (!tracker.cameras()[c].Project(positions[s.vertex].cast<double>(), &pixel) ||
+          !SampleColour(observation.colour[c], pixel, &colour, nullptr))
+        continue;
+      sum[c] += (colour.cast<float>() - s.reference).cwiseAbs().maxCoeff();
+      ++count[c];
+    }
+  });
+  double total = 0;
+  int n = 0;
+  for (int c = 0; c < num_cameras; ++c) total += sum[c], n += count[c];
+  return n > 0 ? total / n : -1;
+}
+
 void UpdateSurfaceColours(const SurfaceColours& observed, double rate, double max_change,
                           SurfaceColours* model) {
   VBC_CHECK(rate > 0 && rate <= 1);

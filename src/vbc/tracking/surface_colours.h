@@ -41,6 +41,14 @@ SurfaceColours ObserveSurfaceColours(const FrameTracker& tracker,
 void UpdateSurfaceColours(const SurfaceColours& observed, double rate, double max_change,
                           SurfaceColours* model);
 
+// How far `pose`'s surface lies from the appearance model `reference` in the images: the mean
+// over every camera with a colour image and every vertex known in `reference` the camera sees
+// (depth test) of the largest per-channel difference between its image colour and its reference
+// colour; -1 when no camera sees a known vertex. A limb fitted to the wrong place shows what lies
+// there (shirt, floor) instead of its own colour.
+double ColourMismatch(const FrameTracker& tracker, const FrameObservation& observation, const Pose& pose,
+                      const SurfaceColours& reference);
+
 // Bilinear colour of a CV_32FC3 image at `pixel` and its derivative (3 x 2); false outside.
 bool SampleColour(const cv::Mat& image, const Vec2d& pixel, Vec3d* colour,
                   Eigen::Matrix<double, 3, 2>* gradient);

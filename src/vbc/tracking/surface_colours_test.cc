@@ -7,6 +7,7 @@
 
 #include <algorithm>
 #include <cstdio>
+#include <memory>
 #include <random>
 
 #include "vbc/tracking/energy_terms.h"
@@ -121,7 +122,54 @@ TEST(SurfaceColours, UpdateFollowsAgreeingColoursAndKeepsDisagreeingOnes) {
   EXPECT_EQ(empty.NumKnown(), 3);
 }
 
-class ColourTermTest : public WithSampleActor {};
+class ColourTermTest : public WithSampleActor {
+ protected:
+  // `punch` frame 12 filmed by a ring of 8 cameras with the body parts' colours (blurred by
+  // 2 px), and the appearance model learned at the true pose.
+  void FilmPunch() {
+    cameras_ = RingCameras(8, 640, 480);
+    tracker_ = std::make_unique<FrameTracker>(TrackerOptions{}, *actor_, cameras_);
+    truth_ = BuiltinOnActor(*actor_, "punch").frames[12];
+    observation_ = ColourObservation(*actor_, cameras_, truth_, 2.0);
+    model_ = ObserveSurfaceColours(*tracker_, observation_, truth_, 0.15);
+  }
+  // The true pose's parameters with the right elbow bent by `bend` rad (within its limits).
+  std::vector<double> ElbowBent(double bend) const {
+    const PoseParameterization& param = tracker_->parameterization();
+    const int elbow = param.block_of_joint[actor_->canonical_joints[static_cast<int>(CanonicalJoint::kRightElbow)]];
+    EXPECT_GE(elbow, 0);
+    std::vector<double> x = ParametersFromPose(param, truth_);
+    x[PoseParameterization::RotationOffset(elbow)] += bend;
+    ClampToLimits(param, &x);
+    return x;
+  }
+  Pose PoseOf(const std::vector<double>& x) const {
+    return PoseFromParameters(tracker_->parameterization(), x.data(), tracker_->base());
+  }
+
+  std::vector<Camera> cameras_;
+  std::unique_ptr<FrameTracker> tracker_;
+  Pose truth_;
+  FrameObservation observation_;
+  SurfaceColours model_;
+};
+
+// What the backward pass's tie-break reads: a forearm fitted to the wrong place shows colours
+// that differ from the appearance model learned at the true pose.
+TEST_F(ColourTermTest, AMovedForearmMismatchesTheAppearanceModel) {
+  FilmPunch();
+  const double at_truth = ColourMismatch(*tracker_, observation_, truth_, model_);
+  EXPECT_GE(at_truth, 0);
+  EXPECT_LT(at_truth, 0.05);  // each camera's blurred colour against the cameras' median
+  EXPECT_EQ(ColourMismatch(*tracker_, observation_, truth_, SurfaceColours{}), -1);
+  for (double bend : {-0.5, 0.5}) {
+    const double mismatch = ColourMismatch(*tracker_, observation_, PoseOf(ElbowBent(bend)), model_);
+    std::printf("colour mismatch: true pose %.4f, elbow bent by %+.1f rad %.4f\n", at_truth, bend, mismatch);
+    // The tie-break of the backward pass (TrackerOptions::revise_colour_gain) prefers the truth:
+    // the forearm is a few percent of the vertices the cameras see.
+    EXPECT_GT((1 - TrackerOptions{}.revise_colour_gain) * mismatch, at_truth) << "elbow bent by " << bend;
+  }
+}
 
 TEST_F(ColourTermTest, CamerasAgreeOnTheSurfaceAtTheTruePose) {
   const Actor& actor = *actor_;
@@ -196,33 +244,20 @@ TEST_F(ColourTermTest, JacobiansMatchFiniteDifferences) {
 }
 
 TEST_F(ColourTermTest, PrefersTheTrueForearmToAMovedOne) {
-  const Actor& actor = *actor_;
-  const std::vector<Camera> cameras = RingCameras(8, 640, 480);
-  const FrameTracker tracker(TrackerOptions{}, actor, cameras);
-  const PoseParameterization& param = tracker.parameterization();
-  const Pose truth = BuiltinOnActor(actor, "punch").frames[12];
-  const FrameObservation o = ColourObservation(actor, cameras, truth, 2.0);
-  const SurfaceColours colours = ObserveSurfaceColours(tracker, o, truth, 0.15);
-  const int elbow = param.block_of_joint[actor.canonical_joints[static_cast<int>(CanonicalJoint::kRightElbow)]];
-  ASSERT_GE(elbow, 0);
+  FilmPunch();
   std::vector<const cv::Mat*> images;
-  for (const cv::Mat& m : o.colour) images.push_back(&m);
-  const TermContext context{&tracker.model(), &tracker.base(), &cameras};
+  for (const cv::Mat& m : observation_.colour) images.push_back(&m);
+  const TermContext context{&tracker_->model(), &tracker_->base(), &cameras_};
   // Each pose judged on the forearm's and hand's vertices it shows (as a fit's outer iteration
   // does, with the whole body).
   const std::vector<BodyPart> arm = {BodyPart::kRightForearm, BodyPart::kRightHand};
   auto colour_cost = [&](const std::vector<double>& x) {
-    const ColourTerm term(context, images, VisibleSamples(tracker, PoseFromParameters(param, x.data(), tracker.base()), colours, arm),
-                          1.0, 0.05, 2.0);
+    const ColourTerm term(context, images, VisibleSamples(*tracker_, PoseOf(x), model_, arm), 1.0, 0.05, 2.0);
     return Cost(term, x);
   };
-  const std::vector<double> x = ParametersFromPose(param, truth);
-  const double at_truth = colour_cost(x);
+  const double at_truth = colour_cost(ElbowBent(0));
   for (double bend : {-0.5, 0.5}) {
-    std::vector<double> moved = x;
-    moved[PoseParameterization::RotationOffset(elbow)] += bend;
-    ClampToLimits(param, &moved);
-    const double cost = colour_cost(moved);
+    const double cost = colour_cost(ElbowBent(bend));
     std::printf("forearm colour cost: true %.3f, elbow bent by %+.1f rad %.3f\n", at_truth, bend, cost);
     EXPECT_GT(cost, 2 * at_truth + 0.1) << "elbow bent by " << bend;
   }

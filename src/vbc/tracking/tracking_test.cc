@@ -291,8 +291,9 @@ TEST(SequenceTracker, FindsTheActorAndReportsAFrameWithoutMasks) {
     EXPECT_GT(frames[f].confidence, 0.85) << f;
   }
 
-  // The backward pass keeps a frame's forward fit unless it fits better (the forward pass is the
-  // same computation with or without it), and says so.
+  // The backward pass keeps a frame's forward fit unless it fits better, or as well and with
+  // colours closer to the appearance model (the forward pass is the same computation with or
+  // without it), and says so.
   TrackerOptions forward_only = options;
   forward_only.backward_pass = false;
   const std::vector<TrackedFrame> forward = TrackSequence(FrameTracker(forward_only, actor, cameras), n, source, {});
@@ -300,9 +301,10 @@ TEST(SequenceTracker, FindsTheActorAndReportsAFrameWithoutMasks) {
   const std::vector<TrackedFrame> both = TrackSequence(tracker, n, source, [&](const TrackedFrame&) { ++calls; });
   EXPECT_EQ(calls, 2 * n);
   for (int f = 0; f < n; ++f) {
-    EXPECT_GE(both[f].confidence, forward[f].confidence - 1e-9) << f;
+    EXPECT_GE(both[f].confidence, forward[f].confidence - options.revise_iou_tie - 1e-9) << f;
     if (both[f].status == FrameStatus::kRevised) {
-      EXPECT_GT(both[f].confidence, forward[f].confidence) << f;
+      const bool by_colour = both[f].note.find("colour difference") != std::string::npos;
+      if (!by_colour) EXPECT_GT(both[f].confidence, forward[f].confidence) << f;
       EXPECT_NE(both[f].note.find("from the next time step"), std::string::npos) << both[f].note;
     } else {
       EXPECT_EQ(both[f].status, forward[f].status) << f;
