@@ -25,7 +25,6 @@ SynthCommandOptions EffectiveSynthOptions(const SynthArgs& args, int threads) {
   // The switches override the options file.
   if (args.no_color_adjust) so.body.color_adjust = false;
   if (args.no_temporal_blend) so.transition.enabled = false;
-  if (args.transition_flow) so.transition.flow = true;
   if (args.no_color_match) so.color_match.enabled = false;
   if (args.no_head) so.head.enabled = false;
   if (args.no_relight) so.relight.enabled = false;

@@ -30,7 +30,7 @@ struct SynthArgs {
   std::string mode = "full";  // --mode
   std::string options_file;   // --options: tuning options (JSON)
   // The switches; they override the options file.
-  bool no_color_adjust = false, no_temporal_blend = false, transition_flow = false,
+  bool no_color_adjust = false, no_temporal_blend = false,
        no_color_match = false, no_head = false, no_relight = false, no_part_lighting = false,
        debug_layers = false, no_video = false;
   std::string shard;      // --shard I/N (vbc synth only)

@@ -360,7 +360,6 @@ void AddSynthOptions(CLI::App* c, SynthArgs* s) {
   c->add_option("--options", s->options_file, "Tuning options, JSON shaped like summary.json's \"options\" (whole or in part; a summary.json itself gives a result's options back); docs/formats.md lists them")->check(CLI::ExistingFile);
   c->add_flag("--no-color-adjust", s->no_color_adjust, "Do not colour-adjust filling cameras");
   c->add_flag("--no-temporal-blend", s->no_temporal_blend, "Do not blend transition windows");
-  c->add_flag("--transition-flow", s->transition_flow, "Align a transition window's partner to the frame with optical flow before blending (the paper; default: blend the two mesh-guided warps as they are)");
   c->add_flag("--no-color-match", s->no_color_match, "Do not colour-match new sequences to the previous frame");
   c->add_flag("--no-head", s->no_head, "Warp the head with the body instead of from its own source");
   c->add_flag("--no-relight", s->no_relight, "Copy source colours as lit in the source's pose (no relighting by the database's fitted studio lighting)");
