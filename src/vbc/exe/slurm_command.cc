@@ -206,8 +206,12 @@ Json SlurmStatus(const fs::path& target) {
     done += state == "done";
     states.push_back(state);
   }
-  const bool staged = fs::exists(target / kShardsFolderName);
-  const bool finished = !staged && fs::exists(target / (kind == SlurmKind::kSynth ? "summary.json" : kCatalogFileName));
+  // Finished: no staging area left, and the result written since the submission (a tracking or
+  // segmentation runs on a database whose catalog was there before).
+  const fs::path result = target / (kind == SlurmKind::kSynth ? "summary.json" : kCatalogFileName);
+  std::error_code ec;
+  const bool finished = !fs::exists(target / kShardsFolderName) && fs::exists(result) &&
+                        fs::last_write_time(result, ec) >= fs::last_write_time(jobs_file, ec) && !ec;
   status["shards"] = states;
   status["done"] = done;
   status["final"] = finished ? (kind == SlurmKind::kSynth ? "assembled" : "merged") : "waiting";

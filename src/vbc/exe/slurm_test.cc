@@ -3,6 +3,7 @@
 // (label slurm).
 #include <gtest/gtest.h>
 
+#include <chrono>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -73,6 +74,16 @@ TEST(Slurm, DryRunWritesAnArrayAndAJobThatDependsOnIt) {
   EXPECT_EQ(status["kind"], "segment");
   EXPECT_EQ(status["shards"], Json({"not started", "not started", "not started"}));
   EXPECT_EQ(status["final"], "waiting");
+  // The catalog a segmentation runs on was there before it was submitted: merged only once the
+  // merge has written it, after the submission.
+  const fs::path catalog = seg / "catalog.sqlite";
+  { std::ofstream(catalog) << "written by the capture"; }
+  const auto submitted = fs::last_write_time(seg / "slurm" / "jobs.json");
+  fs::last_write_time(catalog, submitted - std::chrono::seconds(10));
+  EXPECT_EQ(Json::parse(Output("slurm status '" + seg.string() + "' --json"))["final"], "waiting");
+  fs::last_write_time(catalog, submitted + std::chrono::seconds(10));
+  EXPECT_EQ(Json::parse(Output("slurm status '" + seg.string() + "' --json"))["final"], "merged");
+  fs::remove(catalog);
   // Without the database first it is refused.
   EXPECT_EQ(testing::WaitVbc(testing::SpawnVbc({"slurm", "segment", "--prior", "off", "--tasks", "2", "--dry-run"})), 2);
 
