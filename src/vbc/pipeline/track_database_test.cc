@@ -48,6 +48,28 @@ class TrackDatabaseTest : public ::testing::Test {
     o.quiet = true;
     return o;
   }
+  // Quiet() with a brief tracker (one outer iteration, no optical flow, no backward pass, two root
+  // orientations searched): for the tests of what is written where, not of how well it fits.
+  static TrackDatabaseOptions QuietAndBrief() {
+    TrackDatabaseOptions o = Quiet();
+    o.tracker.outer_iterations = 1;
+    o.tracker.solver_iterations = 4;
+    o.tracker.flow_points_per_camera = 0;
+    o.tracker.backward_pass = false;
+    o.tracker.search_orientations = 2;
+    return o;
+  }
+  // Quiet(), with the studio's true joints as marker targets, as another tool's poses would be
+  // given (vbc's own poses JSON).
+  static TrackDatabaseOptions QuietWithTrueMarkers(const fs::path& db_folder) {
+    PoseExportOptions export_options;
+    export_options.which = PoseKind::kTrue;
+    const fs::path poses = db_folder.parent_path() / "true_poses.json";
+    ExportDatabasePoses(export_options, db_folder, poses);
+    TrackDatabaseOptions o = Quiet();
+    o.markers_file = poses;
+    return o;
+  }
   static Actor* actor_;
 };
 Actor* TrackDatabaseTest::actor_ = nullptr;
@@ -89,13 +111,9 @@ TEST_F(TrackDatabaseTest, TracksFromAnotherToolsPosesGivenAsMarkers) {
   // vbc's own poses JSON (here the studio's true joints, as another tool would give them) as the
   // marker term's targets, without any segmentation: the markers alone place the body.
   const fs::path db_folder = Capture("json_markers", {"builtin:punch"});
-  PoseExportOptions export_options;
-  export_options.which = PoseKind::kTrue;
-  const fs::path poses = db_folder.parent_path() / "true_poses.json";
-  ExportDatabasePoses(export_options, db_folder, poses);
+  const TrackDatabaseOptions o = QuietWithTrueMarkers(db_folder);
+  const fs::path poses = o.markers_file;
   OverwriteMasks(db_folder, -1, 255);  // no segmentation
-  TrackDatabaseOptions o = Quiet();
-  o.markers_file = poses;
   const TrackDatabaseSummary summary = TrackDatabase(o, db_folder);
   EXPECT_TRUE(summary.database_tracked);
   const TrackingErrorSummary errors = TrackingErrors(db_folder);
@@ -176,17 +194,15 @@ TEST_F(TrackDatabaseTest, ADatabaseTrackedWithAnotherActorKeepsItsTruePosesJoint
   const fs::path other = testing::SharedDataDir() / "actors/mh-male-casual/actor.glb";
   if (!fs::exists(other)) GTEST_SKIP() << other << " absent";
   const fs::path db_folder = Capture("other_actor", {"builtin:punch"});
-  PoseExportOptions true_json;
-  true_json.which = PoseKind::kTrue;
-  const fs::path before = db_folder.parent_path() / "true_before.json";
-  ExportDatabasePoses(true_json, db_folder, before);
-  TrackDatabaseOptions o = Quiet();
+  TrackDatabaseOptions o = QuietWithTrueMarkers(db_folder);
+  const fs::path before = o.markers_file;
   o.actor_file = other;
-  o.markers_file = before;
   o.markers_only = true;
   ASSERT_TRUE(TrackDatabase(o, db_folder).database_tracked);
   ASSERT_TRUE(fs::exists(db_folder / kDatabaseCapturedActorFileName));
   const fs::path after = db_folder.parent_path() / "true_after.json";
+  PoseExportOptions true_json;
+  true_json.which = PoseKind::kTrue;
   ExportDatabasePoses(true_json, db_folder, after);
   EXPECT_EQ(ReadJsonFile(after)["sequences"], ReadJsonFile(before)["sequences"]);
   const TrackingErrorSummary errors = TrackingErrors(db_folder);
@@ -266,21 +282,22 @@ TEST_F(TrackDatabaseTest, TracksAnUntrackedCaptureForRetrievalAndLeavesOutACamer
 
 TEST_F(TrackDatabaseTest, ResumesPerSequenceAndReplacesOnlyWhenAsked) {
   const fs::path db_folder = Capture("resume", {"builtin:walk", "builtin:wave"});
-  TrackDatabaseOptions first = Quiet();
+  const TrackDatabaseOptions quiet = QuietAndBrief();
+  TrackDatabaseOptions first = quiet;
   first.sequences = {"walk_dir000"};
   const TrackDatabaseSummary a = TrackDatabase(first, db_folder);
   EXPECT_EQ(a.sequences.size(), 1u);
   EXPECT_FALSE(a.database_tracked);  // wave is not tracked yet
   EXPECT_FALSE(Database::Open(db_folder).tracked());
   // The rerun tracks what is left.
-  const TrackDatabaseSummary b = TrackDatabase(Quiet(), db_folder);
+  const TrackDatabaseSummary b = TrackDatabase(quiet, db_folder);
   ASSERT_EQ(b.sequences.size(), 1u);
   EXPECT_EQ(b.sequences[0].name, "wave_dir000");
   EXPECT_EQ(b.skipped, std::vector<std::string>{"walk_dir000"});
   EXPECT_TRUE(b.database_tracked);
   // Nothing left: a rerun changes nothing; --replace tracks all again.
-  EXPECT_TRUE(TrackDatabase(Quiet(), db_folder).sequences.empty());
-  TrackDatabaseOptions replace = Quiet();
+  EXPECT_TRUE(TrackDatabase(quiet, db_folder).sequences.empty());
+  TrackDatabaseOptions replace = quiet;
   replace.replace = true;
   EXPECT_EQ(TrackDatabase(replace, db_folder).sequences.size(), 2u);
   EXPECT_TRUE(Database::Open(db_folder).tracked());
@@ -306,6 +323,16 @@ TEST_F(TrackDatabaseTest, ResumesPerSequenceAndReplacesOnlyWhenAsked) {
   EXPECT_TRUE(c.database_tracked);
   EXPECT_EQ(walk_joints(), before);
   EXPECT_EQ(Database::Open(db_folder).TrackedSequences().size(), 2u);
+  // vbc's own poses of both sequences as markers: --sequences picks the file's sequence by name.
+  TrackDatabaseOptions by_markers = QuietWithTrueMarkers(db_folder);
+  by_markers.tracker = quiet.tracker;
+  by_markers.replace = true;
+  by_markers.sequences = {"wave_dir000"};
+  EXPECT_EQ(TrackDatabase(by_markers, db_folder).sequences.size(), 1u);
+  EXPECT_EQ(walk_joints(), before);
+  for (const TrackingErrorSummary::Sequence& s : TrackingErrors(db_folder).sequences) {
+    if (s.name == "wave_dir000") EXPECT_LT(s.per_joint_mean_cm[static_cast<int>(CanonicalJoint::kLeftWrist)], 3.0);
+  }
   // With another actor (another skeleton), replacing one sequence would mix two skeletons: refused
   // before anything is cleared.
   const fs::path other = testing::SharedDataDir() / "actors/mh-male-casual/actor.glb";
@@ -321,10 +348,11 @@ TEST_F(TrackDatabaseTest, ResumesPerSequenceAndReplacesOnlyWhenAsked) {
 
 TEST_F(TrackDatabaseTest, APosedCaptureIsReplacedOnlyWithReplace) {
   const fs::path db_folder = Capture("posed", {"builtin:wave"}, /*untracked=*/false);
-  const std::string message = testing::InputErrorMessage([&] { TrackDatabase(Quiet(), db_folder); });
+  const TrackDatabaseOptions quiet = QuietAndBrief();
+  const std::string message = testing::InputErrorMessage([&] { TrackDatabase(quiet, db_folder); });
   EXPECT_NE(message.find("already has tracked poses"), std::string::npos) << message;
   EXPECT_NE(message.find("--replace"), std::string::npos) << message;
-  TrackDatabaseOptions replace = Quiet();
+  TrackDatabaseOptions replace = quiet;
   replace.replace = true;
   // A capture's poses are replaced all together or not at all.
   TrackDatabaseOptions some = replace;

@@ -265,7 +265,7 @@ TrackInputs LoadTrackInputs(const TrackDatabaseOptions& options, const Actor& ac
   }
 
   if (!options.markers_file.empty()) {
-    const std::vector<CanonicalJointPositions> rows = ReadMarkersInDatabaseWorld(options.markers_file, options.markers_up, db);
+    const std::vector<CanonicalJointPositions> rows = ReadMarkersInDatabaseWorld(options.markers_file, options.markers_up, db, sequence);
     for (int f = 0; f < sequence.num_frames && first_frame + f < static_cast<int>(rows.size()); ++f) {
       std::vector<MarkerTarget> targets;
       for (int j = 0; j < kNumCanonicalJoints; ++j) {
@@ -279,11 +279,16 @@ TrackInputs LoadTrackInputs(const TrackDatabaseOptions& options, const Actor& ac
 }
 
 std::vector<CanonicalJointPositions> ReadMarkersInDatabaseWorld(const std::filesystem::path& trc_file,
-                                                                const std::string& markers_up, const Database& db) {
-  // vbc's own poses: already in the database's world.
+                                                                const std::string& markers_up, const Database& db,
+                                                                const SequenceInfo& sequence) {
+  // vbc's own poses: already in the database's world, the sequence's frames by its name; put at
+  // the take's frame numbers like the other tools' files.
   if (fs::is_regular_file(trc_file) && trc_file.extension() == ".json") {
-    const std::vector<SequenceInfo> sequences = db.Sequences();
-    return ReadPosesJson(trc_file, sequences.size() == 1 ? sequences[0].name : "");
+    std::vector<CanonicalJointPositions> rows = ReadPosesJson(trc_file, sequence.name);
+    CanonicalJointPositions missing;
+    missing.fill(Vec3d::Constant(std::numeric_limits<double>::quiet_NaN()));
+    rows.insert(rows.begin(), ImportFirstFrame(db, sequence), missing);
+    return rows;
   }
   // EasyMocap's keypoints3d/: the calibration's world; one person (id 0, else the first).
   if (fs::is_directory(trc_file)) {

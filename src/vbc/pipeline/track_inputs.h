@@ -14,6 +14,7 @@
 namespace vbc {
 
 class Database;
+struct SequenceInfo;
 struct TrackDatabaseOptions;
 
 struct TrackInputs {
@@ -52,10 +53,12 @@ FrameObservation ReadTrackObservation(const Database& database, int sequence_id,
 //  - an EasyMocap keypoints3d/ folder (tracking/keypoints3d_io.h): the person with id 0 (else the
 //    first), in the calibration's world, turned likewise;
 //  - a vbc poses .json (`vbc db poses`, pipeline/pose_export.h): already the database's world;
-//    the sequence of the database's name when it has one, else the file's only one.
+//    the file's sequence named like `sequence`, else its only one (InputError naming the file's
+//    sequences otherwise), placed at the take's frame numbers (ImportFirstFrame).
 std::vector<CanonicalJointPositions> ReadMarkersInDatabaseWorld(const std::filesystem::path& trc_file,
                                                                 const std::string& markers_up,
-                                                                const Database& database);
+                                                                const Database& database,
+                                                                const SequenceInfo& sequence);
 
 // For the one sequence of `database` the options track (InputError when there are several).
 TrackInputs LoadTrackInputs(const TrackDatabaseOptions& options, const Actor& actor,

@@ -117,7 +117,7 @@ TrackingCheck CheckTracking(const TrackingCheckOptions& options, const fs::path&
 
   check.marker_per_joint_mean_cm.assign(kNumCanonicalJoints, std::numeric_limits<double>::quiet_NaN());
   if (!options.markers_file.empty()) {
-    const std::vector<CanonicalJointPositions> rows = ReadMarkersInDatabaseWorld(options.markers_file, options.markers_up, db);
+    const std::vector<CanonicalJointPositions> rows = ReadMarkersInDatabaseWorld(options.markers_file, options.markers_up, db, *sequence);
     std::vector<double> all;
     std::vector<std::vector<double>> per_joint(kNumCanonicalJoints);
     for (int f = 0; f < sequence->num_frames && first_frame + f < static_cast<int>(rows.size()); ++f) {

@@ -266,8 +266,16 @@ TEST(SequenceTracker, FindsTheActorAndReportsAFrameWithoutMasks) {
     }
     return ObservationOf(masks, 4);
   };
-  const std::vector<TrackedFrame> frames = TrackSequence(tracker, n, source, {});
+  // One run: `on_frame` sees the forward pass's frames (the first n calls), then the backward
+  // pass's verdicts.
+  std::vector<TrackedFrame> forward;
+  int calls = 0;
+  const std::vector<TrackedFrame> frames = TrackSequence(tracker, n, source, [&](const TrackedFrame& f) {
+    if (calls++ < n) forward.push_back(f);
+  });
   ASSERT_EQ(frames.size(), static_cast<size_t>(n));
+  EXPECT_EQ(calls, 2 * n);
+  ASSERT_EQ(forward.size(), static_cast<size_t>(n));
   // Initialized by the global search, unless the backward pass fitted it better from frame 1.
   EXPECT_TRUE(frames[0].status == FrameStatus::kInitialized || frames[0].status == FrameStatus::kRevised)
       << FrameStatusName(frames[0].status);
@@ -292,14 +300,8 @@ TEST(SequenceTracker, FindsTheActorAndReportsAFrameWithoutMasks) {
   }
 
   // The backward pass keeps a frame's forward fit unless it fits better, or as well and with
-  // colours closer to the appearance model (the forward pass is the same computation with or
-  // without it), and says so.
-  TrackerOptions forward_only = options;
-  forward_only.backward_pass = false;
-  const std::vector<TrackedFrame> forward = TrackSequence(FrameTracker(forward_only, actor, cameras), n, source, {});
-  int calls = 0;
-  const std::vector<TrackedFrame> both = TrackSequence(tracker, n, source, [&](const TrackedFrame&) { ++calls; });
-  EXPECT_EQ(calls, 2 * n);
+  // colours closer to the appearance model, and says so.
+  const std::vector<TrackedFrame>& both = frames;
   for (int f = 0; f < n; ++f) {
     EXPECT_GE(both[f].confidence, forward[f].confidence - options.revise_iou_tie - 1e-9) << f;
     if (both[f].status == FrameStatus::kRevised) {
