@@ -27,11 +27,17 @@ endforeach()
 list(REMOVE_DUPLICATES entry_sources)
 list(REMOVE_DUPLICATES entry_libraries)
 
-vbc_add_library(NAME vbc_fuzz_entries SRCS fuzz_entries.cc ${entry_sources} DEPS vbc_fuzz_common ${entry_libraries})
+vbc_add_library(NAME vbc_fuzz_entries SRCS fuzz_entries.cc mutator.cc ${entry_sources} DEPS vbc_fuzz_common ${entry_libraries})
 vbc_add_test(NAME fuzz_regression_test SRCS fuzz_regression_test.cc DEPS vbc_fuzz_entries)
 if(TARGET fuzz_regression_test)
   target_compile_definitions(fuzz_regression_test PRIVATE
     VBC_FUZZ_REGRESSIONS_DIR="${CMAKE_CURRENT_SOURCE_DIR}/regressions")
+endif()
+
+# Mutants of every harness's corpus through its entry (fuzz/mutator.h): CI's brief fuzzing.
+vbc_add_test(NAME fuzz_smoke_test SRCS fuzz_smoke_test.cc DEPS vbc_fuzz_entries)
+if(TARGET fuzz_smoke_test)
+  target_compile_definitions(fuzz_smoke_test PRIVATE VBC_FUZZ_DIR="${CMAKE_CURRENT_SOURCE_DIR}")
 endif()
 
 if(VBC_FUZZ)

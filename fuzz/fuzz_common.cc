@@ -8,13 +8,18 @@ namespace vbc::fuzz {
 
 namespace fs = std::filesystem;
 
-std::filesystem::path WriteInput(const std::string& name, const uint8_t* data, size_t size) {
+const std::filesystem::path& ScratchFolder() {
   static const fs::path folder = [] {
     const fs::path f = fs::temp_directory_path() / ("vbc_fuzz_" + std::to_string(::getpid()));
     fs::create_directories(f);
     return f;
   }();
-  const fs::path path = folder / name;
+  return folder;
+}
+
+std::filesystem::path WriteInput(const std::string& name, const uint8_t* data, size_t size) {
+  fs::create_directories(ScratchFolder());
+  const fs::path path = ScratchFolder() / name;
   std::ofstream out(path, std::ios::binary | std::ios::trunc);
   if (size > 0) out.write(reinterpret_cast<const char*>(data), static_cast<std::streamsize>(size));
   return path;

@@ -11,7 +11,11 @@
 
 namespace vbc::fuzz {
 
-// Writes the input to `name` in this process's own scratch folder (the parsers read files).
+// This process's own scratch folder (TMPDIR/vbc_fuzz_<pid>), made on first use; whoever runs
+// the entries in-process may remove it when done (fuzz_smoke_test does).
+const std::filesystem::path& ScratchFolder();
+
+// Writes the input to `name` in ScratchFolder() (the parsers read files).
 std::filesystem::path WriteInput(const std::string& name, const uint8_t* data, size_t size);
 
 inline std::string Text(const uint8_t* data, size_t size) {
