@@ -263,7 +263,10 @@ TEST(CatalogTest, SigkillMidWriteLeavesNothingPartial) {
   const double write_us =
       std::chrono::duration<double, std::micro>(std::chrono::steady_clock::now() - start).count();
   const fs::path dir = FreshDatabaseDir("catalog_kill");
-  Database::Create(dir, options);  // created and closed
+  {
+    Database db = Database::Create(dir, options);  // created and closed
+    testing::AttachTestActor(&db);
+  }
   std::mt19937 rng(11);
   int killed = 0;
   std::vector<int> stored_after_kill;
@@ -434,6 +437,7 @@ TEST(CatalogTest, Mp4DatabaseFinalizesVideosOnCompletionAndRestartsIncompleteSeq
   options.cameras[2].cx = 31;
   {
     Database db = Database::Create(dir, options);
+    testing::AttachTestActor(&db);
     const int a = db.FindOrAddSequence(TestSequence("walk", 5));
     for (int f = 0; f < 5; ++f) db.WriteFrame(a, SmoothFrame(options, f));
     db.MarkSequenceComplete(a);

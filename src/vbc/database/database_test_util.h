@@ -2,11 +2,13 @@
 #pragma once
 
 #include <filesystem>
+#include <fstream>
 #include <opencv2/imgproc.hpp>
 #include <random>
 #include <string>
 
 #include "vbc/database/catalog.h"
+#include "vbc/util/sha256.h"
 #include "vbc/util/test_paths.h"
 
 namespace vbc::testing {
@@ -15,6 +17,14 @@ inline std::filesystem::path FreshDatabaseDir(const std::string& name) {
   const std::filesystem::path dir = TempDir(name);
   std::filesystem::remove_all(dir);
   return dir;
+}
+
+// The database's actor file as a capture leaves it: bytes standing for the .glb, and their digest
+// recorded (db verify checks the file's presence and digest, not its contents).
+inline void AttachTestActor(Database* db) {
+  const std::string bytes = "the test actor";
+  std::ofstream(db->folder() / kDatabaseActorFileName, std::ios::binary) << bytes;
+  db->RecordActorDigest(Sha256Hex(bytes));
 }
 
 // Three cameras around the origin; the last has an odd size (exercises the mp4 padding).

@@ -172,11 +172,16 @@ class Verifier {
   VerifyReport* report_;
 };
 
-// The actor file, when the catalog records its digest (every capture and tracking since issue 26;
-// older databases may lack the file): present, with that SHA-256.
+// The actor file: present, with the SHA-256 the catalog records (every capture and tracking since
+// issue 26). A database made before that has no digest, but when it is tracked its poses and
+// visibility are of the file, and retrieval reads it: present.
 void CheckActorFile(const Database& db, Verifier* v) {
   const fs::path actor = db.folder() / kDatabaseActorFileName;
-  if (db.actor_digest().empty()) return;
+  if (db.actor_digest().empty()) {
+    if (db.tracked() && !fs::exists(actor))
+      v->Problem(actor.string(), "actor file is missing (the database is tracked: its poses and visibility are of it, and retrieval reads it)");
+    return;
+  }
   if (!fs::exists(actor)) {
     v->Problem(actor.string(), "actor file is missing (the catalog's poses and visibility are of it)");
     return;

@@ -19,11 +19,13 @@ using testing::TestOptions;
 using testing::TestSequence;
 
 // Two sequences: "walk" complete with 3 frames, "run" of 4 frames, complete or with 2 stored (an
-// interrupted capture).
-fs::path MakeDatabase(const std::string& name, bool run_complete = true) {
+// interrupted capture); with its actor file unless `with_actor` is false (a database made before
+// vbc recorded the actor's digest, and without the file).
+fs::path MakeDatabase(const std::string& name, bool run_complete = true, bool with_actor = true) {
   const fs::path dir = FreshDatabaseDir(name);
   const DatabaseCreateOptions options = TestOptions();
   Database db = Database::Create(dir, options);
+  if (with_actor) testing::AttachTestActor(&db);
   const int walk = db.FindOrAddSequence(TestSequence("walk", 3));
   for (int f = 0; f < 3; ++f) db.WriteFrame(walk, TestFrame(options, 1, f));
   db.MarkSequenceComplete(walk);
@@ -140,10 +142,24 @@ TEST(DbInfoTest, VerifyFindsIncompleteSequencesAndFilesTheCatalogDoesNotList) {
 }
 
 // `db verify` said OK without actor.glb (issue 26): a database that records its actor's digest
-// needs the file, with that digest.
+// needs the file, with that digest; one made before vbc recorded it needs the file when tracked.
 TEST(DbInfoTest, VerifyChecksTheActorFile) {
-  const fs::path dir = MakeDatabase("db_verify_actor");
-  EXPECT_TRUE(VerifyDatabase(dir).ok()) << "no digest recorded (a database made before it was): no actor needed";
+  const fs::path dir = MakeDatabase("db_verify_actor", /*run_complete=*/true, /*with_actor=*/false);
+  VerifyReport before_digests = VerifyDatabase(dir);
+  EXPECT_EQ(before_digests.num_problems, 1) << before_digests.ToText();
+  EXPECT_TRUE(HasProblem(before_digests, "actor.glb", "the database is tracked")) << before_digests.ToText();
+  // Untracked (images, masks and calibration only), it needs no actor.
+  {
+    const fs::path untracked = FreshDatabaseDir("db_verify_actor_untracked");
+    const DatabaseCreateOptions options = TestOptions(/*tracked=*/false);
+    Database db = Database::Create(untracked, options);
+    const int walk = db.FindOrAddSequence(TestSequence("walk", 2));
+    for (int f = 0; f < 2; ++f) db.WriteFrame(walk, TestFrame(options, 1, f));
+    db.MarkSequenceComplete(walk);
+    EXPECT_TRUE(VerifyDatabase(untracked).ok()) << VerifyDatabase(untracked).ToText();
+  }
+  { std::ofstream(dir / kDatabaseActorFileName, std::ios::binary) << "the actor's bytes"; }
+  EXPECT_TRUE(VerifyDatabase(dir).ok()) << "no digest recorded, the file present";
   {
     std::ofstream(dir / kDatabaseActorFileName, std::ios::binary) << "the actor's bytes";
     Database db = Database::Open(dir, /*read_only=*/false);
