@@ -9,6 +9,7 @@
 #include <opencv2/imgproc.hpp>
 
 #include "vbc/actor/sample_actor.h"
+#include "vbc/actor/sample_actor_test_fixture.h"
 #include "vbc/database/catalog.h"
 #include "vbc/pipeline/pipeline_test_util.h"
 #include "vbc/util/exception.h"
@@ -18,20 +19,14 @@ namespace {
 
 namespace fs = std::filesystem;
 
-class HoldoutTest : public ::testing::Test {
+class HoldoutTest : public testing::SampleActorTest {
  protected:
   static void SetUpTestSuite() {
-    if (!fs::exists(SampleActorOptions{}.mesh_file)) return;
-    actor_ = new Actor(BuildSampleActor(SampleActorOptions{}, nullptr));
+    SampleActorTest::SetUpTestSuite();
+    if (actor_ == nullptr) return;
     db_ = new fs::path(testing::CaptureSmallDatabase(*actor_, "holdout", {"builtin:punch", "builtin:walk"}, /*untracked=*/false));
   }
-  static void TearDownTestSuite() {
-    delete actor_;
-    delete db_;
-  }
-  void SetUp() override {
-    if (actor_ == nullptr) GTEST_SKIP() << "human.zae absent (install assimp-testmodels)";
-  }
+  static void TearDownTestSuite() { delete db_; }
   static HoldoutOptions Options(const std::string& name) {
     HoldoutOptions o;
     o.database = *db_;
@@ -41,10 +36,8 @@ class HoldoutTest : public ::testing::Test {
     o.quiet = true;
     return o;
   }
-  static Actor* actor_;
   static fs::path* db_;
 };
-Actor* HoldoutTest::actor_ = nullptr;
 fs::path* HoldoutTest::db_ = nullptr;
 
 TEST_F(HoldoutTest, SynthesizesTheHeldOutCameraFromTheOthersAndScoresTheThreeModes) {

@@ -5,6 +5,7 @@
 #include <gtest/gtest.h>
 
 #include "vbc/actor/sample_actor.h"
+#include "vbc/actor/sample_actor_test_fixture.h"
 #include "vbc/camera/calibration_io.h"
 #include "vbc/database/catalog.h"
 #include "vbc/database/catalog_content_test_util.h"
@@ -33,15 +34,11 @@ fs::path WriteRig(const fs::path& dir, double turn = 0) {
   return path;
 }
 
-class CaptureShardTest : public ::testing::Test {
+class CaptureShardTest : public testing::SampleActorTest {
  protected:
-  static void SetUpTestSuite() {
-    if (!fs::exists(SampleActorOptions{}.mesh_file)) return;
-    actor_ = new Actor(BuildSampleActor(SampleActorOptions{}, nullptr));
-  }
-  static void TearDownTestSuite() { delete actor_; }
   void SetUp() override {
-    if (actor_ == nullptr) GTEST_SKIP() << "human.zae absent (install assimp-testmodels)";
+    SampleActorTest::SetUp();
+    if (IsSkipped()) return;
     dir_ = testing::TempDir(::testing::UnitTest::GetInstance()->current_test_info()->name());
     fs::remove_all(dir_);
     fs::create_directories(dir_);
@@ -71,10 +68,8 @@ class CaptureShardTest : public ::testing::Test {
     CaptureDatabase(Options(), *actor_, db);
     return db;
   }
-  static Actor* actor_;
   fs::path dir_;
 };
-Actor* CaptureShardTest::actor_ = nullptr;
 
 TEST_F(CaptureShardTest, MergedShardsEqualASingleProcessCapture) {
   const fs::path single = Single();

@@ -5,6 +5,7 @@
 #include <opencv2/core.hpp>
 
 #include "vbc/actor/sample_actor.h"
+#include "vbc/actor/sample_actor_test_fixture.h"
 #include "vbc/camera/calibration_io.h"
 #include "vbc/database/catalog.h"
 #include "vbc/database/db_info.h"
@@ -32,16 +33,8 @@ fs::path WriteTinyRig(const fs::path& dir) {
   return path;
 }
 
-class CaptureTest : public ::testing::Test {
+class CaptureTest : public testing::SampleActorTest {
  protected:
-  static void SetUpTestSuite() {
-    if (!fs::exists(SampleActorOptions{}.mesh_file)) return;
-    actor_ = new Actor(BuildSampleActor(SampleActorOptions{}, nullptr));
-  }
-  static void TearDownTestSuite() { delete actor_; }
-  void SetUp() override {
-    if (actor_ == nullptr) GTEST_SKIP() << "human.zae absent (install assimp-testmodels)";
-  }
   CaptureOptions TinyOptions(const fs::path& dir) const {
     CaptureOptions o;
     o.rig = WriteTinyRig(dir).string();
@@ -52,9 +45,7 @@ class CaptureTest : public ::testing::Test {
     o.quiet = true;
     return o;
   }
-  static Actor* actor_;
 };
-Actor* CaptureTest::actor_ = nullptr;
 
 TEST_F(CaptureTest, ExactPosesGiveMasksMatchingTheStoredPose) {
   const fs::path dir = testing::TempDir("capture_exact");

@@ -6,6 +6,7 @@
 
 #include "vbc/actor/actor_gltf.h"
 #include "vbc/actor/sample_actor.h"
+#include "vbc/actor/sample_actor_test_fixture.h"
 #include "vbc/camera/calibration_io.h"
 #include "vbc/motion/motion_import.h"
 #include "vbc/pipeline/capture.h"
@@ -28,8 +29,8 @@ fs::path WriteTinyRig(const fs::path& dir) {
 class PoseExportTest : public ::testing::Test {
  protected:
   static void SetUpTestSuite() {
-    if (!fs::exists(SampleActorOptions{}.mesh_file)) return;
-    const Actor actor = BuildSampleActor(SampleActorOptions{}, nullptr);
+    if (testing::SampleActorOrNull() == nullptr) return;
+    const Actor& actor = *testing::SampleActorOrNull();
     dir_ = new fs::path(testing::TempDir("pose_export"));
     fs::remove_all(*dir_ / "one");
     fs::remove_all(*dir_ / "two");

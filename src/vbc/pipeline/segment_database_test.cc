@@ -11,6 +11,7 @@
 #include <opencv2/imgcodecs.hpp>
 
 #include "vbc/actor/sample_actor.h"
+#include "vbc/actor/sample_actor_test_fixture.h"
 #include "vbc/database/catalog.h"
 #include "vbc/database/db_info.h"
 #include "vbc/database/plate_files.h"
@@ -23,16 +24,8 @@ namespace {
 
 namespace fs = std::filesystem;
 
-class SegmentDatabaseTest : public ::testing::Test {
+class SegmentDatabaseTest : public testing::SampleActorTest {
  protected:
-  static void SetUpTestSuite() {
-    if (!fs::exists(SampleActorOptions{}.mesh_file)) return;
-    actor_ = new Actor(BuildSampleActor(SampleActorOptions{}, nullptr));
-  }
-  static void TearDownTestSuite() { delete actor_; }
-  void SetUp() override {
-    if (actor_ == nullptr) GTEST_SKIP() << "human.zae absent (install assimp-testmodels)";
-  }
   static SegmentDatabaseOptions Quiet() {
     SegmentDatabaseOptions o;
     o.quiet = true;
@@ -56,9 +49,7 @@ class SegmentDatabaseTest : public ::testing::Test {
     }
     return sum / a.size();
   }
-  static Actor* actor_;
 };
-Actor* SegmentDatabaseTest::actor_ = nullptr;
 
 TEST_F(SegmentDatabaseTest, MasksFromTheStudioPlatesMatchTheExactMasksAndThePriorHelps) {
   const fs::path db_folder = testing::CaptureSmallDatabase(*actor_, "segment_plates", {"builtin:punch"}, /*untracked=*/false);

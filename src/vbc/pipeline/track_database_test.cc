@@ -11,6 +11,7 @@
 
 #include "vbc/actor/actor_gltf.h"
 #include "vbc/actor/sample_actor.h"
+#include "vbc/actor/sample_actor_test_fixture.h"
 #include "vbc/camera/calibration_io.h"
 #include "vbc/database/catalog.h"
 #include "vbc/pipeline/capture.h"
@@ -27,16 +28,8 @@ namespace {
 
 namespace fs = std::filesystem;
 
-class TrackDatabaseTest : public ::testing::Test {
+class TrackDatabaseTest : public testing::SampleActorTest {
  protected:
-  static void SetUpTestSuite() {
-    if (!fs::exists(SampleActorOptions{}.mesh_file)) return;
-    actor_ = new Actor(BuildSampleActor(SampleActorOptions{}, nullptr));
-  }
-  static void TearDownTestSuite() { delete actor_; }
-  void SetUp() override {
-    if (actor_ == nullptr) GTEST_SKIP() << "human.zae absent (install assimp-testmodels)";
-  }
   fs::path Capture(const std::string& name, std::vector<std::string> motions, bool untracked = true) {
     return testing::CaptureSmallDatabase(*actor_, "track_" + name, std::move(motions), untracked);
   }
@@ -70,9 +63,7 @@ class TrackDatabaseTest : public ::testing::Test {
     o.markers_file = poses;
     return o;
   }
-  static Actor* actor_;
 };
-Actor* TrackDatabaseTest::actor_ = nullptr;
 
 TEST_F(TrackDatabaseTest, KeypointsKeptInTheDatabaseAreCheckedAndUsedByDefault) {
   const fs::path db_folder = Capture("stored_keypoints", {"builtin:punch"});

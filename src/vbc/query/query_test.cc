@@ -7,6 +7,7 @@
 #include <vector>
 
 #include "vbc/actor/sample_actor.h"
+#include "vbc/actor/sample_actor_test_fixture.h"
 #include "vbc/util/exception.h"
 #include "vbc/util/test_paths.h"
 
@@ -17,19 +18,13 @@ namespace fs = std::filesystem;
 
 const fs::path kBoxing = "/usr/share/assimp/models/BVH/Boxing_Toes.bvh";
 
-class QueryTest : public ::testing::Test {
+class QueryTest : public testing::SampleActorTest {
  protected:
-  static void SetUpTestSuite() {
-    if (!fs::exists(SampleActorOptions{}.mesh_file) || !fs::exists(kBoxing)) return;
-    actor_ = new Actor(BuildSampleActor(SampleActorOptions{}, nullptr));
-  }
-  static void TearDownTestSuite() { delete actor_; }
   void SetUp() override {
-    if (actor_ == nullptr) GTEST_SKIP() << "human.zae or Boxing_Toes.bvh absent (install assimp-testmodels)";
+    SampleActorTest::SetUp();
+    if (!IsSkipped() && !fs::exists(kBoxing)) GTEST_SKIP() << "Boxing_Toes.bvh absent (install assimp-testmodels)";
   }
-  static Actor* actor_;
 };
-Actor* QueryTest::actor_ = nullptr;
 
 // Every joint of every frame projects inside the image, in front of the camera.
 void ExpectActorInFrame(const QueryEvaluation& eval, const Actor& actor) {

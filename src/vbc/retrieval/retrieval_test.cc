@@ -10,6 +10,7 @@
 
 #include "vbc/actor/actor_gltf.h"
 #include "vbc/actor/sample_actor.h"
+#include "vbc/actor/sample_actor_test_fixture.h"
 #include "vbc/motion/basic_motions.h"
 #include "vbc/motion/bvh_export.h"
 #include "vbc/motion/retarget.h"
@@ -120,26 +121,18 @@ void MoveInWorld(double turn_deg, const Vec3d& offset, Motion* motion, std::vect
   for (Camera& c : *cameras) c.cam_from_world = c.cam_from_world * world_from_old.inverse();
 }
 
-class RetrievalTest : public ::testing::Test {
+class RetrievalTest : public testing::SampleActorTest {
  protected:
   static void SetUpTestSuite() {
-    if (!fs::exists(SampleActorOptions{}.mesh_file)) return;
-    actor_ = new Actor(BuildSampleActor(SampleActorOptions{}, nullptr));
+    SampleActorTest::SetUpTestSuite();
+    if (actor_ == nullptr) return;
     db_ = new TestDatabase(BuildTestDatabase(*actor_, {"walk", "run", "wave", "punch"}, TestRig(8, 240, 180), 60));
   }
-  static void TearDownTestSuite() {
-    delete db_;
-    delete actor_;
-  }
-  void SetUp() override {
-    if (actor_ == nullptr) GTEST_SKIP() << "human.zae absent (install assimp-testmodels)";
-  }
+  static void TearDownTestSuite() { delete db_; }
   static const Actor& actor() { return *actor_; }
   static const TestDatabase& db() { return *db_; }
-  static Actor* actor_;
   static TestDatabase* db_;
 };
-Actor* RetrievalTest::actor_ = nullptr;
 TestDatabase* RetrievalTest::db_ = nullptr;
 
 TEST_F(RetrievalTest, ReplayOfADatabaseSequenceRetrievesItFrameForFrame) {
