@@ -13,7 +13,7 @@ namespace {
 
 namespace fs = std::filesystem;
 
-using FitActorTest = testing::WithSampleActor;
+using FitActorTest = testing::SampleActorTest;
 
 FitActorOptions Quick() {
   FitActorOptions o;

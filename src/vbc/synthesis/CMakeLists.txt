@@ -1,7 +1,7 @@
 vbc_add_library(NAME vbc_synthesis
   SRCS mls.cc color_transfer.cc poisson.cc nearest_pixel.cc lighting.cc temporal_filter.cc
        synth_options.cc synth_options_json.cc plan_frames.cc mesh_view.cc shadow_caster.cc relighting.cc database_lighting.cc
-       source_views.cc target_view.cc part_warp.cc alternates.cc hole_fill.cc body.cc head.cc color_match.cc
+       source_views.cc target_view.cc part_warp.cc detail_transfer.cc alternates.cc hole_fill.cc body.cc head.cc color_match.cc
        transition_blend.cc static_texture.cc static_fill.cc ground_shadows.cc compositing.cc synth.cc
        background_plate.cc synth_setup.cc synth_command.cc synth_summary.cc synth_shards.cc
   DEPS vbc_retrieval vbc_query vbc_database vbc_actor vbc_studio vbc_raster vbc_body vbc_camera vbc_util Eigen3::Eigen ${OpenCV_LIBS})
@@ -24,7 +24,7 @@ vbc_add_test(NAME synth_test
   DEPS vbc_synthesis vbc_pipeline)
 
 vbc_add_test(NAME temporal_filter_test
-  SRCS temporal_filter_test.cc
+  SRCS temporal_filter_test.cc detail_transfer_test.cc
   DEPS vbc_synthesis)
 set_source_files_properties(mls.cc PROPERTIES COMPILE_OPTIONS "-fopenmp-simd")
 

@@ -9,6 +9,7 @@
 #include "vbc/synthesis/color_match.h"
 #include "vbc/synthesis/compositing.h"
 #include "vbc/synthesis/database_lighting.h"
+#include "vbc/synthesis/detail_transfer.h"
 #include "vbc/synthesis/head.h"
 #include "vbc/synthesis/part_warp.h"
 #include "vbc/synthesis/static_fill.h"
@@ -267,6 +268,9 @@ void Synthesizer::SynthesizeFrames(const std::vector<int>& frames, const std::fu
       FrameSynthResult result = raw.at(t);  // shares the unfiltered images, which are not changed
       result.bgr = FilterAlongSurface(options_.temporal_filter, faces, input(t), window, &result.stats.filtered_pixels,
                                       static_cast<float>(options_.relight.max_gain));
+      const FrameSynthResult& unfiltered = raw.at(t);
+      synthesis::KeepDetail(unfiltered.bgr, unfiltered.alpha, cv::Rect(0, 0, unfiltered.bgr.cols, unfiltered.bgr.rows),
+                            options_.temporal_filter.detail_px, &result.bgr);
       result.surface.reset();
       result.backdrop.release();
       result.stats.stage_ms["temporal_filter"] += timer.ElapsedMs();

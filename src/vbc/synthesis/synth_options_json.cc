@@ -46,6 +46,7 @@ void ReadTemporalFilter(JsonFieldReader& r, TemporalFilterOptions* o) {
   r.Read("sigma_color", &o->sigma_color);
   r.Read("depth_tolerance_m", &o->depth_tolerance_m);
   r.Read("shift_at_ends", &o->shift_at_ends);
+  r.Read("detail_px", &o->detail_px);
 }
 
 void ReadScene(JsonFieldReader& r, SceneOptions* o) {

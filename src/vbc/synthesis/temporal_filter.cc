@@ -18,6 +18,7 @@ void TemporalFilterOptions::Check() const {
   if (dense_radius < 0) VBC_THROW_INPUT("temporal filter dense_radius {} must be >= 0", dense_radius);
   if (!(depth_tolerance_m > 0)) VBC_THROW_INPUT("temporal filter depth_tolerance_m {} must be > 0", depth_tolerance_m);
   if (num_frames < 0) VBC_THROW_INPUT("temporal filter num_frames {} must be >= 0", num_frames);
+  if (!(detail_px >= 0 && detail_px <= 16)) VBC_THROW_INPUT("temporal filter detail_px {} must be in [0, 16]", detail_px);
 }
 
 double TemporalFilterOptions::TapWeight(int t, int s) const {
@@ -40,7 +41,8 @@ Json TemporalFilterOptions::ToJson() const {
           {"sigma_frames", sigma_frames},
           {"sigma_color", sigma_color},
           {"depth_tolerance_m", depth_tolerance_m},
-          {"shift_at_ends", shift_at_ends}};
+          {"shift_at_ends", shift_at_ends},
+          {"detail_px", detail_px}};
 }
 
 TargetSurface MakeTargetSurface(const Camera& camera, const std::vector<Vec3f>& world_positions,

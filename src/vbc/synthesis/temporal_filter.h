@@ -40,6 +40,10 @@ struct TemporalFilterOptions {
   // weighing for two (40% less work with the defaults). Even frames, not every second offset, so
   // that neighbouring frames average the same far frames (alternating offsets flicker).
   int dense_radius = 4;
+  // The filtered frame keeps its own detail finer than this (detail_transfer.h): the average's
+  // low frequencies, the unfiltered frame's high ones, split by a Gaussian of this sigma, px;
+  // 0 = the average as it is (the default: docs/results.md, "Sharp full mode"), [0, 16].
+  double detail_px = 0;
 
   // Weight of frame s in the average for frame t (0 = not a tap): exp(-k^2 / (2 sigma^2)) with
   // k = s - t, doubled for the sparse taps beyond dense_radius; 1 for s = t. The window is

@@ -16,8 +16,8 @@ using testing::ObservationOf;
 using testing::RenderMasks;
 using testing::RingCameras;
 
-using ActorFitTest = testing::WithSampleActor;
-using ActorShapeTest = testing::WithSampleActor;
+using ActorFitTest = testing::SampleActorTest;
+using ActorShapeTest = testing::SampleActorTest;
 
 Vec3d RestJoint(const Actor& actor, CanonicalJoint c) {
   return RestWorldFromJoint(actor.skeleton)[actor.canonical_joints[static_cast<int>(c)]].translation();

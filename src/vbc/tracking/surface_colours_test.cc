@@ -20,7 +20,7 @@ namespace {
 using testing::BuiltinOnActor;
 using testing::RenderMasks;
 using testing::RingCameras;
-using testing::WithSampleActor;
+using testing::SampleActorTest;
 
 // A colour per body part (BGR in [0, 1]): each part plainly its own.
 Vec3f PartColour(int part) {
@@ -122,7 +122,7 @@ TEST(SurfaceColours, UpdateFollowsAgreeingColoursAndKeepsDisagreeingOnes) {
   EXPECT_EQ(empty.NumKnown(), 3);
 }
 
-class ColourTermTest : public WithSampleActor {
+class ColourTermTest : public SampleActorTest {
  protected:
   // `punch` frame 12 filmed by a ring of 8 cameras with the body parts' colours (blurred by
   // 2 px), and the appearance model learned at the true pose.

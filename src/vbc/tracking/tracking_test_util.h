@@ -1,43 +1,22 @@
-// Test fixtures of the tracking stage: the sample actor, a ring of cameras, masks rendered by the
-// rasterizer from a known pose, and the built-in motions on the actor.
+// Test fixtures of the tracking stage: a ring of cameras, masks rendered by the rasterizer from a
+// known pose, and the built-in motions on the actor (the sample actor and its fixture:
+// actor/sample_actor_test_fixture.h).
 #pragma once
 
 #include <gtest/gtest.h>
 
-#include <filesystem>
-#include <memory>
 #include <vector>
 
 #include <opencv2/core.hpp>
 
 #include "vbc/actor/sample_actor.h"
+#include "vbc/actor/sample_actor_test_fixture.h"
 #include "vbc/motion/basic_motions.h"
 #include "vbc/motion/retarget.h"
 #include "vbc/raster/rasterizer.h"
 #include "vbc/tracking/frame_tracker.h"
 
 namespace vbc::testing {
-
-inline const Actor* SampleActorOrNull() {
-  static std::unique_ptr<Actor> actor;
-  static bool tried = false;
-  if (!tried) {
-    tried = true;
-    if (std::filesystem::exists(SampleActorOptions{}.mesh_file))
-      actor = std::make_unique<Actor>(BuildSampleActor(SampleActorOptions{}, nullptr));
-  }
-  return actor.get();
-}
-
-// A fixture for tests that need the sample actor (skipped without assimp-testmodels).
-class WithSampleActor : public ::testing::Test {
- protected:
-  void SetUp() override {
-    actor_ = SampleActorOrNull();
-    if (actor_ == nullptr) GTEST_SKIP() << "human.zae absent (assimp-testmodels)";
-  }
-  const Actor* actor_ = nullptr;
-};
 
 // `n` cameras on a ring of radius 3.5 m at 1.3 m height, looking at the studio centre.
 inline std::vector<Camera> RingCameras(int n, int width, int height) {
