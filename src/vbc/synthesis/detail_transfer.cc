@@ -1,7 +1,5 @@
 #include "vbc/synthesis/detail_transfer.h"
 
-#include <cmath>
-
 #include <opencv2/imgproc.hpp>
 
 #include "vbc/util/exception.h"
@@ -12,25 +10,24 @@ void KeepDetail(const cv::Mat& sharp, const cv::Mat& region, const cv::Rect& box
   if (sigma_px <= 0) return;
   VBC_CHECK(sharp.type() == CV_8UC3 && average->type() == CV_8UC3 && region.type() == CV_8UC1);
   VBC_CHECK(sharp.size() == average->size() && region.size() == average->size());
-  // The box grown by the filter's reach, so that the region's pixels near the box's edge see all
-  // of their neighbourhood.
-  const int reach = static_cast<int>(std::ceil(3 * sigma_px));
+  // OpenCV's own kernel size for this sigma on float images, made explicit: the box grown by its
+  // radius holds every pixel a region pixel's low-pass reaches, so working in it gives what the
+  // whole image would.
+  const int ksize = cvRound(sigma_px * 8 + 1) | 1;
+  const int reach = ksize / 2;
   const cv::Rect all(0, 0, average->cols, average->rows);
   const cv::Rect r = cv::Rect(box.x - reach, box.y - reach, box.width + 2 * reach, box.height + 2 * reach) & all;
   if (r.empty()) return;
-  cv::Mat weight;
-  region(r).convertTo(weight, CV_32F, 1.0 / 255);
-  cv::threshold(weight, weight, 0, 1, cv::THRESH_BINARY);
-  cv::Mat a, s;
+  const cv::Mat outside = region(r) == 0;
+  cv::Mat weight(r.size(), CV_32F, cv::Scalar(1)), a, s;
+  weight.setTo(0, outside);
   (*average)(r).convertTo(a, CV_32FC3);
   sharp(r).convertTo(s, CV_32FC3);
   cv::Mat difference = a - s;
-  cv::Mat weight3;
-  cv::merge(std::vector<cv::Mat>{weight, weight, weight}, weight3);
-  difference = difference.mul(weight3);
+  difference.setTo(cv::Scalar::all(0), outside);
   cv::Mat low, norm;
-  cv::GaussianBlur(difference, low, cv::Size(), sigma_px, sigma_px, cv::BORDER_CONSTANT);
-  cv::GaussianBlur(weight, norm, cv::Size(), sigma_px, sigma_px, cv::BORDER_CONSTANT);
+  cv::GaussianBlur(difference, low, cv::Size(ksize, ksize), sigma_px, sigma_px, cv::BORDER_CONSTANT);
+  cv::GaussianBlur(weight, norm, cv::Size(ksize, ksize), sigma_px, sigma_px, cv::BORDER_CONSTANT);
   for (int y = 0; y < r.height; ++y) {
     const uint8_t* in = region.ptr<uint8_t>(r.y + y) + r.x;
     const cv::Vec3f* lo = low.ptr<cv::Vec3f>(y);

@@ -4,6 +4,8 @@
 #include <map>
 #include <numeric>
 
+#include <opencv2/imgproc.hpp>
+
 #include "vbc/body/mesh.h"
 #include "vbc/synthesis/body.h"
 #include "vbc/synthesis/color_match.h"
@@ -268,9 +270,11 @@ void Synthesizer::SynthesizeFrames(const std::vector<int>& frames, const std::fu
       FrameSynthResult result = raw.at(t);  // shares the unfiltered images, which are not changed
       result.bgr = FilterAlongSurface(options_.temporal_filter, faces, input(t), window, &result.stats.filtered_pixels,
                                       static_cast<float>(options_.relight.max_gain));
-      const FrameSynthResult& unfiltered = raw.at(t);
-      synthesis::KeepDetail(unfiltered.bgr, unfiltered.alpha, cv::Rect(0, 0, unfiltered.bgr.cols, unfiltered.bgr.rows),
-                            options_.temporal_filter.detail_px, &result.bgr);
+      if (options_.temporal_filter.detail_px > 0) {
+        const FrameSynthResult& unfiltered = raw.at(t);
+        synthesis::KeepDetail(unfiltered.bgr, unfiltered.alpha, cv::boundingRect(unfiltered.alpha),
+                              options_.temporal_filter.detail_px, &result.bgr);
+      }
       result.surface.reset();
       result.backdrop.release();
       result.stats.stage_ms["temporal_filter"] += timer.ElapsedMs();
